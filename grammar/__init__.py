@@ -1,0 +1,1 @@
+"""The lark grammar of sdflang, shipped inside the package as ``sdflang.grammar``."""

@@ -1,0 +1,926 @@
+"""The catalogue: every primitive and operator of sdflang, declared once.
+
+Each :class:`Entry` carries what every stage needs to know about one shape
+constructor: its user-facing name and parameters (type, default, valid range), the
+dimension of its result, its GLSL helper, its float64 reference implementation, a
+one-line doc and an example. Adding a primitive is adding one entry here; the
+grammar names none of them, and the checker, the reference evaluator, the GLSL
+generator and the docs all read this table.
+
+A name may have several variants (``cylinder(r)`` and ``cylinder(r, half_height)``;
+``segment`` in 2D and 3D); the checker picks the variant whose parameters fit the
+arguments.
+
+Roles. An entry is one of:
+
+* a **primitive**: ``glsl`` is ``float sdXxx(vecN p, args...)``; ``reference(p, **args)``;
+* a **domain/distance operator** on one shape: ``point`` maps the outer point to the
+  point at which the operand is evaluated (``vecM pXxx(vecN p, args...)``), and
+  ``distance`` maps the operand's distance (``float dXxx(float d, vecN p, args...)``);
+  either may be absent;
+* a **combinator** of several shapes: ``combine`` folds two distances
+  (``float opXxx(float a, float b, args...)``) left to right, and ``pick_first`` says
+  when the result's material is the first operand's.
+
+GLSL naming convention (stated in every generated file's banner): ``sd*`` distance to
+a primitive, ``p*`` domain operators (return a point), ``d*`` distance operators,
+``op*`` combinators, with a ``2``/``3`` suffix where a name exists in both dimensions.
+Each helper's comment says whether the function is an exact distance or a bound.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable, Optional
+
+import numpy as np
+
+from .expr import Const, Vec, apply
+
+# Parameter types.
+NUMBER = "number"
+VEC2 = "vec2"
+VEC3 = "vec3"
+SIZE2 = "size2"  # a number (splatted) or a vec2
+SIZE3 = "size3"  # a number (splatted) or a vec3
+SHAPE2 = "shape2"
+SHAPE3 = "shape3"
+SHAPES2 = "shapes2"  # one or more 2D shapes (variadic)
+SHAPES3 = "shapes3"
+MAP2 = "map2"  # a vec2 expression in the coordinates x, y
+MAP3 = "map3"  # a vec3 expression in x, y, z
+
+SHAPE_TYPES = {SHAPE2: 2, SHAPE3: 3, SHAPES2: 2, SHAPES3: 3}
+VARIADIC_TYPES = {SHAPES2, SHAPES3}
+MAP_TYPES = {MAP2: 2, MAP3: 3}
+
+# Constraints on constant argument values, checked at compile time.
+NONNEG = "nonneg"  # >= 0 (every component of a vector)
+POSITIVE = "positive"  # > 0 (every component)
+NONZERO = "nonzero"  # a number != 0, or a vector of nonzero length
+
+REQUIRED = object()
+
+
+@dataclass(frozen=True)
+class Param:
+    name: str
+    type: str
+    doc: str
+    default: object = REQUIRED
+    constraint: Optional[str] = None
+    named_only: bool = False
+    minimum_count: int = 1  # for variadic shape parameters
+
+    @property
+    def required(self) -> bool:
+        return self.default is REQUIRED
+
+    @property
+    def is_shape(self) -> bool:
+        return self.type in SHAPE_TYPES
+
+
+@dataclass(frozen=True)
+class GlslFunction:
+    """One GLSL helper: its name, its full source text, and the helpers it calls."""
+
+    name: str
+    source: str
+    requires: tuple["GlslFunction", ...] = ()
+
+
+@dataclass(frozen=True)
+class Mapping:
+    """A GLSL helper with its float64 twin, taking the prepared arguments ``args``."""
+
+    glsl: GlslFunction
+    reference: Callable
+    args: tuple[str, ...] = ()
+    # Distance operators only: whether the GLSL helper also takes the outer point,
+    # ``dXxx(d, p, args...)`` rather than ``dXxx(d, args...)``.
+    with_point: bool = False
+
+
+@dataclass(frozen=True)
+class Distinct:
+    """A pair of points (two prepared vector arguments) that must differ for the shape to exist."""
+
+    first: str
+    second: str
+    message: str
+
+
+@dataclass(frozen=True)
+class Entry:
+    name: str
+    dim: int
+    kind: str  # "primitive", "operator" or "combinator"
+    params: tuple[Param, ...]
+    doc: str
+    example: str
+    primitive: Optional[Mapping] = None
+    point: Optional[Mapping] = None
+    distance: Optional[Mapping] = None
+    combine: Optional[Mapping] = None
+    # GLSL condition (on the operands ``a`` and ``b``) and its numpy twin: true where
+    # the result's material is the first operand's.
+    pick_first: tuple[str, Callable] | None = None
+    # Turns the user's (checked) arguments into the arguments of the GLSL helpers
+    # and the reference, e.g. normalizing a plane's normal; works on expressions,
+    # so it folds constants and keeps time-dependent values symbolic.
+    prepare: Callable[[dict], dict] = lambda args: args
+    distinct: tuple[Distinct, ...] = ()
+    # For operators whose GLSL is generated per use (deform): builds the point mapping.
+    custom_point: Optional[Callable[[dict, str], Mapping]] = None
+    notes: str = ""
+
+    @property
+    def signature(self) -> str:
+        parts = []
+        for p in self.params:
+            text = p.name + ("..." if p.type in VARIADIC_TYPES else "")
+            if p.named_only:
+                text = f"{p.name}: {p.type}"
+            if not p.required and p.default is not None:
+                text += f"={_format_default(p.default)}"
+            elif not p.required:
+                text += "=none"
+            parts.append(text)
+        return f"{self.name}({', '.join(parts)})"
+
+    @property
+    def shape_params(self) -> tuple[Param, ...]:
+        return tuple(p for p in self.params if p.is_shape)
+
+
+def _format_default(value) -> str:
+    if isinstance(value, float) and value.is_integer():
+        return str(int(value))
+    return str(value)
+
+
+# --- float64 helpers for the reference implementations -------------------------------
+
+
+def _length(v: np.ndarray) -> np.ndarray:
+    return np.sqrt(np.sum(v * v, axis=-1))
+
+
+def _dot(a: np.ndarray, b) -> np.ndarray:
+    return np.sum(a * np.asarray(b, dtype=np.float64), axis=-1)
+
+
+def _arr(v) -> np.ndarray:
+    return np.asarray(v, dtype=np.float64)
+
+
+def _clamp01(x: np.ndarray) -> np.ndarray:
+    return np.clip(x, 0.0, 1.0)
+
+
+def _box_distance(p: np.ndarray, half_size) -> np.ndarray:
+    q = np.abs(p) - _arr(half_size)
+    outside = _length(np.maximum(q, 0.0))
+    inside = np.minimum(np.max(q, axis=-1), 0.0)
+    return outside + inside
+
+
+def _segment_distance(p: np.ndarray, a, b) -> np.ndarray:
+    a, b = _arr(a), _arr(b)
+    pa, ba = p - a, b - a
+    h = _clamp01(_dot(pa, ba) / max(float(np.dot(ba, ba)), 1e-30))
+    return _length(pa - ba * h[..., None])
+
+
+def _line_distance(p: np.ndarray, a, b) -> np.ndarray:
+    a, b = _arr(a), _arr(b)
+    pa, ba = p - a, b - a
+    h = _dot(pa, ba) / max(float(np.dot(ba, ba)), 1e-30)
+    return _length(pa - ba * h[..., None])
+
+
+def _rotate_pair(u: np.ndarray, v: np.ndarray, angle) -> tuple[np.ndarray, np.ndarray]:
+    """The pair (u, v) turned by -angle: the point at which a shape turned by +angle is read."""
+    c, s = np.cos(angle), np.sin(angle)
+    return c * u + s * v, -s * u + c * v
+
+
+def _with_columns(p: np.ndarray, i: int, j: int, u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    q = np.array(p, dtype=np.float64, copy=True)
+    q[..., i] = u
+    q[..., j] = v
+    return q
+
+
+def _capped(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Distance from the signed pair (u, v) to the quadrant u, v <= 0: intersection of two slabs."""
+    return np.minimum(np.maximum(u, v), 0.0) + np.sqrt(np.maximum(u, 0.0) ** 2 + np.maximum(v, 0.0) ** 2)
+
+
+def _triangle_distance(p: np.ndarray, a, b, c) -> np.ndarray:
+    a, b, c = _arr(a), _arr(b), _arr(c)
+    unsigned = np.minimum(np.minimum(_segment_distance(p, a, b), _segment_distance(p, b, c)), _segment_distance(p, c, a))
+
+    def cross(o, e, q):
+        return (e[0] - o[0]) * (q[..., 1] - o[1]) - (e[1] - o[1]) * (q[..., 0] - o[0])
+
+    c0, c1, c2 = cross(a, b, p), cross(b, c, p), cross(c, a, p)
+    inside = ((c0 > 0) & (c1 > 0) & (c2 > 0)) | ((c0 < 0) & (c1 < 0) & (c2 < 0))
+    return np.where(inside, -unsigned, unsigned)
+
+
+# --- GLSL helpers shared between entries ------------------------------------------------
+
+_GLSL_SEGMENT_H = GlslFunction(
+    "segmentParameter",
+    """// The parameter in [0, 1] of the point of segment a-b closest to p (0 when a == b).
+float segmentParameter(vec3 pa, vec3 ba) {
+    return clamp(dot(pa, ba) / max(dot(ba, ba), 1e-30), 0.0, 1.0);
+}
+float segmentParameter(vec2 pa, vec2 ba) {
+    return clamp(dot(pa, ba) / max(dot(ba, ba), 1e-30), 0.0, 1.0);
+}""",
+)
+
+
+def _vec_type(dim: int) -> str:
+    return f"vec{dim}"
+
+
+def _dims(dim: int, text: str) -> str:
+    """Fill the placeholders of a dimension-generic GLSL text: ``@V`` vecN, ``@N`` N."""
+    return text.replace("@V", _vec_type(dim)).replace("@N", str(dim))
+
+
+# --- argument preparation ------------------------------------------------------------------
+
+
+def _normalize_arg(name: str) -> Callable[[dict], dict]:
+    def prepare(args: dict) -> dict:
+        return {**args, name: args[name].normalized()}
+
+    return prepare
+
+
+def _prepare_mirror_line(args: dict) -> dict:
+    a, b = args["a"], args["b"]
+    direction = (b - a).normalized()
+    normal = Vec((apply("neg", direction.items[1]), direction.items[0]))
+    return {**args, "normal": normal}
+
+
+def _prepare_period(dim: int) -> Callable[[dict], dict]:
+    def prepare(args: dict) -> dict:
+        period = args["period"]
+        if not isinstance(period, Vec):
+            period = Vec.splat(period, dim)
+        return {**args, "period": period}
+
+    return prepare
+
+
+# --- the entries ----------------------------------------------------------------------------
+
+ENTRIES: list[Entry] = []
+
+
+def _add(*entries: Entry) -> None:
+    ENTRIES.extend(entries)
+
+
+# 2D primitives
+
+_add(
+    Entry(
+        "circle", 2, "primitive",
+        (Param("r", NUMBER, "radius", constraint=NONNEG),),
+        "A circle of radius r centred at the origin.",
+        "circle(0.3)",
+        primitive=Mapping(
+            GlslFunction("sdCircle", """// Circle of radius r at the origin. Exact.
+float sdCircle(vec2 p, float r) {
+    return length(p) - r;
+}"""),
+            lambda p, r: _length(p) - r,
+            ("r",),
+        ),
+    ),
+    Entry(
+        "rect", 2, "primitive",
+        (Param("half_size", SIZE2, "half the side lengths (a number for a square)", constraint=NONNEG),),
+        "An axis-aligned rectangle centred at the origin.",
+        "rect((0.3, 0.1))",
+        primitive=Mapping(
+            GlslFunction("sdRect", """// Axis-aligned rectangle with half-size b at the origin. Exact.
+float sdRect(vec2 p, vec2 b) {
+    vec2 q = abs(p) - b;
+    return length(max(q, 0.0)) + min(max(q.x, q.y), 0.0);
+}"""),
+            lambda p, half_size: _box_distance(p, half_size),
+            ("half_size",),
+        ),
+    ),
+    Entry(
+        "triangle", 2, "primitive",
+        (Param("a", VEC2, "first vertex"), Param("b", VEC2, "second vertex"), Param("c", VEC2, "third vertex")),
+        "The triangle with vertices a, b, c (either orientation).",
+        "triangle((-0.3, -0.2), (0.3, -0.2), (0, 0.3))",
+        primitive=Mapping(
+            GlslFunction("sdTriangle", """// Triangle with vertices a, b, c, either orientation. Exact.
+float sdTriangle(vec2 p, vec2 a, vec2 b, vec2 c) {
+    vec2 ab = b - a, bc = c - b, ca = a - c;
+    vec2 pa = p - a, pb = p - b, pc = p - c;
+    float dab = length(pa - ab * segmentParameter(pa, ab));
+    float dbc = length(pb - bc * segmentParameter(pb, bc));
+    float dca = length(pc - ca * segmentParameter(pc, ca));
+    float unsigned_distance = min(min(dab, dbc), dca);
+    float c0 = ab.x * pa.y - ab.y * pa.x;
+    float c1 = bc.x * pb.y - bc.y * pb.x;
+    float c2 = ca.x * pc.y - ca.y * pc.x;
+    bool inside = (c0 > 0.0 && c1 > 0.0 && c2 > 0.0) || (c0 < 0.0 && c1 < 0.0 && c2 < 0.0);
+    return inside ? -unsigned_distance : unsigned_distance;
+}""", (_GLSL_SEGMENT_H,)),
+            lambda p, a, b, c: _triangle_distance(p, a, b, c),
+            ("a", "b", "c"),
+        ),
+    ),
+)
+
+
+def _line_and_segment(dim: int) -> list[Entry]:
+    vec = VEC2 if dim == 2 else VEC3
+    return [
+        Entry(
+            "line", dim, "primitive",
+            (Param("a", vec, "a point of the line"), Param("b", vec, "another point of the line")),
+            f"The infinite line through a and b ({dim}D); its distance is unsigned.",
+            "line((0, 0), (1, 1))" if dim == 2 else "line((0, 0, 0), (0, 1, 0))",
+            primitive=Mapping(
+                GlslFunction(f"sdLine{dim}", _dims(dim, """// Infinite line through a and b (unsigned). Exact.
+float sdLine@N(@V p, @V a, @V b) {
+    @V pa = p - a, ba = b - a;
+    return length(pa - ba * (dot(pa, ba) / max(dot(ba, ba), 1e-30)));
+}""")),
+                lambda p, a, b: _line_distance(p, a, b),
+                ("a", "b"),
+            ),
+            distinct=(Distinct("a", "b", "a line needs two distinct points a and b"),),
+        ),
+        Entry(
+            "segment", dim, "primitive",
+            (Param("a", vec, "one end"), Param("b", vec, "the other end")),
+            f"The segment from a to b ({dim}D); its distance is unsigned. a == b gives a point.",
+            "segment((0, 0), (0.5, 0))" if dim == 2 else "segment((0, 0, 0), (0.5, 0, 0))",
+            primitive=Mapping(
+                GlslFunction(f"sdSegment{dim}", _dims(dim, """// Segment from a to b (unsigned; a point when a == b). Exact.
+float sdSegment@N(@V p, @V a, @V b) {
+    @V pa = p - a, ba = b - a;
+    return length(pa - ba * segmentParameter(pa, ba));
+}"""), (_GLSL_SEGMENT_H,)),
+                lambda p, a, b: _segment_distance(p, a, b),
+                ("a", "b"),
+            ),
+        ),
+    ]
+
+
+_add(*_line_and_segment(2), *_line_and_segment(3))
+
+# 3D primitives
+
+_add(
+    Entry(
+        "sphere", 3, "primitive",
+        (Param("r", NUMBER, "radius", constraint=NONNEG),),
+        "A sphere of radius r centred at the origin.",
+        "sphere(0.2)",
+        primitive=Mapping(
+            GlslFunction("sdSphere", """// Sphere of radius r at the origin. Exact.
+float sdSphere(vec3 p, float r) {
+    return length(p) - r;
+}"""),
+            lambda p, r: _length(p) - r,
+            ("r",),
+        ),
+    ),
+    Entry(
+        "box", 3, "primitive",
+        (Param("half_size", SIZE3, "half the side lengths (a number for a cube)", constraint=NONNEG),),
+        "An axis-aligned box centred at the origin.",
+        "box((0.3, 0.2, 0.1))",
+        primitive=Mapping(
+            GlslFunction("sdBox", """// Axis-aligned box with half-size b at the origin. Exact.
+float sdBox(vec3 p, vec3 b) {
+    vec3 q = abs(p) - b;
+    return length(max(q, 0.0)) + min(max(q.x, max(q.y, q.z)), 0.0);
+}"""),
+            lambda p, half_size: _box_distance(p, half_size),
+            ("half_size",),
+        ),
+    ),
+    Entry(
+        "plane", 3, "primitive",
+        (
+            Param("normal", VEC3, "the normal, pointing out of the solid side (normalized for you)", constraint=NONZERO),
+            Param("offset", NUMBER, "signed distance of the plane from the origin along the normal", default=0.0),
+        ),
+        "The half-space dot(p, normal) <= offset: the plane with that normal, solid behind it.",
+        "plane((0, 1, 0), -0.3)",
+        primitive=Mapping(
+            GlslFunction("sdPlane", """// Half-space behind the plane dot(p, n) = offset, n of unit length. Exact.
+float sdPlane(vec3 p, vec3 n, float offset) {
+    return dot(p, n) - offset;
+}"""),
+            lambda p, normal, offset: _dot(p, normal) - offset,
+            ("normal", "offset"),
+        ),
+        prepare=_normalize_arg("normal"),
+    ),
+    Entry(
+        "capsule", 3, "primitive",
+        (Param("a", VEC3, "one end of the axis"), Param("b", VEC3, "the other end"), Param("r", NUMBER, "radius", constraint=NONNEG)),
+        "The segment a-b inflated by r: a cylinder with hemispherical caps.",
+        "capsule((0, -0.2, 0), (0, 0.2, 0), 0.1)",
+        primitive=Mapping(
+            GlslFunction("sdCapsule", """// Capsule: the segment a-b inflated by r. Exact.
+float sdCapsule(vec3 p, vec3 a, vec3 b, float r) {
+    vec3 pa = p - a, ba = b - a;
+    return length(pa - ba * segmentParameter(pa, ba)) - r;
+}""", (_GLSL_SEGMENT_H,)),
+            lambda p, a, b, r: _segment_distance(p, a, b) - r,
+            ("a", "b", "r"),
+        ),
+    ),
+    Entry(
+        "torus", 3, "primitive",
+        (Param("major", NUMBER, "radius of the ring's centre circle", constraint=NONNEG),
+         Param("minor", NUMBER, "radius of the tube", constraint=NONNEG)),
+        "A torus in the XZ plane around the Y axis.",
+        "torus(0.3, 0.05)",
+        primitive=Mapping(
+            GlslFunction("sdTorus", """// Torus in the XZ plane: ring radius major, tube radius minor. Exact for minor <= major.
+float sdTorus(vec3 p, float major, float minor) {
+    return length(vec2(length(p.xz) - major, p.y)) - minor;
+}"""),
+            lambda p, major, minor: np.sqrt((np.sqrt(p[..., 0] ** 2 + p[..., 2] ** 2) - major) ** 2 + p[..., 1] ** 2) - minor,
+            ("major", "minor"),
+        ),
+    ),
+    Entry(
+        "cylinder", 3, "primitive",
+        (Param("r", NUMBER, "radius", constraint=NONNEG),),
+        "An infinite cylinder of radius r along the Y axis.",
+        "cylinder(0.1)",
+        primitive=Mapping(
+            GlslFunction("sdCylinder", """// Infinite cylinder of radius r along Y. Exact.
+float sdCylinder(vec3 p, float r) {
+    return length(p.xz) - r;
+}"""),
+            lambda p, r: np.sqrt(p[..., 0] ** 2 + p[..., 2] ** 2) - r,
+            ("r",),
+        ),
+    ),
+    Entry(
+        "cylinder", 3, "primitive",
+        (Param("r", NUMBER, "radius", constraint=NONNEG),
+         Param("half_height", NUMBER, "half its length along Y", constraint=NONNEG)),
+        "A capped cylinder of radius r along Y, from -half_height to half_height.",
+        "cylinder(0.1, 0.3)",
+        primitive=Mapping(
+            GlslFunction("sdCappedCylinder", """// Cylinder of radius r along Y, capped at y = -h and y = h. Exact.
+float sdCappedCylinder(vec3 p, float r, float h) {
+    vec2 q = abs(vec2(length(p.xz), p.y)) - vec2(r, h);
+    return length(max(q, 0.0)) + min(max(q.x, q.y), 0.0);
+}"""),
+            lambda p, r, half_height: _box_distance(
+                np.stack([np.sqrt(p[..., 0] ** 2 + p[..., 2] ** 2), p[..., 1]], axis=-1), (r, half_height)
+            ),
+            ("r", "half_height"),
+        ),
+    ),
+)
+
+# Isometries and scale
+
+
+def _isometries(dim: int) -> list[Entry]:
+    vec, shape = (VEC2, SHAPE2) if dim == 2 else (VEC3, SHAPE3)
+    entries = [
+        Entry(
+            "translate", dim, "operator",
+            (Param("s", shape, "the shape"), Param("v", vec, "the offset")),
+            "The shape moved by v.",
+            "translate(circle(0.3), (0.4, 0.15))" if dim == 2 else "translate(sphere(0.2), (0, 0.2, 0))",
+            point=Mapping(
+                GlslFunction(f"pTranslate{dim}", _dims(dim, """// Translation by t: the operand is read at p - t. An isometry.
+@V pTranslate@N(@V p, @V t) {
+    return p - t;
+}""")),
+                lambda p, v: p - _arr(v),
+                ("v",),
+            ),
+        ),
+        Entry(
+            "mirror", dim, "operator",
+            (Param("s", shape, "the shape"), Param("normal", vec, "normal of the mirror line/plane through the origin", constraint=NONZERO)),
+            "The shape reflected across the line (2D) or plane (3D) through the origin with that normal.",
+            "mirror(circle(0.1), (1, 0))" if dim == 2 else "mirror(sphere(0.1), (1, 0, 0))",
+            point=Mapping(
+                GlslFunction(f"pMirror{dim}", _dims(dim, """// Reflection across the line/plane through the origin with unit normal n. An isometry.
+@V pMirror@N(@V p, @V n) {
+    return p - 2.0 * dot(p, n) * n;
+}""")),
+                lambda p, normal: p - 2.0 * _dot(p, normal)[..., None] * _arr(normal),
+                ("normal",),
+            ),
+            prepare=_normalize_arg("normal"),
+        ),
+        Entry(
+            "scale", dim, "operator",
+            (Param("s", shape, "the shape"), Param("k", NUMBER, "the scale factor (negative also mirrors through the origin)", constraint=NONZERO)),
+            "The shape scaled uniformly by k, with the distance correction f(p/k)*|k|.",
+            "scale(circle(0.1), 2)" if dim == 2 else "scale(sphere(0.1), 2)",
+            point=Mapping(
+                GlslFunction(f"pScale{dim}", _dims(dim, """// Uniform scale by k: the operand is read at p / k.
+@V pScale@N(@V p, float k) {
+    return p / k;
+}""")),
+                lambda p, k: p / k,
+                ("k",),
+            ),
+            distance=Mapping(
+                GlslFunction("dScale", """// Distance correction of a uniform scale: distances grow by |k|. Keeps exactness.
+float dScale(float d, float k) {
+    return d * abs(k);
+}"""),
+                lambda d, p, k: d * abs(k),
+                ("k",),
+            ),
+        ),
+        Entry(
+            "repeat", dim, "operator",
+            (Param("s", shape, "the shape, best inside one cell around the origin"),
+             Param("period", SIZE2 if dim == 2 else SIZE3, "the cell size (a number, or one per axis)", constraint=POSITIVE)),
+            "Infinite repetition of the shape on a grid of cells of the given size.",
+            "repeat(circle(0.1), 0.5)" if dim == 2 else "repeat(sphere(0.1), 0.5)",
+            point=Mapping(
+                GlslFunction(f"pRepeat{dim}", _dims(dim, """// Infinite repetition with cell size c: the point folded into the cell around the origin.
+// Exact while the operand stays inside its cell.
+@V pRepeat@N(@V p, @V c) {
+    return p - c * round(p / c);
+}""")),
+                lambda p, period: p - _arr(period) * np.round(p / _arr(period)),
+                ("period",),
+            ),
+            prepare=_prepare_period(dim),
+        ),
+    ]
+    return entries
+
+
+_add(*_isometries(2), *_isometries(3))
+
+_add(
+    Entry(
+        "rotate", 2, "operator",
+        (Param("s", SHAPE2, "the shape"), Param("angle", NUMBER, "angle in radians, counter-clockwise")),
+        "The 2D shape rotated counter-clockwise by angle about the origin.",
+        "rotate(rect(0.3), pi/4)",
+        point=Mapping(
+            GlslFunction("pRotate", """// Counter-clockwise rotation by a: the operand is read at R(-a) p. An isometry.
+vec2 pRotate(vec2 p, float a) {
+    float c = cos(a), s = sin(a);
+    return vec2(c * p.x + s * p.y, -s * p.x + c * p.y);
+}"""),
+            lambda p, angle: np.stack(_rotate_pair(p[..., 0], p[..., 1], angle), axis=-1),
+            ("angle",),
+        ),
+    ),
+    Entry(
+        "mirror", 2, "operator",
+        (Param("s", SHAPE2, "the shape"), Param("a", VEC2, "a point of the mirror line"), Param("b", VEC2, "another point of the mirror line")),
+        "The 2D shape reflected across the line through a and b.",
+        "mirror(circle(0.1), (0, 0.5), (1, 0.5))",
+        point=Mapping(
+            GlslFunction("pMirrorLine", """// Reflection across the line through a with unit normal n. An isometry.
+vec2 pMirrorLine(vec2 p, vec2 a, vec2 n) {
+    vec2 q = p - a;
+    return p - 2.0 * dot(q, n) * n;
+}"""),
+            lambda p, a, normal: p - 2.0 * _dot(p - _arr(a), normal)[..., None] * _arr(normal),
+            ("a", "normal"),
+        ),
+        prepare=_prepare_mirror_line,
+        distinct=(Distinct("a", "b", "a mirror line needs two distinct points a and b"),),
+    ),
+)
+
+
+def _rotation(name: str, i: int, j: int) -> Entry:
+    axes = "xyz"
+    first, second = axes[i].upper(), axes[j].upper()
+    u, v = f"p.{axes[i]}", f"p.{axes[j]}"
+    components = {i: f"c * {u} + s * {v}", j: f"-s * {u} + c * {v}"}
+    others = [k for k in range(3) if k not in (i, j)][0]
+    components[others] = f"p.{axes[others]}"
+    body = ", ".join(components[k] for k in range(3))
+    return Entry(
+        name, 3, "operator",
+        (Param("s", SHAPE3, "the shape"), Param("angle", NUMBER, f"angle in radians, from +{first} towards +{second}")),
+        f"The shape rotated by angle in the {first}{second} plane, from +{first} towards +{second}.",
+        f"{name}(box(0.3), pi/4)",
+        point=Mapping(
+            GlslFunction(f"p{name[0].upper()}{name[1:]}", f"""// Rotation in the {first}{second} plane by a, from +{first} towards +{second}: the operand is read at R(-a) p. An isometry.
+vec3 p{name[0].upper()}{name[1:]}(vec3 p, float a) {{
+    float c = cos(a), s = sin(a);
+    return vec3({body});
+}}"""),
+            lambda p, angle, i=i, j=j: _with_columns(p, i, j, *_rotate_pair(p[..., i], p[..., j], angle)),
+            ("angle",),
+        ),
+    )
+
+
+_add(_rotation("rotXY", 0, 1), _rotation("rotYZ", 1, 2), _rotation("rotXZ", 0, 2))
+
+# Combinators
+
+
+def _combinators(dim: int) -> list[Entry]:
+    shapes = SHAPES2 if dim == 2 else SHAPES3
+    example_shapes = "circle(0.3), translate(circle(0.2), (0.3, 0))" if dim == 2 else "sphere(0.3), translate(box(0.2), (0.3, 0, 0))"
+    smooth_k = Param("k", NUMBER, "the blend radius", default=0.1, constraint=POSITIVE, named_only=True)
+    return [
+        Entry(
+            "union", dim, "combinator",
+            (Param("shapes", shapes, "the shapes"),),
+            "Everything inside any of the shapes: min of the distances.",
+            f"union({example_shapes})",
+            combine=Mapping(
+                GlslFunction("opUnion", """// Union: min of the distances. Exact outside, a bound inside.
+float opUnion(float a, float b) {
+    return min(a, b);
+}"""),
+                lambda a, b: np.minimum(a, b),
+            ),
+            pick_first=("{a} <= {b}", lambda a, b: a <= b),
+        ),
+        Entry(
+            "intersect", dim, "combinator",
+            (Param("shapes", shapes, "the shapes"),),
+            "What is inside all of the shapes: max of the distances.",
+            f"intersect({example_shapes})",
+            combine=Mapping(
+                GlslFunction("opIntersect", """// Intersection: max of the distances. Exact inside, a bound outside.
+float opIntersect(float a, float b) {
+    return max(a, b);
+}"""),
+                lambda a, b: np.maximum(a, b),
+            ),
+            pick_first=("{a} >= {b}", lambda a, b: a >= b),
+        ),
+        Entry(
+            "subtract", dim, "combinator",
+            (Param("shapes", shapes, "the shape to cut from, then the shapes cut away", minimum_count=2),),
+            "The first shape minus the others: max(a, -b).",
+            f"subtract({example_shapes})",
+            combine=Mapping(
+                GlslFunction("opSubtract", """// Subtraction a minus b: max(a, -b). A bound.
+float opSubtract(float a, float b) {
+    return max(a, -b);
+}"""),
+                lambda a, b: np.maximum(a, -b),
+            ),
+            pick_first=("{a} >= -{b}", lambda a, b: a >= -b),
+        ),
+        Entry(
+            "smooth_union", dim, "combinator",
+            (Param("shapes", shapes, "the shapes"), smooth_k),
+            "Union with a smooth fillet of radius k (polynomial smooth min).",
+            f"smooth_union({example_shapes}, k: 0.1)",
+            combine=Mapping(
+                GlslFunction("opSmoothUnion", """// Smooth union with blend radius k (quadratic polynomial smooth min). A bound.
+float opSmoothUnion(float a, float b, float k) {
+    float h = max(k - abs(a - b), 0.0) / k;
+    return min(a, b) - h * h * k * 0.25;
+}"""),
+                lambda a, b, k: np.minimum(a, b) - (np.maximum(k - np.abs(a - b), 0.0) / k) ** 2 * k * 0.25,
+                ("k",),
+            ),
+            pick_first=("{a} <= {b}", lambda a, b: a <= b),
+        ),
+        Entry(
+            "smooth_intersect", dim, "combinator",
+            (Param("shapes", shapes, "the shapes"), smooth_k),
+            "Intersection with a smooth edge of radius k (polynomial smooth max).",
+            f"smooth_intersect({example_shapes}, k: 0.1)",
+            combine=Mapping(
+                GlslFunction("opSmoothIntersect", """// Smooth intersection with blend radius k (quadratic polynomial smooth max). A bound.
+float opSmoothIntersect(float a, float b, float k) {
+    float h = max(k - abs(a - b), 0.0) / k;
+    return max(a, b) + h * h * k * 0.25;
+}"""),
+                lambda a, b, k: np.maximum(a, b) + (np.maximum(k - np.abs(a - b), 0.0) / k) ** 2 * k * 0.25,
+                ("k",),
+            ),
+            pick_first=("{a} >= {b}", lambda a, b: a >= b),
+        ),
+        Entry(
+            "smooth_subtract", dim, "combinator",
+            (Param("shapes", shapes, "the shape to cut from, then the shapes cut away", minimum_count=2), smooth_k),
+            "The first shape minus the others with a smooth edge of radius k.",
+            f"smooth_subtract({example_shapes}, k: 0.1)",
+            combine=Mapping(
+                GlslFunction("opSmoothSubtract", """// Smooth subtraction a minus b with blend radius k: smooth max of a and -b. A bound.
+float opSmoothSubtract(float a, float b, float k) {
+    float h = max(k - abs(a + b), 0.0) / k;
+    return max(a, -b) + h * h * k * 0.25;
+}"""),
+                lambda a, b, k: np.maximum(a, -b) + (np.maximum(k - np.abs(a + b), 0.0) / k) ** 2 * k * 0.25,
+                ("k",),
+            ),
+            pick_first=("{a} >= -{b}", lambda a, b: a >= -b),
+        ),
+    ]
+
+
+_add(*_combinators(2), *_combinators(3))
+
+# Distance operators
+
+
+def _distance_operators(dim: int) -> list[Entry]:
+    shape = SHAPE2 if dim == 2 else SHAPE3
+    base = "circle(0.2)" if dim == 2 else "sphere(0.2)"
+    return [
+        Entry(
+            "invert", dim, "operator",
+            (Param("s", shape, "the shape"),),
+            "Inside and outside swapped: -f (the thesis's inversion).",
+            f"invert({base})",
+            distance=Mapping(
+                GlslFunction("dInvert", """// Inversion: inside and outside swap. Exact where the operand is.
+float dInvert(float d) {
+    return -d;
+}"""),
+                lambda d, p: -d,
+            ),
+        ),
+        Entry(
+            "inflate", dim, "operator",
+            (Param("s", shape, "the shape"), Param("r", NUMBER, "how far the surface moves out (negative: in)")),
+            "The shape grown by r with rounded edges: f - r.",
+            f"inflate({'rect(0.2)' if dim == 2 else 'box(0.2)'}, 0.05)",
+            distance=Mapping(
+                GlslFunction("dInflate", """// Inflation by r: the surface moves out by r. Exact outside where the operand is.
+float dInflate(float d, float r) {
+    return d - r;
+}"""),
+                lambda d, p, r: d - r,
+                ("r",),
+            ),
+        ),
+        Entry(
+            "onion", dim, "operator",
+            (Param("s", shape, "the shape"), Param("thickness", NUMBER, "half the thickness of the shell", constraint=NONNEG)),
+            "A shell of the given half-thickness around the shape's surface: |f| - thickness.",
+            f"onion({base}, 0.01)",
+            distance=Mapping(
+                GlslFunction("dOnion", """// Onion: a shell of half-thickness t around the surface. Exact outside where the operand is exact.
+float dOnion(float d, float t) {
+    return abs(d) - t;
+}"""),
+                lambda d, p, thickness: np.abs(d) - thickness,
+                ("thickness",),
+            ),
+        ),
+    ]
+
+
+_add(*_distance_operators(2), *_distance_operators(3))
+
+# 2D -> 3D operators and twist
+
+_add(
+    Entry(
+        "revolve", 3, "operator",
+        (Param("s", SHAPE2, "the 2D profile, in (distance from the Y axis, height)"),
+         Param("offset", NUMBER, "distance of the profile's origin from the axis", default=0.0)),
+        "The 2D shape revolved around the Y axis: f2((length(p.xz) - offset, p.y)).",
+        "revolve(circle(0.05), 0.3)",
+        point=Mapping(
+            GlslFunction("pRevolve", """// Revolution around Y: the 2D operand is read at (distance from the axis - offset, height).
+// Keeps the operand's exactness.
+vec2 pRevolve(vec3 p, float offset) {
+    return vec2(length(p.xz) - offset, p.y);
+}"""),
+            lambda p, offset: np.stack([np.sqrt(p[..., 0] ** 2 + p[..., 2] ** 2) - offset, p[..., 1]], axis=-1),
+            ("offset",),
+        ),
+    ),
+    Entry(
+        "extrude", 3, "operator",
+        (Param("s", SHAPE2, "the 2D shape, in the XY plane"),),
+        "The 2D shape extruded infinitely along Z.",
+        "extrude(circle(0.1))",
+        point=Mapping(
+            GlslFunction("pExtrude", """// Extrusion along Z: the 2D operand is read at p.xy.
+vec2 pExtrude(vec3 p) {
+    return p.xy;
+}"""),
+            lambda p: p[..., :2],
+        ),
+    ),
+    Entry(
+        "extrude", 3, "operator",
+        (Param("s", SHAPE2, "the 2D shape, in the XY plane"), Param("half_height", NUMBER, "half the depth along Z", constraint=NONNEG)),
+        "The 2D shape extruded along Z from -half_height to half_height.",
+        "extrude(rect((0.2, 0.05)), 0.1)",
+        point=Mapping(
+            GlslFunction("pExtrude", """// Extrusion along Z: the 2D operand is read at p.xy.
+vec2 pExtrude(vec3 p) {
+    return p.xy;
+}"""),
+            lambda p: p[..., :2],
+        ),
+        distance=Mapping(
+            GlslFunction("dExtrude", """// Finite extrusion: caps the 2D distance d at |z| = h. Exact where the operand is.
+float dExtrude(float d, vec3 p, float h) {
+    vec2 w = vec2(d, abs(p.z) - h);
+    return min(max(w.x, w.y), 0.0) + length(max(w, 0.0));
+}"""),
+            lambda d, p, half_height: _capped(d, np.abs(p[..., 2]) - half_height),
+            ("half_height",),
+            with_point=True,
+        ),
+    ),
+    Entry(
+        "twist", 3, "operator",
+        (Param("s", SHAPE3, "the shape"), Param("k", NUMBER, "turn rate in radians per unit of height")),
+        "The shape twisted about Y: the cross-section at height y turned by k*y from +X towards +Z.",
+        "twist(box(0.2), 10)",
+        point=Mapping(
+            GlslFunction("pTwist", """// Twist about Y: the section at height y is turned by k*y from +X towards +Z.
+// Not an isometry: distances can be overestimated (see the analysis).
+vec3 pTwist(vec3 p, float k) {
+    float a = k * p.y;
+    float c = cos(a), s = sin(a);
+    return vec3(c * p.x + s * p.z, p.y, -s * p.x + c * p.z);
+}"""),
+            lambda p, k: _with_columns(p, 0, 2, *_rotate_pair(p[..., 0], p[..., 2], k * p[..., 1])),
+            ("k",),
+        ),
+    ),
+)
+
+
+def _deform_point(dim: int) -> Callable[[dict, str], Mapping]:
+    from .expr import vec_glsl
+
+    def build(args: dict, name: str) -> Mapping:
+        mapping: Vec = args["map"]
+        vec = _vec_type(dim)
+        source = f"""// Deformation: the operand is read at the user's map of the point. Not exact in general.
+{vec} {name}({vec} p) {{
+    return {vec_glsl(mapping, point="p")};
+}}"""
+        def reference(p: np.ndarray, time: float = 0.0) -> np.ndarray:
+            components = mapping.evaluate(time, p)
+            return np.stack([np.broadcast_to(np.asarray(c, dtype=np.float64), p.shape[:-1]) for c in components], axis=-1)
+
+        return Mapping(GlslFunction(name, source), reference)
+
+    return build
+
+
+def _deforms() -> list[Entry]:
+    return [
+        Entry(
+            "deform", dim, "operator",
+            (Param("s", SHAPE2 if dim == 2 else SHAPE3, "the shape"),
+             Param("map", MAP2 if dim == 2 else MAP3, "a vector expression in the point's coordinates " + ("x, y" if dim == 2 else "x, y, z"))),
+            "The shape read at an arbitrary warp of the point, given as an expression in its coordinates.",
+            "deform(circle(0.1), (x * cos(y * pi), y * sin(y * pi)))" if dim == 2 else "deform(sphere(0.2), (x, y + 0.1 * sin(10 * x), z))",
+            custom_point=_deform_point(dim),
+        )
+        for dim in (2, 3)
+    ]
+
+
+_add(*_deforms())
+
+
+# --- lookups -------------------------------------------------------------------------------------
+
+CATALOGUE: dict[str, tuple[Entry, ...]] = {}
+for _entry in ENTRIES:
+    CATALOGUE[_entry.name] = CATALOGUE.get(_entry.name, ()) + (_entry,)
+
+
+def variants(name: str) -> tuple[Entry, ...]:
+    return CATALOGUE.get(name, ())
+
+
+def names() -> list[str]:
+    return sorted(CATALOGUE)

@@ -1,0 +1,552 @@
+"""Checking: syntax tree -> typed scene IR (:mod:`sdflang.scene`).
+
+The checker resolves names (let bindings, constants, the catalogue, math functions),
+types every expression (number, vec2, vec3, shape2, shape3), folds constants, binds
+call arguments to a catalogue variant, validates argument values, and inlines let
+bindings. It reports every independent error of a file in one run: an expression
+with an error checks to :data:`INVALID`, which silences errors that would only
+follow from it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Optional, Union
+
+from . import catalogue as cat
+from . import syntax as sx
+from .catalogue import Entry, Param
+from .diagnostics import CompileError, DiagnosticSink, did_you_mean
+from .expr import FUNCTIONS, Const, Coord, Expr, FoldError, Op, Time, Vec, apply, uses_time_value
+from .scene import Material, Scene, SceneNode, ShapeNode, walk
+from .source import Span
+
+MAX_NESTING = 200
+FLOAT32_MAX = 3.4028234663852886e38
+MAX_MATERIAL_ID = 1 << 24  # ids travel as GLSL floats; larger integers are not exact
+
+CONSTANTS = {"pi": Const(math.pi), "tau": Const(2 * math.pi), "time": Time()}
+COORDINATES = ("x", "y", "z")
+KEYWORDS = ("let", "id", "material", "light", "camera", "marcher")
+
+
+class _Invalid:
+    """The value of an expression that had an error (already reported)."""
+
+    def __repr__(self) -> str:
+        return "INVALID"
+
+
+INVALID = _Invalid()
+
+Value = Union[Expr, Vec, ShapeNode, Material, _Invalid]
+
+
+def type_name(value) -> str:
+    if isinstance(value, (Const, Time, Coord, Op)):
+        return "number"
+    if isinstance(value, Vec):
+        return f"vec{value.dim}"
+    if isinstance(value, (ShapeNode, Material)):
+        return f"{value.dim}D shape"
+    return "invalid"
+
+
+def _is_number(value) -> bool:
+    return isinstance(value, (Const, Time, Coord, Op))
+
+
+def _is_shape(value) -> bool:
+    return isinstance(value, (ShapeNode, Material))
+
+
+def _shape_label(node: SceneNode) -> str:
+    name = node.entry.name if isinstance(node, ShapeNode) else "tagged shape"
+    return f"{name} at {node.span.line}:{node.span.column}"
+
+
+@dataclass
+class _Binding:
+    value: Value
+    span: Span
+    used: bool = False
+
+
+@dataclass
+class _Bound:
+    """A call's arguments matched to one variant's parameters."""
+
+    entry: Entry
+    values: dict  # param name -> value (list of shapes for variadic parameters)
+    spans: dict  # param name -> span of the argument (or of the call for defaults)
+
+
+class Checker:
+    def __init__(self, module: sx.Module, sink: Optional[DiagnosticSink] = None):
+        self.module = module
+        self.sink = sink or DiagnosticSink()
+        self.bindings: dict[str, _Binding] = {}
+        self.coordinates: dict[str, Coord] = {}
+        # Named materials (``shape @ NAME``); the material statement fills this.
+        self.materials: dict[str, int] = {}
+        self.later_lets = {}
+        for statement in module.statements:
+            if isinstance(statement, sx.Let):
+                self.later_lets.setdefault(statement.name, statement)
+
+    # --- statements -------------------------------------------------------------------
+
+    def check(self) -> Scene:
+        scenes: list[tuple[Value, sx.SceneStatement]] = []
+        for statement in self.module.statements:
+            if isinstance(statement, sx.Let):
+                self._let(statement)
+            else:
+                scenes.append((self.expression(statement.expression, 0), statement))
+        root = self._scene_root(scenes)
+        for name, binding in self.bindings.items():
+            if not binding.used:
+                self.sink.warning(f"'{name}' is bound but never used", binding.span)
+        self.sink.raise_if_errors()
+        assert root is not None
+        uses_time = any(
+            isinstance(node, ShapeNode) and any(uses_time_value(v) for _, v in node.prepared)
+            for node in walk(root)
+        )
+        return Scene(root, self.module.source, tuple(self.sink.items), uses_time)
+
+    def _let(self, statement: sx.Let) -> None:
+        name = statement.name
+        value = self.expression(statement.value, 0)
+        if name in KEYWORDS:
+            self.sink.error(f"'{name}' is a keyword and cannot be bound", statement.name_span)
+        elif name in CONSTANTS or name in COORDINATES:
+            self.sink.error(f"'{name}' is a built-in name and cannot be rebound", statement.name_span)
+        elif name in cat.CATALOGUE or name in FUNCTIONS:
+            self.sink.error(f"'{name}' names a built-in function and cannot be rebound", statement.name_span)
+        elif name in self.bindings:
+            first = self.bindings[name].span
+            self.sink.error(f"'{name}' is already bound (at line {first.line}); names cannot be rebound", statement.name_span)
+        else:
+            self.bindings[name] = _Binding(value, statement.name_span)
+
+    def _scene_root(self, scenes) -> Optional[SceneNode]:
+        if not scenes:
+            lines = self.module.source.text.splitlines() or [""]
+            self.sink.error(
+                "the file has no scene: it needs one shape expression, e.g. sphere(0.2)",
+                Span.point(max(len(lines), 1), len(lines[-1]) + 1 if lines else 1),
+            )
+            return None
+        first_value, first_statement = scenes[0]
+        for _, extra in scenes[1:]:
+            self.sink.error(
+                f"a file has exactly one scene expression; the first is at line {first_statement.span.line} "
+                "(combine shapes with union(...))",
+                extra.span,
+            )
+        if first_value is INVALID:
+            return None
+        if not _is_shape(first_value):
+            self.sink.error(f"the scene must be a shape, not a {type_name(first_value)}", first_statement.span)
+            return None
+        return first_value
+
+    # --- expressions -----------------------------------------------------------------
+
+    def expression(self, node: sx.Expression, depth: int) -> Value:
+        if depth > MAX_NESTING:
+            self.sink.error(f"expression nested too deeply (more than {MAX_NESTING} levels)", node.span)
+            raise CompileError(self.sink.items)
+        method = getattr(self, "_" + type(node).__name__)
+        return method(node, depth + 1)
+
+    def _Number(self, node: sx.Number, depth: int) -> Value:
+        if not math.isfinite(node.value) or abs(node.value) > FLOAT32_MAX:
+            self.sink.error(f"number {node.text} is out of range for 32-bit floats", node.span)
+            return INVALID
+        return Const(node.value)
+
+    def _Name(self, node: sx.Name, depth: int) -> Value:
+        name = node.name
+        if name in self.coordinates:
+            return self.coordinates[name]
+        if name in CONSTANTS:
+            return CONSTANTS[name]
+        if name in self.bindings:
+            binding = self.bindings[name]
+            binding.used = True
+            return binding.value
+        if name in self.later_lets:
+            later = self.later_lets[name]
+            self.sink.error(f"'{name}' is used before its binding (at line {later.name_span.line})", node.span)
+            return INVALID
+        if name in COORDINATES:
+            self.sink.error(f"the coordinate '{name}' exists only inside the map of deform(...)", node.span)
+            return INVALID
+        if name in cat.CATALOGUE or name in FUNCTIONS:
+            self.sink.error(f"'{name}' is a function; call it, e.g. {name}(...)", node.span)
+            return INVALID
+        candidates = [*self.bindings, *CONSTANTS, *self.coordinates]
+        self.sink.error(f"unknown name '{name}'" + did_you_mean(name, candidates), node.span)
+        return INVALID
+
+    def _VectorLiteral(self, node: sx.VectorLiteral, depth: int) -> Value:
+        items = [self.expression(item, depth) for item in node.items]
+        if any(item is INVALID for item in items):
+            return INVALID
+        for item, syntax_item in zip(items, node.items):
+            if not _is_number(item):
+                self.sink.error(f"vector components must be numbers, not a {type_name(item)}", syntax_item.span)
+                return INVALID
+        if len(items) not in (2, 3):
+            self.sink.error(f"vectors have 2 or 3 components, not {len(items)}", node.span)
+            return INVALID
+        return Vec(tuple(items))
+
+    def _Unary(self, node: sx.Unary, depth: int) -> Value:
+        operand = self.expression(node.operand, depth)
+        if operand is INVALID or node.op == "+":
+            if node.op == "+" and _is_shape(operand):
+                return self._arithmetic_on_shape(node)
+            return operand
+        if _is_number(operand):
+            return self._fold(lambda: apply("neg", operand), node.span)
+        if isinstance(operand, Vec):
+            return self._fold(lambda: Vec(tuple(apply("neg", i) for i in operand.items)), node.span)
+        return self._arithmetic_on_shape(node)
+
+    def _arithmetic_on_shape(self, node) -> Value:
+        hint = {"+": "union(a, b)", "-": "subtract(a, b) or invert(s)"}.get(getattr(node, "op", ""), "")
+        message = "arithmetic on shapes is not defined"
+        if hint:
+            message += f"; did you mean {hint}?"
+        self.sink.error(message, node.span)
+        return INVALID
+
+    def _Binary(self, node: sx.Binary, depth: int) -> Value:
+        left = self.expression(node.left, depth)
+        right = self.expression(node.right, depth)
+        if left is INVALID or right is INVALID:
+            return INVALID
+        if _is_shape(left) or _is_shape(right):
+            return self._arithmetic_on_shape(node)
+        op = node.op
+        if _is_number(left) and _is_number(right):
+            return self._fold(lambda: apply(op, left, right), node.span)
+        if isinstance(left, Vec) and isinstance(right, Vec):
+            if left.dim != right.dim:
+                self.sink.error(f"cannot combine a vec{left.dim} and a vec{right.dim} with '{op}'", node.span)
+                return INVALID
+            return self._fold(lambda: Vec(tuple(apply(op, a, b) for a, b in zip(left.items, right.items))), node.span)
+        if isinstance(left, Vec) and op in "*/":
+            return self._fold(lambda: Vec(tuple(apply(op, a, right) for a in left.items)), node.span)
+        if isinstance(right, Vec) and op == "*":
+            return self._fold(lambda: Vec(tuple(apply(op, left, b) for b in right.items)), node.span)
+        self.sink.error(f"cannot apply '{op}' to a {type_name(left)} and a {type_name(right)}", node.span)
+        return INVALID
+
+    def _fold(self, build, span: Span) -> Value:
+        try:
+            value = build()
+        except FoldError as error:
+            self.sink.error(str(error), span)
+            return INVALID
+        values = value.items if isinstance(value, Vec) else (value,)
+        for item in values:
+            if isinstance(item, Const) and abs(item.value) > FLOAT32_MAX:
+                self.sink.error("the result is out of range for 32-bit floats", span)
+                return INVALID
+        return value
+
+    def _TagId(self, node: sx.TagId, depth: int) -> Value:
+        shape = self.expression(node.shape, depth)
+        material = self.expression(node.material_id, depth)
+        material_id = self._material_id(material, node.material_id.span)
+        if shape is INVALID or material_id is None:
+            return INVALID
+        if not _is_shape(shape):
+            self.sink.error(f"'@ id' tags a shape, not a {type_name(shape)}", node.shape.span)
+            return INVALID
+        return Material(shape, material_id, None, node.span)
+
+    def _material_id(self, value: Value, span: Span) -> Optional[int]:
+        if value is INVALID:
+            return None
+        if not isinstance(value, Const):
+            what = "a constant number" if _is_number(value) else f"a number, not a {type_name(value)}"
+            self.sink.error(f"a material id must be {what}", span)
+            return None
+        if not value.value.is_integer() or value.value < 0:
+            self.sink.error(f"a material id must be an integer >= 0, got {value.value:g}", span)
+            return None
+        if value.value >= MAX_MATERIAL_ID:
+            self.sink.error(f"a material id must be below {MAX_MATERIAL_ID}", span)
+            return None
+        return int(value.value)
+
+    def _TagMaterial(self, node: sx.TagMaterial, depth: int) -> Value:
+        shape = self.expression(node.shape, depth)
+        if node.material not in self.materials:
+            self.sink.error(
+                f"unknown material '{node.material}'" + did_you_mean(node.material, self.materials), node.material_span
+            )
+            return INVALID
+        if shape is INVALID:
+            return INVALID
+        if not _is_shape(shape):
+            self.sink.error(f"'@ {node.material}' tags a shape, not a {type_name(shape)}", node.shape.span)
+            return INVALID
+        return Material(shape, self.materials[node.material], node.material, node.span)
+
+    # --- calls -------------------------------------------------------------------------
+
+    def _Call(self, node: sx.Call, depth: int) -> Value:
+        name = node.callee
+        if name in FUNCTIONS:
+            return self._math_call(node, depth)
+        entries = cat.variants(name)
+        if not entries:
+            if name in self.bindings or name in CONSTANTS:
+                self.sink.error(f"'{name}' is not a function", node.callee_span)
+            else:
+                self.sink.error(
+                    f"unknown function '{name}'" + did_you_mean(name, [*cat.CATALOGUE, *FUNCTIONS]), node.callee_span
+                )
+            for argument in node.arguments:
+                self.expression(argument.value, depth)
+            return INVALID
+        return self._catalogue_call(node, entries, depth)
+
+    def _math_call(self, node: sx.Call, depth: int) -> Value:
+        function = FUNCTIONS[node.callee]
+        values = [self.expression(a.value, depth) for a in node.arguments]
+        named = [a for a in node.arguments if a.name is not None]
+        if named:
+            self.sink.error(f"{node.callee}() takes positional arguments only", named[0].span)
+            return INVALID
+        if len(values) not in function.arities:
+            counts = " or ".join(str(n) for n in function.arities)
+            self.sink.error(f"{node.callee}() takes {counts} argument{'s' if function.arities != (1,) else ''}, got {len(values)}", node.span)
+            return INVALID
+        if any(v is INVALID for v in values):
+            return INVALID
+        for value, argument in zip(values, node.arguments):
+            if not _is_number(value):
+                self.sink.error(f"{node.callee}() works on numbers, not on a {type_name(value)}", argument.span)
+                return INVALID
+        return self._fold(lambda: apply(node.callee, *values), node.span)
+
+    def _catalogue_call(self, node: sx.Call, entries: tuple[Entry, ...], depth: int) -> Value:
+        map_names = {p.name for e in entries for p in e.params if p.type in cat.MAP_TYPES}
+        map_positions = {i for e in entries for i, p in enumerate(e.params) if p.type in cat.MAP_TYPES}
+
+        def is_map(index: int, argument: sx.Argument) -> bool:
+            return argument.name in map_names if argument.name else index in map_positions
+
+        values: list[Value] = [INVALID] * len(node.arguments)
+        for index, argument in enumerate(node.arguments):
+            if not is_map(index, argument):
+                values[index] = self.expression(argument.value, depth)
+        shape_dims = [v.dim for v in values if _is_shape(v)]
+        for index, argument in enumerate(node.arguments):
+            if is_map(index, argument):
+                values[index] = self._map_expression(argument.value, shape_dims[0] if shape_dims else 3, depth)
+
+        if any(v is INVALID for v in values):
+            return INVALID
+        seen_names: set[str] = set()
+        for argument in node.arguments:
+            if argument.name is not None:
+                if argument.name in seen_names:
+                    self.sink.error(f"argument '{argument.name}' is given twice", argument.span)
+                    return INVALID
+                seen_names.add(argument.name)
+
+        attempts = [self._bind(entry, node, values) for entry in entries]
+        for bound, errors in attempts:
+            if not errors:
+                return self._build(bound, node)
+        # Report the variant that came closest: fewest errors, preferring one whose arity fits.
+        signatures = sorted({entry.signature for entry in entries})
+        if len(signatures) > 1 and all(rank == 1 for _, errors in attempts for _, _, rank in errors):
+            given = len(node.arguments)
+            self.sink.error(
+                f"{node.callee}() takes {' or '.join(signatures)}; got {given} argument{'s' if given != 1 else ''}",
+                node.span,
+            )
+            return INVALID
+        first_dim = shape_dims[0] if shape_dims else None
+        _, errors = min(
+            attempts,
+            key=lambda attempt: (
+                min(rank for _, _, rank in attempt[1]),
+                attempt[0].entry.dim != first_dim,
+                len(attempt[1]),
+            ),
+        )
+        for message, span, _ in errors:
+            self.sink.error(message, span)
+        return INVALID
+
+    def _map_expression(self, node: sx.Expression, dim: int, depth: int) -> Value:
+        saved = self.coordinates
+        self.coordinates = {name: Coord(axis) for axis, name in enumerate(COORDINATES[:dim])}
+        try:
+            return self.expression(node, depth)
+        finally:
+            self.coordinates = saved
+
+    def _bind(self, entry: Entry, node: sx.Call, values: list[Value]):
+        """Match the call's arguments to one variant. Returns (bound, errors).
+
+        Each error is (message, span, rank); rank 0 is a type or value error (the
+        arity fits), rank 1 an arity or naming error.
+        """
+        errors: list[tuple[str, Span, int]] = []
+        by_name: dict[str, Value] = {}
+        spans: dict[str, Span] = {}
+        params = entry.params
+        positional_params = [p for p in params if not p.named_only]
+        positional = [(v, a) for v, a in zip(values, node.arguments) if a.name is None]
+        index = 0
+        for param in positional_params:
+            if index >= len(positional):
+                break
+            if param.type in cat.VARIADIC_TYPES:
+                by_name[param.name] = [v for v, _ in positional[index:]]
+                spans[param.name] = [a.span for _, a in positional[index:]]
+                index = len(positional)
+            else:
+                by_name[param.name] = positional[index][0]
+                spans[param.name] = positional[index][1].span
+                index += 1
+        if index < len(positional):
+            extra = positional[index][1]
+            hint = ""
+            named_only = [p.name for p in params if p.named_only]
+            if named_only:
+                hint = f"; give {', '.join(named_only)} by name, e.g. {named_only[0]}: ..."
+            errors.append((f"{entry.signature} takes at most {len(positional_params)} positional argument{'s' if len(positional_params) != 1 else ''}{hint}", extra.span, 1))
+        for value, argument in zip(values, node.arguments):
+            if argument.name is None:
+                continue
+            param = next((p for p in params if p.name == argument.name), None)
+            if param is None:
+                errors.append((f"{entry.name}() has no parameter '{argument.name}'" + did_you_mean(argument.name, [p.name for p in params]) + f" (it takes {entry.signature})", argument.span, 1))
+                continue
+            if param.name in by_name:
+                errors.append((f"argument '{param.name}' is given twice", argument.span, 1))
+                continue
+            by_name[param.name] = [value] if param.type in cat.VARIADIC_TYPES else value
+            spans[param.name] = [argument.span] if param.type in cat.VARIADIC_TYPES else argument.span
+        for param in params:
+            if param.name not in by_name:
+                if param.required:
+                    errors.append((f"{entry.name}() is missing argument '{param.name}' ({param.doc}); it takes {entry.signature}", node.span, 1))
+                else:
+                    by_name[param.name] = Const(float(param.default))
+                    spans[param.name] = node.span
+        if not errors:
+            for param in params:
+                errors.extend((m, s, 0) for m, s in self._type_errors(entry, param, by_name[param.name], spans[param.name]))
+        return _Bound(entry, by_name, spans), errors
+
+    def _type_errors(self, entry: Entry, param: Param, value, span) -> list[tuple[str, Span]]:
+        what = f"argument '{param.name}' of {entry.name}()"
+        kind = param.type
+        if kind in cat.VARIADIC_TYPES:
+            dim = cat.SHAPE_TYPES[kind]
+            if len(value) < param.minimum_count:
+                return [(f"{entry.name}() needs at least {param.minimum_count} shapes", entry_span(span))]
+            errors = []
+            for item, item_span in zip(value, span):
+                if not _is_shape(item):
+                    hint = ""
+                    named = [p.name for p in entry.params if p.named_only]
+                    if named and _is_number(item):
+                        hint = f"; give {named[0]} by name, e.g. {named[0]}: {getattr(item, 'value', 0.1):g}"
+                    errors.append((f"{entry.name}() takes shapes, not a {type_name(item)}{hint}", item_span))
+                elif item.dim != dim:
+                    others = [v for v in value if _is_shape(v) and v.dim == dim]
+                    other = f" ({_shape_label(others[0])} is {dim}D)" if others else ""
+                    errors.append((f"{entry.name}() cannot mix 2D and 3D shapes: {_shape_label(item)} is {item.dim}D{other}", item_span))
+            return errors
+        if kind in (cat.SHAPE2, cat.SHAPE3):
+            dim = cat.SHAPE_TYPES[kind]
+            if not _is_shape(value):
+                return [(f"{what} must be a {dim}D shape, not a {type_name(value)}", span)]
+            if value.dim != dim:
+                return [(f"{what} must be a {dim}D shape, but {_shape_label(value)} is {value.dim}D", span)]
+            return []
+        if kind == cat.NUMBER:
+            if not _is_number(value):
+                return [(f"{what} must be a number, not a {type_name(value)}", span)]
+            return self._value_errors(entry, param, value, span)
+        if kind in (cat.VEC2, cat.VEC3, cat.SIZE2, cat.SIZE3, cat.MAP2, cat.MAP3):
+            dim = 2 if kind in (cat.VEC2, cat.SIZE2, cat.MAP2) else 3
+            if kind in (cat.SIZE2, cat.SIZE3) and _is_number(value):
+                return self._value_errors(entry, param, value, span)
+            if not isinstance(value, Vec):
+                expected = f"a number or a vec{dim}" if kind in (cat.SIZE2, cat.SIZE3) else f"a vec{dim}"
+                return [(f"{what} must be {expected}, not a {type_name(value)}", span)]
+            if value.dim != dim:
+                shape_dims = [p for p in entry.params if p.is_shape]
+                context = f" (the shape is {dim}D)" if shape_dims else ""
+                return [(f"{what} must be a vec{dim}{context}, not a vec{value.dim}", span)]
+            return self._value_errors(entry, param, value, span)
+        raise AssertionError(f"unknown parameter type {kind}")
+
+    def _value_errors(self, entry: Entry, param: Param, value, span) -> list[tuple[str, Span]]:
+        components = value.items if isinstance(value, Vec) else (value,)
+        if not all(isinstance(c, Const) for c in components):
+            return []
+        numbers = [c.value for c in components]
+        shown = f"({', '.join(f'{n:g}' for n in numbers)})" if isinstance(value, Vec) else f"{numbers[0]:g}"
+        what = f"{entry.name}() needs {param.name}"
+        if param.constraint == cat.NONNEG and any(n < 0 for n in numbers):
+            return [(f"{what} >= 0 ({param.doc}), got {shown}", span)]
+        if param.constraint == cat.POSITIVE and any(n <= 0 for n in numbers):
+            return [(f"{what} > 0 ({param.doc}), got {shown}", span)]
+        if param.constraint == cat.NONZERO and all(n == 0 for n in numbers):
+            kind = "a nonzero vector" if isinstance(value, Vec) else "a nonzero number"
+            return [(f"{what} to be {kind} ({param.doc}), got {shown}", span)]
+        return []
+
+    def _build(self, bound: _Bound, node: sx.Call) -> Value:
+        entry = bound.entry
+        children: list[SceneNode] = []
+        arguments: dict = {}
+        for param in entry.params:
+            value = bound.values[param.name]
+            if param.type in cat.VARIADIC_TYPES:
+                children.extend(value)
+            elif param.is_shape:
+                children.append(value)
+            else:
+                if param.type in (cat.SIZE2, cat.SIZE3) and not isinstance(value, Vec):
+                    value = Vec.splat(value, 2 if param.type == cat.SIZE2 else 3)
+                arguments[param.name] = value
+        for distinct in entry.distinct:
+            a, b = arguments[distinct.first], arguments[distinct.second]
+            if isinstance(a, Vec) and isinstance(b, Vec) and a.is_constant and b.is_constant and a.values() == b.values():
+                self.sink.error(distinct.message, bound.spans[distinct.second])
+                return INVALID
+        try:
+            prepared = entry.prepare(dict(arguments))
+        except FoldError as error:
+            self.sink.error(f"invalid arguments to {entry.name}(): {error}", node.span)
+            return INVALID
+        return ShapeNode(entry, tuple(arguments.items()), tuple(prepared.items()), tuple(children), node.span)
+
+
+def entry_span(span) -> Span:
+    if isinstance(span, list):
+        return span[0].to(span[-1]) if span else Span(1, 1, 1, 2)
+    return span
+
+
+def check(module: sx.Module, sink: Optional[DiagnosticSink] = None) -> Scene:
+    """Check a parsed module; raise :class:`CompileError` listing every error found."""
+    return Checker(module, sink).check()

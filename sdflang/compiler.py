@@ -1,0 +1,77 @@
+"""The pipeline: text -> parse -> check -> generate GLSL, as one call.
+
+Stages are separate and data flows one way: :func:`sdflang.parse.parse_source`
+gives a syntax tree, :func:`sdflang.check.check` the scene IR, and a target's
+generator the GLSL. Targets are registered in :data:`TARGETS`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+from . import __version__
+from .check import check
+from .diagnostics import CompileError, Diagnostic
+from .emit_sdf import emit_scene_functions
+from .parse import parse_source
+from .scene import Scene
+from .source import SourceFile
+from .source_map import SourceMap
+from .template_loader import render
+
+
+@dataclass(frozen=True)
+class CompileResult:
+    glsl: str
+    diagnostics: tuple[Diagnostic, ...]
+    scene: Scene
+    source_map: SourceMap
+
+
+def analyse(source: SourceFile) -> Scene:
+    """Parse and check; raise :class:`CompileError` with every diagnostic on bad input."""
+    try:
+        return check(parse_source(source))
+    except RecursionError:
+        raise CompileError(
+            [Diagnostic("error", "the scene is nested too deeply to compile", _first_span(source))]
+        ) from None
+
+
+def _first_span(source: SourceFile):
+    from .source import Span
+
+    return Span(1, 1, 1, 2)
+
+
+def generate_sdf(scene: Scene) -> str:
+    """The ``sdf`` target: ``sceneSDF`` and the helpers it needs, nothing else."""
+    helpers, functions = emit_scene_functions(scene)
+    return render(
+        "sdf.glsl.j2",
+        version=__version__,
+        filename=scene.source.filename,
+        dim=scene.dim,
+        exactness="",
+        uses_time=scene.uses_time,
+        helpers=helpers.sources(),
+        functions=[f.text() for f in functions],
+    )
+
+
+TARGETS: dict[str, Callable[[Scene], str]] = {"sdf": generate_sdf}
+DEFAULT_TARGET = "sdf"
+
+
+def compile_source(source: SourceFile, target: str = DEFAULT_TARGET) -> CompileResult:
+    if target not in TARGETS:
+        raise ValueError(f"unknown target {target!r}; targets: {', '.join(sorted(TARGETS))}")
+    scene = analyse(source)
+    glsl = TARGETS[target](scene)
+    return CompileResult(glsl, scene.diagnostics, scene, SourceMap.from_glsl(glsl))
+
+
+def compile(text: str, target: str = DEFAULT_TARGET, filename: str = "<input>") -> CompileResult:
+    """Compile scene text to GLSL. Raises :class:`CompileError` (with ``.diagnostics``) on bad input."""
+    return compile_source(SourceFile(text, filename), target)

@@ -1,0 +1,191 @@
+"""GLSL generation of the scene's distance function (and its material function).
+
+The generator walks the checked IR and writes straight-line GLSL: one local variable
+per node, each line tagged with the .sdf position that produced it. Every node role
+of the catalogue has one method (primitive, operator, combinator, material tag);
+the GLSL of each helper comes from the catalogue, and only the helpers the scene
+uses are emitted, dependencies first, in order of first use.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Optional
+
+from .catalogue import GlslFunction, Mapping
+from .expr import Vec, glsl_float, to_glsl, vec_glsl
+from .scene import Material, Scene, SceneNode, ShapeNode
+from .source import Span
+
+COMMENT_COLUMN = 52
+
+
+@dataclass
+class _Line:
+    text: str
+    span: Optional[Span] = None
+    label: str = ""
+
+
+@dataclass
+class HelperSet:
+    """The GLSL helpers a shader needs, in dependency order, and the node that first needed each."""
+
+    functions: dict[str, GlslFunction] = field(default_factory=dict)
+    first_use: dict[str, Span] = field(default_factory=dict)
+
+    def add(self, function: GlslFunction, span: Span) -> None:
+        for required in function.requires:
+            self.add(required, span)
+        if function.name not in self.functions:
+            self.functions[function.name] = function
+            self.first_use[function.name] = span
+
+    def sources(self) -> list[str]:
+        return [f.source for f in self.functions.values()]
+
+
+@dataclass
+class EmittedFunction:
+    name: str
+    lines: list[_Line]
+
+    def text(self) -> str:
+        out = []
+        for line in self.lines:
+            if line.span is None:
+                out.append(line.text)
+                continue
+            tag = f"// {line.span.line}:{line.span.column} {line.label}".rstrip()
+            out.append(f"{line.text.ljust(COMMENT_COLUMN - 1)} {tag}")
+        return "\n".join(out)
+
+
+class SdfEmitter:
+    """Writes ``float NAME(vecN p)`` for a scene: its distance, or its material id.
+
+    ``corrections`` maps ``id(node)`` to a factor by which that node's distance is
+    multiplied (the analysis's local Lipschitz correction, 1/L); nodes absent from
+    it are emitted as they are.
+    """
+
+    def __init__(self, scene: Scene, helpers: Optional[HelperSet] = None, corrections: Optional[dict] = None):
+        self.scene = scene
+        self.helpers = helpers if helpers is not None else HelperSet()
+        self.corrections = corrections or {}
+        self._deform_names: dict[int, str] = {}
+
+    def function(self, name: str, with_ids: bool) -> EmittedFunction:
+        self._lines: list[_Line] = []
+        self._counter = 0
+        vec = f"vec{self.scene.dim}"
+        distance, material = self._node(self.scene.root, "p", with_ids)
+        result = material if with_ids else distance
+        body = [_Line(f"float {name}({vec} p) {{")] + self._lines + [_Line(f"    return {result};"), _Line("}")]
+        return EmittedFunction(name, body)
+
+    # --- helpers -----------------------------------------------------------------------
+
+    def _fresh(self, prefix: str) -> str:
+        self._counter += 1
+        return f"{prefix}{self._counter}"
+
+    def _emit(self, text: str, node: SceneNode) -> None:
+        label = node.entry.name if isinstance(node, ShapeNode) else "@ id"
+        self._lines.append(_Line("    " + text, node.span, label))
+
+    def _args(self, node: ShapeNode, mapping: Mapping) -> list[str]:
+        prepared = dict(node.prepared)
+        out = []
+        for name in mapping.args:
+            value = prepared[name]
+            out.append(vec_glsl(value) if isinstance(value, Vec) else to_glsl(value))
+        return out
+
+    def _call(self, mapping: Mapping, node: ShapeNode, first: list[str]) -> str:
+        self.helpers.add(mapping.glsl, node.span)
+        return f"{mapping.glsl.name}({', '.join(first + self._args(node, mapping))})"
+
+    # --- one method per node role ---------------------------------------------------------
+
+    def _node(self, node: SceneNode, point: str, with_ids: bool) -> tuple[str, str]:
+        if isinstance(node, Material):
+            return self._material(node, point, with_ids)
+        entry = node.entry
+        if entry.primitive is not None:
+            distance, material = self._primitive(node, point)
+        elif entry.combine is not None:
+            distance, material = self._combinator(node, point, with_ids)
+        else:
+            distance, material = self._operator(node, point, with_ids)
+        factor = self.corrections.get(id(node))
+        if factor is not None and factor != 1.0:
+            corrected = self._fresh("d")
+            self._emit(f"float {corrected} = {distance} * {glsl_float(factor)};  // Lipschitz correction", node)
+            distance = corrected
+        return distance, material
+
+    def _material(self, node: Material, point: str, with_ids: bool) -> tuple[str, str]:
+        distance, _ = self._node(node.shape, point, False)
+        return distance, glsl_float(float(node.material_id))
+
+    def _primitive(self, node: ShapeNode, point: str) -> tuple[str, str]:
+        variable = self._fresh("d")
+        self._emit(f"float {variable} = {self._call(node.entry.primitive, node, [point])};", node)
+        return variable, "0.0"
+
+    def _operator(self, node: ShapeNode, point: str, with_ids: bool) -> tuple[str, str]:
+        entry = node.entry
+        inner = point
+        point_mapping = entry.point
+        if entry.custom_point is not None:
+            point_mapping = entry.custom_point(dict(node.prepared), self._deform_name(node))
+        if point_mapping is not None:
+            inner = self._fresh("p")
+            child_dim = node.children[0].dim
+            self._emit(f"vec{child_dim} {inner} = {self._call(point_mapping, node, [point])};", node)
+        distance, material = self._node(node.children[0], inner, with_ids)
+        if entry.distance is not None:
+            mapped = self._fresh("d")
+            first = [distance, point] if entry.distance.with_point else [distance]
+            self._emit(f"float {mapped} = {self._call(entry.distance, node, first)};", node)
+            distance = mapped
+        return distance, material
+
+    def _deform_name(self, node: ShapeNode) -> str:
+        if id(node) not in self._deform_names:
+            self._deform_names[id(node)] = f"pDeform{len(self._deform_names) + 1}"
+        return self._deform_names[id(node)]
+
+    def _combinator(self, node: ShapeNode, point: str, with_ids: bool) -> tuple[str, str]:
+        entry = node.entry
+        distance, material = self._node(node.children[0], point, with_ids)
+        for child in node.children[1:]:
+            other, other_material = self._node(child, point, with_ids)
+            combined = self._fresh("d")
+            if with_ids:
+                material = self._pick(node, distance, other, material, other_material)
+            self._emit(f"float {combined} = {self._call(entry.combine, node, [distance, other])};", node)
+            distance = combined
+        return distance, material
+
+    def _pick(self, node: ShapeNode, a: str, b: str, material_a: str, material_b: str) -> str:
+        if material_a == material_b:
+            return material_a
+        condition = node.entry.pick_first[0].format(a=a, b=b)
+        variable = self._fresh("m")
+        self._emit(f"float {variable} = {condition} ? {material_a} : {material_b};", node)
+        return variable
+
+
+def emit_scene_functions(scene: Scene, with_material: bool = False, corrections: Optional[dict] = None):
+    """The helpers and the scene functions: ``sceneSDF`` and, if asked, ``sceneMaterial``.
+
+    Returns (helpers, [functions]).
+    """
+    helpers = HelperSet()
+    emitter = SdfEmitter(scene, helpers, corrections)
+    functions = [emitter.function("sceneSDF", with_ids=False)]
+    if with_material:
+        functions.append(emitter.function("sceneMaterial", with_ids=True))
+    return helpers, functions

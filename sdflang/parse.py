@@ -1,0 +1,246 @@
+"""Parsing: scene text -> :class:`sdflang.syntax.Module`.
+
+The grammar lives in ``grammar/sdflang.lark`` (shipped as ``sdflang.grammar``). The
+LALR parser runs the :class:`_ToSyntax` transformer inline, so the tree is built
+bottom-up without recursion (thousands of nested calls parse fine) and no lark tree
+ever leaves this module. Syntax errors become diagnostics; the parser recovers
+from an unexpected token where it can, so one run reports several independent
+errors.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from importlib import resources
+
+from lark import Lark, Token, Transformer
+from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
+
+from . import syntax as sx
+from .diagnostics import CompileError, Diagnostic, ERROR
+from .source import SourceFile, Span
+
+MAX_SYNTAX_ERRORS = 20
+
+_TOKEN_DESCRIPTIONS = {
+    "LPAR": "'('", "RPAR": "')'", "COMMA": "','", "COLON": "':'", "EQUAL": "'='",
+    "PLUS": "'+'", "MINUS": "'-'", "STAR": "'*'", "SLASH": "'/'", "AT": "'@'",
+    "NAME": "a name", "NUMBER": "a number", "LET": "'let'", "ID": "'id'",
+    "$END": "the end of the file",
+}
+
+
+@functools.lru_cache(maxsize=None)
+def _parser() -> Lark:
+    grammar = resources.files("sdflang.grammar").joinpath("sdflang.lark").read_text(encoding="utf-8")
+    return Lark(
+        grammar,
+        parser="lalr",
+        maybe_placeholders=True,
+        keep_all_tokens=True,
+        transformer=_ToSyntax(),
+    )
+
+
+def _token_span(token: Token) -> Span:
+    return Span(token.line, token.column, token.end_line, token.end_column)
+
+
+def _span_of(item) -> Span:
+    if isinstance(item, Token):
+        return _token_span(item)
+    if isinstance(item, (tuple, list)):
+        return _span_of(item[0]).to(_span_of(item[-1]))
+    return item.span
+
+
+def _whole(children) -> Span:
+    present = [c for c in children if c is not None and not (isinstance(c, (tuple, list)) and not c)]
+    return _span_of(present[0]).to(_span_of(present[-1]))
+
+
+def _extend(children) -> list:
+    """One step of a left-recursive list rule: ``item`` or ``list SEP? item``."""
+    if len(children) == 1:
+        return [children[0]]
+    return [*children[0], children[-1]]
+
+
+class _ToSyntax(Transformer):
+    """Builds syntax nodes from grammar rules, one method per rule or alias.
+
+    It runs inside the LALR parser with ``keep_all_tokens``, so that every rule sees
+    its punctuation and can compute its full span.
+    """
+
+    def start(self, children):
+        return tuple(children[0] or ())
+
+    def statements(self, children):
+        return _extend(children)
+
+    def vector_items(self, children):
+        return _extend(children)
+
+    def let_stmt(self, children):
+        _, name, _, value = children
+        return sx.Let(str(name), _token_span(name), value, _whole(children))
+
+    def scene_stmt(self, children):
+        return sx.SceneStatement(children[0], _whole(children))
+
+    def tag_id(self, children):
+        shape, _, _, material_id = children
+        return sx.TagId(shape, material_id, _whole(children))
+
+    def tag_material(self, children):
+        shape, _, name = children
+        return sx.TagMaterial(shape, str(name), _token_span(name), _whole(children))
+
+    def _binary(op):
+        def build(self, children):
+            left, _, right = children
+            return sx.Binary(op, left, right, _whole(children))
+        return build
+
+    add = _binary("+")
+    sub = _binary("-")
+    mul = _binary("*")
+    div = _binary("/")
+
+    def neg(self, children):
+        return sx.Unary("-", children[1], _whole(children))
+
+    def pos(self, children):
+        return sx.Unary("+", children[1], _whole(children))
+
+    def number(self, children):
+        token = children[0]
+        try:
+            value = float(str(token))
+        except OverflowError:
+            value = math.inf
+        return sx.Number(value, str(token), _token_span(token))
+
+    def name(self, children):
+        token = children[0]
+        return sx.Name(str(token), _token_span(token))
+
+    def call(self, children):
+        callee = children[0]
+        arguments = children[2] if len(children) > 3 else None
+        return sx.Call(str(callee), _token_span(callee), tuple(arguments or ()), _whole(children))
+
+    def vector(self, children):
+        first, rest = children[1], children[3]
+        return sx.VectorLiteral((first, *rest), _whole(children))
+
+    def arguments(self, children):
+        items = _extend(children)
+        last = items[-1]
+        if not isinstance(last, sx.Argument):
+            items[-1] = sx.Argument(None, last, last.span)
+        return items
+
+    def named_argument(self, children):
+        name, _, value = children
+        return sx.Argument(str(name), value, _whole(children))
+
+    def __default__(self, data, children, meta):
+        # "(" expr ")" is an inlined rule whose parentheses stay with keep_all_tokens.
+        values = _values(children)
+        return values[0] if len(values) == 1 else children
+
+
+def _describe_expected(expected: set[str]) -> str:
+    names = sorted({_TOKEN_DESCRIPTIONS.get(e, f"'{e.lower()}'") for e in expected if not e.startswith("__")})
+    if not names:
+        return ""
+    if len(names) > 6:
+        return ""
+    return "; expected " + (names[0] if len(names) == 1 else ", ".join(names[:-1]) + " or " + names[-1])
+
+
+def _token_text(token: Token) -> str:
+    if token.type == "$END":
+        return "end of file"
+    text = str(token)
+    return f"'{text}'" if len(text) <= 30 else f"'{text[:27]}...'"
+
+
+def _syntax_error(error: UnexpectedInput, source: SourceFile) -> Diagnostic:
+    if isinstance(error, UnexpectedCharacters):
+        char = source.text[error.pos_in_stream] if error.pos_in_stream < len(source.text) else ""
+        if source.text.startswith("/*", error.pos_in_stream):
+            message = "unterminated block comment '/*'"
+        elif char.isprintable() and not char.isspace():
+            message = f"unexpected character '{char}'"
+        else:
+            message = f"unexpected character {char!r}"
+        return Diagnostic(ERROR, message, Span.point(error.line, error.column))
+    if isinstance(error, UnexpectedEOF) or (isinstance(error, UnexpectedToken) and error.token.type == "$END"):
+        lines = source.text.splitlines() or [""]
+        line = len(lines)
+        column = len(lines[-1]) + 1
+        expected = getattr(error, "expected", None) or getattr(error, "accepts", None) or set()
+        return Diagnostic(ERROR, "unexpected end of file" + _describe_expected(set(expected)), Span.point(line, column))
+    assert isinstance(error, UnexpectedToken)
+    token = error.token
+    if str(token) == "/" and source.text.startswith("/*", token.start_pos):
+        return Diagnostic(ERROR, "unterminated block comment '/*'", _token_span(token))
+    message = f"unexpected {_token_text(token)}" + _describe_expected(set(error.accepts or error.expected))
+    return Diagnostic(ERROR, message, _token_span(token))
+
+
+def _resync_line(source: SourceFile, after_line: int) -> int | None:
+    """The next line after ``after_line`` where a new statement plausibly starts.
+
+    After a syntax error the parser starts again there, so that an error in one
+    statement does not hide the errors of the statements after it.
+    """
+    lines = source.text.splitlines()
+    for number in range(after_line + 1, len(lines) + 1):
+        text = lines[number - 1]
+        if text[:1].isalpha() or text.startswith("_"):
+            return number
+    return None
+
+
+def _parse_from(source: SourceFile, first_line: int):
+    """Parse the text from ``first_line`` on, keeping line numbers as in the whole file."""
+    lines = source.text.splitlines(keepends=True)
+    text = "\n" * (first_line - 1) + "".join(lines[first_line - 1:])
+    return _parser().parse(text)
+
+
+def parse_source(source: SourceFile) -> sx.Module:
+    """Parse a file; raise :class:`CompileError` with every syntax error found."""
+    if "\x00" in source.text:
+        index = source.text.index("\x00")
+        line = source.text.count("\n", 0, index) + 1
+        column = index - (source.text.rfind("\n", 0, index) + 1) + 1
+        raise CompileError([Diagnostic(ERROR, "the file contains a NUL byte (is it a text file?)", Span.point(line, column))])
+
+    diagnostics: list[Diagnostic] = []
+    statements = None
+    first_line: int | None = 1
+    while first_line is not None and len(diagnostics) < MAX_SYNTAX_ERRORS:
+        try:
+            parsed = _parse_from(source, first_line)
+        except UnexpectedInput as error:
+            diagnostic = _syntax_error(error, source)
+            diagnostics.append(diagnostic)
+            first_line = _resync_line(source, diagnostic.span.line)
+            continue
+        if first_line == 1:
+            statements = parsed
+        break
+    if diagnostics:
+        raise CompileError(diagnostics)
+    return sx.Module(tuple(statements), source)
+
+
+def parse(text: str, filename: str = "<input>") -> sx.Module:
+    """Parse scene text into a syntax tree (see :mod:`sdflang.syntax`)."""
+    return parse_source(SourceFile(text, filename))

@@ -1,0 +1,73 @@
+"""The float64 reference evaluator: the scene's distance (and material id) at points, in numpy.
+
+It interprets the checked IR with the catalogue's reference implementations, so
+it shares no code with the GLSL generator: tests compare the two to catch
+generator bugs, and compare the reference with independent ground truth to catch
+formula mistakes.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .expr import Vec, evaluate
+from .scene import Material, Scene, SceneNode, ShapeNode
+
+
+def _argument_values(node: ShapeNode, names, time: float) -> dict:
+    prepared = dict(node.prepared)
+    values = {}
+    for name in names:
+        value = prepared[name]
+        if isinstance(value, Vec):
+            values[name] = np.array([float(v) for v in value.evaluate(time)], dtype=np.float64)
+        else:
+            values[name] = float(evaluate(value, time))
+    return values
+
+
+def _evaluate(node: SceneNode, points: np.ndarray, time: float, with_ids: bool):
+    """(distance, material id or None) at ``points`` of shape (N, dim)."""
+    if isinstance(node, Material):
+        distance, _ = _evaluate(node.shape, points, time, False)
+        return distance, (np.full(distance.shape, float(node.material_id)) if with_ids else None)
+    entry = node.entry
+    if entry.primitive is not None:
+        mapping = entry.primitive
+        distance = np.asarray(mapping.reference(points, **_argument_values(node, mapping.args, time)), dtype=np.float64)
+        return distance, (np.zeros(distance.shape) if with_ids else None)
+    if entry.combine is not None:
+        mapping = entry.combine
+        values = _argument_values(node, mapping.args, time)
+        distance, ids = _evaluate(node.children[0], points, time, with_ids)
+        for child in node.children[1:]:
+            other, other_ids = _evaluate(child, points, time, with_ids)
+            if with_ids:
+                ids = np.where(entry.pick_first[1](distance, other), ids, other_ids)
+            distance = mapping.reference(distance, other, **values)
+        return distance, ids
+    inner = points
+    if entry.custom_point is not None:
+        inner = entry.custom_point(dict(node.prepared), "").reference(points, time=time)
+    elif entry.point is not None:
+        inner = entry.point.reference(points, **_argument_values(node, entry.point.args, time))
+    distance, ids = _evaluate(node.children[0], np.asarray(inner, dtype=np.float64), time, with_ids)
+    if entry.distance is not None:
+        distance = entry.distance.reference(distance, points, **_argument_values(node, entry.distance.args, time))
+    return distance, ids
+
+
+def distance(scene: Scene | SceneNode, points, time: float = 0.0) -> np.ndarray:
+    """The float64 signed distance of the scene at ``points`` (an (N, dim) array)."""
+    root = scene.root if isinstance(scene, Scene) else scene
+    points = np.atleast_2d(np.asarray(points, dtype=np.float64))
+    if points.shape[-1] != root.dim:
+        raise ValueError(f"points have {points.shape[-1]} coordinates, the scene is {root.dim}D")
+    return _evaluate(root, points, time, False)[0]
+
+
+def distance_and_id(scene: Scene | SceneNode, points, time: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """Distance and material id at ``points``; the id is that of the closest part (0 when untagged)."""
+    root = scene.root if isinstance(scene, Scene) else scene
+    points = np.atleast_2d(np.asarray(points, dtype=np.float64))
+    return _evaluate(root, points, time, True)

@@ -1,0 +1,52 @@
+"""Mapping generated GLSL lines back to the .sdf positions that produced them.
+
+Every statement the generator writes ends with a ``// LINE:COL name`` tag; a helper
+function maps to the first scene node that needed it (its ``// first used at L:C``
+is not written: the map keeps it). A GLSL compiler's error at an output line is thus
+reported at the .sdf line, as a compiler bug rather than the user's fault.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+from typing import Optional
+
+from .source import Span
+
+_TAG = re.compile(r"//\s*(\d+):(\d+)\b")
+_FUNCTION_HEADER = re.compile(r"^\s*(?:float|vec[234]|void|bool|int|mat[234])\s+(\w+)\s*\(")
+
+
+@dataclass(frozen=True)
+class SourceMap:
+    # output line number (1-based) -> .sdf span
+    lines: dict = field(default_factory=dict)
+
+    @staticmethod
+    def from_glsl(glsl: str, helper_uses: Optional[dict] = None) -> "SourceMap":
+        mapping: dict[int, Span] = {}
+        current_function: Optional[str] = None
+        first_tag_in_function: dict[str, Span] = {}
+        pending: list[tuple[int, str]] = []
+        for number, text in enumerate(glsl.splitlines(), start=1):
+            header = _FUNCTION_HEADER.match(text)
+            if header:
+                current_function = header.group(1)
+            tag = _TAG.search(text)
+            if tag:
+                span = Span.point(int(tag.group(1)), int(tag.group(2)))
+                mapping[number] = span
+                if current_function:
+                    first_tag_in_function.setdefault(current_function, span)
+            elif current_function:
+                pending.append((number, current_function))
+        uses = helper_uses or {}
+        for number, function in pending:
+            span = uses.get(function) or first_tag_in_function.get(function)
+            if span is not None:
+                mapping.setdefault(number, span)
+        return SourceMap(mapping)
+
+    def locate(self, glsl_line: int) -> Optional[Span]:
+        return self.lines.get(glsl_line)

@@ -1,0 +1,108 @@
+"""The untyped syntax tree: small frozen node classes, one per construct of the grammar.
+
+The parser (parse.py) builds these straight from lark's parse tree; nothing downstream
+ever sees a lark object. The checker (check.py) turns them into the typed scene IR.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Optional, Union
+
+from .source import SourceFile, Span
+
+
+@dataclass(frozen=True)
+class Number:
+    value: float
+    text: str
+    span: Span
+
+
+@dataclass(frozen=True)
+class Name:
+    name: str
+    span: Span
+
+
+@dataclass(frozen=True)
+class VectorLiteral:
+    items: tuple["Expression", ...]
+    span: Span
+
+
+@dataclass(frozen=True)
+class Unary:
+    op: str  # "-" or "+"
+    operand: "Expression"
+    span: Span
+
+
+@dataclass(frozen=True)
+class Binary:
+    op: str  # one of + - * /
+    left: "Expression"
+    right: "Expression"
+    span: Span
+
+
+@dataclass(frozen=True)
+class Argument:
+    name: Optional[str]  # None for a positional argument
+    value: "Expression"
+    span: Span
+
+
+@dataclass(frozen=True)
+class Call:
+    callee: str
+    callee_span: Span
+    arguments: tuple[Argument, ...]
+    span: Span
+
+
+@dataclass(frozen=True)
+class TagId:
+    """``SHAPE @ id N``: every part of SHAPE gets material id N."""
+
+    shape: "Expression"
+    material_id: "Expression"
+    span: Span
+
+
+@dataclass(frozen=True)
+class TagMaterial:
+    """``SHAPE @ NAME``: SHAPE gets the material bound to NAME."""
+
+    shape: "Expression"
+    material: str
+    material_span: Span
+    span: Span
+
+
+Expression = Union[Number, Name, VectorLiteral, Unary, Binary, Call, TagId, TagMaterial]
+
+
+@dataclass(frozen=True)
+class Let:
+    name: str
+    name_span: Span
+    value: Expression
+    span: Span
+
+
+@dataclass(frozen=True)
+class SceneStatement:
+    expression: Expression
+    span: Span
+
+
+Statement = Union[Let, SceneStatement]
+
+
+@dataclass(frozen=True)
+class Module:
+    """A whole parsed file."""
+
+    statements: tuple[Statement, ...]
+    source: SourceFile

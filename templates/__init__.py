@@ -1,0 +1,1 @@
+"""Jinja2 templates of the generated GLSL, shipped inside the package as ``sdflang.templates``."""

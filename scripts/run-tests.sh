@@ -1,0 +1,6 @@
+#!/usr/bin/env bash
+# The README's test command: install sdflang with its test extras, then run the suite.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+python3 -m pip install --quiet ".[test]"
+python3 -m pytest -q

@@ -3,4 +3,4 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 python3 -m pip install --quiet ".[test]"
-python3 -m pytest -q
+python3 -P -m pytest -q  # -P: test the installed package, not the source folder

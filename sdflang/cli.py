@@ -1,6 +1,7 @@
 """The command line: ``sdflang compile``, ``sdflang check``, ``sdflang --version``.
 
-Exit status: 0 on success, 1 for bad input (diagnostics on stderr), 2 for bad usage.
+Exit status: 0 on success, 1 for bad input (diagnostics on stderr), 2 for bad usage,
+3 when ``compile --validate`` finds that sdflang generated invalid GLSL (sdflang's bug).
 No input, however broken, produces a Python traceback.
 """
 
@@ -23,6 +24,7 @@ EXAMPLES = """examples:
   sdflang compile scene.sdf -o scene.glsl   write it to a file (atomically)
   sdflang compile --target sdf scene.sdf    only float sceneSDF(vec3 p), for your own renderer
   echo 'sphere(0.2)' | sdflang compile -    read the scene from standard input
+  sdflang compile --validate scene.sdf      also check the GLSL with glslangValidator
   sdflang check scene.sdf --json            diagnostics as JSON
 """
 
@@ -53,6 +55,9 @@ def _build_parser() -> argparse.ArgumentParser:
     compile_parser.add_argument("-o", "--output", help="write the GLSL here instead of standard output")
     compile_parser.add_argument("--target", default=DEFAULT_TARGET, choices=sorted(TARGETS),
                                 help=f"what to generate (default: {DEFAULT_TARGET})")
+    compile_parser.add_argument("--validate", action="store_true",
+                                help="check the generated GLSL with glslangValidator (GLSL ES 3.00, linked) "
+                                     "before writing it; exit 3 if sdflang generated invalid GLSL")
 
     check_parser = commands.add_parser("check", help="parse and check a scene, print its diagnostics")
     check_parser.add_argument("scene", help="the .sdf file, or - for standard input")
@@ -127,6 +132,10 @@ def _command_compile(args) -> int:
         print_diagnostics(error.diagnostics, _source_of(error, source))
         return 1
     print_diagnostics(result.diagnostics, source)
+    if args.validate:
+        status = _validate(result, source)
+        if status:
+            return status
     if args.output:
         try:
             write_atomically(args.output, result.glsl)
@@ -135,6 +144,19 @@ def _command_compile(args) -> int:
     else:
         sys.stdout.write(result.glsl)
     return 0
+
+
+def _validate(result, source: SourceFile) -> int:
+    from . import validate
+
+    try:
+        validation = validate.validate_result(result)
+    except validate.ValidatorMissing as error:
+        raise _UsageError(f"--validate: {error}") from None
+    if validation.ok:
+        return 0
+    print_diagnostics(validate.internal_diagnostics(validation.problems), source)
+    return 3
 
 
 def _command_check(args) -> int:

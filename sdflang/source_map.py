@@ -1,8 +1,9 @@
 """Mapping generated GLSL lines back to the .sdf positions that produced them.
 
 Every statement the generator writes ends with a ``// LINE:COL name`` tag; a helper
-function maps to the first scene node that needed it (its ``// first used at L:C``
-is not written: the map keeps it). A GLSL compiler's error at an output line is thus
+function maps to the first scene node that needed it: the ``helper_uses`` the
+generator kept, or else the first tagged line that calls it (directly, or through
+the helpers that call it). A GLSL compiler's error at an output line is thus
 reported at the .sdf line, as a compiler bug rather than the user's fault.
 """
 
@@ -29,11 +30,13 @@ class SourceMap:
         current_function: Optional[str] = None
         first_tag_in_function: dict[str, Span] = {}
         pending: list[tuple[int, str]] = []
+        lines: list[tuple[Optional[str], str, Optional[Span]]] = []
         for number, text in enumerate(glsl.splitlines(), start=1):
             header = _FUNCTION_HEADER.match(text)
             if header:
                 current_function = header.group(1)
             tag = _TAG.search(text)
+            span = None
             if tag:
                 span = Span.point(int(tag.group(1)), int(tag.group(2)))
                 mapping[number] = span
@@ -41,7 +44,13 @@ class SourceMap:
                     first_tag_in_function.setdefault(current_function, span)
             elif current_function:
                 pending.append((number, current_function))
-        uses = helper_uses or {}
+            lines.append((current_function, text.split("//", 1)[0], span))
+        uses = dict(helper_uses or {})
+        for function in {function for _, function in pending}:
+            if function not in uses:
+                found = _first_call(function, lines)
+                if found is not None:
+                    uses[function] = found
         for number, function in pending:
             span = uses.get(function) or first_tag_in_function.get(function)
             if span is not None:
@@ -50,3 +59,27 @@ class SourceMap:
 
     def locate(self, glsl_line: int) -> Optional[Span]:
         return self.lines.get(glsl_line)
+
+
+def _first_call(function: str, lines, seen: frozenset = frozenset()) -> Optional[Span]:
+    """The .sdf span of the earliest tagged line that calls ``function``, directly or through helpers."""
+    found = _earliest_call(function, lines, seen)
+    return found[1] if found else None
+
+
+def _earliest_call(function: str, lines, seen: frozenset) -> Optional[tuple[int, Span]]:
+    seen = seen | {function}
+    call = re.compile(rf"\b{re.escape(function)}\s*\(")
+    best: Optional[tuple[int, Span]] = None
+    for number, (caller, code, span) in enumerate(lines):
+        if caller == function or not call.search(code):
+            continue
+        if span is not None:
+            candidate = (number, span)
+        elif caller is not None and caller not in seen:
+            candidate = _earliest_call(caller, lines, seen)
+        else:
+            candidate = None
+        if candidate is not None and (best is None or candidate[0] < best[0]):
+            best = candidate
+    return best

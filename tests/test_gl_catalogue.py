@@ -1,0 +1,233 @@
+"""Every catalogue entry's GLSL, run on real GL, agrees with the float64 reference evaluator.
+
+For each entry of :data:`sdflang.catalogue.ENTRIES` the scenes of :data:`CASES` (the
+entry's own example plus cases where its parameters matter: time-dependent
+arguments, number vs vector sizes, offsets, default and named arguments, ...) are
+compiled with the ``sdf`` target and evaluated by GL (moderngl/EGL) at thousands of
+points around the shape, half of them near the surface. The float32 GL result must
+match :func:`sdflang.reference.distance` to 1e-5 of the sampled region's size.
+
+Adding a catalogue entry without adding it to :data:`CASES` fails
+:func:`test_every_entry_has_gl_cases`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import sdflang
+from sdflang import gl, reference
+from sdflang.catalogue import ENTRIES, Entry
+from sdflang.emit_sdf import emit_scene_functions
+from sdflang.scene import Material, ShapeNode, walk
+
+TIME = 0.7
+RELATIVE_TOLERANCE = 1e-5
+
+
+def entry_key(entry: Entry) -> str:
+    return f"{entry.dim}D {entry.signature}"
+
+
+# Extra scenes per entry, by entry_key; each entry's own example is always tested too.
+# A case is a scene text, or (scene text, half-width of the sampled cube).
+CASES: dict[str, list] = {
+    # 2D primitives
+    "2D circle(r)": ["circle(r: 0.25)", "circle(0.1 + 0.1 * time)", "circle(0)"],
+    "2D rect(half_size)": ["rect(0.2)", "rect(half_size: (0.1, 0.3))", "rect((0.1 * time, 0.2))"],
+    "2D triangle(a, b, c)": [
+        "triangle((0, 0.3), (0.3, -0.2), (-0.3, -0.2))",  # clockwise
+        "triangle((-0.5, 0), (0.4, 0.05), (0.5, 0.3))",  # obtuse
+        "triangle(a: (0, 0), b: (0.3, 0), c: (0, 0.3 * time))",
+    ],
+    "2D line(a, b)": ["line((0.1, -0.2), (0.4, 0.3))", "line((0.2, 0.1), (0.2, 0.5))", "line((0, 0), (cos(time), sin(time)))"],
+    "2D segment(a, b)": [
+        "segment((-0.3, -0.2), (0.4, 0.3))",
+        "segment((0.1, 0.1), (0.1, 0.1))",  # a point
+        "segment(b: (0.3, 0.2 * time), a: (-0.1, 0))",
+    ],
+    # 3D primitives
+    "3D line(a, b)": ["line((0.1, -0.2, 0.3), (0.4, 0.3, -0.1))", "line((0, 0, 0), (cos(time), 0, sin(time)))"],
+    "3D segment(a, b)": [
+        "segment((-0.3, -0.2, 0.1), (0.4, 0.3, -0.2))",
+        "segment((0.1, 0.1, 0.1), (0.1, 0.1, 0.1))",
+        "segment((0, 0, 0), (0.3 * time, 0.2, 0))",
+    ],
+    "3D sphere(r)": ["sphere(r: 0.4)", "sphere(0.3 * time)"],
+    "3D box(half_size)": ["box(0.25)", "box(half_size: (0.1, 0.4, 0.2))", "box((0.2, 0.1 + 0.1 * time, 0.3))"],
+    "3D plane(normal, offset=0)": [
+        "plane((0, 0, -1))",
+        "plane((1, 2, -2), 0.1)",  # normalized at compile time
+        "plane(offset: -0.2, normal: (0, 3, 0))",
+        "plane((sin(time), 1, 0), 0.1 * time)",  # normalized in GLSL
+    ],
+    "3D capsule(a, b, r)": ["capsule((-0.2, 0.1, 0), (0.3, -0.2, 0.2), 0.05)", "capsule((0, 0, 0), (0, 0, 0), 0.2)",
+                            "capsule(a: (0, 0, 0), b: (0.3, 0, 0), r: 0.1 * time)"],
+    "3D torus(major, minor)": ["torus(minor: 0.1, major: 0.4)", "torus(0.3, 0.05 + 0.05 * time)"],
+    "3D cylinder(r)": ["cylinder(0.3)", "cylinder(0.2 * time)"],
+    "3D cylinder(r, half_height)": ["cylinder(0.3, 0.1)", "cylinder(half_height: 0.4, r: 0.2)", "cylinder(0.2, 0.3 * time)"],
+    # isometries and scale
+    "2D translate(s, v)": ["translate(rect((0.1, 0.2)), (-0.2, 0.3))", "translate(circle(0.2), (0.3 * sin(time), 0.1))"],
+    "3D translate(s, v)": ["translate(box((0.1, 0.2, 0.05)), (-0.2, 0.3, 0.1))", "translate(sphere(0.2), (0, 0, 0.4 * time))"],
+    "2D mirror(s, normal)": ["mirror(translate(rect(0.1), (0.3, 0.1)), (1, 1))", "mirror(translate(circle(0.1), (0.2, 0)), (cos(time), sin(time)))"],
+    "3D mirror(s, normal)": ["mirror(translate(box(0.1), (0.3, 0.1, 0)), (1, 2, 3))",
+                             "mirror(translate(sphere(0.1), (0.2, 0, 0)), (cos(time), 0, sin(time)))"],
+    "2D mirror(s, a, b)": ["mirror(translate(rect(0.1), (0.3, 0.1)), (0, 0.2), (0.3, -0.1))",
+                           "mirror(circle(0.1), (0, 0), (1, time))"],
+    "2D scale(s, k)": ["scale(translate(rect((0.1, 0.05)), (0.2, 0.1)), -2)", "scale(rect(0.1), 0.5)", "scale(circle(0.1), 1 + time)"],
+    "3D scale(s, k)": ["scale(translate(box((0.1, 0.05, 0.02)), (0.2, 0.1, 0)), -1.5)", "scale(box(0.1), 1 + time)"],
+    "2D repeat(s, period)": ["repeat(rect((0.1, 0.05)), (0.5, 0.3))", "repeat(circle(0.1), 0.3 + 0.1 * time)"],
+    "3D repeat(s, period)": ["repeat(box((0.1, 0.05, 0.02)), (0.5, 0.3, 0.2))", "repeat(sphere(0.1), (0.5, 0.3 * time + 0.3, 0.4))"],
+    "2D rotate(s, angle)": ["rotate(translate(rect((0.2, 0.05)), (0.3, 0)), 0.4)", "rotate(translate(circle(0.1), (0.3, 0)), time)",
+                            "rotate(angle: -1, s: rect((0.2, 0.1)))"],
+    "3D rotXY(s, angle)": ["rotXY(translate(box((0.2, 0.05, 0.1)), (0.3, 0, 0)), 0.4)", "rotXY(translate(sphere(0.1), (0.3, 0, 0)), time)"],
+    "3D rotYZ(s, angle)": ["rotYZ(translate(box((0.05, 0.2, 0.1)), (0, 0.3, 0)), 0.4)", "rotYZ(translate(sphere(0.1), (0, 0.3, 0)), time)"],
+    "3D rotXZ(s, angle)": ["rotXZ(translate(box((0.2, 0.1, 0.05)), (0.3, 0, 0)), 0.4)", "rotXZ(translate(sphere(0.1), (0.3, 0, 0)), time)"],
+    # combinators (three operands where variadic)
+    "2D union(shapes...)": ["union(circle(0.2), translate(rect(0.1), (0.3, 0)), translate(circle(0.1), (0, 0.3 * time)))"],
+    "3D union(shapes...)": ["union(sphere(0.2), translate(box(0.1), (0.3, 0, 0)), translate(sphere(0.1), (0, 0.3 * time, 0)))"],
+    "2D intersect(shapes...)": ["intersect(circle(0.3), translate(rect(0.2), (0.2, 0)), translate(circle(0.3), (0, 0.2 * time)))"],
+    "3D intersect(shapes...)": ["intersect(sphere(0.3), translate(box(0.2), (0.2, 0, 0)), translate(sphere(0.3), (0, 0.2 * time, 0)))"],
+    "2D subtract(shapes...)": ["subtract(rect(0.3), circle(0.2), translate(circle(0.1), (0.3, 0.3 * time)))"],
+    "3D subtract(shapes...)": ["subtract(box(0.3), sphere(0.35), translate(sphere(0.1), (0.3, 0.3 * time, 0)))"],
+    "2D smooth_union(shapes..., k: number=0.1)": [
+        "smooth_union(circle(0.2), translate(rect(0.1), (0.3, 0)))",  # default k
+        "smooth_union(circle(0.2), translate(circle(0.1), (0.3, 0)), translate(circle(0.1), (0, 0.3)), k: 0.05 + 0.1 * time)",
+    ],
+    "3D smooth_union(shapes..., k: number=0.1)": [
+        "smooth_union(sphere(0.2), translate(box(0.1), (0.3, 0, 0)))",
+        "smooth_union(sphere(0.2), translate(sphere(0.1), (0.3, 0, 0)), translate(sphere(0.1), (0, 0.3, 0)), k: 0.2 * time)",
+    ],
+    "2D smooth_intersect(shapes..., k: number=0.1)": [
+        "smooth_intersect(circle(0.3), translate(rect(0.2), (0.2, 0)))",
+        "smooth_intersect(circle(0.3), translate(circle(0.3), (0.2, 0)), translate(circle(0.3), (0, 0.2)), k: 0.2 * time)",
+    ],
+    "3D smooth_intersect(shapes..., k: number=0.1)": [
+        "smooth_intersect(sphere(0.3), translate(box(0.2), (0.2, 0, 0)))",
+        "smooth_intersect(sphere(0.3), translate(sphere(0.3), (0.2, 0, 0)), translate(sphere(0.3), (0, 0.2, 0)), k: 0.2 * time)",
+    ],
+    "2D smooth_subtract(shapes..., k: number=0.1)": [
+        "smooth_subtract(rect(0.3), circle(0.2))",
+        "smooth_subtract(rect(0.3), circle(0.2), translate(circle(0.1), (0.3, 0.3)), k: 0.2 * time)",
+    ],
+    "3D smooth_subtract(shapes..., k: number=0.1)": [
+        "smooth_subtract(box(0.3), sphere(0.35))",
+        "smooth_subtract(box(0.3), sphere(0.35), translate(sphere(0.1), (0.3, 0.3, 0)), k: 0.2 * time)",
+    ],
+    # distance operators
+    "2D invert(s)": ["invert(translate(rect((0.2, 0.1)), (0.1, 0)))"],
+    "3D invert(s)": ["invert(translate(box((0.2, 0.1, 0.3)), (0.1, 0, 0)))"],
+    "2D inflate(s, r)": ["inflate(segment((0, 0), (0.3, 0.1)), 0.1)", "inflate(rect(0.3), -0.1)", "inflate(rect(0.1), 0.1 * time)"],
+    "3D inflate(s, r)": ["inflate(segment((0, 0, 0), (0.3, 0.1, 0)), 0.1)", "inflate(box(0.3), -0.1)", "inflate(box(0.1), 0.1 * time)"],
+    "2D onion(s, thickness)": ["onion(rect((0.3, 0.2)), 0.05)", "onion(circle(0.3), 0.05 * time)"],
+    "3D onion(s, thickness)": ["onion(box((0.3, 0.2, 0.1)), 0.05)", "onion(sphere(0.3), 0.05 * time)"],
+    # 2D -> 3D operators, twist, deform
+    "3D revolve(s, offset=0)": [
+        "revolve(translate(rect((0.05, 0.1)), (0.3, 0.1)))",  # default offset
+        "revolve(rect((0.05, 0.1)), offset: 0.3)",
+        "revolve(triangle((0, 0), (0.2, 0), (0.1, 0.3)), 0.1 * time)",
+    ],
+    "3D extrude(s)": ["extrude(rect((0.2, 0.1)))", "extrude(triangle((-0.3, -0.2), (0.3, -0.2), (0, 0.3)))"],
+    "3D extrude(s, half_height)": ["extrude(circle(0.2), half_height: 0.3)", "extrude(triangle((-0.3, -0.2), (0.3, -0.2), (0, 0.3)), 0.2 * time)"],
+    "3D twist(s, k)": ["twist(rotYZ(box(0.2), pi/4), 10)", "twist(box((0.3, 0.1, 0.05)), -3)", "twist(box((0.3, 0.1, 0.05)), time)"],
+    "2D deform(s, map)": ["deform(rect(0.2), (x + 0.1 * sin(5 * y), y))", "deform(circle(0.2), (x * (1 + 0.5 * time), y - 0.1 * time))"],
+    "3D deform(s, map)": ["deform(box(0.2), (x, y + 0.1 * sin(10 * x), z * z + z))",
+                          "deform(sphere(0.2), (x + 0.1 * sin(time * z), y, z))"],
+}
+
+
+def _cases():
+    params = []
+    for entry in ENTRIES:
+        key = entry_key(entry)
+        for index, case in enumerate([entry.example] + CASES.get(key, [])):
+            text, half_width = case if isinstance(case, tuple) else (case, 0.8)
+            params.append(pytest.param(entry, text, half_width, id=f"{key} #{index}"))
+    return params
+
+
+def _entries_used(scene) -> list[Entry]:
+    return [node.entry for node in walk(scene.root) if isinstance(node, ShapeNode)]
+
+
+def sample_points(scene, half_width: float, count: int = 4096, seed: int = 0) -> np.ndarray:
+    """``count`` points in the cube [-half_width, half_width]^dim: half uniform, half the
+    uniform candidates closest to the surface (by the reference's |distance|)."""
+    rng = np.random.default_rng(seed)
+    uniform = rng.uniform(-half_width, half_width, (count // 2, scene.dim))
+    candidates = rng.uniform(-half_width, half_width, (count * 8, scene.dim))
+    nearest = np.argsort(np.abs(reference.distance(scene, candidates, TIME)))[: count - count // 2]
+    return np.concatenate([uniform, candidates[nearest]])
+
+
+def gl_values(glsl: str, dim: int, points: np.ndarray, function: str = "sceneSDF") -> np.ndarray:
+    swizzle = "xy" if dim == 2 else "xyz"
+    return gl.evaluate_points(glsl, f"{function}(q.{swizzle})", points, time=TIME)
+
+
+def test_every_entry_has_gl_cases():
+    """Each catalogue entry has extra cases here, and the cases exercise exactly that entry."""
+    keys = {entry_key(e) for e in ENTRIES}
+    assert len(keys) == len(ENTRIES), "two catalogue entries share a dimension and signature"
+    missing = sorted(keys - set(CASES))
+    assert not missing, f"catalogue entries without GL cases in tests/test_gl_catalogue.py: {missing}"
+    stale = sorted(set(CASES) - keys)
+    assert not stale, f"GL cases for entries that are no longer in the catalogue: {stale}"
+    for entry in ENTRIES:
+        for case in [entry.example] + CASES[entry_key(entry)]:
+            text = case[0] if isinstance(case, tuple) else case
+            scene = sdflang.compile(text, target="sdf").scene
+            assert any(used is entry for used in _entries_used(scene)), f"{text!r} does not use {entry_key(entry)}"
+
+
+@pytest.mark.parametrize("entry, text, half_width", _cases())
+def test_entry_on_gl_matches_reference(entry, text, half_width):
+    result = sdflang.compile(text, target="sdf")
+    scene = result.scene
+    assert any(used is entry for used in _entries_used(scene))
+    points = sample_points(scene, half_width)
+    expected = reference.distance(scene, points, TIME)
+    on_gl = gl_values(result.glsl, scene.dim, points)
+    assert np.all(np.isfinite(on_gl))
+    error = np.max(np.abs(on_gl - expected))
+    assert error <= RELATIVE_TOLERANCE * half_width, f"max |GL - reference| = {error:.3g} for {text}"
+
+
+MATERIAL_SCENES = [
+    "union(rotXZ(box(0.3), pi/4), translate(sphere(0.2), (0.45, 0.1, 0)) @ id 1)",
+    "union(translate(sphere(0.2), (0.3, 0, 0)) @ id 2, translate(box(0.15), (-0.3, 0, 0)) @ id 5, plane((0, 1, 0), -0.3) @ id 7)",
+    "subtract(box(0.3) @ id 3, translate(sphere(0.2), (0.2, 0.1, 0)) @ id 4)",
+    "intersect(rotYZ(torus(0.3, 0.05), pi/4) @ id 0, plane((0, 0, -1)) @ id 9)",
+    "smooth_union(circle(0.2) @ id 1, translate(rect(0.1), (0.3, 0)) @ id 2, translate(circle(0.1), (0, 0.3)) @ id 3, k: 0.05)",
+    "smooth_subtract(rect(0.3) @ id 6, translate(circle(0.2), (0.1, 0.3 * time)) @ id 8)",
+]
+
+
+def _tie_margin(scene, points: np.ndarray) -> np.ndarray:
+    """Per point, the smallest |a - b| and |a + b| over pairs of tagged parts' distances:
+    where it is tiny, float32 and float64 may pick different materials."""
+    parts = [node for node in walk(scene.root) if isinstance(node, Material)]
+    distances = [reference.distance(part.shape, points, TIME) for part in parts]
+    margin = np.full(len(points), np.inf)
+    for i in range(len(distances)):
+        for j in range(i + 1, len(distances)):
+            margin = np.minimum(margin, np.abs(distances[i] - distances[j]))
+            margin = np.minimum(margin, np.abs(distances[i] + distances[j]))
+    return margin
+
+
+@pytest.mark.parametrize("text", MATERIAL_SCENES)
+def test_scene_material_on_gl_matches_reference(text):
+    scene = sdflang.compile(text, target="sdf").scene
+    helpers, functions = emit_scene_functions(scene, with_material=True)
+    glsl = "\n\n".join(helpers.sources() + [f.text() for f in functions])
+    points = sample_points(scene, 0.8)
+    distance, ids = reference.distance_and_id(scene, points, TIME)
+    assert len(set(ids.tolist())) >= 2, "the sample should see several materials"
+    clear = _tie_margin(scene, points) > 1e-4
+    assert clear.sum() > 0.9 * len(points)
+    on_gl_ids = gl_values(glsl, scene.dim, points, "sceneMaterial")
+    np.testing.assert_array_equal(on_gl_ids[clear], ids[clear])
+    on_gl_distance = gl_values(glsl, scene.dim, points, "sceneSDF")
+    assert np.max(np.abs(on_gl_distance - distance)) <= RELATIVE_TOLERANCE * 0.8

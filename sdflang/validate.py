@@ -10,8 +10,9 @@ package ``glslang-tools``), on a complete GLSL ES 3.00 fragment shader and links
 * An ``sdf`` target output is checked inside a small fragment shader whose ``main``
   calls ``sceneSDF`` (and ``sceneMaterial`` when there is one).
 
-A GLSL compiler's message (glslang's, or a WebGL driver's: both write
-``ERROR: FILE:LINE: ...``) is parsed by :func:`parse_log`; its line, less the wrapper's
+A GLSL compiler's message (glslang's and a WebGL driver's ``ERROR: FILE:LINE: ...``,
+or Mesa's ``0:LINE(COLUMN): error: ...`` that moderngl passes on) is parsed by
+:func:`parse_log`; its line, less the wrapper's
 lines, is a line of the generated text, which the compile result's
 :class:`~sdflang.source_map.SourceMap` maps to the .sdf position that produced it.
 Such an error is sdflang's bug, never the user's: :func:`internal_diagnostics` words it so.
@@ -40,6 +41,8 @@ INTERNAL_ERROR = "sdflang generated invalid GLSL — this is a bug in sdflang, n
 # glslang writes "ERROR: 0:12: 'x' : undeclared identifier" (or "FILE:12:"); ANGLE, Mesa
 # and browsers write the same form with a source-string number.
 _LOCATED = re.compile(r"^(ERROR|WARNING):\s*(?:[^:\n]*):(\d+):\s*(.*)$")
+# Mesa (moderngl on llvmpipe): "0:23(50): error: `uvv' undeclared"
+_MESA = re.compile(r"^\d+:(\d+)\(\d+\):\s*(error|warning):\s*(.*)$")
 # Link errors name a function in glslang's mangled form: "f(f1;" or "sdBox(vf3;vf3;".
 _LINK_ERROR = re.compile(r"^(ERROR|WARNING):\s*Linking [a-z]+ stage:\s*(.*)$")
 _MANGLED_FUNCTION = re.compile(r"\b([A-Za-z_]\w*)\((?:[a-z0-9]*\d*;)*")
@@ -152,6 +155,12 @@ def parse_log(log: str, shader: str, header_lines: int, source_map: Optional[Sou
                 continue
             problems.append(_locate(severity, message, int(located.group(2)), all_lines, header_lines, source_map))
             continue
+        mesa = _MESA.match(text)
+        if mesa:
+            severity = ERROR if mesa.group(2) == "error" else "warning"
+            problems.append(_locate(severity, mesa.group(3).strip(), int(mesa.group(1)), all_lines, header_lines,
+                                    source_map))
+            continue
         link = _LINK_ERROR.match(text)
         if link:
             severity = ERROR if link.group(1) == "ERROR" else "warning"
@@ -191,6 +200,11 @@ def _locate_link(severity: str, message: str, all_lines: list[str], header_lines
 
 
 # --- the entry points ----------------------------------------------------------------------
+
+def shadertoy_problems(log: str, image_shader: str, source_map: Optional[SourceMap] = None) -> tuple[GlslProblem, ...]:
+    """A GL driver's log for ``gl.wrap_shadertoy(image_shader)`` (moderngl's or WebGL's), located."""
+    return parse_log(log, gl.wrap_shadertoy(image_shader), gl.header_line_count(), source_map)
+
 
 def validate_shader(fragment_shader: str, header_lines: int, source_map: Optional[SourceMap] = None) -> Validation:
     """glslang on one complete fragment shader whose generated part starts after ``header_lines``."""

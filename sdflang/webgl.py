@@ -33,7 +33,7 @@ import numpy as np
 
 from . import gl
 from .source_map import SourceMap
-from .validate import GlslProblem, parse_log
+from .validate import GlslProblem, shadertoy_problems
 
 CHROMIUM_CANDIDATES = ("chromium", "chromium-browser", "google-chrome")
 TIMEOUT_S = 180
@@ -259,7 +259,7 @@ def render_webgl(image_shader: str, size: tuple[int, int] = (96, 64), inputs: Op
         stage, message = result.get("stage", "?"), result.get("log", "")
         problems: tuple[GlslProblem, ...] = ()
         if stage in ("fragment", "link"):
-            problems = parse_log(message, gl.wrap_shadertoy(image_shader), gl.header_line_count(), source_map)
+            problems = shadertoy_problems(message, image_shader, source_map)
         raise WebGLError(f"WebGL2 failed at the {stage} stage", message, problems)
     width, height = result["width"], result["height"]
     pixels = np.frombuffer(base64.b64decode(result["pixels"]), dtype=np.uint8).reshape(height, width, 4)

@@ -157,3 +157,19 @@ def test_cli_validate_reports_a_compiler_bug(tmp_path, capsys, monkeypatch):
     assert f"scene.sdf:2:{column_of(2, 'circle(')}: error: internal compiler error" in err
     assert "Traceback" not in err
     assert not output.exists()
+
+
+def test_moderngl_log_maps_to_the_sdf_line():
+    """Mesa's log (``0:LINE(COL): error: ...``) for the Shadertoy-wrapped text maps the same way."""
+    result = sdflang.compile(SCENE, target="sdf")
+    broken = corrupted(result, r"= sdRect\((\w+),", r"= sdRect(\1_broken,")
+    host = "\nvoid mainImage(out vec4 fragColor, in vec2 fragCoord) {\n" \
+           "    fragColor = vec4(vec3(sceneSDF(vec3(fragCoord, 0.0))), 1.0);\n}\n"
+    with pytest.raises(gl.GLError) as caught:
+        gl.render_shadertoy(broken.glsl + host, (8, 8))
+    problems = [p for p in validate.shadertoy_problems(caught.value.log, broken.glsl + host, result.source_map)
+                if p.severity == "error"]
+    assert problems, caught.value.log
+    assert "_broken" in problems[0].message
+    assert "sdRect(" in problems[0].glsl_text
+    assert (problems[0].span.line, problems[0].span.column) == (3, column_of(3, "rect("))

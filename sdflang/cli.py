@@ -1,4 +1,4 @@
-"""The command line: ``sdflang compile``, ``sdflang check``, ``sdflang --version``.
+"""The command line: ``sdflang compile``, ``sdflang check``, ``sdflang bench``, ``sdflang --version``.
 
 Exit status: 0 on success, 1 for bad input (diagnostics on stderr), 2 for bad usage,
 3 when ``compile --validate`` finds that sdflang generated invalid GLSL (sdflang's bug).
@@ -26,6 +26,8 @@ EXAMPLES = """examples:
   echo 'sphere(0.2)' | sdflang compile -    read the scene from standard input
   sdflang compile --validate scene.sdf      also check the GLSL with glslangValidator
   sdflang check scene.sdf --json            diagnostics as JSON
+  sdflang bench scene.sdf --plot cost.png   time against error over marcher settings
+  sdflang bench scene.sdf --sweep steps=32,64,128 --sweep epsilon=1e-3,1e-4 --json out.json
 """
 
 
@@ -62,7 +64,51 @@ def _build_parser() -> argparse.ArgumentParser:
     check_parser = commands.add_parser("check", help="parse and check a scene, print its diagnostics")
     check_parser.add_argument("scene", help="the .sdf file, or - for standard input")
     check_parser.add_argument("--json", action="store_true", help="print a machine-readable report")
+
+    bench_parser = commands.add_parser(
+        "bench", help="measure time and error of a scene under a grid of marcher settings",
+        description="Render the scene under marcher settings, measure time per frame (GL timer queries on a GPU, "
+                    "the wall clock on a CPU rasterizer), iterations per pixel and the error against a strict "
+                    "reference render; recommend the cheapest setting within the error budget.")
+    bench_parser.add_argument("scene", nargs="?", help="the .sdf file (optional with --scene-size)")
+    bench_parser.add_argument("--size", type=_size, default=(320, 180), metavar="WxH",
+                              help="framebuffer size (default 320x180)")
+    bench_parser.add_argument("--frames", type=_positive, default=10, metavar="N", help="timed frames (default 10)")
+    bench_parser.add_argument("--warmup", type=_positive, default=3, metavar="N", help="warm-up frames (default 3)")
+    bench_parser.add_argument("--sweep", action="append", default=[], metavar="NAME=V1,V2,...",
+                              help="vary a setting (repeat for a grid); without it, the default sweep")
+    bench_parser.add_argument("--budget", metavar="KEY=V,...",
+                              help="error budget for the recommendation; keys hit, depth, depth_max, normal, rmse "
+                                   "(default hit=0.002,normal=1,rmse=0.01)")
+    bench_parser.add_argument("--clock", choices=("auto", "gl-timer-query", "wall"), default="auto",
+                              help="timer queries on a GPU, wall clock on llvmpipe (default: auto)")
+    bench_parser.add_argument("--json", metavar="OUT.json", help="write the results as JSON (- for standard output)")
+    bench_parser.add_argument("--plot", metavar="OUT.png", help="plot time against error with the Pareto front")
+    bench_parser.add_argument("--scene-size", metavar="N1,N2,...",
+                              help="also measure generated scenes of N primitives (e.g. 1,10,100,1000)")
+    bench_parser.add_argument("--quiet", action="store_true", help="no progress bar")
     return parser
+
+
+def _size(text: str) -> tuple[int, int]:
+    width, x, height = text.lower().partition("x")
+    try:
+        size = (int(width), int(height))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected WxH, e.g. 320x180, not {text!r}") from None
+    if not x or min(size) < 1 or max(size) > 16384:
+        raise argparse.ArgumentTypeError(f"expected WxH with sides from 1 to 16384, not {text!r}")
+    return size
+
+
+def _positive(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive whole number, not {text!r}")
+    return value
 
 
 def read_source(path: str) -> SourceFile:
@@ -184,6 +230,58 @@ def _command_check(args) -> int:
     return status
 
 
+def _command_bench(args) -> int:
+    # Measure the driver's compiler, not its cache (set before the GL context exists).
+    os.environ.setdefault("MESA_SHADER_CACHE_DISABLE", "true")
+    os.environ.setdefault("__GL_SHADER_DISK_CACHE", "0")
+    from . import bench
+    from .gl import GLError, renderer_name
+
+    if args.scene is None and not args.scene_size:
+        raise _UsageError("bench needs a scene file, or --scene-size")
+    backend = bench.default_backend()
+    try:
+        sweep = bench.parse_sweep(args.sweep, backend)
+        budget = bench.parse_budget(args.budget) if args.budget else None
+        counts = [int(n) for n in args.scene_size.split(",")] if args.scene_size else []
+    except ValueError as error:
+        raise _UsageError(str(error)) from None
+    if any(n < 1 for n in counts):
+        raise _UsageError("--scene-size takes positive counts of primitives")
+    document = {}
+    source = None
+    try:
+        if args.scene is not None:
+            source = read_source(args.scene)
+            analyse(source)
+            settings = bench.grid(backend.default_setting(), sweep) if sweep else bench.default_sweep(backend)
+            result = bench.run_bench(source, settings, size=args.size, frames=args.frames, warmup=args.warmup,
+                                     backend=backend, budget=budget, clock=args.clock, progress=not args.quiet)
+            print(bench.format_table(result), end="" if not counts else "\n")
+            document = result.as_json()
+            if args.plot:
+                bench.plot(result, args.plot)
+        if counts:
+            rows = bench.scene_size_bench(counts, size=args.size, frames=args.frames, warmup=args.warmup,
+                                          backend=backend, clock=args.clock, progress=not args.quiet)
+            print(bench.format_size_table(rows, renderer_name()), end="")
+            document.setdefault("schema", bench.SCHEMA)
+            document.setdefault("device", renderer_name())
+            document["scene_size"] = [row.as_json() for row in rows]
+    except CompileError as error:
+        print_diagnostics(error.diagnostics, _source_of(error, source))
+        return 1
+    except GLError as error:
+        print(f"sdflang: error: {error}", file=sys.stderr)
+        return 1
+    if args.json:
+        try:
+            bench.write_json(document, args.json)
+        except OSError as error:
+            raise _UsageError(f"cannot write {args.json}: {error.strerror}") from None
+    return 0
+
+
 def main(argv: Optional[Sequence[str]] = None) -> int:
     sys.setrecursionlimit(max(sys.getrecursionlimit(), 20000))
     parser = _build_parser()
@@ -191,7 +289,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     if args.command is None:
         parser.print_help(sys.stderr)
         return 2
-    handlers = {"compile": _command_compile, "check": _command_check}
+    handlers = {"compile": _command_compile, "check": _command_check, "bench": _command_bench}
     try:
         return handlers[args.command](args)
     except _UsageError as error:

@@ -35,7 +35,7 @@ from typing import Callable, Optional
 
 import numpy as np
 
-from .expr import Const, Vec, apply
+from .expr import EXPRESSION_HELPERS, Const, Vec, apply
 
 # Parameter types.
 NUMBER = "number"
@@ -71,6 +71,9 @@ class Param:
     constraint: Optional[str] = None
     named_only: bool = False
     minimum_count: int = 1  # for variadic shape parameters
+    # An angle: the helpers use it only through sin and cos, so the generator may reduce a
+    # value linear in time modulo its period (float32 precision at large time).
+    angle: bool = False
 
     @property
     def required(self) -> bool:
@@ -242,6 +245,11 @@ float segmentParameter(vec2 pa, vec2 ba) {
     return clamp(dot(pa, ba) / max(dot(ba, ba), 1e-30), 0.0, 1.0);
 }""",
 )
+
+
+def expression_helpers(names) -> tuple[GlslFunction, ...]:
+    """The GLSL helpers that printed expressions call (:data:`sdflang.expr.EXPRESSION_HELPERS`)."""
+    return tuple(GlslFunction(name, EXPRESSION_HELPERS[name]) for name in sorted(names))
 
 
 def _vec_type(dim: int) -> str:
@@ -584,7 +592,7 @@ _add(*_isometries(2), *_isometries(3))
 _add(
     Entry(
         "rotate", 2, "operator",
-        (Param("s", SHAPE2, "the shape"), Param("angle", NUMBER, "angle in radians, counter-clockwise")),
+        (Param("s", SHAPE2, "the shape"), Param("angle", NUMBER, "angle in radians, counter-clockwise", angle=True)),
         "The 2D shape rotated counter-clockwise by angle about the origin.",
         "rotate(rect(0.3), pi/4)",
         point=Mapping(
@@ -627,7 +635,7 @@ def _rotation(name: str, i: int, j: int) -> Entry:
     body = ", ".join(components[k] for k in range(3))
     return Entry(
         name, 3, "operator",
-        (Param("s", SHAPE3, "the shape"), Param("angle", NUMBER, f"angle in radians, from +{first} towards +{second}")),
+        (Param("s", SHAPE3, "the shape"), Param("angle", NUMBER, f"angle in radians, from +{first} towards +{second}", angle=True)),
         f"The shape rotated by angle in the {first}{second} plane, from +{first} towards +{second}.",
         f"{name}(box(0.3), pi/4)",
         point=Mapping(
@@ -702,10 +710,10 @@ float opSubtract(float a, float b) {
             combine=Mapping(
                 GlslFunction("opSmoothUnion", """// Smooth union with blend radius k (quadratic polynomial smooth min). A bound.
 float opSmoothUnion(float a, float b, float k) {
-    float h = max(k - abs(a - b), 0.0) / k;
+    float h = max(k - abs(a - b), 0.0) / max(k, 1e-30);  // k -> 0 (animated): the sharp union, not 0/0
     return min(a, b) - h * h * k * 0.25;
 }"""),
-                lambda a, b, k: np.minimum(a, b) - (np.maximum(k - np.abs(a - b), 0.0) / k) ** 2 * k * 0.25,
+                lambda a, b, k: np.minimum(a, b) - (np.maximum(k - np.abs(a - b), 0.0) / max(k, 1e-30)) ** 2 * k * 0.25,
                 ("k",),
             ),
             pick_first=("{a} <= {b}", lambda a, b: a <= b),
@@ -718,10 +726,10 @@ float opSmoothUnion(float a, float b, float k) {
             combine=Mapping(
                 GlslFunction("opSmoothIntersect", """// Smooth intersection with blend radius k (quadratic polynomial smooth max). A bound.
 float opSmoothIntersect(float a, float b, float k) {
-    float h = max(k - abs(a - b), 0.0) / k;
+    float h = max(k - abs(a - b), 0.0) / max(k, 1e-30);  // k -> 0 (animated): the sharp intersection
     return max(a, b) + h * h * k * 0.25;
 }"""),
-                lambda a, b, k: np.maximum(a, b) + (np.maximum(k - np.abs(a - b), 0.0) / k) ** 2 * k * 0.25,
+                lambda a, b, k: np.maximum(a, b) + (np.maximum(k - np.abs(a - b), 0.0) / max(k, 1e-30)) ** 2 * k * 0.25,
                 ("k",),
             ),
             pick_first=("{a} >= {b}", lambda a, b: a >= b),
@@ -734,10 +742,10 @@ float opSmoothIntersect(float a, float b, float k) {
             combine=Mapping(
                 GlslFunction("opSmoothSubtract", """// Smooth subtraction a minus b with blend radius k: smooth max of a and -b. A bound.
 float opSmoothSubtract(float a, float b, float k) {
-    float h = max(k - abs(a + b), 0.0) / k;
+    float h = max(k - abs(a + b), 0.0) / max(k, 1e-30);  // k -> 0 (animated): the sharp subtraction
     return max(a, -b) + h * h * k * 0.25;
 }"""),
-                lambda a, b, k: np.maximum(a, -b) + (np.maximum(k - np.abs(a + b), 0.0) / k) ** 2 * k * 0.25,
+                lambda a, b, k: np.maximum(a, -b) + (np.maximum(k - np.abs(a + b), 0.0) / max(k, 1e-30)) ** 2 * k * 0.25,
                 ("k",),
             ),
             pick_first=("{a} >= -{b}", lambda a, b: a >= -b),
@@ -881,15 +889,16 @@ def _deform_point(dim: int) -> Callable[[dict, str], Mapping]:
     def build(args: dict, name: str) -> Mapping:
         mapping: Vec = args["map"]
         vec = _vec_type(dim)
+        needs: set = set()
         source = f"""// Deformation: the operand is read at the user's map of the point. Not exact in general.
 {vec} {name}({vec} p) {{
-    return {vec_glsl(mapping, point="p")};
+    return {vec_glsl(mapping, point="p", needs=needs)};
 }}"""
         def reference(p: np.ndarray, time: float = 0.0) -> np.ndarray:
             components = mapping.evaluate(time, p)
             return np.stack([np.broadcast_to(np.asarray(c, dtype=np.float64), p.shape[:-1]) for c in components], axis=-1)
 
-        return Mapping(GlslFunction(name, source), reference)
+        return Mapping(GlslFunction(name, source, expression_helpers(needs)), reference)
 
     return build
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Optional
 
-from .catalogue import GlslFunction, Mapping
+from .catalogue import GlslFunction, Mapping, expression_helpers
 from .expr import Vec, glsl_float, to_glsl, vec_glsl
 from .scene import Material, Scene, SceneNode, ShapeNode
 from .source import Span
@@ -96,10 +96,17 @@ class SdfEmitter:
 
     def _args(self, node: ShapeNode, mapping: Mapping) -> list[str]:
         prepared = dict(node.prepared)
+        angles = {p.name for p in node.entry.params if p.angle}
+        needs: set = set()
         out = []
         for name in mapping.args:
             value = prepared[name]
-            out.append(vec_glsl(value) if isinstance(value, Vec) else to_glsl(value))
+            if isinstance(value, Vec):
+                out.append(vec_glsl(value, needs=needs))
+            else:
+                out.append(to_glsl(value, angle=name in angles, needs=needs))
+        for helper in expression_helpers(needs):
+            self.helpers.add(helper, node.span)
         return out
 
     def _call(self, mapping: Mapping, node: ShapeNode, first: list[str]) -> str:

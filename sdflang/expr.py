@@ -50,13 +50,22 @@ _AXES = "xyz"
 
 @dataclass(frozen=True)
 class Function:
-    """A math function of the language: arities, float64 semantics and GLSL spelling."""
+    """A math function of the language: arities, float64 semantics and GLSL spelling.
+
+    ``domain`` rejects constant arguments outside the function's domain (a compile-time
+    error). A non-constant argument cannot be checked, so functions with a restricted
+    domain carry a ``guard``: the GLSL call with its arguments clamped into the domain
+    (``{0}``, ``{1}`` are the printed arguments), and ``numpy`` applies the same clamp, so
+    the language's value of ``sqrt(x)`` for a non-constant x < 0 is ``sqrt(0)`` on the GPU
+    and in the reference alike instead of GLSL's undefined result (NaN on most drivers).
+    """
 
     name: str
     arities: tuple[int, ...]
     numpy: Callable
     glsl: str
     domain: Callable[..., str | None] = lambda *args: None
+    guard: str | None = None
 
 
 def _domain_sqrt(x):
@@ -95,22 +104,42 @@ def _mix(a, b, t):
     return a * (1.0 - t) + b * t
 
 
+# The smallest normal float32: the clamp of log's argument (log of it is -87.3, finite).
+FLOAT32_TINY = 1.1754943508222875e-38
+
+
+def _clamped_sqrt(x):
+    return np.sqrt(np.maximum(x, 0.0))
+
+
+def _clamped_unit(function):
+    return lambda x: function(np.clip(x, -1.0, 1.0))
+
+
+def _clamped_pow(x, y):
+    return np.power(np.maximum(x, 0.0), y)
+
+
+def _clamped_log(x):
+    return np.log(np.maximum(x, FLOAT32_TINY))
+
+
 FUNCTIONS: dict[str, Function] = {
     f.name: f
     for f in [
         Function("sin", (1,), np.sin, "sin"),
         Function("cos", (1,), np.cos, "cos"),
         Function("tan", (1,), np.tan, "tan"),
-        Function("asin", (1,), np.arcsin, "asin", _domain_unit("asin")),
-        Function("acos", (1,), np.arccos, "acos", _domain_unit("acos")),
+        Function("asin", (1,), _clamped_unit(np.arcsin), "asin", _domain_unit("asin"), "asin(clamp({0}, -1.0, 1.0))"),
+        Function("acos", (1,), _clamped_unit(np.arccos), "acos", _domain_unit("acos"), "acos(clamp({0}, -1.0, 1.0))"),
         Function("atan", (1, 2), _atan, "atan"),
-        Function("sqrt", (1,), np.sqrt, "sqrt", _domain_sqrt),
+        Function("sqrt", (1,), _clamped_sqrt, "sqrt", _domain_sqrt, "sqrt(max({0}, 0.0))"),
         Function("abs", (1,), np.abs, "abs"),
         Function("min", (2,), np.minimum, "min"),
         Function("max", (2,), np.maximum, "max"),
-        Function("pow", (2,), np.power, "pow", _domain_pow),
+        Function("pow", (2,), _clamped_pow, "pow", _domain_pow, "pow(max({0}, 0.0), {1})"),
         Function("exp", (1,), np.exp, "exp"),
-        Function("log", (1,), np.log, "log", _domain_log),
+        Function("log", (1,), _clamped_log, "log", _domain_log, "log(max({0}, 1.1754944e-38))"),
         Function("floor", (1,), np.floor, "floor"),
         Function("fract", (1,), _fract, "fract"),
         Function("clamp", (3,), lambda x, lo, hi: np.minimum(np.maximum(x, lo), hi), "clamp"),
@@ -235,35 +264,146 @@ def glsl_float(value: float) -> str:
     return text
 
 
-def to_glsl(expr: Expr, point: str = "p", time: str = "iTime") -> str:
-    """GLSL for the expression; coordinates read ``point.x`` etc."""
-    return _glsl(expr, point, time, 0)
+# Periodic functions whose argument may be reduced modulo a period of time first.
+_PERIODIC = ("sin", "cos", "tan")
+
+TIME_PHASE = "timePhase"
+TIME_PHASE_SOURCE = """// The angle k * t, computed as k * (t mod 2 pi / |k|) so that it stays small: sin, cos and tan
+// of it equal those of k * t (2 pi / |k| is a period of each), and float32 keeps it exact to
+// ~1e-7 where the plain product k * t at t = 1e5 is already off by up to ulp(k * t) / 2 ~ 0.016.
+// The period comes split as period.x + period.y + period.z (Cody-Waite), x and y with 8
+// significant bits so that n * x and n * y are exact for |n| < 65536 whole periods.
+float timePhase(float t, float k, vec3 period) {
+    float n = floor(t / (period.x + period.y + period.z));
+    return k * (((t - n * period.x) - n * period.y) - n * period.z);
+}"""
+
+# GLSL helpers that printed expressions may call, by name: the emitter adds the ones a
+# scene's expressions need (``needs`` of :func:`to_glsl`).
+EXPRESSION_HELPERS = {TIME_PHASE: TIME_PHASE_SOURCE}
 
 
-def _glsl(expr: Expr, point: str, time: str, parent: int) -> str:
-    if isinstance(expr, Const):
-        text = glsl_float(expr.value)
-        return f"({text})" if text.startswith("-") and parent else text
+def time_linear(expr: Expr) -> tuple[float, Expr] | None:
+    """(k, rest) with expr == k * time + rest, k a nonzero constant and rest free of time.
+
+    None when the expression is not of that form (no time, or time other than linearly:
+    ``time * time``, ``x * time``, ``sin(time)``).
+    """
+    split = _split_time(expr)
+    if split is None or split[0] == 0.0:
+        return None
+    return split
+
+
+def _split_time(expr: Expr) -> tuple[float, Expr] | None:
     if isinstance(expr, Time):
-        return time
-    if isinstance(expr, Coord):
-        return f"{point}.{_AXES[expr.axis]}"
-    name = expr.name
+        return 1.0, Const(0.0)
+    if not uses_time(expr):
+        return 0.0, expr
+    if not isinstance(expr, Op):
+        return None
+    name, args = expr.name, expr.args
+    if name in ("+", "-"):
+        left, right = _split_time(args[0]), _split_time(args[1])
+        if left is None or right is None:
+            return None
+        if name == "+":
+            return left[0] + right[0], apply("+", left[1], right[1])
+        return left[0] - right[0], apply("-", left[1], right[1])
     if name == "neg":
-        text = "-" + _glsl(expr.args[0], point, time, _PRECEDENCE["neg"])
-        return f"({text})" if parent else text
-    if name in _PRECEDENCE:
-        own = _PRECEDENCE[name]
-        left = _glsl(expr.args[0], point, time, own)
-        # The right operand of - and / needs parentheses at equal precedence.
-        right = _glsl(expr.args[1], point, time, own + (1 if name in "-/" else 0))
-        text = f"{left} {name} {right}"
-        return f"({text})" if parent > own else text
-    args = ", ".join(_glsl(a, point, time, 0) for a in expr.args)
-    return f"{FUNCTIONS[name].glsl}({args})"
+        inner = _split_time(args[0])
+        return None if inner is None else (-inner[0], apply("neg", inner[1]))
+    if name == "*":
+        for factor, other in ((args[0], args[1]), (args[1], args[0])):
+            if isinstance(factor, Const):
+                inner = _split_time(other)
+                if inner is not None:
+                    return factor.value * inner[0], apply("*", factor, inner[1])
+        return None
+    if name == "/" and isinstance(args[1], Const):
+        inner = _split_time(args[0])
+        return None if inner is None else (inner[0] / args[1].value, apply("/", inner[1], args[1]))
+    return None
+
+
+def _bits(value: float, bits: int) -> float:
+    """``value`` rounded to ``bits`` significant bits (exact in float32 for bits <= 24)."""
+    mantissa, exponent = math.frexp(value)
+    return math.ldexp(round(mantissa * (1 << bits)), exponent - bits)
+
+
+def period_split(k: float) -> tuple[float, float, float]:
+    """The period 2 pi / |k| as hi + mid + lo, hi and mid of 8 significant bits, lo a float32."""
+    period = 2.0 * math.pi / abs(k)
+    hi = _bits(period, 8)
+    mid = _bits(period - hi, 8) if period != hi else 0.0
+    lo = float(np.float32(period - hi - mid))
+    return hi, mid, lo
+
+
+@dataclass
+class _Printer:
+    point: str
+    time: str
+    needs: set | None
+
+    def phase(self, expr: Expr) -> str:
+        """An angle's GLSL, reduced modulo its period when it is linear in time."""
+        split = time_linear(expr)
+        if split is None:
+            return self.text(expr, 0)
+        k, rest = split
+        if self.needs is not None:
+            self.needs.add(TIME_PHASE)
+        period = ", ".join(glsl_float(v) for v in period_split(k))
+        reduced = f"{TIME_PHASE}({self.time}, {glsl_float(k)}, vec3({period}))"
+        if rest == Const(0.0):
+            return reduced
+        return f"{reduced} + {self.text(rest, _PRECEDENCE['+'])}"
+
+    def text(self, expr: Expr, parent: int) -> str:
+        if isinstance(expr, Const):
+            text = glsl_float(expr.value)
+            return f"({text})" if text.startswith("-") and parent else text
+        if isinstance(expr, Time):
+            return self.time
+        if isinstance(expr, Coord):
+            return f"{self.point}.{_AXES[expr.axis]}"
+        name = expr.name
+        if name == "neg":
+            text = "-" + self.text(expr.args[0], _PRECEDENCE["neg"])
+            return f"({text})" if parent else text
+        if name in _PRECEDENCE:
+            own = _PRECEDENCE[name]
+            left = self.text(expr.args[0], own)
+            # The right operand of - and / needs parentheses at equal precedence.
+            right = self.text(expr.args[1], own + (1 if name in "-/" else 0))
+            text = f"{left} {name} {right}"
+            return f"({text})" if parent > own else text
+        function = FUNCTIONS[name]
+        if name in _PERIODIC:
+            return f"{function.glsl}({self.phase(expr.args[0])})"
+        args = [self.text(a, 0) for a in expr.args]
+        if function.guard is not None:
+            return function.guard.format(*args)
+        return f"{function.glsl}({', '.join(args)})"
+
+
+def to_glsl(expr: Expr, point: str = "p", time: str = "iTime", angle: bool = False, needs: set | None = None) -> str:
+    """GLSL for the expression; coordinates read ``point.x`` etc.
+
+    ``angle``: the value is only used through sin and cos (a rotation's angle), so a
+    value linear in time is reduced modulo its period like the argument of ``sin``.
+    ``needs`` collects the names of :data:`EXPRESSION_HELPERS` the text calls.
+    """
+    printer = _Printer(point, time, needs)
+    return printer.phase(expr) if angle else printer.text(expr, 0)
 
 
 # --- vectors ------------------------------------------------------------------------------
+
+
+NORMALIZE_TINY = 1e-18
 
 
 @dataclass(frozen=True)
@@ -305,14 +445,18 @@ class Vec:
         return apply("sqrt", self.dot(self))
 
     def normalized(self) -> "Vec":
-        return self.scaled(apply("/", Const(1.0), self.length()))
+        """The unit vector; a vector that depends on time may pass through zero, so its length
+        is taken as at least NORMALIZE_TINY: the zero vector normalizes to zero (not 0/0 = NaN),
+        and no float32 vector normalizes to more than unit length (1e-18 is above the square
+        root of the smallest normal float32, so dot(v, v) does not underflow first)."""
+        return self.scaled(apply("/", Const(1.0), apply("max", self.length(), Const(NORMALIZE_TINY))))
 
     def evaluate(self, time: float = 0.0, point=None):
         return tuple(evaluate(i, time, point) for i in self.items)
 
 
-def vec_glsl(vec: Vec, point: str = "p", time: str = "iTime") -> str:
-    items = [to_glsl(i, point, time) for i in vec.items]
+def vec_glsl(vec: Vec, point: str = "p", time: str = "iTime", needs: set | None = None) -> str:
+    items = [to_glsl(i, point, time, needs=needs) for i in vec.items]
     if len(set(items)) == 1:
         return f"vec{vec.dim}({items[0]})"
     return f"vec{vec.dim}({', '.join(items)})"

@@ -1,0 +1,198 @@
+"""The hard cases of tests/hard/: scenes where float32 sphere tracing breaks.
+
+Each case is a .sdf file whose header comment says what it exercises and what must
+hold, and carries machine-readable lines the tests read:
+
+* ``// @points (x, y[, z]); ...`` the case's hard points (several lines allowed);
+* ``// @tolerance A`` and optionally ``// @relative R``: |sceneSDF - reference| must be
+  at most ``A + R * |reference|``;
+* ``// @times T ...`` the times at which the scene is evaluated (default 0.5).
+
+The emitted ``sceneSDF`` runs on real GL (float32) at the hard points, at points a
+hair and a little away from each of them, and at random points of their bounding
+box; it must be finite there and agree with the float64 reference evaluator, run at
+the same float32 points and the same float32 time. Where a case has an analytic
+answer that does not go through the catalogue's formulas, the reference is checked
+against it too.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import sdflang
+from sdflang import gl, reference
+
+HARD = Path(__file__).parent / "hard"
+CASES = sorted(HARD.glob("*.sdf"))
+
+
+@dataclass(frozen=True)
+class HardCase:
+    name: str
+    text: str
+    points: np.ndarray
+    times: tuple[float, ...]
+    tolerance: float
+    relative: float
+
+
+_NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
+
+
+def load_case(path: Path) -> HardCase:
+    text = path.read_text()
+    points, times, tolerance, relative = [], (0.5,), None, 0.0
+    for line in text.splitlines():
+        match = re.match(r"//\s*@(\w+)\s+(.*)$", line.strip())
+        if not match:
+            continue
+        key, value = match.groups()
+        if key == "points":
+            for item in value.split(";"):
+                points.append([float(v) for v in re.findall(_NUMBER, item)])
+        elif key == "times":
+            times = tuple(float(v) for v in value.split())
+        elif key == "tolerance":
+            tolerance = float(value)
+        elif key == "relative":
+            relative = float(value)
+        else:
+            raise AssertionError(f"{path.name}: unknown directive @{key}")
+    assert tolerance is not None, f"{path.name} states no @tolerance"
+    return HardCase(path.stem, text, np.array(points, dtype=np.float64), times, tolerance, relative)
+
+
+def probe_points(case: HardCase, seed: int = 0) -> np.ndarray:
+    """The hard points, each moved by 1e-6 and 1e-3 of the scene's extent along every axis,
+    and a random cloud over their bounding box (grown by half), as float32 values."""
+    points = case.points
+    dim = points.shape[1]
+    extent = max(float(np.max(np.abs(points))), 1e-30)
+    offsets = [np.zeros(dim)]
+    for step in (1e-6, 1e-3):
+        for axis in range(dim):
+            for sign in (-1.0, 1.0):
+                offset = np.zeros(dim)
+                offset[axis] = sign * step * extent
+                offsets.append(offset)
+    near = (points[:, None, :] + np.array(offsets)[None, :, :]).reshape(-1, dim)
+    low, high = points.min(axis=0), points.max(axis=0)
+    middle, half = (low + high) / 2, np.maximum((high - low) / 2, 0.05 * extent) * 1.5
+    cloud = np.random.default_rng(seed).uniform(middle - half, middle + half, (2048, dim))
+    return np.concatenate([near, cloud]).astype(np.float32).astype(np.float64)
+
+
+def compiled(case: HardCase):
+    return sdflang.compile(case.text, target="sdf", filename=f"{case.name}.sdf")
+
+
+def evaluate_on_gl(result, points: np.ndarray, time: float) -> np.ndarray:
+    swizzle = "xy" if result.scene.dim == 2 else "xyz"
+    return gl.evaluate_points(result.glsl, f"sceneSDF(q.{swizzle})", points, time=time).astype(np.float64)
+
+
+def float32_time(time: float) -> float:
+    """iTime is a float32 uniform: the reference runs at the time the shader actually sees."""
+    return float(np.float32(time))
+
+
+@pytest.fixture(scope="module", params=CASES, ids=lambda p: p.stem)
+def case(request) -> HardCase:
+    return load_case(request.param)
+
+
+def test_there_are_hard_cases():
+    assert len(CASES) >= 20
+
+
+def test_header_states_what_must_hold(case):
+    header = [line for line in case.text.splitlines() if line.startswith("//")]
+    assert header[0].startswith("// HARD CASE:"), f"{case.name}: the first line names the case"
+    assert any(line.startswith("// MUST HOLD:") for line in header), f"{case.name}: no MUST HOLD line"
+    assert len(case.points) >= 3
+    result = compiled(case)
+    assert case.points.shape[1] == result.scene.dim
+    assert not result.diagnostics, f"{case.name}: {result.diagnostics}"
+
+
+def test_scene_sdf_is_finite_and_matches_reference(case):
+    result = compiled(case)
+    points = probe_points(case)
+    for time in case.times:
+        on_gl = evaluate_on_gl(result, points, time)
+        bad = ~np.isfinite(on_gl)
+        assert not bad.any(), f"{case.name} at time {time}: non-finite sceneSDF at {points[bad][:5].tolist()}"
+        expected = reference.distance(result.scene, points, time=float32_time(time))
+        assert np.all(np.isfinite(expected)), f"{case.name} at time {time}: the reference is not finite"
+        error = np.abs(on_gl - expected)
+        allowed = case.tolerance + case.relative * np.abs(expected)
+        worst = int(np.argmax(error - allowed))
+        assert np.all(error <= allowed), (
+            f"{case.name} at time {time}: sceneSDF {on_gl[worst]!r} vs reference {expected[worst]!r} "
+            f"at {points[worst].tolist()} (error {error[worst]:.3g}, allowed {allowed[worst]:.3g})"
+        )
+
+
+# --- analytic truths, written without the catalogue's formulas ----------------------------------
+
+
+def _norm(v):
+    return np.sqrt(np.sum(v * v, axis=-1))
+
+
+def _truth_degenerate_segment(p):
+    return np.minimum(_norm(p - [0.2, 0.1, 0.0]) - 0.05, _norm(p - [-0.3, 0.0, 0.0]) - 0.1)
+
+
+def _truth_flat_shapes(p):
+    # The rectangle |x| <= 0.3, y = 0, |z| <= 0.2; the disk of radius 0.1 at y = 0.5; the square
+    # |x| <= 0.1, |y - 0.5| <= 0.1 at z = -0.5: distance to the point clamped onto each.
+    x, y, z = p[:, 0], p[:, 1], p[:, 2]
+    rectangle = np.sqrt((x - np.clip(x, -0.3, 0.3)) ** 2 + y**2 + (z - np.clip(z, -0.2, 0.2)) ** 2)
+    disk = np.sqrt(np.maximum(np.hypot(x, z) - 0.1, 0.0) ** 2 + (y - 0.5) ** 2)
+    square = np.sqrt((x - np.clip(x, -0.1, 0.1)) ** 2 + (y - np.clip(y, 0.4, 0.6)) ** 2 + (z + 0.5) ** 2)
+    return np.minimum(np.minimum(rectangle, disk), square)
+
+
+def _truth_single_box(p):
+    # The cube of half-size 0.3: outside, the distance to the point clamped into it; inside,
+    # minus the distance to the nearest face.
+    clamped = np.clip(p, -0.3, 0.3)
+    outside = _norm(p - clamped)
+    inside = np.min(0.3 - np.abs(p), axis=-1)
+    return np.where(outside > 0, outside, -inside)
+
+
+def _truth_self_subtract(p):
+    return np.abs(_norm(p) - 0.2)
+
+
+ANALYTIC = {
+    "degenerate_segment": _truth_degenerate_segment,
+    "degenerate_box": _truth_flat_shapes,
+    "coincident_union": _truth_single_box,
+    "self_subtract": _truth_self_subtract,
+}
+
+
+@pytest.mark.parametrize("name", sorted(ANALYTIC))
+def test_reference_and_gl_match_analytic_truth(name):
+    case = load_case(HARD / f"{name}.sdf")
+    result = compiled(case)
+    points = probe_points(case, seed=1)
+    expected = ANALYTIC[name](points)
+    assert np.max(np.abs(reference.distance(result.scene, points) - expected)) < 1e-12
+    assert np.max(np.abs(evaluate_on_gl(result, points, 0.5) - expected)) < case.tolerance
+
+
+@pytest.mark.parametrize("name", ["degenerate_box", "self_subtract", "zero_radius", "zero_size_2d"])
+def test_zero_volume_shapes_are_never_negative(name):
+    case = load_case(HARD / f"{name}.sdf")
+    on_gl = evaluate_on_gl(compiled(case), probe_points(case), 0.5)
+    assert np.min(on_gl) >= -case.tolerance

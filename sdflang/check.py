@@ -22,7 +22,11 @@ from .expr import FUNCTIONS, Const, Coord, Expr, FoldError, Op, Time, Vec, apply
 from .scene import Material, Scene, SceneNode, ShapeNode, walk
 from .source import Span
 
-MAX_NESTING = 200
+MAX_NESTING = 200  # levels of calls, operators and parentheses in one expression
+# Limits on the scene after let bindings are expanded (a let used twice is copied twice):
+# deeper or larger scenes would exhaust the stack or the memory of the later stages.
+MAX_EXPANDED_DEPTH = 400
+MAX_EXPANDED_SIZE = 100_000
 FLOAT32_MAX = 3.4028234663852886e38
 MAX_MATERIAL_ID = 1 << 24  # ids travel as GLSL floats; larger integers are not exact
 
@@ -91,6 +95,8 @@ class Checker:
         # Named materials (``shape @ NAME``); the material statement fills this.
         self.materials: dict[str, int] = {}
         self.later_lets = {}
+        # id(value) -> (value, depth, size) of every checked value; see _measure.
+        self._measures: dict[int, tuple[object, int, int]] = {}
         for statement in module.statements:
             if isinstance(statement, sx.Let):
                 self.later_lets.setdefault(statement.name, statement)
@@ -133,10 +139,9 @@ class Checker:
 
     def _scene_root(self, scenes) -> Optional[SceneNode]:
         if not scenes:
-            lines = self.module.source.text.splitlines() or [""]
             self.sink.error(
                 "the file has no scene: it needs one shape expression, e.g. sphere(0.2)",
-                Span.point(max(len(lines), 1), len(lines[-1]) + 1 if lines else 1),
+                self.module.source.end(),
             )
             return None
         first_value, first_statement = scenes[0]
@@ -157,10 +162,61 @@ class Checker:
 
     def expression(self, node: sx.Expression, depth: int) -> Value:
         if depth > MAX_NESTING:
-            self.sink.error(f"expression nested too deeply (more than {MAX_NESTING} levels)", node.span)
+            self.sink.error(
+                f"the expression is nested too deeply (more than {MAX_NESTING} levels of calls, "
+                "operators or parentheses)",
+                node.span,
+            )
             raise CompileError(self.sink.items)
         method = getattr(self, "_" + type(node).__name__)
-        return method(node, depth + 1)
+        return self._limit(method(node, depth + 1), node.span)
+
+    def _measure(self, value) -> tuple[int, int]:
+        """(depth, size) of a value as the later stages see it: let bindings copied at each use.
+
+        Memoized by identity, so a binding used many times is measured once; every value
+        the checker builds is measured as it is built, so the recursion only goes down to
+        the operands measured before.
+        """
+        known = self._measures.get(id(value))
+        if known is not None:
+            return known[1], known[2]
+        if isinstance(value, ShapeNode):
+            parts = [*value.children, *(v for _, v in value.prepared)]
+        elif isinstance(value, Material):
+            parts = [value.shape]
+        elif isinstance(value, Vec):
+            parts = list(value.items)
+        elif isinstance(value, Op):
+            parts = list(value.args)
+        else:
+            parts = []
+        measured = [self._measure(part) for part in parts]
+        depth = 1 + max((d for d, _ in measured), default=0)
+        size = 1 + sum(n for _, n in measured)
+        self._measures[id(value)] = (value, depth, size)
+        return depth, size
+
+    def _limit(self, value: Value, span: Span) -> Value:
+        """The value, or INVALID with an error when expanding it would be too deep or too large."""
+        if value is INVALID:
+            return value
+        depth, size = self._measure(value)
+        if depth > MAX_EXPANDED_DEPTH:
+            self.sink.error(
+                f"the expression is too deep to compile: more than {MAX_EXPANDED_DEPTH} levels of shapes "
+                "and operations, with let bindings expanded",
+                span,
+            )
+            return INVALID
+        if size > MAX_EXPANDED_SIZE:
+            self.sink.error(
+                f"the expression is too large to compile: more than {MAX_EXPANDED_SIZE} shapes and operations, "
+                "with let bindings expanded (each use of a name copies its value)",
+                span,
+            )
+            return INVALID
+        return value
 
     def _Number(self, node: sx.Number, depth: int) -> Value:
         if not math.isfinite(node.value) or abs(node.value) > FLOAT32_MAX:
@@ -170,6 +226,9 @@ class Checker:
 
     def _Name(self, node: sx.Name, depth: int) -> Value:
         name = node.name
+        if name in KEYWORDS:
+            self.sink.error(f"'{name}' is a keyword, not a value", node.span)
+            return INVALID
         if name in self.coordinates:
             return self.coordinates[name]
         if name in CONSTANTS:
@@ -183,7 +242,14 @@ class Checker:
             self.sink.error(f"'{name}' is used before its binding (at line {later.name_span.line})", node.span)
             return INVALID
         if name in COORDINATES:
-            self.sink.error(f"the coordinate '{name}' exists only inside the map of deform(...)", node.span)
+            if self.coordinates:
+                usable = " and ".join(self.coordinates)
+                self.sink.error(
+                    f"the shape of this deform is {len(self.coordinates)}D: its map can use {usable}, not '{name}'",
+                    node.span,
+                )
+            else:
+                self.sink.error(f"the coordinate '{name}' exists only inside the map of deform(s, map)", node.span)
             return INVALID
         if name in cat.CATALOGUE or name in FUNCTIONS:
             self.sink.error(f"'{name}' is a function; call it, e.g. {name}(...)", node.span)
@@ -226,8 +292,20 @@ class Checker:
         return INVALID
 
     def _Binary(self, node: sx.Binary, depth: int) -> Value:
-        left = self.expression(node.left, depth)
-        right = self.expression(node.right, depth)
+        # A long sum or product is a deep left spine of Binary nodes: walk it in a loop,
+        # so that a 10000-term sum counts as one level of nesting, not 10000.
+        chain = []
+        leftmost: sx.Expression = node
+        while isinstance(leftmost, sx.Binary):
+            chain.append(leftmost)
+            leftmost = leftmost.left
+        value = self.expression(leftmost, depth)
+        for step in reversed(chain):
+            right = self.expression(step.right, depth)
+            value = self._limit(self._binary(step, value, right), step.span)
+        return value
+
+    def _binary(self, node: sx.Binary, left: Value, right: Value) -> Value:
         if left is INVALID or right is INVALID:
             return INVALID
         if _is_shape(left) or _is_shape(right):
@@ -289,9 +367,11 @@ class Checker:
     def _TagMaterial(self, node: sx.TagMaterial, depth: int) -> Value:
         shape = self.expression(node.shape, depth)
         if node.material not in self.materials:
-            self.sink.error(
-                f"unknown material '{node.material}'" + did_you_mean(node.material, self.materials), node.material_span
-            )
+            if self.materials:
+                hint = did_you_mean(node.material, self.materials)
+            else:
+                hint = " (the file defines no named materials; use '@ id N' for a material id)"
+            self.sink.error(f"unknown material '{node.material}'{hint}", node.material_span)
             return INVALID
         if shape is INVALID:
             return INVALID
@@ -356,13 +436,16 @@ class Checker:
 
         if any(v is INVALID for v in values):
             return INVALID
-        seen_names: set[str] = set()
+        seen_names: dict[str, Span] = {}
         for argument in node.arguments:
             if argument.name is not None:
                 if argument.name in seen_names:
-                    self.sink.error(f"argument '{argument.name}' is given twice", argument.span)
+                    first = seen_names[argument.name]
+                    self.sink.error(
+                        f"argument '{argument.name}' is given twice (first at {first.line}:{first.column})", argument.span
+                    )
                     return INVALID
-                seen_names.add(argument.name)
+                seen_names[argument.name] = argument.span
 
         attempts = [self._bind(entry, node, values) for entry in entries]
         for bound, errors in attempts:
@@ -428,7 +511,13 @@ class Checker:
             named_only = [p.name for p in params if p.named_only]
             if named_only:
                 hint = f"; give {', '.join(named_only)} by name, e.g. {named_only[0]}: ..."
-            errors.append((f"{entry.signature} takes at most {len(positional_params)} positional argument{'s' if len(positional_params) != 1 else ''}{hint}", extra.span, 1))
+            count = len(positional_params)
+            errors.append((
+                f"too many arguments: {entry.signature} takes {count} positional argument{'s' if count != 1 else ''}, "
+                f"got {len(positional)}{hint}",
+                extra.span,
+                1,
+            ))
         for value, argument in zip(values, node.arguments):
             if argument.name is None:
                 continue
@@ -437,14 +526,20 @@ class Checker:
                 errors.append((f"{entry.name}() has no parameter '{argument.name}'" + did_you_mean(argument.name, [p.name for p in params]) + f" (it takes {entry.signature})", argument.span, 1))
                 continue
             if param.name in by_name:
-                errors.append((f"argument '{param.name}' is given twice", argument.span, 1))
+                errors.append((f"argument '{param.name}' is given twice: by position and by name", argument.span, 1))
                 continue
             by_name[param.name] = [value] if param.type in cat.VARIADIC_TYPES else value
             spans[param.name] = [argument.span] if param.type in cat.VARIADIC_TYPES else argument.span
+        misnamed = bool(errors)  # a misspelt parameter name: its missing twin is no news
         for param in params:
             if param.name not in by_name:
-                if param.required:
-                    errors.append((f"{entry.name}() is missing argument '{param.name}' ({param.doc}); it takes {entry.signature}", node.span, 1))
+                if param.required and param.type in cat.VARIADIC_TYPES:
+                    needed = param.minimum_count
+                    errors.append((f"{entry.name}() needs at least {needed} shape{'s' if needed != 1 else ''}", node.span, 1))
+                elif param.required and not misnamed:
+                    errors.append((f"{entry.name}() is missing argument '{param.name}' ({_short(param.doc)}); it takes {entry.signature}", node.span, 1))
+                elif param.required:
+                    continue
                 else:
                     by_name[param.name] = Const(float(param.default))
                     spans[param.name] = node.span
@@ -459,7 +554,7 @@ class Checker:
         if kind in cat.VARIADIC_TYPES:
             dim = cat.SHAPE_TYPES[kind]
             if len(value) < param.minimum_count:
-                return [(f"{entry.name}() needs at least {param.minimum_count} shapes", entry_span(span))]
+                return [(f"{entry.name}() needs at least {param.minimum_count} shapes, got {len(value)}", entry_span(span))]
             errors = []
             for item, item_span in zip(value, span):
                 if not _is_shape(item):
@@ -494,7 +589,8 @@ class Checker:
             if value.dim != dim:
                 shape_dims = [p for p in entry.params if p.is_shape]
                 context = f" (the shape is {dim}D)" if shape_dims else ""
-                return [(f"{what} must be a vec{dim}{context}, not a vec{value.dim}", span)]
+                expected = f"a number or a vec{dim}" if kind in (cat.SIZE2, cat.SIZE3) else f"a vec{dim}"
+                return [(f"{what} must be {expected}{context}, not a vec{value.dim}", span)]
             return self._value_errors(entry, param, value, span)
         raise AssertionError(f"unknown parameter type {kind}")
 
@@ -506,12 +602,12 @@ class Checker:
         shown = f"({', '.join(f'{n:g}' for n in numbers)})" if isinstance(value, Vec) else f"{numbers[0]:g}"
         what = f"{entry.name}() needs {param.name}"
         if param.constraint == cat.NONNEG and any(n < 0 for n in numbers):
-            return [(f"{what} >= 0 ({param.doc}), got {shown}", span)]
+            return [(f"{what} >= 0 ({_short(param.doc)}), got {shown}", span)]
         if param.constraint == cat.POSITIVE and any(n <= 0 for n in numbers):
-            return [(f"{what} > 0 ({param.doc}), got {shown}", span)]
+            return [(f"{what} > 0 ({_short(param.doc)}), got {shown}", span)]
         if param.constraint == cat.NONZERO and all(n == 0 for n in numbers):
             kind = "a nonzero vector" if isinstance(value, Vec) else "a nonzero number"
-            return [(f"{what} to be {kind} ({param.doc}), got {shown}", span)]
+            return [(f"{what} to be {kind} ({_short(param.doc)}), got {shown}", span)]
         return []
 
     def _build(self, bound: _Bound, node: sx.Call) -> Value:
@@ -539,6 +635,11 @@ class Checker:
             self.sink.error(f"invalid arguments to {entry.name}(): {error}", node.span)
             return INVALID
         return ShapeNode(entry, tuple(arguments.items()), tuple(prepared.items()), tuple(children), node.span)
+
+
+def _short(doc: str) -> str:
+    """A parameter's doc without its parenthesized remarks, to quote inside a message."""
+    return doc.split(" (")[0]
 
 
 def entry_span(span) -> Span:

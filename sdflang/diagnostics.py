@@ -17,6 +17,8 @@ ERROR = "error"
 WARNING = "warning"
 NOTE = "note"
 
+SHOWN_WIDTH = 100  # characters of a long source line shown under a diagnostic
+
 
 @dataclass(frozen=True)
 class Diagnostic:
@@ -25,7 +27,11 @@ class Diagnostic:
     span: Span
 
     def format(self, source: SourceFile) -> str:
-        """The diagnostic as a compiler prints it: location line, source line, caret line."""
+        """The diagnostic as a compiler prints it: location line, source line, caret line.
+
+        A long source line is cut to a window of :data:`SHOWN_WIDTH` characters around the
+        column, marked with "..." at the cut ends.
+        """
         head = f"{source.filename}:{self.span.line}:{self.span.column}: {self.severity}: {self.message}"
         text = source.line_text(self.span.line).expandtabs(1)
         if not text.strip():
@@ -37,6 +43,14 @@ class Diagnostic:
         else:
             width = max(len(text) - start, 1)
         width = min(width, max(len(shown) - start, 1))
+        if len(shown) > SHOWN_WIDTH:
+            first = min(max(start - SHOWN_WIDTH // 3, 0), max(len(shown) - SHOWN_WIDTH, 0))
+            last = first + SHOWN_WIDTH
+            prefix = "..." if first > 0 else ""
+            suffix = "..." if last < len(shown) else ""
+            shown = prefix + shown[first:last] + suffix
+            start = start - first + len(prefix)
+            width = max(min(width, len(prefix) + SHOWN_WIDTH - start), 1)
         marker = " " * min(start, len(shown)) + "^" + "~" * (width - 1)
         return f"{head}\n    {shown}\n    {marker}"
 

@@ -152,18 +152,28 @@ class _ToSyntax(Transformer):
         name, _, value = children
         return sx.Argument(str(name), value, _whole(children))
 
-    def __default__(self, data, children, meta):
-        # "(" expr ")" is an inlined rule whose parentheses stay with keep_all_tokens.
-        values = _values(children)
-        return values[0] if len(values) == 1 else children
+    def paren(self, children):
+        # "(" expr ")": the parentheses only group; the node keeps the inner expression's span.
+        return children[1]
+
+
+# Tokens that may follow any complete expression; listing them in "expected ..." only adds noise.
+_AFTER_EXPRESSION = {"PLUS", "MINUS", "STAR", "SLASH", "AT"}
+_EXPRESSION_START = {"NAME", "NUMBER", "LPAR"}
 
 
 def _describe_expected(expected: set[str]) -> str:
-    names = sorted({_TOKEN_DESCRIPTIONS.get(e, f"'{e.lower()}'") for e in expected if not e.startswith("__")})
-    if not names:
+    expected = {e for e in expected if not e.startswith("__")}
+    if expected - _AFTER_EXPRESSION:
+        expected -= _AFTER_EXPRESSION
+    names = set()
+    if _EXPRESSION_START <= expected:
+        expected -= _EXPRESSION_START | {"PLUS", "MINUS"}
+        names.add("an expression")
+    names |= {_TOKEN_DESCRIPTIONS.get(e, f"'{e.lower()}'") for e in expected}
+    if not names or len(names) > 6:
         return ""
-    if len(names) > 6:
-        return ""
+    names = sorted(names)
     return "; expected " + (names[0] if len(names) == 1 else ", ".join(names[:-1]) + " or " + names[-1])
 
 
@@ -174,27 +184,76 @@ def _token_text(token: Token) -> str:
     return f"'{text}'" if len(text) <= 30 else f"'{text[:27]}...'"
 
 
-def _syntax_error(error: UnexpectedInput, source: SourceFile) -> Diagnostic:
+def _open_parentheses(text: str, end: int) -> list[int]:
+    """Offsets of the '(' still open at offset ``end`` (comments skipped; ')' without '(' ignored)."""
+    stack: list[int] = []
+    index = 0
+    while index < end:
+        if text.startswith("//", index):
+            newline = text.find("\n", index)
+            index = end if newline < 0 else newline
+        elif text.startswith("/*", index):
+            close = text.find("*/", index + 2)
+            index = end if close < 0 else close + 2
+        else:
+            char = text[index]
+            if char == "(":
+                stack.append(index)
+            elif char == ")" and stack:
+                stack.pop()
+            index += 1
+    return stack
+
+
+def _position(text: str, offset: int) -> tuple[int, int]:
+    line = text.count("\n", 0, offset) + 1
+    return line, offset - (text.rfind("\n", 0, offset) + 1) + 1
+
+
+def _unclosed(text: str, end: int) -> str:
+    """'the '(' at L:C is not closed' for the parentheses open at ``end``, or ''."""
+    stack = _open_parentheses(text, end)
+    if not stack:
+        return ""
+    line, column = _position(text, stack[-1])
+    if len(stack) == 1:
+        return f"the '(' at {line}:{column} is not closed"
+    return f"{len(stack)} '(' are not closed (the last at {line}:{column})"
+
+
+def _syntax_error(error: UnexpectedInput, text: str) -> Diagnostic:
+    """The diagnostic for lark's error; ``text`` is what the parser read (offsets refer to it)."""
     if isinstance(error, UnexpectedCharacters):
-        char = source.text[error.pos_in_stream] if error.pos_in_stream < len(source.text) else ""
-        if source.text.startswith("/*", error.pos_in_stream):
-            message = "unterminated block comment '/*'"
+        char = text[error.pos_in_stream] if error.pos_in_stream < len(text) else ""
+        if text.startswith("/*", error.pos_in_stream):
+            message = "unterminated block comment: '/*' has no matching '*/'"
+        elif char.isalpha() and not char.isascii():
+            message = f"unexpected character '{char}' (names use only ASCII letters, digits and '_')"
         elif char.isprintable() and not char.isspace():
             message = f"unexpected character '{char}'"
         else:
             message = f"unexpected character {char!r}"
         return Diagnostic(ERROR, message, Span.point(error.line, error.column))
     if isinstance(error, UnexpectedEOF) or (isinstance(error, UnexpectedToken) and error.token.type == "$END"):
-        lines = source.text.splitlines() or [""]
-        line = len(lines)
-        column = len(lines[-1]) + 1
-        expected = getattr(error, "expected", None) or getattr(error, "accepts", None) or set()
-        return Diagnostic(ERROR, "unexpected end of file" + _describe_expected(set(expected)), Span.point(line, column))
+        unclosed = _unclosed(text, len(text))
+        if unclosed:
+            message = f"unexpected end of file: {unclosed}"
+        else:
+            expected = getattr(error, "expected", None) or getattr(error, "accepts", None) or set()
+            message = "unexpected end of file" + _describe_expected(set(expected))
+        return Diagnostic(ERROR, message, SourceFile(text).end())
     assert isinstance(error, UnexpectedToken)
     token = error.token
-    if str(token) == "/" and source.text.startswith("/*", token.start_pos):
-        return Diagnostic(ERROR, "unterminated block comment '/*'", _token_span(token))
-    message = f"unexpected {_token_text(token)}" + _describe_expected(set(error.accepts or error.expected))
+    if str(token) == "/" and text.startswith("/*", token.start_pos):
+        return Diagnostic(ERROR, "unterminated block comment: '/*' has no matching '*/'", _token_span(token))
+    expected = set(error.accepts or error.expected)
+    stack = _open_parentheses(text, token.start_pos)
+    if token.type == "RPAR" and not stack:
+        message = "unexpected ')': there is no '(' to close"
+    elif "RPAR" in expected and stack and _position(text, stack[-1])[0] < token.line:
+        message = f"unexpected {_token_text(token)}: {_unclosed(text, token.start_pos)}"
+    else:
+        message = f"unexpected {_token_text(token)}" + _describe_expected(expected)
     return Diagnostic(ERROR, message, _token_span(token))
 
 
@@ -204,7 +263,7 @@ def _resync_line(source: SourceFile, after_line: int) -> int | None:
     After a syntax error the parser starts again there, so that an error in one
     statement does not hide the errors of the statements after it.
     """
-    lines = source.text.splitlines()
+    lines = source.lines()
     for number in range(after_line + 1, len(lines) + 1):
         text = lines[number - 1]
         if text[:1].isalpha() or text.startswith("_"):
@@ -212,15 +271,17 @@ def _resync_line(source: SourceFile, after_line: int) -> int | None:
     return None
 
 
-def _parse_from(source: SourceFile, first_line: int):
-    """Parse the text from ``first_line`` on, keeping line numbers as in the whole file."""
-    lines = source.text.splitlines(keepends=True)
-    text = "\n" * (first_line - 1) + "".join(lines[first_line - 1:])
-    return _parser().parse(text)
+def _text_from(source: SourceFile, first_line: int) -> str:
+    """The text from ``first_line`` on, with earlier lines blanked so line numbers stay as in the file."""
+    if first_line == 1:
+        return source.text
+    return "\n" * (first_line - 1) + "\n".join(source.text.split("\n")[first_line - 1:])
 
 
 def parse_source(source: SourceFile) -> sx.Module:
     """Parse a file; raise :class:`CompileError` with every syntax error found."""
+    if source.text.startswith("\ufeff"):  # a byte order mark is not part of the text
+        source = SourceFile(source.text[1:], source.filename)
     if "\x00" in source.text:
         index = source.text.index("\x00")
         line = source.text.count("\n", 0, index) + 1
@@ -231,10 +292,11 @@ def parse_source(source: SourceFile) -> sx.Module:
     statements = None
     first_line: int | None = 1
     while first_line is not None and len(diagnostics) < MAX_SYNTAX_ERRORS:
+        text = _text_from(source, first_line)
         try:
-            parsed = _parse_from(source, first_line)
+            parsed = _parser().parse(text)
         except UnexpectedInput as error:
-            diagnostic = _syntax_error(error, source)
+            diagnostic = _syntax_error(error, text)
             diagnostics.append(diagnostic)
             first_line = _resync_line(source, diagnostic.span.line)
             continue

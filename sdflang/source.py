@@ -33,8 +33,23 @@ class SourceFile:
     text: str
     filename: str = "<input>"
 
+    def lines(self) -> list[str]:
+        """The lines as the parser counts them: split at "\n" only (a "\r" before it dropped).
+
+        ``str.splitlines`` also splits at form feeds, "\x1c", "\u2028" and more, which
+        would put diagnostics on the wrong line.
+        """
+        return [line[:-1] if line.endswith("\r") else line for line in self.text.split("\n")]
+
     def line_text(self, line: int) -> str:
-        lines = self.text.splitlines()
+        lines = self.lines()
         if 1 <= line <= len(lines):
             return lines[line - 1]
         return ""
+
+    def end(self) -> "Span":
+        """Where the end of the file is reported: just after its last non-blank character."""
+        content = self.text.rstrip()
+        line = content.count("\n") + 1
+        column = len(content) - (content.rfind("\n") + 1) + 1
+        return Span.point(line, column)

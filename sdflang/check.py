@@ -95,6 +95,7 @@ class Checker:
         # Named materials (``shape @ NAME``); the material statement fills this.
         self.materials: dict[str, int] = {}
         self.later_lets = {}
+        self.used_before_binding: set[str] = set()  # no "never used" warning for these
         # id(value) -> (value, depth, size) of every checked value; see _measure.
         self._measures: dict[int, tuple[object, int, int]] = {}
         for statement in module.statements:
@@ -112,8 +113,9 @@ class Checker:
                 scenes.append((self.expression(statement.expression, 0), statement))
         root = self._scene_root(scenes)
         for name, binding in self.bindings.items():
-            if not binding.used:
-                self.sink.warning(f"'{name}' is bound but never used", binding.span)
+            if binding.used or binding.value is INVALID or name in self.used_before_binding:
+                continue  # an invalid value had its error already
+            self.sink.warning(f"'{name}' is bound but never used", binding.span)
         self.sink.raise_if_errors()
         assert root is not None
         uses_time = any(
@@ -139,9 +141,11 @@ class Checker:
 
     def _scene_root(self, scenes) -> Optional[SceneNode]:
         if not scenes:
+            statements = self.module.statements
+            last = statements[-1].span if statements else Span(1, 1, 1, 1)
             self.sink.error(
                 "the file has no scene: it needs one shape expression, e.g. sphere(0.2)",
-                self.module.source.end(),
+                Span.point(last.end_line, last.end_column),
             )
             return None
         first_value, first_statement = scenes[0]
@@ -239,6 +243,7 @@ class Checker:
             return binding.value
         if name in self.later_lets:
             later = self.later_lets[name]
+            self.used_before_binding.add(name)
             self.sink.error(f"'{name}' is used before its binding (at line {later.name_span.line})", node.span)
             return INVALID
         if name in COORDINATES:
@@ -389,7 +394,10 @@ class Checker:
         entries = cat.variants(name)
         if not entries:
             if name in self.bindings or name in CONSTANTS:
-                self.sink.error(f"'{name}' is not a function", node.callee_span)
+                value = CONSTANTS[name] if name in CONSTANTS else self.bindings[name].value
+                if name in self.bindings:
+                    self.bindings[name].used = True
+                self.sink.error(f"'{name}' is a {type_name(value)}, not a function", node.callee_span)
             else:
                 self.sink.error(
                     f"unknown function '{name}'" + did_you_mean(name, [*cat.CATALOGUE, *FUNCTIONS]), node.callee_span
@@ -556,6 +564,7 @@ class Checker:
             if len(value) < param.minimum_count:
                 return [(f"{entry.name}() needs at least {param.minimum_count} shapes, got {len(value)}", entry_span(span))]
             errors = []
+            fitting = next((v for v in value if _is_shape(v) and v.dim == dim), None)
             for item, item_span in zip(value, span):
                 if not _is_shape(item):
                     hint = ""
@@ -564,8 +573,7 @@ class Checker:
                         hint = f"; give {named[0]} by name, e.g. {named[0]}: {getattr(item, 'value', 0.1):g}"
                     errors.append((f"{entry.name}() takes shapes, not a {type_name(item)}{hint}", item_span))
                 elif item.dim != dim:
-                    others = [v for v in value if _is_shape(v) and v.dim == dim]
-                    other = f" ({_shape_label(others[0])} is {dim}D)" if others else ""
+                    other = f" ({_shape_label(fitting)} is {dim}D)" if fitting is not None else ""
                     errors.append((f"{entry.name}() cannot mix 2D and 3D shapes: {_shape_label(item)} is {item.dim}D{other}", item_span))
             return errors
         if kind in (cat.SHAPE2, cat.SHAPE3):

@@ -131,7 +131,8 @@ def read_source(path: str) -> SourceFile:
         from .source import Span
 
         text = data.decode("utf-8", errors="replace")
-        raise CompileError([Diagnostic("error", "the file is not valid UTF-8 text", Span.point(line, column))]) from _Decoded(text, name)
+        message = f"the file is not valid UTF-8 text (byte 0x{data[error.start]:02x}); save it as UTF-8"
+        raise CompileError([Diagnostic("error", message, Span.point(line, column))]) from _Decoded(text, name)
     if text.startswith("\ufeff"):
         text = text[1:]
     return SourceFile(text, name)

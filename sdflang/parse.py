@@ -205,6 +205,25 @@ def _open_parentheses(text: str, end: int) -> list[int]:
     return stack
 
 
+def _unterminated_comment(text: str) -> int | None:
+    """The offset of a '/*' that has no '*/' after it (outside line comments), or None."""
+    index = 0
+    while True:
+        line_comment, block_comment = text.find("//", index), text.find("/*", index)
+        if block_comment < 0:
+            return None
+        if 0 <= line_comment < block_comment:
+            newline = text.find("\n", line_comment)
+            if newline < 0:
+                return None
+            index = newline
+            continue
+        close = text.find("*/", block_comment + 2)
+        if close < 0:
+            return block_comment
+        index = close + 2
+
+
 def _position(text: str, offset: int) -> tuple[int, int]:
     line = text.count("\n", 0, offset) + 1
     return line, offset - (text.rfind("\n", 0, offset) + 1) + 1
@@ -223,11 +242,19 @@ def _unclosed(text: str, end: int) -> str:
 
 def _syntax_error(error: UnexpectedInput, text: str) -> Diagnostic:
     """The diagnostic for lark's error; ``text`` is what the parser read (offsets refer to it)."""
+    comment = _unterminated_comment(text)
+    if isinstance(error, UnexpectedCharacters):
+        offset = error.pos_in_stream
+    else:
+        token = getattr(error, "token", None)
+        offset = token.start_pos if token is not None and token.start_pos is not None else len(text)
+    if comment is not None and offset >= comment:
+        # Without its '*/' the comment is read as '/' and '*': whatever error follows is this one.
+        line, column = _position(text, comment)
+        return Diagnostic(ERROR, "unterminated block comment: this '/*' is never closed", Span(line, column, line, column + 2))
     if isinstance(error, UnexpectedCharacters):
         char = text[error.pos_in_stream] if error.pos_in_stream < len(text) else ""
-        if text.startswith("/*", error.pos_in_stream):
-            message = "unterminated block comment: '/*' has no matching '*/'"
-        elif char.isalpha() and not char.isascii():
+        if char.isalpha() and not char.isascii():
             message = f"unexpected character '{char}' (names use only ASCII letters, digits and '_')"
         elif char.isprintable() and not char.isspace():
             message = f"unexpected character '{char}'"
@@ -241,11 +268,14 @@ def _syntax_error(error: UnexpectedInput, text: str) -> Diagnostic:
         else:
             expected = getattr(error, "expected", None) or getattr(error, "accepts", None) or set()
             message = "unexpected end of file" + _describe_expected(set(expected))
-        return Diagnostic(ERROR, message, SourceFile(text).end())
+        token = getattr(error, "token", None)
+        if token is not None and token.end_line is not None:  # lark's $END sits on the last token
+            where = Span.point(token.end_line, token.end_column)
+        else:
+            where = SourceFile(text).end()
+        return Diagnostic(ERROR, message, where)
     assert isinstance(error, UnexpectedToken)
     token = error.token
-    if str(token) == "/" and text.startswith("/*", token.start_pos):
-        return Diagnostic(ERROR, "unterminated block comment: '/*' has no matching '*/'", _token_span(token))
     expected = set(error.accepts or error.expected)
     stack = _open_parentheses(text, token.start_pos)
     if token.type == "RPAR" and not stack:

@@ -574,7 +574,8 @@ float dScale(float d, float k) {
             "repeat(circle(0.1), 0.5)" if dim == 2 else "repeat(sphere(0.1), 0.5)",
             point=Mapping(
                 GlslFunction(f"pRepeat{dim}", _dims(dim, """// Infinite repetition with cell size c: the point folded into the cell around the origin.
-// Exact while the operand stays inside its cell.
+// Exact when the operand is exact, inside its cell and symmetric about the cell's mid-planes;
+// otherwise a neighbour cell's copy can be nearer than the own one: an overestimate.
 @V pRepeat@N(@V p, @V c) {
     return p - c * round(p / c);
 }""")),
@@ -781,7 +782,9 @@ float dInvert(float d) {
             "The shape grown by r with rounded edges: f - r.",
             f"inflate({'rect(0.2)' if dim == 2 else 'box(0.2)'}, 0.05)",
             distance=Mapping(
-                GlslFunction("dInflate", """// Inflation by r: the surface moves out by r. Exact outside where the operand is.
+                GlslFunction("dInflate", """// Inflation by r: the surface moves out by r (in for r < 0). Where the operand is exact:
+// for r >= 0 exact outside (and inside a convex operand), a bound inside; for r < 0 exact
+// inside, a bound outside.
 float dInflate(float d, float r) {
     return d - r;
 }"""),

@@ -187,6 +187,8 @@ def _simplify(name: str, args: tuple[Expr, ...]) -> Expr:
             for x, y in ((a, b), (b, a)):
                 if x == Const(1.0):
                     return y
+                if x == Const(0.0):
+                    return x
         if name == "+":
             for x, y in ((a, b), (b, a)):
                 if x == Const(0.0):
@@ -384,9 +386,22 @@ class _Printer:
         if name in _PERIODIC:
             return f"{function.glsl}({self.phase(expr.args[0])})"
         args = [self.text(a, 0) for a in expr.args]
-        if function.guard is not None:
+        if function.guard is not None and not (name in ("sqrt", "pow") and _nonnegative(expr.args[0])):
             return function.guard.format(*args)
         return f"{function.glsl}({', '.join(args)})"
+
+
+def _nonnegative(expr: Expr) -> bool:
+    """Whether the expression is >= 0 by its form (a sum of squares, as in a vector's length)."""
+    if isinstance(expr, Const):
+        return expr.value >= 0
+    if isinstance(expr, Op):
+        if expr.name == "*" and expr.args[0] == expr.args[1]:
+            return True
+        if expr.name in ("+", "*"):
+            return all(_nonnegative(a) for a in expr.args)
+        return expr.name in ("abs", "sqrt", "exp")
+    return False
 
 
 def to_glsl(expr: Expr, point: str = "p", time: str = "iTime", angle: bool = False, needs: set | None = None) -> str:

@@ -18,6 +18,7 @@ against it too.
 
 from __future__ import annotations
 
+import math
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -26,7 +27,7 @@ import numpy as np
 import pytest
 
 import sdflang
-from sdflang import gl, reference
+from sdflang import expr, gl, reference
 
 HARD = Path(__file__).parent / "hard"
 CASES = sorted(HARD.glob("*.sdf"))
@@ -196,3 +197,56 @@ def test_zero_volume_shapes_are_never_negative(name):
     case = load_case(HARD / f"{name}.sdf")
     on_gl = evaluate_on_gl(compiled(case), probe_points(case), 0.5)
     assert np.min(on_gl) >= -case.tolerance
+
+
+# --- the guards cost only where the scene uses the construct they guard -------------------------
+
+
+def _sdf(text: str) -> str:
+    return sdflang.compile(text, target="sdf").glsl
+
+
+def test_time_phase_only_for_trig_of_time_linear_arguments():
+    assert "timePhase" in _sdf("rotXZ(box(0.2), 3 * time)")
+    assert "timePhase" in _sdf("translate(sphere(0.1), (sin(2 * time + 1), 0, 0))")
+    assert "timePhase" in _sdf("deform(sphere(0.2), (x + 0.1 * sin(x + 4 * time), y, z))")
+    assert "timePhase" not in _sdf("rotXZ(box(0.2), 0.5)")
+    assert "timePhase" not in _sdf("rotXZ(box(0.2), time * time)")  # not periodic in time
+    assert "timePhase" not in _sdf("translate(sphere(0.1), (time, 0, 0))")  # not inside sin/cos
+    assert "timePhase" not in _sdf("twist(box(0.2), time)")  # k * y: the period depends on y
+
+
+def test_domain_clamps_only_for_non_constant_arguments():
+    constant = _sdf("sphere(sqrt(0.04) + pow(0.5, 2) + acos(0.5) * 0.01 + log(2) * 0.01)")
+    assert "sqrt" not in constant and "pow" not in constant and "acos" not in constant
+    animated = _sdf("sphere(0.1 * sqrt(time))")
+    assert "sqrt(max(iTime * 0.1, 0.0))" in animated or "sqrt(max(iTime, 0.0))" in animated
+
+
+def test_safe_normalize_only_for_animated_directions():
+    assert "max(" not in _sdf("plane((1, 2, 0), 0.1)")
+    animated = _sdf("plane((time, 1, 0), 0.1)")
+    assert "max(sqrt(iTime * iTime + 1.0), 1.0e-18)" in animated  # a sum of squares: no sqrt clamp
+
+
+def test_period_split_is_exact_in_float32():
+    for k in (1.0, 3.0, -7.0, 2.5, 100.0, 1e-3):
+        hi, mid, lo = expr.period_split(k)
+        for part in (hi, mid):
+            assert float(np.float32(part)) == part
+            assert part == 0 or abs(math.frexp(part)[0] * 256 - round(math.frexp(part)[0] * 256)) == 0
+        assert abs(hi + mid + lo - 2 * math.pi / abs(k)) <= 1e-13 * 2 * math.pi / abs(k) + 1e-30
+
+
+def test_time_linear_decomposition():
+    def split(text):
+        scene = sdflang.compile(f"translate(sphere(0.1), ({text}, 0, 0))").scene
+        return expr.time_linear(scene.root.prepared_argument("v").items[0])
+
+    k, rest = split("3 * time + 1")
+    assert (k, rest) == (3.0, expr.Const(1.0))
+    k, rest = split("(time - 2) / 4")
+    assert k == 0.25 and rest == expr.Const(-0.5)
+    assert split("time * time") is None
+    assert split("sin(time)") is None
+    assert split("0.5") is None

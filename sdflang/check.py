@@ -15,6 +15,7 @@ from dataclasses import dataclass
 from typing import Optional, Union
 
 from . import catalogue as cat
+from . import check_settings
 from . import syntax as sx
 from .catalogue import Entry, Param
 from .diagnostics import CompileError, DiagnosticSink, did_you_mean
@@ -92,8 +93,9 @@ class Checker:
         self.sink = sink or DiagnosticSink()
         self.bindings: dict[str, _Binding] = {}
         self.coordinates: dict[str, Coord] = {}
-        # Named materials (``shape @ NAME``); the material statement fills this.
-        self.materials: dict[str, int] = {}
+        # Named materials (``shape @ NAME``): the material statements' names and their ids.
+        self.settings = check_settings.SettingsChecker(self)
+        self.materials: dict[str, int] = self.settings.declare_materials(module)
         self.later_lets = {}
         self.used_before_binding: set[str] = set()  # no "never used" warning for these
         # id(value) -> (value, depth, size) of every checked value; see _measure.
@@ -109,9 +111,12 @@ class Checker:
         for statement in self.module.statements:
             if isinstance(statement, sx.Let):
                 self._let(statement)
-            else:
+            elif isinstance(statement, sx.SceneStatement):
                 scenes.append((self.expression(statement.expression, 0), statement))
+            else:
+                self.settings.statement(statement)
         root = self._scene_root(scenes)
+        settings = self.settings.result(root)
         for name, binding in self.bindings.items():
             if binding.used or binding.value is INVALID or name in self.used_before_binding:
                 continue  # an invalid value had its error already
@@ -122,7 +127,7 @@ class Checker:
             isinstance(node, ShapeNode) and any(uses_time_value(v) for _, v in node.prepared)
             for node in walk(root)
         )
-        return Scene(root, self.module.source, tuple(self.sink.items), uses_time)
+        return Scene(root, self.module.source, tuple(self.sink.items), uses_time, settings)
 
     def _let(self, statement: sx.Let) -> None:
         name = statement.name

@@ -1,7 +1,9 @@
-"""The command line: ``sdflang compile``, ``sdflang check``, ``sdflang bench``, ``sdflang --version``.
+"""The command line: ``sdflang compile``, ``sdflang check``, ``sdflang bench``, ``sdflang render``,
+``sdflang --version``.
 
 Exit status: 0 on success, 1 for bad input (diagnostics on stderr), 2 for bad usage,
-3 when ``compile --validate`` finds that sdflang generated invalid GLSL (sdflang's bug).
+3 when sdflang generated invalid GLSL (its bug): ``compile --validate`` finds it, or
+the GL driver of ``render`` rejects it.
 No input, however broken, produces a Python traceback.
 """
 
@@ -14,7 +16,7 @@ import sys
 import tempfile
 from typing import Optional, Sequence
 
-from . import __version__
+from . import __version__, gl
 from .compiler import DEFAULT_TARGET, TARGETS, analyse, compile_source
 from .diagnostics import CompileError, Diagnostic
 from .source import SourceFile
@@ -28,6 +30,7 @@ EXAMPLES = """examples:
   sdflang check scene.sdf --json            diagnostics as JSON
   sdflang bench scene.sdf --plot cost.png   time against error over marcher settings
   sdflang bench scene.sdf --sweep steps=32,64,128 --sweep epsilon=1e-3,1e-4 --json out.json
+  sdflang render scene.sdf -o scene.png --size 320x180 --time 1.5
 """
 
 
@@ -87,6 +90,18 @@ def _build_parser() -> argparse.ArgumentParser:
     bench_parser.add_argument("--scene-size", metavar="N1,N2,...",
                               help="also measure generated scenes of N primitives (e.g. 1,10,100,1000)")
     bench_parser.add_argument("--quiet", action="store_true", help="no progress bar")
+
+    render_parser = commands.add_parser("render", help="render a scene to a PNG headlessly (moderngl, EGL)",
+                                        description="Render the shadertoy target as Shadertoy would draw it. "
+                                        "Channels without an image get the default textures of "
+                                        "sdflang.render.default_texture.")
+    render_parser.add_argument("scene", help="the .sdf file, or - for standard input")
+    render_parser.add_argument("-o", "--output", required=True, help="the PNG to write (atomically)")
+    render_parser.add_argument("--size", default="640x360", type=_size, help="WIDTHxHEIGHT in pixels (default 640x360)")
+    render_parser.add_argument("--time", default=0.0, type=float, help="iTime in seconds (default 0)")
+    render_parser.add_argument("--mouse", default=None, type=_mouse, help="iMouse.xy in pixels, X,Y (orbit cameras)")
+    for channel in range(4):
+        render_parser.add_argument(f"--channel{channel}", metavar="IMAGE", help=f"the image bound to iChannel{channel}")
     return parser
 
 
@@ -109,6 +124,14 @@ def _positive(text: str) -> int:
     if value < 1:
         raise argparse.ArgumentTypeError(f"expected a positive whole number, not {text!r}")
     return value
+
+
+def _mouse(text: str) -> tuple[float, float, float, float]:
+    try:
+        x, y = (float(p) for p in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected X,Y in pixels, e.g. 100,50, not {text!r}") from None
+    return (x, y, x, y)
 
 
 def read_source(path: str) -> SourceFile:
@@ -283,6 +306,42 @@ def _command_bench(args) -> int:
     return 0
 
 
+def _command_render(args) -> int:
+    from . import render
+
+    channels = []
+    for channel in range(4):
+        path = getattr(args, f"channel{channel}")
+        if path is None:
+            channels.append(None)
+            continue
+        try:
+            channels.append(render.load_image(path))
+        except (OSError, ValueError) as error:
+            raise _UsageError(f"cannot read the image {path} for iChannel{channel}: {error}") from None
+    source = None
+    try:
+        source = read_source(args.scene)
+        result = compile_source(source, target="shadertoy")
+    except CompileError as error:
+        print_diagnostics(error.diagnostics, _source_of(error, source))
+        return 1
+    print_diagnostics(result.diagnostics, source)
+    try:
+        pixels = render.render_result(result, size=args.size, time=args.time, channels=channels,
+                                      mouse=args.mouse or (0.0, 0.0, 0.0, 0.0))
+    except render.InternalCompilerError as error:
+        print_diagnostics(error.diagnostics, source)
+        return 3
+    except gl.GLError as error:
+        raise _UsageError(str(error)) from None
+    try:
+        render.write_png(args.output, pixels)
+    except OSError as error:
+        raise _UsageError(f"cannot write {args.output}: {error.strerror}") from None
+    return 0
+
+
 def main(argv: Optional[Sequence[str]] = None) -> int:
     sys.setrecursionlimit(max(sys.getrecursionlimit(), 20000))
     parser = _build_parser()
@@ -290,7 +349,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     if args.command is None:
         parser.print_help(sys.stderr)
         return 2
-    handlers = {"compile": _command_compile, "check": _command_check, "bench": _command_bench}
+    handlers = {"compile": _command_compile, "check": _command_check, "bench": _command_bench,
+                "render": _command_render}
     try:
         return handlers[args.command](args)
     except _UsageError as error:

@@ -14,6 +14,7 @@ from . import __version__
 from .check import check
 from .diagnostics import CompileError, Diagnostic
 from .emit_sdf import emit_scene_functions
+from .emit_shader import Generated, generate_shadertoy
 from .parse import parse_source
 from .scene import Scene
 from .source import SourceFile
@@ -60,16 +61,21 @@ def generate_sdf(scene: Scene) -> str:
     )
 
 
-TARGETS: dict[str, Callable[[Scene], str]] = {"sdf": generate_sdf}
-DEFAULT_TARGET = "sdf"
+# A target returns the GLSL, or a Generated (GLSL + the .sdf span of each template line).
+TARGETS: dict[str, Callable[[Scene], "str | Generated"]] = {"sdf": generate_sdf, "shadertoy": generate_shadertoy}
+DEFAULT_TARGET = "shadertoy"
 
 
 def compile_source(source: SourceFile, target: str = DEFAULT_TARGET) -> CompileResult:
     if target not in TARGETS:
         raise ValueError(f"unknown target {target!r}; targets: {', '.join(sorted(TARGETS))}")
     scene = analyse(source)
-    glsl = TARGETS[target](scene)
-    return CompileResult(glsl, scene.diagnostics, scene, SourceMap.from_glsl(glsl))
+    output = TARGETS[target](scene)
+    if isinstance(output, Generated):
+        glsl, regions = output.glsl, output.line_spans
+    else:
+        glsl, regions = output, {}
+    return CompileResult(glsl, scene.diagnostics, scene, SourceMap.from_glsl(glsl, regions=regions))
 
 
 def compile(text: str, target: str = DEFAULT_TARGET, filename: str = "<input>") -> CompileResult:

@@ -27,6 +27,7 @@ _TOKEN_DESCRIPTIONS = {
     "LPAR": "'('", "RPAR": "')'", "COMMA": "','", "COLON": "':'", "EQUAL": "'='",
     "PLUS": "'+'", "MINUS": "'-'", "STAR": "'*'", "SLASH": "'/'", "AT": "'@'",
     "NAME": "a name", "NUMBER": "a number", "LET": "'let'", "ID": "'id'",
+    "MATERIAL": "'material'", "LIGHT": "'light'", "CAMERA": "'camera'", "MARCHER": "'marcher'",
     "$END": "the end of the file",
 }
 
@@ -91,6 +92,22 @@ class _ToSyntax(Transformer):
     def let_stmt(self, children):
         _, name, _, value = children
         return sx.Let(str(name), _token_span(name), value, _whole(children))
+
+    def material_stmt(self, children):
+        _, label, _, value = children
+        node = self.number([label]) if label.type == "NUMBER" else sx.Name(str(label), _token_span(label))
+        return sx.MaterialStatement(node, value, _whole(children))
+
+    def light_stmt(self, children):
+        return sx.LightStatement(children[1], _whole(children))
+
+    def setting_keyword(self, children):
+        return children[0]
+
+    def setting_stmt(self, children):
+        keyword = children[0]
+        arguments = children[2] if len(children) > 3 else None
+        return sx.SettingStatement(str(keyword), _token_span(keyword), tuple(arguments or ()), _whole(children))
 
     def scene_stmt(self, children):
         return sx.SceneStatement(children[0], _whole(children))

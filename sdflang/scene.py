@@ -14,6 +14,7 @@ from typing import Iterator, Optional, Union
 from .catalogue import Entry
 from .diagnostics import Diagnostic
 from .expr import Expr, Vec
+from .settings import Settings
 from .source import SourceFile, Span
 
 Value = Union[Expr, Vec]
@@ -63,6 +64,8 @@ class Scene:
     source: SourceFile
     diagnostics: tuple[Diagnostic, ...] = ()
     uses_time: bool = False
+    # Materials, lights, camera and marcher (the thesis's defaults where the file states none).
+    settings: Settings = field(default_factory=Settings)
 
     @property
     def dim(self) -> int:

@@ -3,7 +3,9 @@
 Every statement the generator writes ends with a ``// LINE:COL name`` tag; a helper
 function maps to the first scene node that needed it: the ``helper_uses`` the
 generator kept, or else the first tagged line that calls it (directly, or through
-the helpers that call it). A GLSL compiler's error at an output line is thus
+the helpers that call it). Lines written by templates (the marcher, the lighting, a
+light's code) map to the statement that asked for them (``regions``), or to the scene
+expression where they come from a default. A GLSL compiler's error at an output line is thus
 reported at the .sdf line, as a compiler bug rather than the user's fault.
 """
 
@@ -25,7 +27,10 @@ class SourceMap:
     lines: dict = field(default_factory=dict)
 
     @staticmethod
-    def from_glsl(glsl: str, helper_uses: Optional[dict] = None) -> "SourceMap":
+    def from_glsl(glsl: str, helper_uses: Optional[dict] = None, regions: Optional[dict] = None) -> "SourceMap":
+        """The map of a generated text: its ``// L:C`` tags first, then ``regions``
+        (output line -> the span of the statement whose template wrote that line), then
+        for untagged lines of a function the first tag in that function."""
         mapping: dict[int, Span] = {}
         current_function: Optional[str] = None
         first_tag_in_function: dict[str, Span] = {}
@@ -45,6 +50,8 @@ class SourceMap:
             elif current_function:
                 pending.append((number, current_function))
             lines.append((current_function, text.split("//", 1)[0], span))
+        for number, span in (regions or {}).items():
+            mapping.setdefault(number, span)
         uses = dict(helper_uses or {})
         for function in {function for _, function in pending}:
             if function not in uses:

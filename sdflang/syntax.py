@@ -97,7 +97,34 @@ class SceneStatement:
     span: Span
 
 
-Statement = Union[Let, SceneStatement]
+@dataclass(frozen=True)
+class MaterialStatement:
+    """``material NAME = material(...)`` or ``material ID = material(...)``."""
+
+    label: Union[Name, Number]
+    value: Expression
+    span: Span
+
+
+@dataclass(frozen=True)
+class LightStatement:
+    """``light point(...)`` or ``light directional(...)``."""
+
+    value: Expression
+    span: Span
+
+
+@dataclass(frozen=True)
+class SettingStatement:
+    """``camera(...)`` or ``marcher(...)``: one of the scene's global settings."""
+
+    keyword: str
+    keyword_span: Span
+    arguments: tuple[Argument, ...]
+    span: Span
+
+
+Statement = Union[Let, SceneStatement, MaterialStatement, LightStatement, SettingStatement]
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,398 @@
+"""The ``shadertoy`` target: one Image-tab shader with marcher, normals, lighting, shadows and materials.
+
+The shader is assembled from templates (``templates/*.glsl.j2``), each rendered with
+values folded at compile time, and only the parts the scene uses are written: no
+shadow march without a shadow-casting light, no specular term without a specular
+material, no material lookup for a single material, no texture code without textures,
+no ``iMouse`` without an orbit camera. 2D scenes get the thesis's field view instead.
+
+Each part is a :class:`Chunk` that remembers the statement that asked for it (the
+``light`` for its lighting lines, ``marcher(...)`` for the march; the scene
+expression where the part comes from a default), so that a GL compiler's error in
+any output line maps back to a line of the .sdf file (:mod:`sdflang.source_map`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Optional
+
+from . import __version__
+from .check_settings import scene_material_ids
+from .emit_sdf import emit_scene_functions
+from .expr import glsl_float
+from .scene import Scene
+from .settings import DIRECTIONAL, POINT, Camera, Light, MaterialSpec, Settings
+from .source import Span
+from .template_loader import render
+
+COMMENT_COLUMN = 52
+COEFFICIENTS = ("ambient", "diffuse", "specular", "exponent")
+
+
+@dataclass(frozen=True)
+class Chunk:
+    text: str
+    span: Optional[Span]
+
+
+@dataclass(frozen=True)
+class Generated:
+    """A target's output: the GLSL and, per output line (1-based), the .sdf span that asked for it."""
+
+    glsl: str
+    line_spans: dict = field(default_factory=dict)
+
+
+def assemble(chunks: list[Chunk]) -> Generated:
+    lines: list[str] = []
+    spans: dict[int, Span] = {}
+    for chunk in chunks:
+        for text in chunk.text.splitlines():
+            lines.append(text)
+            if chunk.span is not None:
+                spans[len(lines)] = chunk.span
+    return Generated("\n".join(lines) + "\n", spans)
+
+
+# --- stepping: the analysis issue's step factor plugs in here ---------------------------
+
+
+@dataclass(frozen=True)
+class StepPlan:
+    """How the marcher steps: t += factor * d, with per-node distance corrections (id(node) -> 1/L)."""
+
+    factor: float = 1.0
+    corrections: dict = field(default_factory=dict)
+
+
+def step_plan(scene: Scene) -> StepPlan:
+    """The marcher's step for ``marcher(step_factor: ...)``.
+
+    A number is used as it is. ``auto`` (local corrections) and ``global`` (one
+    factor 1/L for the whole scene) come from the Lipschitz analysis; until that
+    exists they step with factor 1 and no correction.
+    """
+    setting = scene.settings.marcher.step_factor
+    if isinstance(setting, float):
+        return StepPlan(setting)
+    return StepPlan()
+
+
+# --- GLSL literals ------------------------------------------------------------------------
+
+
+def vec3_literal(values) -> str:
+    items = [glsl_float(float(v)) for v in values]
+    if len(set(items)) == 1:
+        return f"vec3({items[0]})"
+    return f"vec3({', '.join(items)})"
+
+
+def _shown(values) -> str:
+    return "(" + ", ".join(f"{v:g}" for v in values) + ")"
+
+
+def _tag(span: Optional[Span], label: str) -> str:
+    if span is None:
+        return ""
+    return f"  // {span.line}:{span.column} {label}"
+
+
+# --- materials ------------------------------------------------------------------------------
+
+
+def _look(material: MaterialSpec) -> tuple:
+    """What a material looks like (its id, name and span aside): equal looks need no lookup."""
+    return (material.color, material.ambient, material.diffuse, material.specular, material.exponent, material.texture)
+
+
+@dataclass
+class _Surfaces:
+    """The scene's materials and what the lighting code reads of them."""
+
+    materials: list[MaterialSpec]
+    lookup: bool
+    fields: list[str]  # coefficients that differ between materials (Surface struct fields)
+    specular: bool
+
+    def coefficient(self, name: str) -> str:
+        if name in self.fields:
+            return f"s.{name}"
+        return glsl_float(getattr(self.materials[0], name))
+
+
+def _surfaces(scene: Scene) -> _Surfaces:
+    settings: Settings = scene.settings
+    ids = sorted(scene_material_ids(scene.root))
+    materials = [settings.material(i) for i in ids]
+    looks = {_look(m) for m in materials}
+    fields = [name for name in COEFFICIENTS if len({getattr(m, name) for m in materials}) > 1]
+    specular = any(m.specular > 0 for m in materials)
+    if not specular and "exponent" in fields:
+        fields.remove("exponent")
+    if not specular and "specular" in fields:
+        fields.remove("specular")
+    return _Surfaces(materials, len(looks) > 1, fields, specular)
+
+
+def _texture_name(material: MaterialSpec) -> str:
+    return f"texture{material.material_id}"
+
+
+def _texture_chunk(material: MaterialSpec) -> Chunk:
+    texture = material.texture
+    label = f"material '{material.name}'" if material.name else f"material {material.material_id}"
+    planes = {"planar": "xy", "planar_xz": "xz", "planar_yz": "yz"}
+    descriptions = {
+        "spherical": "spherical projection uv = (atan(n.x, n.z) / 2pi + 0.5, n.y / 2 + 0.5), n = normalize(p)",
+        "planar": "planar projection onto the XY plane",
+        "planar_xz": "planar projection onto the XZ plane",
+        "planar_yz": "planar projection onto the YZ plane",
+        "triplanar": "triplanar projection weighted by |n|",
+    }
+    description = descriptions[texture.projection]
+    if texture.scale != 1.0:
+        description += f", {texture.scale:g} repetitions per unit"
+    text = render(
+        "texture.glsl.j2",
+        function=_texture_name(material),
+        label=label,
+        description=description,
+        channel=texture.channel,
+        blend=texture.blend,
+        power=glsl_float(texture.blend.power) if texture.blend else "",
+        projection=texture.projection,
+        plane=planes.get(texture.projection, ""),
+        scaled="" if texture.scale == 1.0 else f" * {glsl_float(texture.scale)}",
+    )
+    return Chunk(text, material.span)
+
+
+def _base_color(material: MaterialSpec) -> str:
+    color = vec3_literal(material.color)
+    if material.texture is None:
+        return color
+    call = f"{_texture_name(material)}(p, n)"
+    return call if material.color == (1.0, 1.0, 1.0) else f"{color} * {call}"
+
+
+def _surface_value(material: MaterialSpec, surfaces: _Surfaces) -> str:
+    color = _base_color(material)
+    if not surfaces.fields:
+        return color
+    values = ", ".join(glsl_float(getattr(material, name)) for name in surfaces.fields)
+    return f"Surface({color}, {values})"
+
+
+def _materials_chunk(surfaces: _Surfaces, default_span: Span) -> Chunk:
+    cases = []
+    for material in surfaces.materials:
+        label = f"material '{material.name}'" if material.name else f"material {material.material_id}"
+        if material.span is None:
+            label = f"palette colour of id {material.material_id}"
+        cases.append(dict(id=material.material_id, value=_surface_value(material, surfaces),
+                          tag=_tag(material.span, label) if material.span else f"  // {label}"))
+    text = render("materials.glsl.j2", fields=surfaces.fields, cases=cases,
+                  type="Surface" if surfaces.fields else "vec3")
+    stated = [m.span for m in surfaces.materials if m.span is not None]
+    return Chunk(text, stated[0] if stated else default_span)
+
+
+# --- lights -----------------------------------------------------------------------------------
+
+
+def _light_chunk(index: int, light: Light, surfaces: _Surfaces, default_span: Span) -> Chunk:
+    rgb = tuple(c * light.intensity for c in light.color)
+    if light.kind == POINT:
+        description = f"light {index}: point at {_shown(light.vector)}"
+    else:
+        description = f"light {index}: directional, towards {_shown(light.vector)}"
+    if light.shadow != "none":
+        description += f", {light.shadow} shadow"
+    if light.span is not None:
+        description += f" ({light.span.line}:{light.span.column})"
+    else:
+        description += " (the default light)"
+
+    diffuse = surfaces.coefficient("diffuse")
+    terms = ["diffuse" if diffuse == "1.0" else f"{diffuse} * diffuse"]
+    if surfaces.specular:
+        specular = surfaces.coefficient("specular")
+        terms.append("specular" if specular == "1.0" else f"{specular} * specular")
+    factors = [] if rgb == (1.0, 1.0, 1.0) else [vec3_literal(rgb)]
+    sum_text = " + ".join(terms)
+    factors.append(f"({sum_text})" if len(terms) > 1 else sum_text)
+    if light.shadow != "none":
+        factors.append("lit")
+    contribution = " * ".join(factors)
+    if light.kind == POINT and light.attenuated:
+        kc, kl, kq = light.attenuation
+        parts = [glsl_float(kc)] if kc else []
+        if kl:
+            parts.append("dist" if kl == 1.0 else f"{glsl_float(kl)} * dist")
+        if kq:
+            parts.append("dist * dist" if kq == 1.0 else f"{glsl_float(kq)} * dist * dist")
+        contribution += f" / ({' + '.join(parts)})"
+    position = vec3_literal(light.vector)
+    text = render(
+        "light.glsl.j2",
+        description=description,
+        point=light.kind == POINT,
+        needs_distance=light.attenuated,
+        position=position,
+        direction=vec3_literal(light.vector),
+        shadow=light.shadow,
+        limit=f"distance({position}, origin)" if light.kind == POINT else "FAR",
+        softness=glsl_float(light.softness),
+        specular=surfaces.specular,
+        exponent=surfaces.coefficient("exponent"),
+        contribution=contribution,
+    )
+    return Chunk(text, light.span or default_span)
+
+
+# --- camera ---------------------------------------------------------------------------------
+
+
+def _normalize(v):
+    length = math.sqrt(sum(c * c for c in v))
+    return tuple(c / length for c in v)
+
+
+def _cross(a, b):
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
+def camera_basis(eye, target):
+    """(right, up, forward) of a camera at ``eye`` looking at ``target`` (world up +Y, or +Z looking straight up/down)."""
+    forward = _normalize(tuple(t - e for t, e in zip(target, eye)))
+    world_up = (0.0, 1.0, 0.0) if abs(forward[1]) < 0.999 else (0.0, 0.0, 1.0)
+    right = _normalize(_cross(world_up, forward))
+    up = _cross(forward, right)
+    return right, up, forward
+
+
+def _camera_lines(camera: Camera) -> list[str]:
+    if camera.is_thesis and camera.target == (0.0, 0.0, 0.0):
+        return [
+            "vec3 ro = vec3(0.0, 0.0, -1.0);                   // the thesis's camera: the eye at z = -1,",
+            "vec3 rd = normalize(vec3(uv, 0.0) - ro);          // the screen on the plane z = 0",
+        ]
+    focal = glsl_float(camera.focal)
+    if not camera.orbit:
+        right, up, forward = camera_basis(camera.eye, camera.target)
+        return [
+            f"vec3 ro = {vec3_literal(camera.eye)};",
+            f"mat3 view = mat3({vec3_literal(right)}, {vec3_literal(up)}, {vec3_literal(forward)});",
+            f"vec3 rd = normalize(view * vec3(uv, {focal}));   // fov {camera.fov:g} degrees",
+        ]
+    offset = tuple(e - t for e, t in zip(camera.eye, camera.target))
+    radius = math.sqrt(sum(c * c for c in offset))
+    pitch = math.asin(max(-1.0, min(1.0, offset[1] / radius)))
+    yaw = math.atan2(offset[0], -offset[2])
+    target = vec3_literal(camera.target)
+    return [
+        "// Orbit: dragging the mouse turns the eye around the target (before any click, the stated eye).",
+        "vec2 drag = iMouse.xy == vec2(0.0) ? vec2(0.0) : iMouse.xy / iResolution.xy - 0.5;",
+        f"float yaw = {glsl_float(yaw)} - 6.283185 * drag.x;",
+        f"float pitch = clamp({glsl_float(pitch)} - 3.141593 * drag.y, -1.5, 1.5);",
+        f"vec3 target = {target};",
+        f"vec3 ro = target + {glsl_float(radius)} * vec3(cos(pitch) * sin(yaw), sin(pitch), -cos(pitch) * cos(yaw));",
+        "vec3 forward = normalize(target - ro);",
+        "vec3 right = normalize(cross(vec3(0.0, 1.0, 0.0), forward));",
+        f"vec3 rd = normalize(mat3(right, cross(forward, right), forward) * vec3(uv, {focal}));",
+    ]
+
+
+# --- the whole shader -------------------------------------------------------------------------
+
+
+def _constants(scene: Scene, plan: StepPlan) -> list[str]:
+    marcher = scene.settings.marcher
+    rows = [
+        (f"const int STEPS = {marcher.steps};", "the marcher's step limit"),
+        (f"const float EPSILON = {glsl_float(marcher.epsilon)};", "hit tolerance at distance 1; it grows with distance"),
+        (f"const float FAR = {glsl_float(marcher.far)};", "the far plane"),
+    ]
+    if plan.factor != 1.0:
+        rows.append((f"const float STEP_FACTOR = {glsl_float(plan.factor)};", "t += STEP_FACTOR * d (thesis 6)"))
+    width = max(len(code) for code, _ in rows) + 1
+    return [f"{code.ljust(width)}// {comment}" for code, comment in rows]
+
+
+def generate_shadertoy(scene: Scene) -> Generated:
+    """The ``shadertoy`` target (see the module's docstring)."""
+    settings = scene.settings
+    default_span = scene.root.span
+    plan = step_plan(scene)
+    chunks: list[Chunk] = []
+    if scene.dim == 2:
+        helpers, functions = emit_scene_functions(scene, corrections=plan.corrections)
+        chunks.append(Chunk(render("shadertoy.glsl.j2", version=__version__, filename=scene.source.filename,
+                                   summary="the 2D distance field view", uses_time=scene.uses_time, channels=""), None))
+        chunks.extend(_scene_chunks(helpers, functions))
+        chunks.append(Chunk(render("field2d.glsl.j2"), default_span))
+        return assemble(chunks)
+
+    surfaces = _surfaces(scene)
+    textured = [m for m in surfaces.materials if m.texture is not None]
+    channels = sorted({c for m in textured for c in m.texture.channels})
+    lights = settings.lights
+    shadows = {light.shadow for light in lights} - {"none"}
+    marcher_span = settings.marcher.span or default_span
+    step = "d" if plan.factor == 1.0 else "STEP_FACTOR * d"
+
+    summary = "sphere tracing, Phong lighting" + (", shadows" if shadows else "") + (", textures" if textured else "")
+    chunks.append(Chunk(render("shadertoy.glsl.j2", version=__version__, filename=scene.source.filename,
+                               summary=summary, uses_time=scene.uses_time,
+                               channels=", ".join(f"iChannel{c}" for c in channels)), None))
+    chunks.append(Chunk(render("constants.glsl.j2", lines=_constants(scene, plan)), marcher_span))
+    helpers, functions = emit_scene_functions(scene, with_material=surfaces.lookup, corrections=plan.corrections)
+    chunks.extend(_scene_chunks(helpers, functions))
+    chunks.append(Chunk(render("marcher.glsl.j2", step=step), marcher_span))
+    chunks.append(Chunk(render("normals.glsl.j2"), default_span))
+    shadow_lights = {kind: next(l for l in lights if l.shadow == kind) for kind in shadows}
+    if "hard" in shadows:
+        chunks.append(Chunk(render("shadow_hard.glsl.j2", step=step), shadow_lights["hard"].span or default_span))
+    if "soft" in shadows:
+        chunks.append(Chunk(render("shadow_soft.glsl.j2", step_h=step.replace("d", "h")),
+                            shadow_lights["soft"].span or default_span))
+    for material in textured:
+        chunks.append(_texture_chunk(material))
+    if surfaces.lookup:
+        chunks.append(_materials_chunk(surfaces, default_span))
+
+    prologue = []
+    if surfaces.lookup:
+        kind = "Surface" if surfaces.fields else "vec3"
+        variable = "s" if surfaces.fields else "base"
+        prologue.append(f"{kind} {variable} = sceneSurface(sceneMaterial(p), p, n);  // the id, once, at the hit")
+        base = "s.color" if surfaces.fields else "base"
+    else:
+        base = _base_color(surfaces.materials[0])
+    if surfaces.specular:
+        prologue.append("vec3 v = -rd;")
+    if shadows:
+        prologue.append("vec3 origin = p + n * (10.0 * eps);  // pushed off the surface, in proportion to the hit distance")
+    first_material_span = next((m.span for m in surfaces.materials if m.span is not None), default_span)
+    chunks.append(Chunk(render("shade_begin.glsl.j2", prologue=prologue, ambient=surfaces.coefficient("ambient"),
+                               specular=surfaces.specular),
+                        first_material_span))
+    for index, light in enumerate(lights, start=1):
+        chunks.append(_light_chunk(index, light, surfaces, default_span))
+    chunks.append(Chunk(render("shade_end.glsl.j2", base=base), first_material_span))
+    chunks.append(Chunk(render("image3d.glsl.j2", camera=_camera_lines(settings.camera),
+                               background=vec3_literal(settings.marcher.background)),
+                        settings.camera.span or default_span))
+    return assemble(chunks)
+
+
+def _scene_chunks(helpers, functions) -> list[Chunk]:
+    chunks = []
+    for (name, source) in zip(helpers.functions, helpers.sources()):
+        chunks.append(Chunk("\n" + source, helpers.first_use[name]))
+    for function in functions:
+        chunks.append(Chunk("\n" + function.text(), None))
+    return chunks

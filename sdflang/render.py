@@ -1,0 +1,155 @@
+"""``sdflang render``: the shadertoy target drawn headlessly, as Shadertoy would draw it.
+
+The generated Image-tab shader is wrapped exactly the way Shadertoy wraps it
+(:func:`sdflang.gl.wrap_shadertoy`) and run through moderngl (EGL; Mesa's llvmpipe
+where there is no GPU), so there is one shader, not two dialects.
+
+Textures: a scene that reads ``iChannelN`` without an image given for it gets the
+documented default texture of that channel (:func:`default_texture`), generated
+procedurally and identical on every run.
+
+A GL compiler error in generated code is a bug in sdflang, never the user's: it is
+reported as an internal compiler error located at the .sdf line that produced the
+failing GLSL line (through the compile result's source map).
+"""
+
+from __future__ import annotations
+
+import re
+from typing import Optional, Sequence
+
+import numpy as np
+
+from . import gl
+from .compiler import CompileResult
+from .diagnostics import Diagnostic, ERROR
+from .source import UNKNOWN_SPAN
+
+DEFAULT_TEXTURE_SIZE = 256
+
+# "0:12(5): error: ..." (Mesa), "ERROR: 0:12: ..." (ANGLE, glslang), "0(12) : error ..." (NVIDIA).
+_LOG_LINE = re.compile(r"(?:^|\s)0[:(](\d+)")
+
+
+class InternalCompilerError(Exception):
+    """The GL driver rejected generated GLSL: a bug in sdflang. ``diagnostics`` locate it in the .sdf file."""
+
+    def __init__(self, diagnostics: Sequence[Diagnostic], log: str):
+        self.diagnostics = list(diagnostics)
+        self.log = log
+        super().__init__(self.diagnostics[0].message if self.diagnostics else "internal compiler error")
+
+
+def default_texture(channel: int, size: int = DEFAULT_TEXTURE_SIZE) -> np.ndarray:
+    """The texture ``iChannel<channel>`` gets when no image is given: (size, size, 3) uint8.
+
+    * channel 0: an 8 x 8 checkerboard of warm orange and cream;
+    * channel 1: a 4 x 4 checkerboard of teal and pale blue;
+    * channel 2: a mask, 0.5 + 0.5 sin(2 pi x / 64 px) sin(2 pi y / 64 px) in grey;
+    * channel 3: a white grid (lines every 32 px, 2 px wide) on dark grey.
+    Texel (i, j) is row i from the top, column j from the left.
+    """
+    rows, columns = np.mgrid[0:size, 0:size]
+    image = np.zeros((size, size, 3), dtype=np.float64)
+    if channel in (0, 1):
+        cells = 8 if channel == 0 else 4
+        cell = size // cells
+        odd = ((rows // cell + columns // cell) % 2).astype(bool)
+        dark, light = ((0.9, 0.45, 0.1), (1.0, 0.93, 0.8)) if channel == 0 else ((0.1, 0.55, 0.55), (0.8, 0.9, 1.0))
+        image[:] = light
+        image[odd] = dark
+    elif channel == 2:
+        period = size / 4
+        value = 0.5 + 0.5 * np.sin(2 * np.pi * columns / period) * np.sin(2 * np.pi * rows / period)
+        image[:] = value[..., None]
+    elif channel == 3:
+        line = ((rows % 32) < 2) | ((columns % 32) < 2)
+        image[:] = 0.15
+        image[line] = 1.0
+    else:
+        raise ValueError(f"there are channels 0 to 3, not {channel}")
+    return np.round(image * 255).astype(np.uint8)
+
+
+def channels_used(glsl: str) -> set[int]:
+    return {int(n) for n in re.findall(r"\biChannel([0-3])\b", glsl)}
+
+
+def locate_gl_error(log: str, result: CompileResult) -> list[Diagnostic]:
+    """Internal-error diagnostics for a GL compiler log of the wrapped shader of ``result``."""
+    offset = gl.header_line_count()
+    diagnostics = []
+    seen = set()
+    for text in log.splitlines():
+        match = _LOG_LINE.search(text)
+        if not match:
+            continue
+        line = int(match.group(1)) - offset
+        span = result.source_map.locate(line) or UNKNOWN_SPAN
+        message = text.strip()
+        if (span, message) in seen:
+            continue
+        seen.add((span, message))
+        diagnostics.append(Diagnostic(
+            ERROR,
+            f"internal compiler error: the generated GLSL (line {line}) does not compile; this is a bug in sdflang, "
+            f"please report it with this file. The GL driver said: {message}",
+            span,
+        ))
+    if not diagnostics:
+        diagnostics.append(Diagnostic(
+            ERROR,
+            "internal compiler error: the GL driver rejected the generated GLSL; this is a bug in sdflang. "
+            f"The driver said: {log.strip() or '(nothing)'}",
+            UNKNOWN_SPAN,
+        ))
+    return diagnostics
+
+
+def render_result(result: CompileResult, size: tuple[int, int] = (640, 360), time: float = 0.0,
+                  channels: Optional[Sequence[Optional[np.ndarray]]] = None,
+                  mouse: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)) -> np.ndarray:
+    """Draw a shadertoy-target result: (H, W, 4) uint8, top row first.
+
+    Raises :class:`InternalCompilerError` if the driver rejects the generated code.
+    """
+    given = list(channels or [])
+    given += [None] * (4 - len(given))
+    used = channels_used(result.glsl)
+    images = [given[i] if given[i] is not None else (default_texture(i) if i in used else None) for i in range(4)]
+    try:
+        renderer = gl.ShadertoyRenderer(result.glsl, size)
+    except gl.GLError as error:
+        raise InternalCompilerError(locate_gl_error(error.log or str(error), result), error.log) from None
+    try:
+        return renderer.render(gl.ShadertoyInputs(time=time, mouse=mouse, channels=images))
+    finally:
+        renderer.release()
+
+
+def load_image(path: str) -> np.ndarray:
+    """An image file as (H, W, 3 or 4) uint8, top row first."""
+    from PIL import Image
+
+    with Image.open(path) as image:
+        mode = "RGBA" if image.mode in ("RGBA", "LA", "P") else "RGB"
+        return np.asarray(image.convert(mode), dtype=np.uint8)
+
+
+def write_png(path: str, pixels: np.ndarray) -> None:
+    """Write RGBA pixels (top row first) as a PNG, atomically: a temporary file, then a rename."""
+    import os
+    import tempfile
+
+    from PIL import Image
+
+    folder = os.path.dirname(os.path.abspath(path))
+    handle, temporary = tempfile.mkstemp(prefix=".sdflang-", suffix=".png", dir=folder)
+    try:
+        with os.fdopen(handle, "wb") as out:
+            Image.fromarray(np.ascontiguousarray(pixels), "RGBA").save(out, format="PNG")
+        os.replace(temporary, path)
+    except BaseException:
+        if os.path.exists(temporary):
+            os.unlink(temporary)
+        raise

@@ -319,6 +319,16 @@ def torus_truth(major: float, minor: float, step: float = STEP3) -> Truth:
     return Truth(Sampled(points, step * math.sqrt(2) / 2), inside)
 
 
+def spindle_torus_truth(major: float, minor: float, step: float = STEP3) -> Truth:
+    """The outer surface of a self-intersecting torus: the torus's (u, v) points that are not
+    strictly inside another tube ball (the solid is the union of balls of radius minor on the ring)."""
+    torus = torus_truth(major, minor, step)
+    points = torus.surface.points
+    rho = np.hypot(points[:, 0], points[:, 2])
+    keep = (rho - major) ** 2 + points[:, 1] ** 2 >= minor ** 2 - 1e-12
+    return Truth(Sampled(points[keep], torus.surface.delta), torus.inside)
+
+
 def capsule_truth(a, b, r: float, step: float = STEP3) -> Truth:
     a, b = np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64)
     if np.allclose(a, b):
@@ -533,6 +543,7 @@ def _exact_cases():
         ("line 3D", "line((0.1, -0.2, 0.3), (0.4, 0.3, -0.1))", lambda: line_truth((0.1, -0.2, 0.3), (0.4, 0.3, -0.1), STEP3)),
         ("segment 3D", "segment((-0.3, -0.2, 0.1), (0.4, 0.3, -0.2))", lambda: segment_truth((-0.3, -0.2, 0.1), (0.4, 0.3, -0.2), STEP3)),
         ("capsule", "capsule((-0.2, 0.1, 0), (0.3, -0.2, 0.2), 0.1)", lambda: capsule_truth((-0.2, 0.1, 0), (0.3, -0.2, 0.2), 0.1)),
+        ("capsule a == b", "capsule((0.1, 0.1, 0), (0.1, 0.1, 0), 0.2)", lambda: sphere_truth((0.1, 0.1, 0), 0.2)),
         ("torus", "torus(0.3, 0.05)", lambda: torus_truth(0.3, 0.05)),
         ("torus fat", "torus(0.25, 0.15)", lambda: torus_truth(0.25, 0.15)),
         ("cylinder", "cylinder(0.2)", lambda: infinite_cylinder_truth(0.2)),
@@ -567,6 +578,7 @@ def _exact_cases():
         ("revolve circle = torus", "revolve(circle(0.05), 0.3)", lambda: torus_truth(0.3, 0.05)),
         ("revolve rect default offset", "revolve(translate(rect((0.05, 0.1)), (0.3, 0.1)))",
          lambda: revolved(rect_profile((0.3, 0.1), (0.05, 0.1), STEP3), 0.0)),
+        ("revolve rect about its centre = capped cylinder", "revolve(rect((0.2, 0.1)))", lambda: capped_cylinder_truth(0.2, 0.1)),
         ("revolve triangle", "revolve(triangle((0, 0), (0.2, 0), (0.1, 0.3)), offset: 0.1)",
          lambda: revolved(triangle_profile((0, 0), (0.2, 0), (0.1, 0.3), STEP3), 0.1)),
         ("extrude infinite rect", "extrude(rect((0.2, 0.1)))", lambda: extruded(rect_profile((0, 0), (0.2, 0.1), STEP3), None)),
@@ -611,6 +623,8 @@ def _one_sided_cases():
         ("onion rect", "onion(rect((0.3, 0.2)), 0.05)", _onion_rect, "outside"),
         # Shrinking a rect by 0.1 gives rect(0.2): exact inside, a bound outside (the corners stay sharp).
         ("inflate negative", "inflate(rect(0.3), -0.1)", lambda: rect_profile((0, 0), (0.2, 0.2)).truth, "inside"),
+        # A spindle torus (minor > major): the union of balls on the ring; exact outside.
+        ("spindle torus", "torus(0.1, 0.2)", lambda: spindle_torus_truth(0.1, 0.2), "outside"),
     ]
 
 
@@ -835,3 +849,29 @@ def test_repeat_of_an_off_centre_operand_overestimates():
     queries = _query_points(truth, 2)
     result = compare(reference_values(text, queries), truth, queries)
     assert result.over > 0.1, result
+
+
+# Entries with no exact claim to check (their results are only approximate distances).
+NOT_EXACT = {
+    "3D twist(s, k)": "not an isometry: distances can be overestimated",
+    "2D deform(s, map)": "an arbitrary warp of the point: no distance guarantee",
+    "3D deform(s, map)": "an arbitrary warp of the point: no distance guarantee",
+}
+
+
+def _key(entry) -> str:
+    return f"{entry.dim}D {entry.signature}"
+
+
+def test_every_entry_is_checked_against_truth_or_declared_inexact():
+    """A new catalogue entry must get a ground-truth case here (as the outermost shape of a
+    scene) or be declared inexact in NOT_EXACT."""
+    from sdflang.catalogue import ENTRIES
+
+    texts = [t for _, t, _ in EXACT_CASES] + [t for _, t, _, _ in _one_sided_cases()]
+    texts += [t for _, t, _, _ in _combinator_cases()] + [t for _, t, _, _ in SMOOTH_CASES]
+    covered = {_key(sdflang.compile(text, target="sdf").scene.root.entry) for text in texts}
+    keys = {_key(entry) for entry in ENTRIES}
+    assert not sorted(keys - covered - set(NOT_EXACT)), "entries with neither a truth case nor a NOT_EXACT reason"
+    assert not sorted(set(NOT_EXACT) - keys), "NOT_EXACT names entries that are not in the catalogue"
+    assert not sorted(set(NOT_EXACT) & covered), "an entry is both checked as exact and declared inexact"

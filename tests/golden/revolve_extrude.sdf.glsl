@@ -9,7 +9,8 @@
 // Comments "// L:C name" give the .sdf line and column that produced each line.
 
 // Revolution around Y: the 2D operand is read at (distance from the axis - offset, height).
-// Keeps the operand's exactness.
+// Exact where the operand is, if the profile lies where u >= -offset (on the axis's positive
+// side) or is symmetric about u = -offset; a part of the profile beyond the axis is not revolved.
 vec2 pRevolve(vec3 p, float offset) {
     return vec2(length(p.xz) - offset, p.y);
 }

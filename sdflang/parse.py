@@ -61,11 +61,6 @@ def _whole(children) -> Span:
     return _span_of(present[0]).to(_span_of(present[-1]))
 
 
-def _values(children) -> list:
-    """The children that are values (syntax nodes), without the punctuation tokens."""
-    return [c for c in children if not isinstance(c, Token)]
-
-
 def _extend(children) -> list:
     """One step of a left-recursive list rule: ``item`` or ``list SEP? item``."""
     if len(children) == 1:

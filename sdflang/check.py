@@ -18,7 +18,7 @@ from . import catalogue as cat
 from . import check_settings
 from . import syntax as sx
 from .catalogue import Entry, Param
-from .diagnostics import CompileError, DiagnosticSink, did_you_mean
+from .diagnostics import CompileError, DiagnosticSink, closest, did_you_mean
 from .expr import FUNCTIONS, Const, Coord, Expr, FoldError, Op, Time, Vec, apply, uses_time_value
 from .scene import Material, Scene, SceneNode, ShapeNode, walk
 from .source import Span
@@ -265,7 +265,10 @@ class Checker:
             self.sink.error(f"'{name}' is a function; call it, e.g. {name}(...)", node.span)
             return INVALID
         candidates = [*self.bindings, *CONSTANTS, *self.coordinates]
-        self.sink.error(f"unknown name '{name}'" + did_you_mean(name, candidates), node.span)
+        meant = closest(name, candidates)
+        if meant in self.bindings:
+            self.bindings[meant].used = True  # the misspelt use is its use: no "never used" warning too
+        self.sink.error(f"unknown name '{name}'" + (f"; did you mean '{meant}'?" if meant else ""), node.span)
         return INVALID
 
     def _VectorLiteral(self, node: sx.VectorLiteral, depth: int) -> Value:

@@ -2,8 +2,9 @@
 ``sdflang --version``.
 
 Exit status: 0 on success, 1 for bad input (diagnostics on stderr), 2 for bad usage,
-3 when sdflang generated invalid GLSL (its bug): ``compile --validate`` finds it, or
-the GL driver of ``render`` rejects it.
+3 for sdflang's own bugs: it generated invalid GLSL (``compile --validate`` finds it, or
+the GL driver of ``render`` rejects it), or an internal error (reported in one line;
+SDFLANG_TRACEBACK=1 shows the traceback).
 No input, however broken, produces a Python traceback.
 """
 
@@ -33,6 +34,16 @@ EXAMPLES = """examples:
   sdflang render scene.sdf -o scene.png --size 320x180 --time 1.5
 """
 
+EXIT_STATUS = """exit status:
+  0  success (warnings do not fail)
+  1  bad input: the scene has errors, reported as FILE:LINE:COL: error: MESSAGE
+  2  bad usage: unknown option or target, unreadable scene, unwritable output
+  3  a bug in sdflang (invalid GLSL found by --validate or render, or an internal error)
+"""
+
+
+INTERNAL_ERROR_STATUS = 3  # sdflang's own bug, as for invalid GLSL found by --validate
+
 
 class _UsageError(Exception):
     pass
@@ -48,7 +59,7 @@ def _build_parser() -> argparse.ArgumentParser:
     parser = _Parser(
         prog="sdflang",
         description="Compile scenes of signed distance functions (.sdf files) to GLSL for Shadertoy.",
-        epilog=EXAMPLES,
+        epilog=EXAMPLES + "\n" + EXIT_STATUS,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument("--version", action="version", version=f"sdflang {__version__}")
@@ -168,17 +179,34 @@ class _Decoded(Exception):
 
 def print_diagnostics(diagnostics: Sequence[Diagnostic], source: SourceFile, stream=None) -> None:
     stream = stream or sys.stderr
-    for diagnostic in sorted(diagnostics, key=lambda d: (d.span.line, d.span.column, d.severity != "error")):
+    for diagnostic in in_order(diagnostics):
         print(diagnostic.format(source), file=stream)
 
 
+def in_order(diagnostics: Sequence[Diagnostic]) -> list[Diagnostic]:
+    """Diagnostics in file order (errors before warnings at the same position)."""
+    return sorted(diagnostics, key=lambda d: (d.span.line, d.span.column, d.severity != "error"))
+
+
 def write_atomically(path: str, text: str) -> None:
-    """Write ``text`` to ``path`` through a temporary file in the same folder, then rename."""
+    """Write ``text`` to ``path`` through a temporary file in the same folder, then rename.
+
+    Readers see the old file or the new one, never a half-written one. The new file gets
+    the old one's permissions, or those of a newly created file (0666 less the umask)
+    rather than the temporary file's 0600.
+    """
     folder = os.path.dirname(os.path.abspath(path))
+    try:
+        mode = os.stat(path).st_mode & 0o7777
+    except OSError:
+        umask = os.umask(0)
+        os.umask(umask)
+        mode = 0o666 & ~umask
     handle, temporary = tempfile.mkstemp(prefix=".sdflang-", dir=folder)
     try:
         with os.fdopen(handle, "w", encoding="utf-8") as out:
             out.write(text)
+        os.chmod(temporary, mode)
         os.replace(temporary, path)
     except BaseException:
         if os.path.exists(temporary):
@@ -246,7 +274,7 @@ def _command_check(args) -> int:
             "file": source.filename,
             "ok": status == 0,
             "dimension": scene.dim if scene else None,
-            "diagnostics": [d.as_json() for d in diagnostics],
+            "diagnostics": [d.as_json() for d in in_order(diagnostics)],
         }
         print(json.dumps(report, indent=2))
     else:
@@ -358,6 +386,21 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         return 2
     except KeyboardInterrupt:
         return 130
+    except BrokenPipeError:
+        # The reader went away (`sdflang compile s.sdf | head`): not an error of ours.
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 1
+    except Exception as error:  # a bug in sdflang: say so in one line, not with a traceback
+        if os.environ.get("SDFLANG_TRACEBACK"):
+            raise
+        print(
+            f"sdflang: internal error: {type(error).__name__}: {error}\n"
+            "This is a bug in sdflang, not in your scene; please report it with the scene file "
+            "(set SDFLANG_TRACEBACK=1 to see where it happened).",
+            file=sys.stderr,
+        )
+        return INTERNAL_ERROR_STATUS
 
 
 if __name__ == "__main__":

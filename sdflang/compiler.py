@@ -7,8 +7,10 @@ generator the GLSL. Targets are registered in :data:`TARGETS`.
 
 from __future__ import annotations
 
+import sys
+from contextlib import contextmanager
 from dataclasses import dataclass
-from typing import Callable
+from typing import Callable, Iterator
 
 from . import __version__
 from .check import check
@@ -19,7 +21,7 @@ from .parse import parse_source
 from .scene import Scene
 from .source import SourceFile
 from .source_map import SourceMap
-from .template_loader import render
+from .template_loader import comment_safe, render
 
 
 @dataclass(frozen=True)
@@ -30,10 +32,27 @@ class CompileResult:
     source_map: SourceMap
 
 
+# The checker admits scenes a few hundred levels deep (check.MAX_NESTING and
+# check.MAX_EXPANDED_DEPTH); every stage walks them recursively, a few frames a level.
+RECURSION_LIMIT = 20_000
+
+
+@contextmanager
+def deep_recursion() -> Iterator[None]:
+    """Run with a recursion limit high enough for the deepest scene the checker admits."""
+    previous = sys.getrecursionlimit()
+    sys.setrecursionlimit(max(previous, RECURSION_LIMIT))
+    try:
+        yield
+    finally:
+        sys.setrecursionlimit(previous)
+
+
 def analyse(source: SourceFile) -> Scene:
     """Parse and check; raise :class:`CompileError` with every diagnostic on bad input."""
     try:
-        return check(parse_source(source))
+        with deep_recursion():
+            return check(parse_source(source))
     except RecursionError:
         raise CompileError(
             [Diagnostic("error", "the scene is nested too deeply to compile", _first_span(source))]
@@ -52,7 +71,7 @@ def generate_sdf(scene: Scene) -> str:
     return render(
         "sdf.glsl.j2",
         version=__version__,
-        filename=scene.source.filename,
+        filename=comment_safe(scene.source.filename),
         dim=scene.dim,
         exactness="",
         uses_time=scene.uses_time,
@@ -70,7 +89,8 @@ def compile_source(source: SourceFile, target: str = DEFAULT_TARGET) -> CompileR
     if target not in TARGETS:
         raise ValueError(f"unknown target {target!r}; targets: {', '.join(sorted(TARGETS))}")
     scene = analyse(source)
-    output = TARGETS[target](scene)
+    with deep_recursion():
+        output = TARGETS[target](scene)
     if isinstance(output, Generated):
         glsl, regions = output.glsl, output.line_spans
     else:

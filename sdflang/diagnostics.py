@@ -100,7 +100,13 @@ class DiagnosticSink:
             raise CompileError(self.items)
 
 
+def closest(name: str, candidates: Iterable[str]) -> str | None:
+    """The candidate that ``name`` most likely misspells, or None."""
+    close = difflib.get_close_matches(name, sorted(set(candidates)), n=1, cutoff=0.6)
+    return close[0] if close else None
+
+
 def did_you_mean(name: str, candidates: Iterable[str]) -> str:
     """A "; did you mean 'x'?" suffix for a misspelt name, or an empty string."""
-    close = difflib.get_close_matches(name, sorted(set(candidates)), n=1, cutoff=0.6)
-    return f"; did you mean '{close[0]}'?" if close else ""
+    close = closest(name, candidates)
+    return f"; did you mean '{close}'?" if close else ""

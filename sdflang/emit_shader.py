@@ -25,7 +25,7 @@ from .expr import glsl_float
 from .scene import Scene
 from .settings import DIRECTIONAL, POINT, Camera, Light, MaterialSpec, Settings
 from .source import Span
-from .template_loader import render
+from .template_loader import comment_safe, render
 
 COMMENT_COLUMN = 52
 COEFFICIENTS = ("ambient", "diffuse", "specular", "exponent")
@@ -330,7 +330,7 @@ def generate_shadertoy(scene: Scene) -> Generated:
     chunks: list[Chunk] = []
     if scene.dim == 2:
         helpers, functions = emit_scene_functions(scene, corrections=plan.corrections)
-        chunks.append(Chunk(render("shadertoy.glsl.j2", version=__version__, filename=scene.source.filename,
+        chunks.append(Chunk(render("shadertoy.glsl.j2", version=__version__, filename=comment_safe(scene.source.filename),
                                    summary="the 2D distance field view", uses_time=scene.uses_time, channels=""), None))
         chunks.extend(_scene_chunks(helpers, functions))
         chunks.append(Chunk(render("field2d.glsl.j2"), default_span))
@@ -345,7 +345,7 @@ def generate_shadertoy(scene: Scene) -> Generated:
     step = "d" if plan.factor == 1.0 else "STEP_FACTOR * d"
 
     summary = "sphere tracing, Phong lighting" + (", shadows" if shadows else "") + (", textures" if textured else "")
-    chunks.append(Chunk(render("shadertoy.glsl.j2", version=__version__, filename=scene.source.filename,
+    chunks.append(Chunk(render("shadertoy.glsl.j2", version=__version__, filename=comment_safe(scene.source.filename),
                                summary=summary, uses_time=scene.uses_time,
                                channels=", ".join(f"iChannel{c}" for c in channels)), None))
     chunks.append(Chunk(render("constants.glsl.j2", lines=_constants(scene, plan)), marcher_span))

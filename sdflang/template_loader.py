@@ -21,3 +21,11 @@ def environment() -> jinja2.Environment:
 
 def render(name: str, **context) -> str:
     return environment().get_template(name).render(**context)
+
+
+def comment_safe(text: str) -> str:
+    """``text`` fit for a GLSL line comment: printable ASCII only, so that no file name
+    can end the comment (a newline), continue it (a final backslash) or upset a WebGL
+    front end that accepts only ASCII source."""
+    safe = "".join(ch if " " <= ch <= "~" else "?" for ch in text)
+    return safe[:-1] + "?" if safe.endswith("\\") else safe

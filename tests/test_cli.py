@@ -14,6 +14,7 @@ from pathlib import Path
 import pytest
 
 import sdflang
+from sdflang.compiler import TARGETS
 
 ROOT = Path(__file__).parent.parent
 DESIGN_CARD = ROOT / "examples" / "design_card.sdf"
@@ -172,16 +173,17 @@ def test_warnings_do_not_fail_a_compile():
     assert err.startswith("<stdin>:1:5: warning: 'unused' is bound but never used\n    let unused = 1\n        ^~~~~~\n")
 
 
-def test_file_name_cannot_break_out_of_the_banner_comment(tmp_path):
-    scene = tmp_path / "evil\nvoid main() {}\\"
+@pytest.mark.parametrize("target", sorted(TARGETS))
+def test_file_name_cannot_break_out_of_the_banner_comment(tmp_path, target):
+    scene = tmp_path / "evil\nfloat injected() { return 1.0; }\\"
     scene.write_text("sphere(0.2)")
-    result = run("compile", scene.name, cwd=tmp_path)
+    result = run("compile", "--target", target, scene.name, cwd=tmp_path)
     out, _ = text(result)
     assert result.returncode == 0
-    first, second = out.splitlines()[:2]
-    assert "evil?void main() {}?" in first
-    assert second.startswith("//")
-    assert "void main" not in out.replace(first, "")
+    lines = out.splitlines()
+    assert "evil?float injected() { return 1.0; }?" in lines[0]
+    assert lines[1].startswith("//")
+    assert not any("injected" in line for line in lines[1:])
 
 
 def test_broken_pipe_is_quiet():

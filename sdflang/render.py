@@ -27,9 +27,6 @@ from .source import UNKNOWN_SPAN
 
 DEFAULT_TEXTURE_SIZE = 256
 
-# "0:12(5): error: ..." (Mesa), "ERROR: 0:12: ..." (ANGLE, glslang), "0(12) : error ..." (NVIDIA).
-_LOG_LINE = re.compile(r"(?:^|\s)0[:(](\d+)")
-
 
 class InternalCompilerError(Exception):
     """The GL driver rejected generated GLSL: a bug in sdflang. ``diagnostics`` locate it in the .sdf file."""
@@ -76,34 +73,18 @@ def channels_used(glsl: str) -> set[int]:
 
 
 def locate_gl_error(log: str, result: CompileResult) -> list[Diagnostic]:
-    """Internal-error diagnostics for a GL compiler log of the wrapped shader of ``result``."""
-    offset = gl.header_line_count()
-    diagnostics = []
-    seen = set()
-    for text in log.splitlines():
-        match = _LOG_LINE.search(text)
-        if not match:
-            continue
-        line = int(match.group(1)) - offset
-        span = result.source_map.locate(line) or UNKNOWN_SPAN
-        message = text.strip()
-        if (span, message) in seen:
-            continue
-        seen.add((span, message))
-        diagnostics.append(Diagnostic(
-            ERROR,
-            f"internal compiler error: the generated GLSL (line {line}) does not compile; this is a bug in sdflang, "
-            f"please report it with this file. The GL driver said: {message}",
-            span,
-        ))
-    if not diagnostics:
-        diagnostics.append(Diagnostic(
-            ERROR,
-            "internal compiler error: the GL driver rejected the generated GLSL; this is a bug in sdflang. "
-            f"The driver said: {log.strip() or '(nothing)'}",
-            UNKNOWN_SPAN,
-        ))
-    return diagnostics
+    """Internal-error diagnostics for a GL driver's log on the wrapped shader of ``result``.
+
+    The log is parsed as :mod:`sdflang.validate` parses every GLSL compiler's, and each
+    error is located at the .sdf position of the generated line through the source map.
+    """
+    from . import validate
+
+    diagnostics = validate.internal_diagnostics(validate.shadertoy_problems(log, result.glsl, result.source_map))
+    if diagnostics:
+        return diagnostics
+    return [Diagnostic(ERROR, f"internal compiler error: {validate.INTERNAL_ERROR}: the GL driver said: "
+                       f"{log.strip() or '(nothing)'}", UNKNOWN_SPAN)]
 
 
 def render_result(result: CompileResult, size: tuple[int, int] = (640, 360), time: float = 0.0,

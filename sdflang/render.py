@@ -129,6 +129,9 @@ def write_png(path: str, pixels: np.ndarray) -> None:
     try:
         with os.fdopen(handle, "wb") as out:
             Image.fromarray(np.ascontiguousarray(pixels), "RGBA").save(out, format="PNG")
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(temporary, 0o666 & ~umask)  # mkstemp makes it private; a PNG is an ordinary file
         os.replace(temporary, path)
     except BaseException:
         if os.path.exists(temporary):

@@ -106,3 +106,28 @@ def test_every_example_renders(path):
     pixels = render_result(sdflang.compile(path.read_text(), filename=path.name), size=(48, 32), time=0.5)
     assert pixels.shape == (32, 48, 4) and pixels[..., 3].min() == 255
     assert pixels[..., :3].max() > 0
+
+
+def test_readme_rendering_section_shows_the_example_and_its_picture():
+    root = Path(__file__).parent.parent
+    readme = (root / "README.md").read_text()
+    section = readme[readme.index("## Rendering"):]
+    scene = (EXAMPLES / "soft_shadows.sdf").read_text()
+    assert "```\n" + scene + "```" in section
+    assert "docs/images/soft_shadows.png" in section
+    with Image.open(root / "docs" / "images" / "soft_shadows.png") as image:
+        shown = np.asarray(image.convert("RGBA")).astype(int)
+    drawn = render_result(sdflang.compile(scene, filename="examples/soft_shadows.sdf"), size=(320, 180)).astype(int)
+    assert shown.shape == drawn.shape
+    assert np.mean(np.abs(shown - drawn)) < 1.0  # the picture is this scene's render (GPU rounding aside)
+
+
+def test_png_is_readable_by_others(tmp_path):
+    import os
+    import stat
+
+    out = tmp_path / "x.png"
+    assert run("render", str(EXAMPLES / "design_card.sdf"), "-o", str(out), "--size", "16x16").returncode == 0
+    umask = os.umask(0)
+    os.umask(umask)
+    assert stat.S_IMODE(out.stat().st_mode) == 0o666 & ~umask

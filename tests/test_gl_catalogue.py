@@ -20,7 +20,7 @@ import sdflang
 from sdflang import gl, reference
 from sdflang.catalogue import ENTRIES, Entry
 from sdflang.emit_sdf import emit_scene_functions
-from sdflang.scene import Material, ShapeNode, walk
+from sdflang.scene import ShapeNode, walk
 
 TIME = 0.7
 RELATIVE_TOLERANCE = 1e-5
@@ -201,20 +201,26 @@ MATERIAL_SCENES = [
     "intersect(rotYZ(torus(0.3, 0.05), pi/4) @ id 0, plane((0, 0, -1)) @ id 9)",
     "smooth_union(circle(0.2) @ id 1, translate(rect(0.1), (0.3, 0)) @ id 2, translate(circle(0.1), (0, 0.3)) @ id 3, k: 0.05)",
     "smooth_subtract(rect(0.3) @ id 6, translate(circle(0.2), (0.1, 0.3 * time)) @ id 8)",
+    # a tag under operators, next to an untagged part (id 0)
+    "rotXY(union(sphere(0.2) @ id 4, translate(box(0.1), (0.3, 0, 0))), 0.3)",
+    # an outer tag overrides the tags inside it
+    "union(union(circle(0.2) @ id 1, translate(circle(0.1), (0.3, 0)) @ id 2) @ id 5, translate(rect(0.1), (-0.3, 0)) @ id 6)",
 ]
 
 
-def _tie_margin(scene, points: np.ndarray) -> np.ndarray:
-    """Per point, the smallest |a - b| and |a + b| over pairs of tagged parts' distances:
-    where it is tiny, float32 and float64 may pick different materials."""
-    parts = [node for node in walk(scene.root) if isinstance(node, Material)]
-    distances = [reference.distance(part.shape, points, TIME) for part in parts]
-    margin = np.full(len(points), np.inf)
-    for i in range(len(distances)):
-        for j in range(i + 1, len(distances)):
-            margin = np.minimum(margin, np.abs(distances[i] - distances[j]))
-            margin = np.minimum(margin, np.abs(distances[i] + distances[j]))
-    return margin
+def _away_from_ties(scene, points: np.ndarray, ids: np.ndarray, step: float = 1e-4) -> np.ndarray:
+    """Points whose reference id stays the same when moved by ``step`` along each axis.
+
+    The id changes only where a combinator's operands tie; float32 can pick the other
+    side there, so the comparison leaves out points within ``step`` of such a place.
+    """
+    stable = np.ones(len(points), dtype=bool)
+    for axis in range(scene.dim):
+        for sign in (-1.0, 1.0):
+            moved = points.copy()
+            moved[:, axis] += sign * step
+            stable &= reference.distance_and_id(scene, moved, TIME)[1] == ids
+    return stable
 
 
 @pytest.mark.parametrize("text", MATERIAL_SCENES)
@@ -225,7 +231,7 @@ def test_scene_material_on_gl_matches_reference(text):
     points = sample_points(scene, 0.8)
     distance, ids = reference.distance_and_id(scene, points, TIME)
     assert len(set(ids.tolist())) >= 2, "the sample should see several materials"
-    clear = _tie_margin(scene, points) > 1e-4
+    clear = _away_from_ties(scene, points, ids)
     assert clear.sum() > 0.9 * len(points)
     on_gl_ids = gl_values(glsl, scene.dim, points, "sceneMaterial")
     np.testing.assert_array_equal(on_gl_ids[clear], ids[clear])

@@ -8,9 +8,11 @@ text through :func:`sdflang.gl.wrap_shadertoy`. Pictures are compared per channe
 * at least 99% of pixels within 8/255 in every channel.
 
 Rays that graze a silhouette may hit in one and miss in the other (sin, cos, sqrt and
-division may differ in their last bits), hence a fraction of pixels, not all.
-``sdf`` target scenes are drawn by a tiny marcher written here (the embedding API:
-``sceneSDF`` inside someone else's ``mainImage``).
+division may differ in their last bits), and the 2D field view's bands jump where
+fract(|d| * 10) wraps (measured: deform_2d has 4 such pixels of 6144, d = 0.300002 on
+moderngl, just below 0.3 in the browser), hence a fraction of pixels, not all.
+The ``shadertoy`` target is drawn as it is; ``sdf`` target scenes are drawn by a tiny
+marcher written here (the embedding API: ``sceneSDF`` inside someone else's ``mainImage``).
 """
 
 import re
@@ -20,7 +22,7 @@ import numpy as np
 import pytest
 
 import sdflang
-from sdflang import gl, webgl
+from sdflang import gl, render, webgl
 from sdflang.compiler import CompileResult
 
 EXAMPLES = Path(__file__).parent.parent / "examples"
@@ -88,10 +90,8 @@ def compare(browser: np.ndarray, native: np.ndarray) -> tuple[float, float, int]
 
 
 SDF_SCENES = [
-    ("design_card.sdf", 0.0),
     ("fig5_27_twisted_cube.sdf", 0.0),
-    ("animated_box.sdf", 0.7),
-    ("fig5_13_subtract_2d.sdf", 0.0),
+    ("deform_2d.sdf", 0.0),
 ]
 
 
@@ -130,15 +130,16 @@ def test_webgl_uses_uniforms_like_moderngl():
     assert frame.pixels[5, 5, 2] == 43
 
 
-def test_webgl_rejection_maps_to_the_sdf_line():
+@pytest.mark.parametrize("target", ["shadertoy", "sdf"])
+def test_webgl_rejection_maps_to_the_sdf_line(target):
     """A generated line corrupted on purpose: the browser's log is located at the .sdf node."""
     text = "union(rotXZ(box(0.3), pi/4),\n      sphere(0.2) @ id 1)\n"
-    result = sdflang.compile(text, target="sdf", filename="scene.sdf")
+    result = sdflang.compile(text, target=target, filename="scene.sdf")
     broken = re.sub(r"= sdSphere\((\w+),", r"= sdSphere(\1_broken,", result.glsl, count=1)
     assert broken != result.glsl
+    shader = broken if target == "shadertoy" else sdf_target_shader(CompileResult(broken, (), result.scene, None))
     with pytest.raises(webgl.WebGLError) as caught:
-        webgl.render_webgl(sdf_target_shader(CompileResult(broken, (), result.scene, result.source_map)),
-                           SIZE, source_map=result.source_map)
+        webgl.render_webgl(shader, SIZE, source_map=result.source_map)
     error = caught.value
     assert "fragment" in str(error)
     first = error.problems[0]
@@ -159,3 +160,39 @@ def test_webgl_channels_like_moderngl():
     native = gl.render_shadertoy(shader, SIZE, inputs)
     assert np.array_equal(frame.pixels[..., :3], image)
     assert np.array_equal(native[..., :3], image)
+
+
+# Everything a Shadertoy page feeds a shader: textures (the default textures of
+# `sdflang render`), a soft shadow, specular highlights, an orbit camera under iMouse.
+FEATURES = """material a = material(color: (1, 0.5, 0.2), specular: 1, shininess: 3, texture: iChannel1, projection: triplanar)
+material b = material(color: (0.3, 0.5, 1))
+light point(position: (1, 2, -3), shadow: soft)
+light directional(direction: (0, 1, 0), shadow: hard)
+camera(eye: (0.5, 0.6, -1.5), orbit: mouse)
+union(sphere(0.25) @ a, translate(box(0.1), (0.3, -0.1, -0.1)) @ b, plane((0, 1, 0), -0.3) @ b)
+"""
+
+SHADERTOY_SCENES = [
+    ("design_card.sdf", None, gl.ShadertoyInputs()),
+    ("fig4_5_shadows.sdf", None, gl.ShadertoyInputs()),
+    ("fig5_13_subtract_2d.sdf", None, gl.ShadertoyInputs()),
+    ("animated_box.sdf", None, gl.ShadertoyInputs(time=0.7)),
+    ("features", FEATURES, gl.ShadertoyInputs(mouse=(30.0, 40.0, 30.0, 40.0))),
+]
+
+
+@pytest.mark.parametrize("name,text,inputs", SHADERTOY_SCENES, ids=[name for name, _, _ in SHADERTOY_SCENES])
+def test_shadertoy_target_in_webgl_matches_moderngl(name, text, inputs):
+    text = text if text is not None else (EXAMPLES / name).read_text()
+    result = sdflang.compile(text, target="shadertoy", filename=name)
+    used = render.channels_used(result.glsl)
+    channels = [render.default_texture(i) if i in used else None for i in range(4)]
+    inputs = gl.ShadertoyInputs(time=inputs.time, frame=inputs.frame, mouse=inputs.mouse, channels=channels)
+    frame = webgl.render_webgl(result.glsl, SIZE, inputs, result.source_map)
+    native = gl.render_shadertoy(result.glsl, SIZE, inputs)
+    mean, within, largest = compare(frame.pixels, native)
+    print(f"{name}: {frame.renderer}: mean {mean * 255:.3f}/255, {within:.2%} within {PIXEL_LIMIT}/255, "
+          f"max {largest}/255")
+    assert 0.02 < (native[..., :3].max(axis=-1) > 0).mean()
+    assert len(np.unique(native[..., :3].reshape(-1, 3), axis=0)) > 8  # shaded, not flat
+    assert mean < MEAN_LIMIT and within >= PIXEL_FRACTION, (mean * 255, within, largest)

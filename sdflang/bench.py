@@ -655,6 +655,7 @@ def scene_size_bench(counts: Iterable[int], size: tuple[int, int] = (320, 180), 
     counts = list(counts)
     bar = _Progress(len(counts), "scene size", progress)
     rows = []
+    backend.build(SourceFile(generated_scene(1), "<warm-up>"), setting, "color", raw=False)  # imports, grammar
     try:
         for count in counts:
             source = SourceFile(generated_scene(count), f"<{count} primitives>")

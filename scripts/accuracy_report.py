@@ -1,0 +1,371 @@
+#!/usr/bin/env python3
+"""docs/accuracy.md from real `sdflang bench` runs: what accuracy costs in time.
+
+Two steps, so that the GPU runs can happen on another machine:
+
+    python scripts/accuracy_report.py run --out docs/accuracy/cpu            # here: llvmpipe
+    python scripts/accuracy_report.py run --out $OUT/gpu --size 1280x720     # on the GPU machine
+    python scripts/accuracy_report.py report --cpu docs/accuracy/cpu --gpu docs/accuracy/gpu
+
+`run` calls the `sdflang bench` command line once per case and keeps its JSON; `report`
+reads the JSON only (every figure in the report comes from those files), draws the
+plots into docs/accuracy/ and writes docs/accuracy.md. A device whose folder is missing
+or empty is reported as missing, never estimated.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Optional
+
+ROOT = Path(__file__).resolve().parent.parent
+SCENES = ROOT / "docs" / "accuracy" / "scenes"
+
+
+@dataclass(frozen=True)
+class Case:
+    name: str
+    title: str
+    scene: str  # relative to the repository root
+    sweeps: tuple[str, ...]  # --sweep arguments (a grid); empty: bench's default sweep
+    why: str
+    scene_size: Optional[str] = None
+
+
+CASES: tuple[Case, ...] = (
+    Case("fig4_5_grid", "Figure 4.5: sphere over a plane, two lights, hard shadows — steps x epsilon",
+         "examples/fig4_5_shadows.sdf", ("steps=32,64,128,256", "epsilon=1e-2,1e-3,1e-4"),
+         "The thesis's lighting scene: an exact field, so the step limit and the hit threshold are the "
+         "only sources of error; the plane makes rays near the horizon long."),
+    Case("fig4_5_effects", "Figure 4.5: what the shadows cost",
+         "examples/fig4_5_shadows.sdf", ("shadows=scene,off,soft",),
+         "Shadow marches add work per light; switching them off changes the picture, not the geometry."),
+    Case("fig5_27_grid", "Figure 5.27: the twisted cube — steps x epsilon",
+         "examples/fig5_27_twisted_cube.sdf", ("steps=64,128,256", "epsilon=1e-2,1e-3,1e-4"),
+         "A twist by k = 10 is not a distance bound: the field overestimates, rays overshoot."),
+    Case("fig6_3_step_factors", "Figure 6.3: step-factor policies on the twisted cube",
+         "examples/fig5_27_twisted_cube.sdf", ("step_factor=auto,global,1,0.75,0.5", "steps=64,128,256"),
+         "The thesis scales every step by k = 1, 0.75, 0.5 (figure 6.3); the analysis offers a local "
+         "correction (auto) and one global factor (global)."),
+    Case("many_primitives", "100 primitives — steps x epsilon, and the cost against scene size",
+         "docs/accuracy/scenes/many_100.sdf", ("steps=64,128,256", "epsilon=1e-2,1e-3,1e-4"),
+         "Many small objects: each evaluation costs more, and rays pass near many silhouettes.",
+         scene_size="1,10,100,1000"),
+)
+
+
+def _bench(case: Case, out: Path, size: str, frames: int, warmup: int, budget: Optional[str]) -> dict:
+    target = out / f"{case.name}.json"
+    command = [sys.executable, "-m", "sdflang", "bench", str(ROOT / case.scene), "--size", size,
+               "--frames", str(frames), "--warmup", str(warmup), "--json", str(target), "--quiet"]
+    for sweep in case.sweeps:
+        command += ["--sweep", sweep]
+    if case.scene_size:
+        command += ["--scene-size", case.scene_size]
+    if budget:
+        command += ["--budget", budget]
+    start = time.perf_counter()
+    completed = subprocess.run(command, capture_output=True, text=True)
+    took = time.perf_counter() - start
+    sys.stderr.write(f"{case.name}: {took:.1f} s\n")
+    if completed.returncode != 0:
+        sys.stderr.write(completed.stdout + completed.stderr)
+        raise SystemExit(f"sdflang bench failed for {case.name} (exit {completed.returncode})")
+    (out / f"{case.name}.txt").write_text(completed.stdout)
+    return json.loads(target.read_text())
+
+
+def command_run(args) -> int:
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    chosen = [case for case in CASES if not args.only or case.name in args.only]
+    for case in chosen:
+        _bench(case, out, args.size, args.frames, args.warmup, args.budget)
+    return 0
+
+
+# --- the report ---------------------------------------------------------------------------------
+
+
+def _load(folder: Optional[str]) -> dict[str, dict]:
+    if not folder or not Path(folder).is_dir():
+        return {}
+    runs = {}
+    for case in CASES:
+        path = Path(folder) / f"{case.name}.json"
+        if path.exists():
+            runs[case.name] = json.loads(path.read_text())
+    return runs
+
+
+def _clock(run: dict) -> str:
+    return "GL timer queries (GPU time)" if run["clock"] == "gl-timer-query" else \
+        "the wall clock around draw + glFinish (llvmpipe's timer queries do not measure shading)"
+
+
+def _rows(run: dict) -> list[dict]:
+    return [row for row in run["rows"] if not row["is_reference"]]
+
+
+def _reference(run: dict) -> dict:
+    return next(row for row in run["rows"] if row["is_reference"])
+
+
+def _default(run: dict) -> Optional[dict]:
+    return next((row for row in run["rows"] if row["is_default"]), None)
+
+
+def _pct(value: float) -> str:
+    return f"{value * 100:.2f}%"
+
+
+def _table(run: dict) -> list[str]:
+    lines = ["| setting | ms (median) | p25–p75 | iter mean | iter max | capped | hit/miss differs | depth err mean | "
+             "depth err max | normal err ° | colour RMSE | |",
+             "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|"]
+    pareto = set(run["pareto"])
+    for row in run["rows"]:
+        t, e = row["time_ms"], row["error"]
+        marks = " ".join(mark for mark, on in (("reference", row["is_reference"]), ("default", row["is_default"]),
+                                               ("Pareto", row["label"] in pareto),
+                                               ("**recommended**", row["label"] == run["recommended"])) if on)
+        label = "reference: " + ", ".join(f"{k}={v}" for k, v in row["setting"].items()) if row["is_reference"] \
+            else row["label"]
+        lines.append(f"| {label} | {t['median']:.3f} | {t['p25']:.3f}–{t['p75']:.3f} | "
+                     f"{row['iterations']['mean']:.1f} | {row['iterations']['max']:.0f} | {_pct(row['capped_share'])} | "
+                     f"{_pct(e['hit_miss_share'])} | {e['depth_mean']:.2e} | {e['depth_max']:.2e} | "
+                     f"{e['normal_deg_mean']:.3f} | {e['color_rmse']:.4f} | {marks} |")
+    return lines
+
+
+def _ratios(run: dict) -> list[str]:
+    """Sentences: each swept value against the default, as ratios of one run's figures."""
+    default = _default(run)
+    if default is None:
+        return []
+    out = []
+    base_t = default["time_ms"]["median"]
+    base_i = default["iterations"]["mean"]
+    for row in _rows(run):
+        if row is default:
+            continue
+        changed = {k: v for k, v in row["setting"].items() if default["setting"][k] != v}
+        if len(changed) != 1:
+            continue
+        (name, value), = changed.items()
+        e, d = row["error"], default["error"]
+        out.append(
+            f"- `{name}={value}` against the default (`{name}={default['setting'][name]}`): "
+            f"{row['time_ms']['median'] / base_t:.2f}x the time, {row['iterations']['mean'] / base_i:.2f}x the "
+            f"iterations; hit/miss differs on {_pct(e['hit_miss_share'])} of pixels (default {_pct(d['hit_miss_share'])}), "
+            f"colour RMSE {e['color_rmse']:.4f} (default {d['color_rmse']:.4f}), "
+            f"mean normal error {e['normal_deg_mean']:.3f}° (default {d['normal_deg_mean']:.3f}°).")
+    return out
+
+
+def _policies(run: dict) -> list[str]:
+    """Where the step-factor policies differ: each policy against factor 1 at the same step limit."""
+    rows = _rows(run)
+    out = []
+    for steps in sorted({row["setting"]["steps"] for row in rows}):
+        same = {str(row["setting"]["step_factor"]): row for row in rows if row["setting"]["steps"] == steps}
+        one = same.get("1.0") or same.get("1")
+        if one is None:
+            continue
+        parts = []
+        for policy, row in same.items():
+            if row is one:
+                continue
+            parts.append(f"`{policy}` {row['time_ms']['median'] / one['time_ms']['median']:.2f}x time, "
+                         f"{row['iterations']['mean'] / one['iterations']['mean']:.2f}x iterations, "
+                         f"hit/miss {_pct(row['error']['hit_miss_share'])}, RMSE {row['error']['color_rmse']:.4f}")
+        out.append(f"- {steps} steps, against factor 1 (hit/miss {_pct(one['error']['hit_miss_share'])}, "
+                   f"RMSE {one['error']['color_rmse']:.4f}, capped {_pct(one['capped_share'])}): " + "; ".join(parts) + ".")
+    return out
+
+
+def _plot(runs: dict[str, dict[str, dict]], case: Case, path: Path, error: str, label: str) -> bool:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    present = [(device, device_runs[case.name]) for device, device_runs in runs.items() if case.name in device_runs]
+    if not present:
+        return False
+    figure, axes_list = plt.subplots(1, len(present), figsize=(6.2 * len(present), 4.3), dpi=100, squeeze=False)
+    for axes, (device, run) in zip(axes_list[0], present):
+        rows = _rows(run)
+        values = [row["error"][error] for row in run["rows"]]
+        positive = [v for v in values if v > 0]
+        floor = min(positive) / 10 if positive else 1e-6
+        xs = [row["time_ms"]["median"] for row in rows]
+        ys = [max(row["error"][error], floor) for row in rows]
+        axes.scatter(xs, ys, s=16, color="0.55", label="settings")
+        front = sorted((row for row in rows if row["label"] in set(run["pareto"])), key=lambda r: r["time_ms"]["median"])
+        axes.plot([r["time_ms"]["median"] for r in front], [max(r["error"][error], floor) for r in front],
+                  color="tab:blue", marker="o", markersize=4, label="Pareto front")
+        for row in front:
+            axes.annotate(row["label"], (row["time_ms"]["median"], max(row["error"][error], floor)), fontsize=6,
+                          xytext=(3, 3), textcoords="offset points")
+        default = _default(run)
+        if default:
+            axes.scatter([default["time_ms"]["median"]], [max(default["error"][error], floor)], marker="*", s=110,
+                         color="tab:orange", label="default", zorder=4)
+        recommended = next((row for row in rows if row["label"] == run["recommended"]), None)
+        if recommended:
+            axes.scatter([recommended["time_ms"]["median"]], [max(recommended["error"][error], floor)], s=90,
+                         facecolors="none", edgecolors="tab:green", linewidths=2, label="recommended", zorder=5)
+        axes.set_yscale("log")
+        clock = "GPU timer query" if run["clock"] == "gl-timer-query" else "wall clock"
+        axes.set_xlabel(f"ms per frame at {run['size'][0]}x{run['size'][1]} ({clock})")
+        axes.set_ylabel(f"{label} (zero drawn at {floor:.0e})")
+        axes.set_title(f"{device}: {run['device']}", fontsize=8)
+        axes.grid(True, which="both", alpha=0.3)
+        axes.legend(fontsize=7)
+    figure.suptitle(case.title, fontsize=9)
+    figure.tight_layout()
+    figure.savefig(path)
+    plt.close(figure)
+    return True
+
+
+def _size_plot(runs: dict[str, dict[str, dict]], path: Path) -> bool:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    present = [(device, r["many_primitives"]["scene_size"]) for device, r in runs.items()
+               if "many_primitives" in r and r["many_primitives"].get("scene_size")]
+    if not present:
+        return False
+    figure, axes = plt.subplots(1, 2, figsize=(11, 4), dpi=100)
+    for device, rows in present:
+        n = [row["primitives"] for row in rows]
+        axes[0].loglog(n, [row["time_ms"]["median"] for row in rows], marker="o", label=f"{device} frame (ms)")
+        axes[1].loglog(n, [row["compile_s"] for row in rows], marker="s", label=f"{device} sdflang compile (s)")
+        axes[1].loglog(n, [row["link_s"] + row["first_frame_s"] for row in rows], marker="^",
+                       label=f"{device} driver link + first frame (s)")
+    axes[0].set_xlabel("primitives")
+    axes[1].set_xlabel("primitives")
+    axes[0].set_title("frame time against scene size", fontsize=9)
+    axes[1].set_title("compile times against scene size", fontsize=9)
+    for a in axes:
+        a.grid(True, which="both", alpha=0.3)
+        a.legend(fontsize=7)
+    figure.tight_layout()
+    figure.savefig(path)
+    plt.close(figure)
+    return True
+
+
+def _size_table(run: dict) -> list[str]:
+    lines = ["| primitives | sdflang compile s | GLSL bytes | GLSL lines | driver link s | first frame s | "
+             "frame ms (median) |", "|---:|---:|---:|---:|---:|---:|---:|"]
+    for row in run["scene_size"]:
+        lines.append(f"| {row['primitives']} | {row['compile_s']:.4f} | {row['glsl_bytes']} | {row['glsl_lines']} | "
+                     f"{row['link_s']:.4f} | {row['first_frame_s']:.4f} | {row['time_ms']['median']:.3f} |")
+    rows = run["scene_size"]
+    if len(rows) >= 2:
+        first, last = rows[0], rows[-1]
+        lines.append("")
+        lines.append(f"From {first['primitives']} to {last['primitives']} primitives (one run): frame time "
+                     f"{last['time_ms']['median'] / first['time_ms']['median']:.1f}x, GLSL "
+                     f"{last['glsl_bytes'] / first['glsl_bytes']:.1f}x, sdflang compile "
+                     f"{last['compile_s'] / first['compile_s']:.1f}x, driver link + first frame "
+                     f"{(last['link_s'] + last['first_frame_s']) / (first['link_s'] + first['first_frame_s']):.1f}x.")
+    return lines
+
+
+def command_report(args) -> int:
+    docs = ROOT / "docs"
+    figures = docs / "accuracy"
+    figures.mkdir(parents=True, exist_ok=True)
+    runs = {"CPU": _load(args.cpu), "GPU": _load(args.gpu)}
+    runs = {device: r for device, r in runs.items() if r}
+    lines = [
+        "# What accuracy costs in time",
+        "",
+        "Generated by `scripts/accuracy_report.py` from `sdflang bench` runs (the JSON and the printed tables are "
+        "kept beside this file in `docs/accuracy/cpu/` and `docs/accuracy/gpu/`). Do not edit by hand: rerun "
+        "the script.",
+        "",
+        "Every figure below is measured. For each setting the bench renders the scene, times N frames after warm-up "
+        "frames (median and the 25th–75th percentiles), reads the iterations per pixel from the steps view, and "
+        "compares the steps, depth, normal and colour views with a reference render at strict settings (shown as the "
+        "first row of each table): the share of pixels whose hit/miss differs (a ray counts as a hit only where it "
+        "converged; rays stopped by the step limit count as misses), the mean and largest depth error and the mean "
+        "normal angle error over pixels that both hit, and the RMSE of the colour (0..1). Ratios in the text compare "
+        "rows of one run on one device.",
+        "",
+        "## Devices",
+        "",
+    ]
+    for device in ("CPU", "GPU"):
+        if device in runs:
+            run = next(iter(runs[device].values()))
+            lines.append(f"- **{device}**: `{run['device']}`; times from {_clock(run)}.")
+        else:
+            lines.append(f"- **{device}**: **figures missing** — no {device} run was available when this report "
+                         "was generated. Nothing here estimates them.")
+    lines.append("")
+    for case in CASES:
+        present = {device: r[case.name] for device, r in runs.items() if case.name in r}
+        if not present:
+            continue
+        lines += [f"## {case.title}", "", f"Scene: `{case.scene}`. {case.why}", ""]
+        for error, label in (("color_rmse", "colour RMSE"), ("hit_miss_share", "share of pixels whose hit/miss differs")):
+            picture = figures / f"{case.name}_{error}.png"
+            if _plot(runs, case, picture, error, label):
+                lines += [f"![{case.title}: time against {label}](accuracy/{picture.name})", ""]
+        for device, run in present.items():
+            lines += [f"### {device}: `{run['device']}`, {run['size'][0]}x{run['size'][1]}, "
+                      f"{run['frames']} frames after {run['warmup']} warm-up", ""]
+            lines += _table(run)
+            lines.append("")
+            budget = ", ".join(f"{k} ≤ {v:g}" for k, v in run["budget"].items())
+            lines.append(f"Recommended within the budget ({budget}): "
+                         + (f"`{run['recommended']}`." if run["recommended"] else "none of these settings."))
+            lines.append("")
+            ratios = _ratios(run)
+            if ratios:
+                lines += ["What each change from the default buys and costs (this run):", ""] + ratios + [""]
+            if case.name == "fig6_3_step_factors":
+                policies = _policies(run)
+                if policies:
+                    lines += ["Where the step-factor policies differ (this run):", ""] + policies + [""]
+            if run.get("scene_size"):
+                lines += ["Cost against scene size (generated scenes; frame time at the default setting):", ""]
+                lines += _size_table(run) + [""]
+        if case.name == "many_primitives" and _size_plot(runs, figures / "scene_size.png"):
+            lines += ["![cost against scene size](accuracy/scene_size.png)", ""]
+    (docs / "accuracy.md").write_text("\n".join(lines))
+    return 0
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    commands = parser.add_subparsers(dest="command", required=True)
+    run = commands.add_parser("run", help="run sdflang bench for every case, keep the JSON")
+    run.add_argument("--out", required=True)
+    run.add_argument("--size", default="320x180")
+    run.add_argument("--frames", type=int, default=5)
+    run.add_argument("--warmup", type=int, default=2)
+    run.add_argument("--budget")
+    run.add_argument("--only", nargs="*", help="case names")
+    report = commands.add_parser("report", help="write docs/accuracy.md and its plots from the JSON")
+    report.add_argument("--cpu", default=str(ROOT / "docs" / "accuracy" / "cpu"))
+    report.add_argument("--gpu", default=str(ROOT / "docs" / "accuracy" / "gpu"))
+    args = parser.parse_args(argv)
+    return command_run(args) if args.command == "run" else command_report(args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

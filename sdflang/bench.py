@@ -12,6 +12,7 @@ Every figure says which clock it comes from; nothing here is estimated.
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import json
 import math
@@ -24,7 +25,7 @@ from typing import Callable, Iterable, Optional, Sequence
 import numpy as np
 
 from . import gl
-from .views import ViewPixels, heat_glsl, view_defines
+from .views import ViewPixels
 
 SCHEMA = "sdflang-bench/1"
 
@@ -39,8 +40,8 @@ def _step_factor(text: str):
     if text in ("auto", "global"):
         return text
     value = float(text)
-    if not 0.0 < value <= 2.0:
-        raise ValueError("a step factor is auto, global or a number in (0, 2]")
+    if not 0.0 < value <= 1.0:
+        raise ValueError("a step factor is auto, global or a number in (0, 1]")
     return value
 
 
@@ -111,15 +112,36 @@ def _format_value(value) -> str:
 
 
 class ShaderBackend:
-    """Builds the shader of a scene for a setting and a view; says which parameters it takes."""
+    """Builds the shader of a scene for a setting and a view: the ``shadertoy`` target with the
+    setting written into the checked scene's marcher and lights, and the debug views of
+    :mod:`sdflang.views` where a view is asked for (the timed shader has none)."""
 
-    parameters: tuple[Parameter, ...] = ()
+    parameters: tuple[Parameter, ...] = (
+        Parameter("steps", "step limit of the marches", _positive_int, None, 4096, (32, 64, 128, 256)),
+        Parameter("epsilon", "hit tolerance at distance 1 (it grows with the distance)", _positive_float,
+                  None, 1e-5, (1e-2, 1e-3, 1e-4)),
+        Parameter("step_factor", "t += k*d: auto (local Lipschitz corrections), global (one factor) or k",
+                  _step_factor, None, 0.25, ("auto", "global", 1.0, 0.75, 0.5)),
+        Parameter("shadows", "every light's shadow: as the scene states, off, hard or soft",
+                  _choice("scene", "off", "hard", "soft"), "scene", "scene", ("scene", "off", "hard", "soft")),
+    )
 
-    def build(self, source, setting: Setting, view: str, raw: bool) -> str:
-        raise NotImplementedError
+    def __init__(self):
+        self._scenes: dict = {}
 
-    def default_setting(self) -> Setting:
-        return Setting(tuple((p.name, p.default) for p in self.parameters))
+    def scene(self, source):
+        from .compiler import analyse
+
+        key = (source.filename, source.text)
+        if key not in self._scenes:
+            self._scenes[key] = analyse(source)
+        return self._scenes[key]
+
+    def default_setting(self, source) -> Setting:
+        """What the scene states (the thesis's defaults where it states nothing)."""
+        marcher = self.scene(source).settings.marcher
+        stated = {"steps": marcher.steps, "epsilon": marcher.epsilon, "step_factor": marcher.step_factor}
+        return Setting(tuple((p.name, stated.get(p.name, p.default)) for p in self.parameters))
 
     def strict_setting(self) -> Setting:
         return Setting(tuple((p.name, p.strict) for p in self.parameters))
@@ -130,148 +152,31 @@ class ShaderBackend:
                 return parameter
         raise KeyError(name)
 
-
-_MARCH_TEMPLATE = """
-#ifndef SDF_VIEW
-#define SDF_VIEW 0
-#endif
-#define STEPS {steps}
-#define EPSILON {epsilon}
-#define FAR {far}
-#define STEP_FACTOR {step_factor}
-#define NORMALS {normals}
-#define SHADOWS {shadows}
-
-{functions}
-
-{heat}
-
-vec3 sceneGradient(vec3 p, float h) {{
-#if NORMALS == 0
-    vec2 k = vec2(1.0, -1.0);
-    return (k.xyy * sceneSDF(p + k.xyy * h) + k.yyx * sceneSDF(p + k.yyx * h)
-          + k.yxy * sceneSDF(p + k.yxy * h) + k.xxx * sceneSDF(p + k.xxx * h)) / (4.0 * h);
-#elif NORMALS == 1
-    vec2 e = vec2(h, 0.0);
-    return vec3(sceneSDF(p + e.xyy) - sceneSDF(p - e.xyy), sceneSDF(p + e.yxy) - sceneSDF(p - e.yxy),
-                sceneSDF(p + e.yyx) - sceneSDF(p - e.yyx)) / (2.0 * h);
-#else
-    vec2 e = vec2(h, 0.0);
-    float d = sceneSDF(p);
-    return vec3(sceneSDF(p + e.xyy) - d, sceneSDF(p + e.yxy) - d, sceneSDF(p + e.yyx) - d) / h;
-#endif
-}}
-
-float hardShadow(vec3 p, vec3 l, float reach) {{
-    float t = 0.0;
-    for (int i = 0; i < 64 + min(iFrame, 0); i++) {{
-        float d = sceneSDF(p + l * t);
-        if (d < EPSILON * max(t, 1.0)) return 0.0;
-        t += d * STEP_FACTOR;
-        if (t > reach) break;
-    }}
-    return 1.0;
-}}
-
-void mainImage(out vec4 fragColor, in vec2 fragCoord) {{
-    vec2 uv = (fragCoord - 0.5 * iResolution.xy) / min(iResolution.x, iResolution.y);
-    vec3 ro = vec3(0.0, 0.0, -1.0);
-    vec3 rd = normalize(vec3(uv, 1.0));
-    float t = 0.0;
-    int steps = 0;
-    bool hit = false;
-    float slope = 0.0;
-    float previous = 0.0;
-    for (int i = 0; i < STEPS + min(iFrame, 0); i++) {{
-        float d = sceneSDF(ro + rd * t);
-        if (i > 0) slope = max(slope, abs(d - previous) / max(abs(previous) * STEP_FACTOR, 1e-12));
-        previous = d;
-        steps = i + 1;
-        if (abs(d) < EPSILON * max(t, 1.0)) {{ hit = true; break; }}
-        t += d * STEP_FACTOR;
-        if (t > FAR) break;
-    }}
-    vec3 p = ro + rd * t;
-    vec3 g = hit ? sceneGradient(p, max(1e-4, 1e-4 * length(p))) : vec3(0.0);
-    vec3 n = hit ? normalize(g) : vec3(0.0);
-    vec3 color = vec3(0.0);
-    if (hit) {{
-        vec3 light = vec3(3.0, 3.0, 1.0);
-        vec3 l = normalize(light - p);
-        float diffuse = max(dot(n, l), 0.0);
-#if SHADOWS
-        diffuse *= hardShadow(p + n * 2.0 * EPSILON * max(t, 1.0), l, length(light - p));
-#endif
-        color = vec3(0.9, 0.8, 0.6) * (0.2 + diffuse);
-    }}
-    float h = hit ? 1.0 : 0.0;
-#if defined(SDF_RAW)
-#if SDF_VIEW == 1
-    fragColor = vec4(float(steps), h, (!hit && t <= FAR) ? 1.0 : 0.0, 1.0);
-#elif SDF_VIEW == 2
-    fragColor = vec4(t, h, 0.0, 1.0);
-#elif SDF_VIEW == 3
-    fragColor = vec4(n, h);
-#elif SDF_VIEW == 5
-    fragColor = vec4(max(slope, length(g)), h, 0.0, 1.0);
-#else
-    fragColor = vec4(color, 1.0);
-#endif
-#else
-#if SDF_VIEW == 1
-    fragColor = vec4(sdfHeat(float(steps) / float(STEPS)), 1.0);
-#elif SDF_VIEW == 2
-    fragColor = vec4(vec3(hit ? 1.0 - t / FAR : 0.0), 1.0);
-#elif SDF_VIEW == 3
-    fragColor = vec4(hit ? n * 0.5 + 0.5 : vec3(0.0), 1.0);
-#elif SDF_VIEW == 5
-    fragColor = vec4(sdfHeat(max(slope, length(g)) * 0.5), 1.0);
-#else
-    fragColor = vec4(color, 1.0);
-#endif
-#endif
-}}
-"""
-
-_NORMAL_SCHEMES = ("tetrahedron", "central", "forward")
-
-
-class InterimMarcher(ShaderBackend):
-    """A small sphere tracer around the ``sdf`` target's ``sceneSDF``: the thesis's camera
-    (eye (0, 0, -1), screen at z = 0), one point light at (3, 3, 1), an optional hard shadow."""
-
-    parameters = (
-        Parameter("steps", "step limit of the primary march", _positive_int, 128, 4096, (32, 64, 128, 256)),
-        Parameter("epsilon", "hit threshold at distance 1 (it grows with the distance)", _positive_float,
-                  1e-3, 1e-5, (1e-2, 1e-3, 1e-4)),
-        Parameter("step_factor", "the factor on each step", _step_factor, 1.0, 0.25, (1.0, 0.75, 0.5)),
-        Parameter("normals", "the gradient scheme of the normals", _choice(*_NORMAL_SCHEMES),
-                  "tetrahedron", "central", _NORMAL_SCHEMES),
-        Parameter("shadows", "hard shadow towards the light", _choice("on", "off"), "on", "on", ("on", "off")),
-    )
-
-    far = 20.0
+    def configured(self, source, setting: Setting):
+        """The checked scene with ``setting`` in its marcher and lights."""
+        scene = self.scene(source)
+        settings = scene.settings
+        marcher = dataclasses.replace(settings.marcher, steps=setting["steps"], epsilon=setting["epsilon"],
+                                      step_factor=setting["step_factor"])
+        lights = settings.lights
+        if setting["shadows"] != "scene":
+            shadow = "none" if setting["shadows"] == "off" else setting["shadows"]
+            lights = tuple(dataclasses.replace(light, shadow=shadow) for light in lights)
+        return dataclasses.replace(scene, settings=dataclasses.replace(settings, marcher=marcher, lights=lights))
 
     def build(self, source, setting: Setting, view: str, raw: bool) -> str:
-        from .compiler import compile_source
+        from .compiler import compile_scene
 
-        factor = setting["step_factor"]
-        if not isinstance(factor, float):
-            raise ValueError(f"this marcher takes numeric step factors only, not {factor!r}")
-        functions = compile_source(source, target="sdf").glsl
-        return view_defines(view, raw) + _MARCH_TEMPLATE.format(
-            steps=setting["steps"], epsilon=_glsl_float(setting["epsilon"]), far=_glsl_float(self.far),
-            step_factor=_glsl_float(factor), normals=_NORMAL_SCHEMES.index(setting["normals"]),
-            shadows=1 if setting["shadows"] == "on" else 0, functions=functions, heat=heat_glsl())
-
-
-def _glsl_float(value: float) -> str:
-    text = repr(float(value))
-    return text if ("." in text or "e" in text) else text + ".0"
+        scene = self.configured(source, setting)
+        if scene.dim != 3:
+            raise ValueError("bench measures the marcher: it needs a 3D scene")
+        if view == "color" and not raw:
+            return compile_scene(scene).glsl
+        return ("#define SDF_RAW\n" if raw else "") + compile_scene(scene, view=view).glsl
 
 
 def default_backend() -> ShaderBackend:
-    return InterimMarcher()
+    return ShaderBackend()
 
 
 # --- sweeps -------------------------------------------------------------------------------
@@ -305,9 +210,9 @@ def grid(base: Setting, sweep: dict[str, tuple]) -> list[Setting]:
     return [base.replace(**dict(zip(names, combo))) for combo in itertools.product(*(sweep[n] for n in names))]
 
 
-def default_sweep(backend: ShaderBackend) -> list[Setting]:
+def default_sweep(backend: ShaderBackend, source) -> list[Setting]:
     """The grid of steps x epsilon x step factor, then each other parameter varied alone."""
-    base = backend.default_setting()
+    base = backend.default_setting(source)
     main = ("steps", "epsilon", "step_factor")
     settings = grid(base, {name: backend.parameter(name).sweep for name in main})
     for parameter in backend.parameters:
@@ -569,7 +474,7 @@ def run_bench(source, settings: Sequence[Setting], size: tuple[int, int] = (320,
     """
     backend = backend or default_backend()
     reference = reference or backend.strict_setting()
-    default = backend.default_setting()
+    default = backend.default_setting(source)
     chosen = choose_clock(clock)
     ordered = [reference] + [s for s in dict.fromkeys(settings) if s != reference]
     bar = _Progress(len(ordered), "bench", progress)
@@ -650,17 +555,17 @@ def scene_size_bench(counts: Iterable[int], size: tuple[int, int] = (320, 180), 
     from .source import SourceFile
 
     backend = backend or default_backend()
-    setting = setting or backend.default_setting()
     chosen = choose_clock(clock)
     counts = list(counts)
     bar = _Progress(len(counts), "scene size", progress)
     rows = []
-    backend.build(SourceFile(generated_scene(1), "<warm-up>"), setting, "color", raw=False)  # imports, grammar
+    warm_up = SourceFile(generated_scene(1), "<warm-up>")
+    backend.build(warm_up, setting or backend.default_setting(warm_up), "color", raw=False)  # imports, grammar
     try:
         for count in counts:
             source = SourceFile(generated_scene(count), f"<{count} primitives>")
             start = time.perf_counter()
-            glsl = backend.build(source, setting, "color", raw=False)
+            glsl = backend.build(source, setting or backend.default_setting(source), "color", raw=False)
             compile_s = time.perf_counter() - start
             start = time.perf_counter()
             renderer = gl.ShadertoyRenderer(glsl, size)

@@ -20,6 +20,8 @@ from typing import Optional, Sequence
 from . import __version__, gl
 from .compiler import DEFAULT_TARGET, TARGETS, analyse, compile_source
 from .diagnostics import CompileError, Diagnostic
+from .quality import PRESETS
+from .views import VIEWS
 from .source import SourceFile
 
 EXAMPLES = """examples:
@@ -71,6 +73,11 @@ def _build_parser() -> argparse.ArgumentParser:
     compile_parser.add_argument("-o", "--output", help="write the GLSL here instead of standard output")
     compile_parser.add_argument("--target", default=DEFAULT_TARGET, choices=sorted(TARGETS),
                                 help=f"what to generate (default: {DEFAULT_TARGET})")
+    compile_parser.add_argument("--quality", choices=sorted(PRESETS),
+                                help="marcher steps and epsilon: " + "; ".join(
+                                    f"{name} {p.steps} steps, epsilon {p.epsilon:g}" for name, p in PRESETS.items()))
+    compile_parser.add_argument("--view", choices=VIEWS,
+                                help="add the debug views (#define SDF_VIEW n selects one; this one by default)")
     compile_parser.add_argument("--validate", action="store_true",
                                 help="check the generated GLSL with glslangValidator (GLSL ES 3.00, linked) "
                                      "before writing it; exit 3 if sdflang generated invalid GLSL")
@@ -107,7 +114,13 @@ def _build_parser() -> argparse.ArgumentParser:
                                         "Channels without an image get the default textures of "
                                         "sdflang.render.default_texture.")
     render_parser.add_argument("scene", help="the .sdf file, or - for standard input")
-    render_parser.add_argument("-o", "--output", required=True, help="the PNG to write (atomically)")
+    render_parser.add_argument("-o", "--output", help="the PNG to write (atomically)")
+    render_parser.add_argument("--view", default="color", choices=VIEWS,
+                               help="what to draw: the colour, or a debug view (steps: a heat map with a legend; "
+                                    "lipschitz: |gradient| of the field, above 1 it overestimates)")
+    render_parser.add_argument("--raw", metavar="OUT.npy",
+                               help="also write the view's raw float values, (H, W, 4) float32 (see sdflang.views)")
+    render_parser.add_argument("--quality", choices=sorted(PRESETS), help="a marcher preset (see compile --quality)")
     render_parser.add_argument("--size", default="640x360", type=_size, help="WIDTHxHEIGHT in pixels (default 640x360)")
     render_parser.add_argument("--time", default=0.0, type=float, help="iTime in seconds (default 0)")
     render_parser.add_argument("--mouse", default=None, type=_mouse, help="iMouse.xy in pixels, X,Y (orbit cameras)")
@@ -225,7 +238,9 @@ def _command_compile(args) -> int:
     source = None
     try:
         source = read_source(args.scene)
-        result = compile_source(source, target=args.target)
+        if args.view is not None and args.target != "shadertoy":
+            raise _UsageError("--view needs the shadertoy target")
+        result = compile_source(source, target=args.target, view=args.view, quality=args.quality)
     except CompileError as error:
         print_diagnostics(error.diagnostics, _source_of(error, source))
         return 1
@@ -306,7 +321,8 @@ def _command_bench(args) -> int:
         if args.scene is not None:
             source = read_source(args.scene)
             analyse(source)
-            settings = bench.grid(backend.default_setting(), sweep) if sweep else bench.default_sweep(backend)
+            settings = (bench.grid(backend.default_setting(source), sweep) if sweep
+                        else bench.default_sweep(backend, source))
             result = bench.run_bench(source, settings, size=args.size, frames=args.frames, warmup=args.warmup,
                                      backend=backend, budget=budget, clock=args.clock, progress=not args.quiet)
             print(bench.format_table(result), end="" if not counts else "\n")
@@ -323,7 +339,7 @@ def _command_bench(args) -> int:
     except CompileError as error:
         print_diagnostics(error.diagnostics, _source_of(error, source))
         return 1
-    except GLError as error:
+    except (GLError, ValueError) as error:
         print(f"sdflang: error: {error}", file=sys.stderr)
         return 1
     if args.json:
@@ -350,23 +366,36 @@ def _command_render(args) -> int:
     source = None
     try:
         source = read_source(args.scene)
-        result = compile_source(source, target="shadertoy")
+        if args.output is None and args.raw is None:
+            raise _UsageError("render needs -o OUT.png, --raw OUT.npy or both")
+        view = None if args.view == "color" and args.raw is None else args.view
+        if view is not None and analyse(source).dim == 2:
+            raise _UsageError("--view and --raw are for 3D scenes (a 2D scene is drawn as its field view)")
+        result = compile_source(source, target="shadertoy", view=view, quality=args.quality)
     except CompileError as error:
         print_diagnostics(error.diagnostics, _source_of(error, source))
         return 1
     print_diagnostics(result.diagnostics, source)
+    inputs = dict(size=args.size, time=args.time, channels=channels, mouse=args.mouse or (0.0, 0.0, 0.0, 0.0))
     try:
-        pixels = render.render_result(result, size=args.size, time=args.time, channels=channels,
-                                      mouse=args.mouse or (0.0, 0.0, 0.0, 0.0))
+        pixels = render.render_result(result, **inputs) if args.output else None
+        raw = render.render_result(result, raw=True, **inputs) if args.raw else None
     except render.InternalCompilerError as error:
         print_diagnostics(error.diagnostics, source)
         return 3
     except gl.GLError as error:
         raise _UsageError(str(error)) from None
     try:
-        render.write_png(args.output, pixels)
+        if pixels is not None:
+            if args.view == "steps":
+                from .views import add_steps_labels
+
+                pixels = add_steps_labels(pixels, result.scene.settings.marcher.steps)
+            render.write_png(args.output, pixels)
+        if raw is not None:
+            render.write_npy(args.raw, raw)
     except OSError as error:
-        raise _UsageError(f"cannot write {args.output}: {error.strerror}") from None
+        raise _UsageError(f"cannot write {args.output if raw is None else args.raw}: {error.strerror}") from None
     return 0
 
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 import sys
 from contextlib import contextmanager
 from dataclasses import dataclass
-from typing import Callable, Iterator
+from typing import Callable, Iterator, Optional
 
 from . import __version__
 from .check import check
@@ -85,12 +85,26 @@ TARGETS: dict[str, Callable[[Scene], "str | Generated"]] = {"sdf": generate_sdf,
 DEFAULT_TARGET = "shadertoy"
 
 
-def compile_source(source: SourceFile, target: str = DEFAULT_TARGET) -> CompileResult:
+def compile_source(source: SourceFile, target: str = DEFAULT_TARGET, view: Optional[str] = None,
+                   quality: Optional[str] = None) -> CompileResult:
+    """Compile a source file. ``quality`` (a preset of :mod:`sdflang.quality`) sets the marcher's
+    steps and epsilon; ``view`` adds the debug views to the shadertoy target (:mod:`sdflang.views`)."""
     if target not in TARGETS:
         raise ValueError(f"unknown target {target!r}; targets: {', '.join(sorted(TARGETS))}")
     scene = analyse(source)
+    if quality is not None:
+        from .quality import apply_quality
+
+        scene = apply_quality(scene, quality)
+    return compile_scene(scene, target, view)
+
+
+def compile_scene(scene: Scene, target: str = DEFAULT_TARGET, view: Optional[str] = None) -> CompileResult:
+    """Generate a target from a checked scene (for tools that change its settings first, like bench)."""
+    if view is not None and target != "shadertoy":
+        raise ValueError("debug views are part of the shadertoy target")
     with deep_recursion():
-        output = TARGETS[target](scene)
+        output = TARGETS[target](scene) if view is None else TARGETS[target](scene, view=view)
     if isinstance(output, Generated):
         glsl, regions = output.glsl, output.line_spans
     else:
@@ -98,6 +112,7 @@ def compile_source(source: SourceFile, target: str = DEFAULT_TARGET) -> CompileR
     return CompileResult(glsl, scene.diagnostics, scene, SourceMap.from_glsl(glsl, regions=regions))
 
 
-def compile(text: str, target: str = DEFAULT_TARGET, filename: str = "<input>") -> CompileResult:
+def compile(text: str, target: str = DEFAULT_TARGET, filename: str = "<input>", view: Optional[str] = None,
+            quality: Optional[str] = None) -> CompileResult:
     """Compile scene text to GLSL. Raises :class:`CompileError` (with ``.diagnostics``) on bad input."""
-    return compile_source(SourceFile(text, filename), target)
+    return compile_source(SourceFile(text, filename), target, view=view, quality=quality)

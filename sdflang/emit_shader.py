@@ -26,6 +26,7 @@ from .scene import Scene
 from .settings import DIRECTIONAL, POINT, Camera, Light, MaterialSpec, Settings
 from .source import Span
 from .template_loader import comment_safe, render
+from .views import VIEW_IDS, heat_glsl
 
 COMMENT_COLUMN = 52
 COEFFICIENTS = ("ambient", "diffuse", "specular", "exponent")
@@ -322,13 +323,19 @@ def _constants(scene: Scene, plan: StepPlan) -> list[str]:
     return [f"{code.ljust(width)}// {comment}" for code, comment in rows]
 
 
-def generate_shadertoy(scene: Scene) -> Generated:
-    """The ``shadertoy`` target (see the module's docstring)."""
+def generate_shadertoy(scene: Scene, view: Optional[str] = None) -> Generated:
+    """The ``shadertoy`` target (see the module's docstring).
+
+    ``view`` (a name of :data:`sdflang.views.VIEWS`) adds the debug views, selected by
+    ``#define SDF_VIEW n`` with ``view`` as the default, so that they work on Shadertoy too.
+    """
     settings = scene.settings
     default_span = scene.root.span
     plan = step_plan(scene)
     chunks: list[Chunk] = []
     if scene.dim == 2:
+        if view not in (None, "color"):
+            raise ValueError("the debug views are for 3D scenes; a 2D scene is drawn as its field view")
         helpers, functions = emit_scene_functions(scene, corrections=plan.corrections)
         chunks.append(Chunk(render("shadertoy.glsl.j2", version=__version__, filename=comment_safe(scene.source.filename),
                                    summary="the 2D distance field view", uses_time=scene.uses_time, channels=""), None))
@@ -351,7 +358,10 @@ def generate_shadertoy(scene: Scene) -> Generated:
     chunks.append(Chunk(render("constants.glsl.j2", lines=_constants(scene, plan)), marcher_span))
     helpers, functions = emit_scene_functions(scene, with_material=surfaces.lookup, corrections=plan.corrections)
     chunks.extend(_scene_chunks(helpers, functions))
-    chunks.append(Chunk(render("marcher.glsl.j2", step=step), marcher_span))
+    views = view is not None
+    if views:
+        chunks.append(Chunk(render("views.glsl.j2", view=VIEW_IDS[view], heat=heat_glsl()), default_span))
+    chunks.append(Chunk(render("marcher.glsl.j2", step=step, views=views), marcher_span))
     chunks.append(Chunk(render("normals.glsl.j2"), default_span))
     shadow_lights = {kind: next(l for l in lights if l.shadow == kind) for kind in shadows}
     if "hard" in shadows:
@@ -383,8 +393,9 @@ def generate_shadertoy(scene: Scene) -> Generated:
     for index, light in enumerate(lights, start=1):
         chunks.append(_light_chunk(index, light, surfaces, default_span))
     chunks.append(Chunk(render("shade_end.glsl.j2", base=base), first_material_span))
+    view_id = "sceneMaterial(p)" if surfaces.lookup else glsl_float(float(surfaces.materials[0].material_id))
     chunks.append(Chunk(render("image3d.glsl.j2", camera=_camera_lines(settings.camera),
-                               background=vec3_literal(settings.marcher.background)),
+                               background=vec3_literal(settings.marcher.background), views=views, view_id=view_id),
                         settings.camera.span or default_span))
     return assemble(chunks)
 

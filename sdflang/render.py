@@ -89,8 +89,11 @@ def locate_gl_error(log: str, result: CompileResult) -> list[Diagnostic]:
 
 def render_result(result: CompileResult, size: tuple[int, int] = (640, 360), time: float = 0.0,
                   channels: Optional[Sequence[Optional[np.ndarray]]] = None,
-                  mouse: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)) -> np.ndarray:
+                  mouse: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0), raw: bool = False) -> np.ndarray:
     """Draw a shadertoy-target result: (H, W, 4) uint8, top row first.
+
+    ``raw``: the debug view's raw values (``#define SDF_RAW``, see :mod:`sdflang.views`) as
+    (H, W, 4) float32, rendered into a float framebuffer.
 
     Raises :class:`InternalCompilerError` if the driver rejects the generated code.
     """
@@ -99,7 +102,7 @@ def render_result(result: CompileResult, size: tuple[int, int] = (640, 360), tim
     used = channels_used(result.glsl)
     images = [given[i] if given[i] is not None else (default_texture(i) if i in used else None) for i in range(4)]
     try:
-        renderer = gl.ShadertoyRenderer(result.glsl, size)
+        renderer = gl.ShadertoyRenderer(("#define SDF_RAW\n" if raw else "") + result.glsl, size, float_output=raw)
     except gl.GLError as error:
         raise InternalCompilerError(locate_gl_error(error.log or str(error), result), error.log) from None
     try:
@@ -115,6 +118,23 @@ def load_image(path: str) -> np.ndarray:
     with Image.open(path) as image:
         mode = "RGBA" if image.mode in ("RGBA", "LA", "P") else "RGB"
         return np.asarray(image.convert(mode), dtype=np.uint8)
+
+
+def write_npy(path: str, values: np.ndarray) -> None:
+    """Write an array as .npy, atomically (a temporary file, then a rename)."""
+    import os
+    import tempfile
+
+    folder = os.path.dirname(os.path.abspath(path))
+    handle, temporary = tempfile.mkstemp(prefix=".sdflang-", suffix=".npy", dir=folder)
+    try:
+        with os.fdopen(handle, "wb") as out:
+            np.save(out, np.ascontiguousarray(values))
+        os.replace(temporary, path)
+    except BaseException:
+        if os.path.exists(temporary):
+            os.unlink(temporary)
+        raise
 
 
 def write_png(path: str, pixels: np.ndarray) -> None:

@@ -79,27 +79,22 @@ class ViewPixels:
         return self.values[..., 1] > 0.5
 
 
-def add_steps_legend(image: np.ndarray, steps: int) -> np.ndarray:
-    """Put a labelled colour bar (0 .. ``steps``) under a steps-view image (H, W, 3|4 uint8)."""
+def add_steps_labels(image: np.ndarray, steps: int) -> np.ndarray:
+    """Number the steps view's legend: the shader draws the colour bar along the bottom edge
+    (0 at the left, ``steps`` at the right, white ticks at quarters); this puts the tick values
+    on a strip under the image. ``image`` is (H, W, 3|4) uint8; returns the same channels."""
     from PIL import Image, ImageDraw
 
-    height, width = image.shape[:2]
-    bar_height = max(14, height // 14)
-    label_height = 14
-    legend = np.zeros((bar_height + label_height + 4, width, 3), dtype=np.uint8)
-    margin = max(4, width // 40)
-    bar = heat(np.linspace(0.0, 1.0, width - 2 * margin))
-    legend[2:2 + bar_height, margin:width - margin] = (bar * 255).astype(np.uint8)[None]
-    picture = Image.fromarray(legend)
-    draw = ImageDraw.Draw(picture)
-    ticks = (0, steps // 4, steps // 2, 3 * steps // 4, steps)
-    for tick in ticks:
-        x = margin + (width - 2 * margin - 1) * tick / max(steps, 1)
-        draw.line([(x, 2), (x, 2 + bar_height)], fill=(255, 255, 255))
-        text = str(tick) if tick != steps else f"{tick} steps"
+    height, width, channels = image.shape
+    strip = Image.new("RGB", (width, 14), (0, 0, 0))
+    draw = ImageDraw.Draw(strip)
+    for quarter in range(5):
+        x = width * quarter / 4
+        text = f"{steps * quarter // 4}" if quarter else "steps: 0"
         text_width = draw.textlength(text)
         left = min(max(x - text_width / 2, 0), width - text_width)
-        draw.text((left, 3 + bar_height), text, fill=(255, 255, 255))
-    rgb = image[..., :3]
-    return np.concatenate([rgb, np.asarray(picture)], axis=0)
-
+        draw.text((left, 1), text, fill=(255, 255, 255))
+    labels = np.asarray(strip, dtype=np.uint8)
+    if channels == 4:
+        labels = np.concatenate([labels, np.full((14, width, 1), 255, dtype=np.uint8)], axis=-1)
+    return np.concatenate([image, labels], axis=0)

@@ -21,7 +21,7 @@ def backend():
 
 @pytest.fixture(scope="module")
 def steps_result(backend):
-    settings = bench.grid(backend.default_setting(), {"steps": (2, 4, 8, 16, 64)})
+    settings = bench.grid(backend.default_setting(SPHERE), {"steps": (2, 4, 8, 16, 64)})
     return bench.run_bench(SPHERE, settings, size=SIZE, frames=2, warmup=1, backend=backend)
 
 
@@ -104,7 +104,7 @@ def test_pareto_front_is_not_dominated(steps_result):
 
 
 def test_step_factor_below_one_takes_more_iterations(backend):
-    settings = bench.grid(backend.default_setting(), {"step_factor": (1.0, 0.5)})
+    settings = bench.grid(backend.default_setting(SPHERE), {"step_factor": (1.0, 0.5)})
     result = bench.run_bench(SPHERE, settings, size=SIZE, frames=1, warmup=0, backend=backend)
     by_factor = {row.setting["step_factor"]: row for row in result.rows if not row.is_reference}
     assert by_factor[0.5].iterations_mean > by_factor[1.0].iterations_mean
@@ -113,8 +113,8 @@ def test_step_factor_below_one_takes_more_iterations(backend):
 def test_sweep_parsing(backend):
     sweep = bench.parse_sweep(["steps=32,64", "step_factor=1,0.5", "epsilon=1e-3"], backend)
     assert sweep == {"steps": (32, 64), "step_factor": (1.0, 0.5), "epsilon": (1e-3,)}
-    assert len(bench.grid(backend.default_setting(), sweep)) == 4
-    for bad in ("steps", "nope=1", "steps=0", "step_factor=3", "normals=sideways", "steps="):
+    assert len(bench.grid(backend.default_setting(SPHERE), sweep)) == 4
+    for bad in ("steps", "nope=1", "steps=0", "step_factor=3", "shadows=sideways", "steps="):
         with pytest.raises(ValueError):
             bench.parse_sweep([bad], backend)
     assert bench.parse_budget("hit=0.01,rmse=0.02") == {"hit_miss_share": 0.01, "color_rmse": 0.02}
@@ -123,8 +123,8 @@ def test_sweep_parsing(backend):
 
 
 def test_default_sweep_covers_every_parameter(backend):
-    settings = bench.default_sweep(backend)
-    assert backend.default_setting() in settings
+    settings = bench.default_sweep(backend, SPHERE)
+    assert backend.default_setting(SPHERE) in settings
     for parameter in backend.parameters:
         assert set(parameter.sweep) <= {s[parameter.name] for s in settings}
     assert len(settings) == len(set(settings))
@@ -142,7 +142,7 @@ def test_cli_json_schema_table_and_plot(tmp_path, capsys):
     path.write_text("union(sphere(0.2), translate(box(0.1), (0.3, 0, 0)))\n")
     out, picture = tmp_path / "bench.json", tmp_path / "plot.png"
     status = cli.main(["bench", str(path), "--size", "40x30", "--frames", "2", "--warmup", "1", "--quiet",
-                       "--sweep", "steps=16,64", "--sweep", "normals=tetrahedron,forward", "--json", str(out),
+                       "--sweep", "steps=16,64", "--sweep", "shadows=scene,off", "--json", str(out),
                        "--plot", str(picture), "--scene-size", "1,3"])
     assert status == 0
     printed = capsys.readouterr().out

@@ -14,6 +14,6 @@ float sdSphere(vec3 p, float r) {
 }
 
 float sceneSDF(vec3 p) {
-    float d1 = sdSphere(p, 0.2);                    // 9:1 sphere
+    float d1 = sdSphere(p, 0.2);                    // 11:1 sphere
     return d1;
 }

@@ -14,6 +14,6 @@ float sdCircle(vec2 p, float r) {
 }
 
 float sceneSDF(vec2 p) {
-    float d1 = sdCircle(p, 0.3);                    // 5:1 circle
+    float d1 = sdCircle(p, 0.3);                    // 6:1 circle
     return d1;
 }

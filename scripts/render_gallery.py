@@ -169,7 +169,7 @@ def readme_section(items: list[Example]) -> str:
     picks = [by_key[key] for key in README_PICKS if key in by_key] or items[:COLUMNS]
     return (
         f"{START}\n## Gallery\n\n"
-        f"{len(items)} example scenes, among them every figure of the thesis, rendered by "
+        f"{len(items)} example scenes, among them the figures of the thesis, rendered by "
         "`sdflang render`: see [docs/gallery.md](docs/gallery.md). A few of them:\n\n"
         + table(picks, ROOT)
         + f"\n{END}"

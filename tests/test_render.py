@@ -1,5 +1,6 @@
 """Pictures checked by facts: silhouettes, shadows and colours against analytic geometry in numpy."""
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -199,3 +200,29 @@ def test_orbit_camera_follows_the_mouse_and_starts_at_the_stated_eye():
     assert np.abs(still.astype(int) - fixed.astype(int)).max() <= 2
     moved = render(text, size=(64, 48), mouse=(50.0, 30.0, 50.0, 30.0))
     assert np.abs(moved.astype(int) - still.astype(int)).max() > 50
+
+
+def test_normals_stay_finite_and_right_far_from_the_origin():
+    # At x = 1e4 a float32 step is ~1e-3: a fixed finite-difference step of 1e-4 gives
+    # zero gradients; the step follows the hit's distance and position instead.
+    x = 10000.0
+    text = (f"camera(eye: ({x}, 0, -3), target: ({x}, 0, 0))\nlight point(position: ({x + 3}, 3, -2))\n"
+            f"translate(sphere(1), ({x}, 0, 0))")
+    result = sdflang.compile(text)
+    image = rgb(render_result(result, size=(W, H)))
+    step = "max(0.5 * eps, 1e-6 * length(p))"
+    assert step in result.glsl
+    fixed = rgb(render_result(dataclasses.replace(result, glsl=result.glsl.replace(step, "1e-4")), size=(W, H)))
+    focal = 0.5 / np.tan(np.radians(THESIS_FOV) / 2)
+    _, directions = thesis_rays(W, H, eye=(0.0, 0.0, -focal))
+    eye = np.array([0.0, 0.0, -3.0])  # in the sphere's frame
+    t = sphere_hit(eye, directions, (0, 0, 0), 1.0)
+    inside = t < np.inf
+    points = eye + directions * np.where(inside, t, 0)[..., None]
+    expected = _phong(points, points, -directions, [("point", (3, 3, -2))], (1, 1, 1), 0.2, 0.0, 8.0)
+    interior = inside & (np.sum(points * -directions, axis=-1) > 0.5)
+    assert interior.sum() > 1000
+    assert np.abs(image[interior] - expected[interior]).mean() < 2 / 255
+    assert np.abs(image[interior] - expected[interior]).max() < 12 / 255
+    # The fixed step that NUMERICS.md warns about does fail here: the check can tell.
+    assert np.abs(fixed[interior] - expected[interior]).mean() > 20 / 255

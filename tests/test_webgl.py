@@ -177,6 +177,8 @@ SHADERTOY_SCENES = [
     ("fig4_5_shadows.sdf", None, gl.ShadertoyInputs()),
     ("fig5_13_subtract_2d.sdf", None, gl.ShadertoyInputs()),
     ("animated_box.sdf", None, gl.ShadertoyInputs(time=0.7)),
+    ("fig7_2_texture_blend.sdf", None, gl.ShadertoyInputs()),
+    ("soft_shadows.sdf", None, gl.ShadertoyInputs()),
     ("features", FEATURES, gl.ShadertoyInputs(mouse=(30.0, 40.0, 30.0, 40.0))),
 ]
 

@@ -467,7 +467,8 @@ float sdCapsule(vec3 p, vec3 a, vec3 b, float r) {
         "A torus in the XZ plane around the Y axis.",
         "torus(0.3, 0.05)",
         primitive=Mapping(
-            GlslFunction("sdTorus", """// Torus in the XZ plane: ring radius major, tube radius minor. Exact for minor <= major.
+            GlslFunction("sdTorus", """// Torus in the XZ plane: ring radius major, tube radius minor.
+// Exact for minor <= major; for minor > major exact outside, a bound inside.
 float sdTorus(vec3 p, float major, float minor) {
     return length(vec2(length(p.xz) - major, p.y)) - minor;
 }"""),
@@ -550,7 +551,8 @@ def _isometries(dim: int) -> list[Entry]:
             "The shape scaled uniformly by k, with the distance correction f(p/k)*|k|.",
             "scale(circle(0.1), 2)" if dim == 2 else "scale(sphere(0.1), 2)",
             point=Mapping(
-                GlslFunction(f"pScale{dim}", _dims(dim, """// Uniform scale by k: the operand is read at p / k.
+                GlslFunction(f"pScale{dim}", _dims(dim, """// Uniform scale by k: the operand is read at p / k; that distance is off by the factor |k|,
+// which dScale restores (exact where the operand is).
 @V pScale@N(@V p, float k) {
     return p / k;
 }""")),
@@ -837,7 +839,7 @@ vec2 pRevolve(vec3 p, float offset) {
         "The 2D shape extruded infinitely along Z.",
         "extrude(circle(0.1))",
         point=Mapping(
-            GlslFunction("pExtrude", """// Extrusion along Z: the 2D operand is read at p.xy.
+            GlslFunction("pExtrude", """// Extrusion along Z: the 2D operand is read at p.xy. Exact where the operand is (the finite extrusion adds dExtrude).
 vec2 pExtrude(vec3 p) {
     return p.xy;
 }"""),
@@ -850,7 +852,7 @@ vec2 pExtrude(vec3 p) {
         "The 2D shape extruded along Z from -half_height to half_height.",
         "extrude(rect((0.2, 0.05)), 0.1)",
         point=Mapping(
-            GlslFunction("pExtrude", """// Extrusion along Z: the 2D operand is read at p.xy.
+            GlslFunction("pExtrude", """// Extrusion along Z: the 2D operand is read at p.xy. Exact where the operand is (the finite extrusion adds dExtrude).
 vec2 pExtrude(vec3 p) {
     return p.xy;
 }"""),

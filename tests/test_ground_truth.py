@@ -875,3 +875,23 @@ def test_every_entry_is_checked_against_truth_or_declared_inexact():
     assert not sorted(keys - covered - set(NOT_EXACT)), "entries with neither a truth case nor a NOT_EXACT reason"
     assert not sorted(set(NOT_EXACT) - keys), "NOT_EXACT names entries that are not in the catalogue"
     assert not sorted(set(NOT_EXACT) & covered), "an entry is both checked as exact and declared inexact"
+
+
+def test_every_distance_helper_states_its_exactness():
+    """Each GLSL helper of a distance, point map or combinator says in its comment whether it
+    is exact, a bound, an isometry or an overestimate (what the tests above check)."""
+    from sdflang.catalogue import ENTRIES
+
+    helpers = {}
+    for entry in ENTRIES:
+        mappings = [entry.primitive, entry.point, entry.distance, entry.combine]
+        if entry.custom_point is not None:
+            mappings.append(entry.custom_point(dict(sdflang.compile(entry.example, target="sdf").scene.root.prepared), "pDeform"))
+        for mapping in mappings:
+            if mapping is not None:
+                helpers[mapping.glsl.name] = mapping.glsl.source
+    assert len(helpers) > 30
+    words = ("exact", "bound", "isometry", "overestimate")
+    for name, source in helpers.items():
+        comment = " ".join(line for line in source.splitlines() if line.startswith("//")).lower()
+        assert any(word in comment for word in words), f"{name}: {comment!r}"

@@ -14,7 +14,8 @@ vec3 pRotYZ(vec3 p, float a) {
     return vec3(p.x, c * p.y + s * p.z, -s * p.y + c * p.z);
 }
 
-// Torus in the XZ plane: ring radius major, tube radius minor. Exact for minor <= major.
+// Torus in the XZ plane: ring radius major, tube radius minor.
+// Exact for minor <= major; for minor > major exact outside, a bound inside.
 float sdTorus(vec3 p, float major, float minor) {
     return length(vec2(length(p.xz) - major, p.y)) - minor;
 }

@@ -25,7 +25,7 @@ vec3 pTranslate3(vec3 p, vec3 t) {
     return p - t;
 }
 
-// Extrusion along Z: the 2D operand is read at p.xy.
+// Extrusion along Z: the 2D operand is read at p.xy. Exact where the operand is (the finite extrusion adds dExtrude).
 vec2 pExtrude(vec3 p) {
     return p.xy;
 }

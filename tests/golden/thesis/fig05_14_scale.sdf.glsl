@@ -8,7 +8,8 @@
 // dimension where a name exists in both. Each helper says whether it is exact or a bound.
 // Comments "// L:C name" give the .sdf line and column that produced each line.
 
-// Uniform scale by k: the operand is read at p / k.
+// Uniform scale by k: the operand is read at p / k; that distance is off by the factor |k|,
+// which dScale restores (exact where the operand is).
 vec2 pScale2(vec2 p, float k) {
     return p / k;
 }

@@ -14,7 +14,7 @@ vec3 pRotXZ(vec3 p, float a) {
     return vec3(c * p.x + s * p.z, p.y, -s * p.x + c * p.z);
 }
 
-// Extrusion along Z: the 2D operand is read at p.xy.
+// Extrusion along Z: the 2D operand is read at p.xy. Exact where the operand is (the finite extrusion adds dExtrude).
 vec2 pExtrude(vec3 p) {
     return p.xy;
 }

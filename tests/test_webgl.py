@@ -198,3 +198,27 @@ def test_shadertoy_target_in_webgl_matches_moderngl(name, text, inputs):
     assert 0.02 < (native[..., :3].max(axis=-1) > 0).mean()
     assert len(np.unique(native[..., :3].reshape(-1, 3), axis=0)) > 8  # shaded, not flat
     assert mean < MEAN_LIMIT and within >= PIXEL_FRACTION, (mean * 255, within, largest)
+
+
+def test_chromium_is_stopped_when_it_runs_out_of_time():
+    """A run past its bound ends with WebGLError, and no process of that Chromium is left."""
+    before = _chromium_processes()
+    shader = "void mainImage(out vec4 fragColor, in vec2 fragCoord) { fragColor = vec4(1.0); }\n"
+    with pytest.raises(webgl.WebGLError, match="did not finish within"):
+        webgl.render_webgl(shader, SIZE, timeout_s=0.05)  # Chromium alone takes seconds to start
+    assert _chromium_processes() <= before
+
+
+def _chromium_processes() -> set[int]:
+    """Process ids whose command line is a Chromium started by sdflang.webgl (its profile folder)."""
+    found = set()
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            command = (entry / "cmdline").read_bytes()
+        except OSError:
+            continue
+        if b"sdflang-webgl-" in command:
+            found.add(int(entry.name))
+    return found

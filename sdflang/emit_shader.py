@@ -276,7 +276,7 @@ def camera_basis(eye, target):
 
 
 def _camera_lines(camera: Camera) -> list[str]:
-    if camera.is_thesis and camera.target == (0.0, 0.0, 0.0):
+    if camera.is_thesis:
         return [
             "vec3 ro = vec3(0.0, 0.0, -1.0);                   // the thesis's camera: the eye at z = -1,",
             "vec3 rd = normalize(vec3(uv, 0.0) - ro);          // the screen on the plane z = 0",

@@ -124,3 +124,17 @@ def test_light_colour_intensity_and_attenuation_scale_the_diffuse_term():
     expected = np.clip(np.array([1, 0.5, 0.25]) * 0.8 * (diffuse / (1 + dist * dist))[..., None], 0, 1)
     interior = inside & (np.sum(n * -directions, axis=-1) > 0.3)
     assert np.abs(image[interior] - expected[interior]).max() < 3.5 / 255
+
+
+def test_triplanar_projection_on_a_face_towards_the_eye_reads_the_xy_plane():
+    text = ("material cube = material(texture: iChannel1, projection: triplanar, ambient: 1, diffuse: 0)\n"
+            "box(0.3) @ cube")
+    image = render(text)
+    eye, directions = thesis_rays(W, H)
+    t = (-0.3 - eye[2]) / directions[..., 2]
+    p = eye + directions * t[..., None]
+    face = (np.abs(p[..., 0]) < 0.28) & (np.abs(p[..., 1]) < 0.28)  # the front face z = -0.3, edges left out
+    clear = face & _clear_of_cell_edges(p[..., 0], p[..., 1], 1 / 4, 0.1)
+    assert clear.sum() > 1000
+    expected = _texel(default_texture(1), p[..., 0], p[..., 1])
+    assert np.abs(image[clear] - expected[clear]).max() < 2 / 255

@@ -53,6 +53,10 @@ CASES: tuple[Case, ...] = (
          "examples/fig5_27_twisted_cube.sdf", ("step_factor=auto,global,1,0.75,0.5", "steps=64,128,256"),
          "The thesis scales every step by k = 1, 0.75, 0.5 (figure 6.3); the analysis offers a local "
          "correction (auto) and one global factor (global)."),
+    Case("presets", "Quality presets (`sdflang compile --quality`) on figure 4.5",
+         "examples/fig4_5_shadows.sdf", ("steps=64,128,512", "epsilon=3e-3,1e-3,1e-4"),
+         "The grid holds the three presets: draft (64 steps, epsilon 0.003), balanced (128, 0.001: the thesis's "
+         "settings) and exact (512, 0.0001)."),
     Case("many_primitives", "100 primitives — steps x epsilon, and the cost against scene size",
          "docs/accuracy/scenes/many_100.sdf", ("steps=64,128,256", "epsilon=1e-2,1e-3,1e-4"),
          "Many small objects: each evaluation costs more, and rays pass near many silhouettes.",
@@ -60,7 +64,7 @@ CASES: tuple[Case, ...] = (
 )
 
 
-def _bench(case: Case, out: Path, size: str, frames: int, warmup: int, budget: Optional[str]) -> dict:
+def _bench(case: Case, out: Path, size: str, frames: int, warmup: int, budget: Optional[str]) -> bool:
     target = out / f"{case.name}.json"
     command = [sys.executable, "-m", "sdflang", "bench", str(ROOT / case.scene), "--size", size,
                "--frames", str(frames), "--warmup", str(warmup), "--json", str(target), "--quiet"]
@@ -73,21 +77,20 @@ def _bench(case: Case, out: Path, size: str, frames: int, warmup: int, budget: O
     start = time.perf_counter()
     completed = subprocess.run(command, capture_output=True, text=True)
     took = time.perf_counter() - start
-    sys.stderr.write(f"{case.name}: {took:.1f} s\n")
-    if completed.returncode != 0:
-        sys.stderr.write(completed.stdout + completed.stderr)
-        raise SystemExit(f"sdflang bench failed for {case.name} (exit {completed.returncode})")
-    (out / f"{case.name}.txt").write_text(completed.stdout)
-    return json.loads(target.read_text())
+    sys.stderr.write(f"{case.name}: {took:.1f} s, exit {completed.returncode}\n")
+    (out / f"{case.name}.txt").write_text(completed.stdout + completed.stderr)
+    return completed.returncode == 0
 
 
 def command_run(args) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     chosen = [case for case in CASES if not args.only or case.name in args.only]
-    for case in chosen:
-        _bench(case, out, args.size, args.frames, args.warmup, args.budget)
-    return 0
+    # Every case runs even if one fails (its output is kept in NAME.txt), so one run brings back all it can.
+    failed = [case.name for case in chosen if not _bench(case, out, args.size, args.frames, args.warmup, args.budget)]
+    if failed:
+        sys.stderr.write(f"failed: {', '.join(failed)}\n")
+    return 1 if failed else 0
 
 
 # --- the report ---------------------------------------------------------------------------------
@@ -188,6 +191,29 @@ def _policies(run: dict) -> list[str]:
         out.append(f"- {steps} steps, against factor 1 (hit/miss {_pct(one['error']['hit_miss_share'])}, "
                    f"RMSE {one['error']['color_rmse']:.4f}, capped {_pct(one['capped_share'])}): " + "; ".join(parts) + ".")
     return out
+
+
+def _presets(run: dict) -> list[str]:
+    """The rows of the presets run that are the presets of sdflang.quality, with ratios to balanced."""
+    from sdflang.quality import PRESETS
+
+    found = {}
+    for name, preset in PRESETS.items():
+        for row in _rows(run):
+            if row["setting"]["steps"] == preset.steps and abs(row["setting"]["epsilon"] - preset.epsilon) < 1e-12:
+                found[name] = row
+    if "balanced" not in found:
+        return []
+    base = found["balanced"]
+    lines = ["| preset | steps | epsilon | ms | time vs balanced | iter mean | capped | hit/miss differs | "
+             "normal err ° | colour RMSE |", "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    for name, row in found.items():
+        e = row["error"]
+        lines.append(f"| {name} | {row['setting']['steps']} | {row['setting']['epsilon']:g} | "
+                     f"{row['time_ms']['median']:.3f} | {row['time_ms']['median'] / base['time_ms']['median']:.2f}x | "
+                     f"{row['iterations']['mean']:.1f} | {_pct(row['capped_share'])} | {_pct(e['hit_miss_share'])} | "
+                     f"{e['normal_deg_mean']:.3f} | {e['color_rmse']:.4f} |")
+    return ["The presets of `sdflang compile --quality` (this run):", ""] + lines
 
 
 def _plot(runs: dict[str, dict[str, dict]], case: Case, path: Path, error: str, label: str) -> bool:
@@ -337,6 +363,8 @@ def command_report(args) -> int:
             ratios = _ratios(run)
             if ratios:
                 lines += ["What each change from the default buys and costs (this run):", ""] + ratios + [""]
+            if case.name == "presets":
+                lines += _presets(run) + [""]
             if case.name == "fig6_3_step_factors":
                 policies = _policies(run)
                 if policies:

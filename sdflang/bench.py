@@ -280,6 +280,27 @@ def time_frames(renderer: gl.ShadertoyRenderer, frames: int, warmup: int) -> tup
     return Timing("gl-timer-query", tuple(gpu)), Timing("wall", tuple(wall))
 
 
+def time_interleaved(renderers: Sequence[gl.ShadertoyRenderer], frames: int, warmup: int,
+                     after_each: Callable[[], None] = lambda: None) -> list[tuple[Timing, Timing]]:
+    """:func:`time_frames` for several shaders, one frame of each in turn, so that a change of
+    the machine's load (other processes on a CPU renderer, clocks on a GPU) hits every
+    setting alike instead of the few that were timed at that moment."""
+    samples = [([], []) for _ in renderers]
+    for renderer in renderers:
+        renderer.bind_inputs(gl.ShadertoyInputs())
+        for _ in range(warmup):
+            renderer.draw()
+        renderer.ctx.finish()
+    for _ in range(frames):
+        for renderer, (gpu, wall) in zip(renderers, samples):
+            one_gpu, one_wall = time_frames(renderer, 1, 0)
+            gpu.extend(one_gpu.samples)
+            wall.extend(one_wall.samples)
+    for _ in renderers:
+        after_each()
+    return [(Timing("gl-timer-query", tuple(gpu)), Timing("wall", tuple(wall))) for gpu, wall in samples]
+
+
 @dataclass(frozen=True)
 class Views:
     """The raw views of one setting's render."""
@@ -373,7 +394,7 @@ class Row:
 # Error budget keys: their short names on the command line, and the Errors field each bounds.
 BUDGET_KEYS = {"hit": "hit_miss_share", "depth": "depth_mean", "depth_max": "depth_max",
                "normal": "normal_deg_mean", "rmse": "color_rmse"}
-DEFAULT_BUDGET = {"hit_miss_share": 0.002, "normal_deg_mean": 1.0, "color_rmse": 0.01}
+DEFAULT_BUDGET = {"hit_miss_share": 0.01, "normal_deg_mean": 1.0, "color_rmse": 0.05}
 
 
 def parse_budget(text: str) -> dict[str, float]:
@@ -477,18 +498,20 @@ def run_bench(source, settings: Sequence[Setting], size: tuple[int, int] = (320,
     default = backend.default_setting(source)
     chosen = choose_clock(clock)
     ordered = [reference] + [s for s in dict.fromkeys(settings) if s != reference]
-    bar = _Progress(len(ordered), "bench", progress)
+    bar = _Progress(2 * len(ordered), "bench", progress)
     rows = []
+    renderers = []
     try:
         # Rendered once more as its own row: its zero error shows the renders are deterministic.
         reference_views = render_views(backend, source, reference, size)
+        measured = []
         for setting in ordered:
             views = render_views(backend, source, setting, size)
-            renderer = gl.ShadertoyRenderer(backend.build(source, setting, "color", raw=False), size)
-            try:
-                gpu, wall = time_frames(renderer, frames, warmup)
-            finally:
-                renderer.release()
+            measured.append((setting, views, errors(views, reference_views)))
+            renderers.append(gl.ShadertoyRenderer(backend.build(source, setting, "color", raw=False), size))
+            bar.step(setting.label(default))
+        timings = time_interleaved(renderers, frames, warmup, lambda: bar.step("timing"))
+        for (setting, views, error), (gpu, wall) in zip(measured, timings):
             steps = views.steps.values
             rows.append(Row(
                 setting=setting,
@@ -502,10 +525,11 @@ def run_bench(source, settings: Sequence[Setting], size: tuple[int, int] = (320,
                 iterations_max=float(steps[..., 0].max()),
                 capped_share=float(np.mean(steps[..., 2] > 0.5)),
                 hit_share=float(np.mean(views.hit)),
-                errors=errors(views, reference_views),
+                errors=error,
             ))
-            bar.step(setting.label(default))
     finally:
+        for renderer in renderers:
+            renderer.release()
         bar.close()
     return BenchResult(
         scene=source.filename, device=gl.renderer_name(), clock=chosen, size=size, frames=frames, warmup=warmup,

@@ -100,7 +100,7 @@ def _build_parser() -> argparse.ArgumentParser:
                               help="vary a setting (repeat for a grid); without it, the default sweep")
     bench_parser.add_argument("--budget", metavar="KEY=V,...",
                               help="error budget for the recommendation; keys hit, depth, depth_max, normal, rmse "
-                                   "(default hit=0.002,normal=1,rmse=0.01)")
+                                   "(default hit=0.01,normal=1,rmse=0.05)")
     bench_parser.add_argument("--clock", choices=("auto", "gl-timer-query", "wall"), default="auto",
                               help="timer queries on a GPU, wall clock on llvmpipe (default: auto)")
     bench_parser.add_argument("--json", metavar="OUT.json", help="write the results as JSON (- for standard output)")

@@ -248,7 +248,10 @@ def glsl_float(value: float) -> str:
     """
     if not math.isfinite(value):
         raise ValueError(f"non-finite value {value!r} cannot be written as GLSL")
-    single = np.float32(value)
+    with np.errstate(over="ignore"):
+        single = np.float32(value)
+    if not np.isfinite(single):
+        raise ValueError(f"{value!r} is beyond the range of a 32-bit float")
     if single == 0:
         return "0.0"
     text = np.format_float_positional(single, unique=True, trim="0")
@@ -334,6 +337,12 @@ def _bits(value: float, bits: int) -> float:
     return math.ldexp(round(mantissa * (1 << bits)), exponent - bits)
 
 
+# Below this rate (radians per second) the period exceeds 1e7 s (four months of iTime):
+# reducing would change nothing for any time a shader sees, and the period may not
+# even be a float32.
+MIN_REDUCED_RATE = 2.0 * math.pi / 1e7
+
+
 def period_split(k: float) -> tuple[float, float, float]:
     """The period 2 pi / |k| as hi + mid + lo, hi and mid of 8 significant bits, lo a float32."""
     period = 2.0 * math.pi / abs(k)
@@ -355,6 +364,8 @@ class _Printer:
         if split is None:
             return self.text(expr, 0)
         k, rest = split
+        if abs(k) < MIN_REDUCED_RATE:
+            return self.text(expr, 0)
         if self.needs is not None:
             self.needs.add(TIME_PHASE)
         period = ", ".join(glsl_float(v) for v in period_split(k))

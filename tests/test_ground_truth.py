@@ -895,3 +895,22 @@ def test_every_distance_helper_states_its_exactness():
     for name, source in helpers.items():
         comment = " ".join(line for line in source.splitlines() if line.startswith("//")).lower()
         assert any(word in comment for word in words), f"{name}: {comment!r}"
+
+
+@pytest.mark.parametrize("name", ["smooth_union", "smooth_intersect", "smooth_subtract"])
+def test_smooth_combinator_has_no_kink_where_it_blends(name):
+    """The blend is C1: along lines that cross the blend region (|a -/+ b| < k) and avoid the
+    circles' centres, the slope changes only as much as the curvature allows (a blend factor
+    other than k/4 would leave a jump of order 1 at the tie)."""
+    first, second = "circle(0.3)", "translate(circle(0.2), (0.3, 0.05))"
+    scene = sdflang.compile(f"{name}({first}, {second}, k: 0.15)", target="sdf").scene
+    a_scene, b_scene = (sdflang.compile(text, target="sdf").scene for text in (first, second))
+    x = np.linspace(-0.6, 0.6, 24001)
+    for height in (0.12, 0.17, -0.1):
+        points = np.stack([x, np.full_like(x, height)], axis=-1)
+        a, b = reference.distance(a_scene, points), reference.distance(b_scene, points)
+        tie = np.abs(a + b) if name == "smooth_subtract" else np.abs(a - b)
+        assert np.any(tie < 0.1), "the line should cross the blend region"
+        slope = np.diff(reference.distance(scene, points)) / np.diff(x)
+        # |f''| <= 1 / (distance to a centre) + 2 / k along these lines: well under 0.01 per step.
+        assert np.max(np.abs(np.diff(slope))) < 0.01, f"{name} at y = {height}"

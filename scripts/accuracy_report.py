@@ -65,8 +65,10 @@ CASES: tuple[Case, ...] = (
 
 
 def _bench(case: Case, out: Path, size: str, frames: int, warmup: int, budget: Optional[str]) -> bool:
-    target = out / f"{case.name}.json"
-    command = [sys.executable, "-m", "sdflang", "bench", str(ROOT / case.scene), "--size", size,
+    target = out.resolve() / f"{case.name}.json"
+    # -P and the scene's path relative to the repository: the installed sdflang, and JSON that
+    # names the scene the same way on every machine.
+    command = [sys.executable, "-P", "-m", "sdflang", "bench", case.scene, "--size", size,
                "--frames", str(frames), "--warmup", str(warmup), "--json", str(target), "--quiet"]
     for sweep in case.sweeps:
         command += ["--sweep", sweep]
@@ -75,7 +77,7 @@ def _bench(case: Case, out: Path, size: str, frames: int, warmup: int, budget: O
     if budget:
         command += ["--budget", budget]
     start = time.perf_counter()
-    completed = subprocess.run(command, capture_output=True, text=True)
+    completed = subprocess.run(command, capture_output=True, text=True, cwd=ROOT)
     took = time.perf_counter() - start
     sys.stderr.write(f"{case.name}: {took:.1f} s, exit {completed.returncode}\n")
     (out / f"{case.name}.txt").write_text(completed.stdout + completed.stderr)
@@ -311,7 +313,7 @@ def _size_table(run: dict) -> list[str]:
 
 
 def command_report(args) -> int:
-    docs = ROOT / "docs"
+    docs = Path(args.docs)
     figures = docs / "accuracy"
     figures.mkdir(parents=True, exist_ok=True)
     runs = {"CPU": _load(args.cpu), "GPU": _load(args.gpu)}
@@ -391,6 +393,7 @@ def main(argv=None) -> int:
     report = commands.add_parser("report", help="write docs/accuracy.md and its plots from the JSON")
     report.add_argument("--cpu", default=str(ROOT / "docs" / "accuracy" / "cpu"))
     report.add_argument("--gpu", default=str(ROOT / "docs" / "accuracy" / "gpu"))
+    report.add_argument("--docs", default=str(ROOT / "docs"), help="where accuracy.md and accuracy/ go")
     args = parser.parse_args(argv)
     return command_run(args) if args.command == "run" else command_report(args)
 

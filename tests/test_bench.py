@@ -2,6 +2,7 @@
 
 import json
 import math
+import sys
 
 import numpy as np
 import pytest
@@ -183,3 +184,30 @@ def test_cli_bad_input(tmp_path, capsys):
     with pytest.raises(SystemExit) as exit_:
         cli.main(["bench", str(good), "--size", "big"])
     assert exit_.value.code == 2
+
+
+def test_accuracy_report_from_real_bench_json(tmp_path):
+    """scripts/accuracy_report.py turns bench JSON into the report; a missing GPU run is said, not filled in."""
+    import importlib.util
+    from pathlib import Path
+
+    root = Path(__file__).parent.parent
+    spec = importlib.util.spec_from_file_location("accuracy_report", root / "scripts" / "accuracy_report.py")
+    report = importlib.util.module_from_spec(spec)
+    sys.modules["accuracy_report"] = report  # dataclasses look their module up there
+    spec.loader.exec_module(report)
+    cpu = tmp_path / "cpu"
+    cpu.mkdir()
+    case = next(c for c in report.CASES if c.name == "fig6_3_step_factors")
+    assert cli.main(["bench", str(root / case.scene), "--size", "32x24", "--frames", "2", "--warmup", "1", "--quiet",
+                     "--sweep", "step_factor=auto,1,0.5", "--sweep", "steps=32,128",
+                     "--json", str(cpu / f"{case.name}.json")]) == 0
+    docs = tmp_path / "docs"
+    assert report.main(["report", "--cpu", str(cpu), "--gpu", str(tmp_path / "none"), "--docs", str(docs)]) == 0
+    text = (docs / "accuracy.md").read_text()
+    run = json.loads((cpu / f"{case.name}.json").read_text())
+    assert run["device"] in text
+    assert "**GPU**: **figures missing**" in text
+    assert "Where the step-factor policies differ" in text
+    assert text.count("| steps=32") >= 2  # the table rows of the swept settings
+    assert (docs / "accuracy" / f"{case.name}_color_rmse.png").read_bytes()[:4] == b"\x89PNG"

@@ -13,11 +13,11 @@ the parameter steps: half the diagonal of a grid cell, half an arc step, ...). S
 for a query point q with true distance D and brute-force distance B:
 ``D <= B <= D + delta``. An exact SDF f must therefore satisfy
 ``|f| <= B`` (up to rounding, 1e-9) and ``|f - sign * B| <= delta``; a bound must
-satisfy ``|f| <= B`` and have the right sign. With ``delta`` 1e-4 for 2D curves and 1e-3 to
-2.4e-3 for 3D surfaces (4e-3 for a lattice of spheres) on shapes of size 0.1-0.5, a wrong formula (the thesis's listed
-mistakes: a segment clamp that always gives 1, a 3D "line" that is a segment, a
-capped cylinder with its terms or parameters swapped, a rotation in the wrong
-direction) misses by far more: :func:`test_truth_catches_the_thesis_mistakes`
+satisfy ``|f| <= B`` and have the right sign. With ``delta`` 1e-4 for 2D curves
+and 1e-3 to 2.4e-3 for 3D surfaces (4e-3 for a lattice of spheres), on shapes of
+size 0.1-0.5, a wrong formula (the thesis's listed mistakes: a segment clamp that
+always gives 1, a 3D "line" that is a segment, a capped cylinder with its terms or
+parameters swapped, a rotation in the wrong direction) misses by far more: :func:`test_truth_catches_the_thesis_mistakes`
 checks that it would.
 
 Shapes with an inexact result (twist, deform) have no case here; smooth

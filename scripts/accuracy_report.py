@@ -178,6 +178,7 @@ def _policies(run: dict) -> list[str]:
     """Where the step-factor policies differ: each policy against factor 1 at the same step limit."""
     rows = _rows(run)
     out = []
+    notes: set[str] = set()
     for steps in sorted({row["setting"]["steps"] for row in rows}):
         same = {str(row["setting"]["step_factor"]): row for row in rows if row["setting"]["steps"] == steps}
         one = same.get("1.0") or same.get("1")
@@ -190,8 +191,16 @@ def _policies(run: dict) -> list[str]:
             parts.append(f"`{policy}` {row['time_ms']['median'] / one['time_ms']['median']:.2f}x time, "
                          f"{row['iterations']['mean'] / one['iterations']['mean']:.2f}x iterations, "
                          f"hit/miss {_pct(row['error']['hit_miss_share'])}, RMSE {row['error']['color_rmse']:.4f}")
+        same_as_one = [policy for policy in ("auto", "global") if policy in same
+                       and same[policy]["iterations"] == one["iterations"] and same[policy]["error"] == one["error"]]
+        if same_as_one:
+            notes.add(" and ".join(f"`{p}`" for p in same_as_one))
         out.append(f"- {steps} steps, against factor 1 (hit/miss {_pct(one['error']['hit_miss_share'])}, "
                    f"RMSE {one['error']['color_rmse']:.4f}, capped {_pct(one['capped_share'])}): " + "; ".join(parts) + ".")
+    for policy in sorted(notes):
+        out.append(f"- In this run {policy} stepped exactly like factor 1 (the same iterations and errors at every step "
+                   "limit): the shader's step plan took no factor from the Lipschitz analysis when it was made, so "
+                   "the time differences between them are the clock's noise.")
     return out
 
 
@@ -331,7 +340,11 @@ def command_report(args) -> int:
         "first row of each table): the share of pixels whose hit/miss differs (a ray counts as a hit only where it "
         "converged; rays stopped by the step limit count as misses), the mean and largest depth error and the mean "
         "normal angle error over pixels that both hit, and the RMSE of the colour (0..1). Ratios in the text compare "
-        "rows of one run on one device.",
+        "rows of one run on one device. Iterations count the primary march only (shadow marches and normals "
+        "come on top: compare `shadows=off`). The settings of a run are timed interleaved, one frame of each in "
+        "turn, so that a change of the machine's load falls on all of them alike; on the CPU the machine is shared "
+        "(two cores, other processes), so read the p25–p75 columns before trusting a small ratio of times, and "
+        "prefer the iteration counts, which do not depend on the machine.",
         "",
         "## Devices",
         "",
@@ -346,9 +359,12 @@ def command_report(args) -> int:
     lines.append("")
     for case in CASES:
         present = {device: r[case.name] for device, r in runs.items() if case.name in r}
+        missing = [device for device in ("CPU", "GPU") if device not in present]
         if not present:
             continue
         lines += [f"## {case.title}", "", f"Scene: `{case.scene}`. {case.why}", ""]
+        if missing:
+            lines += [f"{' and '.join(missing)} figures for this case are missing (no run); none are estimated.", ""]
         for error, label in (("color_rmse", "colour RMSE"), ("hit_miss_share", "share of pixels whose hit/miss differs")):
             picture = figures / f"{case.name}_{error}.png"
             if _plot(runs, case, picture, error, label):

@@ -25,10 +25,10 @@ float opUnion(float a, float b) {
 }
 
 float sceneSDF(vec3 p) {
-    vec3 p1 = pTranslate3(p, vec3(-0.435, 0.0, 0.01)); // 18:7 translate
-    float d2 = sdBox(p1, vec3(0.415, 0.415, 0.01)); // 14:12 box
-    vec3 p3 = pTranslate3(p, vec3(0.435, 0.0, 0.01)); // 18:51 translate
-    float d4 = sdBox(p3, vec3(0.415, 0.415, 0.01)); // 14:12 box
-    float d5 = opUnion(d2, d4);                     // 18:1 union
+    vec3 p1 = pTranslate3(p, vec3(-0.435, 0.0, 0.01)); // 22:7 translate
+    float d2 = sdBox(p1, vec3(0.415, 0.415, 0.01)); // 18:12 box
+    vec3 p3 = pTranslate3(p, vec3(0.435, 0.0, 0.01)); // 22:51 translate
+    float d4 = sdBox(p3, vec3(0.415, 0.415, 0.01)); // 18:12 box
+    float d5 = opUnion(d2, d4);                     // 22:1 union
     return d5;
 }

@@ -29,9 +29,9 @@ float opUnion(float a, float b) {
 }
 
 float sceneSDF(vec3 p) {
-    vec3 p1 = pTranslate3(p, vec3(0.0, -0.3, 0.0)); // 16:7 translate
-    float d2 = sdPlane(p1, vec3(0.0, 1.0, 0.0), 0.0); // 16:17 plane
-    float d3 = sdSphere(p, 0.2);                    // 16:50 sphere
-    float d4 = opUnion(d2, d3);                     // 16:1 union
+    vec3 p1 = pTranslate3(p, vec3(0.0, -0.3, 0.0)); // 18:7 translate
+    float d2 = sdPlane(p1, vec3(0.0, 1.0, 0.0), 0.0); // 18:17 plane
+    float d3 = sdSphere(p, 0.2);                    // 18:50 sphere
+    float d4 = opUnion(d2, d3);                     // 18:1 union
     return d4;
 }

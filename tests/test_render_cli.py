@@ -70,7 +70,7 @@ def test_default_textures_are_deterministic_and_distinct():
 def test_gl_errors_map_to_the_statement_and_say_it_is_a_bug():
     text = "material m = material(color: (1, 0, 0))\nlight point(position: (1, 2, -3), shadow: hard)\nsphere(0.2) @ m\n"
     result = sdflang.compile(text, filename="scene.sdf")
-    broken_line = next(i for i, line in enumerate(result.glsl.splitlines()) if "float lit = shadowHard(" in line)
+    broken_line = next(i for i, line in enumerate(result.glsl.splitlines()) if "shadowHard(origin" in line)
     lines = result.glsl.splitlines()
     lines[broken_line] = lines[broken_line].replace("shadowHard(", "shadowHard(undeclared, ")
     broken = dataclasses.replace(result, glsl="\n".join(lines) + "\n")

@@ -234,8 +234,17 @@ def _source_of(error: CompileError, fallback: Optional[SourceFile]) -> SourceFil
     return fallback or SourceFile("", "<input>")
 
 
+def _same_file(a: str, b: str) -> bool:
+    try:
+        return os.path.samefile(a, b)
+    except OSError:
+        return False
+
+
 def _command_compile(args) -> int:
     source = None
+    if args.output and args.scene != "-" and _same_file(args.scene, args.output):
+        raise _UsageError(f"-o {args.output} would overwrite the scene file itself")
     try:
         source = read_source(args.scene)
         if args.view is not None and args.target != "shadertoy":

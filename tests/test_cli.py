@@ -165,6 +165,23 @@ def test_failed_compile_creates_no_output(tmp_path):
     assert not (tmp_path / "new.glsl").exists()
 
 
+def test_output_cannot_overwrite_the_scene(tmp_path):
+    scene = tmp_path / "scene.sdf"
+    scene.write_text("sphere(0.2)\n")
+    result = run("compile", scene, "-o", tmp_path / "." / "scene.sdf")
+    assert result.returncode == 2
+    assert "would overwrite the scene file itself" in text(result)[1]
+    assert scene.read_text() == "sphere(0.2)\n"
+
+
+def test_output_to_a_folder_is_bad_usage(tmp_path):
+    result = run("compile", DESIGN_CARD, "-o", tmp_path)
+    assert_no_traceback(result)
+    assert result.returncode == 2
+    assert f"cannot write {tmp_path}" in text(result)[1]
+    assert list(tmp_path.iterdir()) == []  # the temporary file is gone
+
+
 def test_warnings_do_not_fail_a_compile():
     result = run("compile", "-", stdin=WARNS.encode())
     out, err = text(result)

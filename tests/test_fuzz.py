@@ -90,16 +90,17 @@ def assert_inside(diagnostics, text: str) -> None:
 
 
 def compile_cleanly(text: str) -> None:
-    try:
-        result = sdflang.compile(text, target="sdf")
-    except sdflang.CompileError as error:
-        assert error.diagnostics
-        assert any(d.severity == "error" for d in error.diagnostics)
-        assert_inside(error.diagnostics, text)
-        return
-    assert "sceneSDF" in result.glsl
-    assert_inside(result.diagnostics, text)
-    assert not any(d.severity == "error" for d in result.diagnostics)
+    for target in ("sdf", "shadertoy"):
+        try:
+            result = sdflang.compile(text, target=target)
+        except sdflang.CompileError as error:
+            assert error.diagnostics
+            assert any(d.severity == "error" for d in error.diagnostics)
+            assert_inside(error.diagnostics, text)
+            continue
+        assert "sceneSDF" in result.glsl
+        assert_inside(result.diagnostics, text)
+        assert not any(d.severity == "error" for d in result.diagnostics)
 
 
 @settings(max_examples=250, deadline=None, suppress_health_check=[HealthCheck.too_slow])

@@ -6,7 +6,13 @@ hold, and carries machine-readable lines the tests read:
 * ``// @points (x, y[, z]); ...`` the case's hard points (several lines allowed);
 * ``// @tolerance A`` and optionally ``// @relative R``: |sceneSDF - reference| must be
   at most ``A + R * |reference|``;
-* ``// @times T ...`` the times at which the scene is evaluated (default 0.5).
+* ``// @times T ...`` the times at which the scene is evaluated (default 0.5);
+* ``// @render F``: the case is also rendered (tests/test_hard_render.py), and at most a
+  fraction F of its pixels may disagree in hit/miss with the float64 replay for a reason other
+  than the step limit;
+* ``// @underestimation G``: at most a fraction G of its pixels (default 0.005) may be misses
+  only because the march ran out of steps (the replay needed more: thesis figure 6.4);
+* ``// @normals D``: the rendered normals may be off the float64 field's by D degrees on average.
 
 The emitted ``sceneSDF`` runs on real GL (float32) at the hard points, at points a
 hair and a little away from each of them, and at random points of their bounding
@@ -19,74 +25,13 @@ against it too.
 from __future__ import annotations
 
 import math
-import re
-from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 import sdflang
+from hard_case import CASES, HARD, HardCase, load_case, probe_points
 from sdflang import expr, gl, reference
-
-HARD = Path(__file__).parent / "hard"
-CASES = sorted(HARD.glob("*.sdf"))
-
-
-@dataclass(frozen=True)
-class HardCase:
-    name: str
-    text: str
-    points: np.ndarray
-    times: tuple[float, ...]
-    tolerance: float
-    relative: float
-
-
-_NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
-
-
-def load_case(path: Path) -> HardCase:
-    text = path.read_text()
-    points, times, tolerance, relative = [], (0.5,), None, 0.0
-    for line in text.splitlines():
-        match = re.match(r"//\s*@(\w+)\s+(.*)$", line.strip())
-        if not match:
-            continue
-        key, value = match.groups()
-        if key == "points":
-            for item in value.split(";"):
-                points.append([float(v) for v in re.findall(_NUMBER, item)])
-        elif key == "times":
-            times = tuple(float(v) for v in value.split())
-        elif key == "tolerance":
-            tolerance = float(value)
-        elif key == "relative":
-            relative = float(value)
-        else:
-            raise AssertionError(f"{path.name}: unknown directive @{key}")
-    assert tolerance is not None, f"{path.name} states no @tolerance"
-    return HardCase(path.stem, text, np.array(points, dtype=np.float64), times, tolerance, relative)
-
-
-def probe_points(case: HardCase, seed: int = 0) -> np.ndarray:
-    """The hard points, each moved by 1e-6 and 1e-3 of the scene's extent along every axis,
-    and a random cloud over their bounding box (grown by half), as float32 values."""
-    points = case.points
-    dim = points.shape[1]
-    extent = max(float(np.max(np.abs(points))), 1e-30)
-    offsets = [np.zeros(dim)]
-    for step in (1e-6, 1e-3):
-        for axis in range(dim):
-            for sign in (-1.0, 1.0):
-                offset = np.zeros(dim)
-                offset[axis] = sign * step * extent
-                offsets.append(offset)
-    near = (points[:, None, :] + np.array(offsets)[None, :, :]).reshape(-1, dim)
-    low, high = points.min(axis=0), points.max(axis=0)
-    middle, half = (low + high) / 2, np.maximum((high - low) / 2, 0.05 * extent) * 1.5
-    cloud = np.random.default_rng(seed).uniform(middle - half, middle + half, (2048, dim))
-    return np.concatenate([near, cloud]).astype(np.float32).astype(np.float64)
 
 
 def compiled(case: HardCase):

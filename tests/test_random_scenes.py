@@ -1,5 +1,6 @@
-"""Random valid scenes built from the catalogue: each compiles, passes glslangValidator, and
-its ``sceneSDF`` on real GL agrees with the float64 reference evaluator at random points.
+"""Random valid scenes built from the catalogue: each compiles, passes glslangValidator, its
+``sceneSDF`` on real GL agrees with the float64 reference evaluator at random points, and the
+complete shader (shadertoy target) renders at a small size with no NaN or Inf.
 
 The strategy reads :data:`sdflang.catalogue.ENTRIES` (roles, parameter types and
 constraints), so a new entry is exercised without touching this file. Scenes are
@@ -18,6 +19,7 @@ from hypothesis import strategies as st
 
 import sdflang
 from sdflang import catalogue as cat
+from hard_render import render_frame
 from sdflang import gl, reference, validate
 
 MAX_DEPTH = 3
@@ -148,6 +150,28 @@ def test_random_scene_compiles_validates_and_matches_reference(dim):
     @given(text=shapes(dim), seed=st.integers(0, 2**16), time=TIMES)
     def check(text, seed, time):
         _check_scene(text, seed, time)
+
+    check()
+
+
+RENDER_SETTINGS = settings(max_examples=max(1, int(os.environ.get("SDFLANG_RANDOM_EXAMPLES", "30")) // 3), deadline=None,
+                           suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_random_scene_renders_without_nan(dim):
+    @RENDER_SETTINGS
+    @given(text=shapes(dim), time=TIMES)
+    def check(text, time):
+        result = sdflang.compile(text, target="shadertoy", filename="random.sdf")
+        assert validate.validate_shadertoy(result.glsl, result.source_map).ok, f"glslang rejected the shader of {text}"
+        if dim == 2:
+            outputs = {"color": gl.render_shadertoy(result.glsl, (32, 24), gl.ShadertoyInputs(time=time), float_output=True)}
+        else:
+            frame = render_frame(result.glsl, (32, 24), time=time)
+            outputs = {"color": frame.color, "depth": frame.depth, "normal": frame.normal}
+        for name, values in outputs.items():
+            assert np.all(np.isfinite(values)), f"non-finite {name} rendering {text} at time {time}"
 
     check()
 

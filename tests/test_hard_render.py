@@ -114,6 +114,16 @@ def test_more_steps_cure_the_underestimation():
     assert np.array_equal(more.frame.hit, more.replay_hit)
 
 
+def test_the_same_scene_at_two_scales_renders_the_same():
+    """scale_small is scale_large shrunk 1e6 times, camera included, with epsilon and far plane
+    scaled to match: the pictures' hit masks agree but for the horizon and silhouettes."""
+    large = render_case(load_case(HARD / "scale_large.sdf"))
+    small = render_case(load_case(HARD / "scale_small.sdf"))
+    pixels = large.frame.hit.size
+    assert (large.replay_hit != small.replay_hit).sum() <= 0.02 * pixels
+    assert (large.frame.hit != small.frame.hit).sum() <= 0.04 * pixels
+
+
 def test_specular_never_darkens_below_ambient():
     """Every term of the lighting is >= 0: a hit is never darker than its ambient colour."""
     case = load_case(HARD / "specular_backface.sdf")

@@ -1,14 +1,14 @@
 """Float outputs of the generated shader for the hard cases, and a float64 reference march.
 
-The generated Shadertoy shader is rendered as it is for its colour; for the other
-outputs its ``mainImage`` is instrumented (two lines replaced, asserted present) so
-that the same camera, marcher, normal and shading code writes, into an RGBA32F
-framebuffer, one of:
+Each output is drawn into an RGBA32F framebuffer from the generated Shadertoy shader:
 
-* ``color``: the shaded colour;
-* ``depth``: (t, hit, 0, 1), t = -1 for a miss, as the generated marcher returns it;
-* ``normal``: (n, hit), the normal that the shader computed at the hit;
-* ``ray``: (rd, 1), the ray's direction; ``origin``: (ro, 1).
+* ``color``: the shader as it is, without debug views;
+* ``steps``, ``depth``, ``normal``: the shader's own debug views in raw form
+  (``#define SDF_VIEW n`` + ``#define SDF_RAW``, see :mod:`sdflang.views`): (steps, hit,
+  capped, 1), (t, hit, 0, 1), (n, hit);
+* ``ray``, ``origin``: (rd, 1) and (ro, 1), which no view shows: for these the plain
+  shader's ``mainImage`` is instrumented (its final write replaced, asserted present), so
+  the camera code is the generated one.
 
 The float64 reference march replays the same rays (read back from GL) through the
 reference evaluator with the shader's own hit rule and far plane but far more steps,
@@ -22,40 +22,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sdflang import gl, reference
+import sdflang
+from sdflang import gl, reference, views
 
-OUTPUTS = {"color": 0, "depth": 1, "normal": 2, "ray": 3, "origin": 4}
-
-_SHADE = "color = shade(p, n, rd, eps);"
 _WRITE = "fragColor = vec4(color, 1.0);"
-
-_OUTPUT_FUNCTION = """
-vec3 hardNormal = vec3(0.0);
-vec4 hardOutput(vec3 color, float t, vec3 ro, vec3 rd) {
-    float hit = t >= 0.0 ? 1.0 : 0.0;
-#if HARD_OUTPUT == 1
-    return vec4(t, hit, 0.0, 1.0);
-#elif HARD_OUTPUT == 2
-    return vec4(hardNormal, hit);
-#elif HARD_OUTPUT == 3
-    return vec4(rd, 1.0);
-#elif HARD_OUTPUT == 4
-    return vec4(ro, 1.0);
-#else
-    return vec4(color, 1.0);
-#endif
-}
-"""
+_RAYS = {"ray": "fragColor = vec4(rd, 1.0);", "origin": "fragColor = vec4(ro, 1.0);"}
 
 
 def instrument(shadertoy_glsl: str, output: str) -> str:
-    """The shader with its ``mainImage`` writing ``output`` instead of the colour."""
-    assert shadertoy_glsl.count(_SHADE) == 1, "the 3D mainImage's shading line changed: update tests/hard_render.py"
+    """The plain shader with its ``mainImage`` writing the ray's ``output`` instead of the colour."""
     assert shadertoy_glsl.count(_WRITE) == 1, "the 3D mainImage's final write changed: update tests/hard_render.py"
-    text = shadertoy_glsl.replace(_SHADE, _SHADE + " hardNormal = n;")
-    text = text.replace(_WRITE, "fragColor = hardOutput(color, t, ro, rd);")
-    main = text.index("void mainImage(")
-    return f"#define HARD_OUTPUT {OUTPUTS[output]}\n" + text[:main] + _OUTPUT_FUNCTION + "\n" + text[main:]
+    return shadertoy_glsl.replace(_WRITE, _RAYS[output])
 
 
 @dataclass(frozen=True)
@@ -63,6 +40,7 @@ class Frame:
     """Every output of one frame, (H, W, 4) float32 arrays, top row first."""
 
     color: np.ndarray
+    steps: np.ndarray
     depth: np.ndarray
     normal: np.ndarray
     ray: np.ndarray
@@ -72,17 +50,26 @@ class Frame:
     def hit(self) -> np.ndarray:
         return self.depth[..., 1] > 0.5
 
+    @property
+    def capped(self) -> np.ndarray:
+        """Misses whose march stopped at the step limit, before the far plane."""
+        return self.steps[..., 2] > 0.5
+
     def points(self) -> np.ndarray:
-        """The hit points ro + rd t in float64, (H, W, 3) (meaningless where there is no hit)."""
+        """Where each ray stopped, ro + rd t, in float64 (H, W, 3)."""
         return self.origin[..., :3].astype(np.float64) + self.ray[..., :3].astype(np.float64) * self.depth[..., :1]
 
 
-def render_frame(shadertoy_glsl: str, size=(64, 48), time: float = 0.0) -> Frame:
+def render_frame(text: str, size=(64, 48), time: float = 0.0, filename: str = "<input>") -> Frame:
+    """All outputs of the scene ``text`` (compiled to the shadertoy target) at ``time``."""
     inputs = gl.ShadertoyInputs(time=time)
-    arrays = {}
-    for name in OUTPUTS:
-        shader = shadertoy_glsl if name == "color" else instrument(shadertoy_glsl, name)
-        arrays[name] = gl.render_shadertoy(shader, size, inputs, float_output=True)
+    plain = sdflang.compile(text, target="shadertoy", filename=filename).glsl
+    viewed = sdflang.compile(text, target="shadertoy", filename=filename, view="color").glsl
+    arrays = {"color": gl.render_shadertoy(plain, size, inputs, float_output=True)}
+    for name in ("steps", "depth", "normal"):
+        arrays[name] = gl.render_shadertoy(views.view_defines(name, raw=True) + viewed, size, inputs, float_output=True)
+    for name in _RAYS:
+        arrays[name] = gl.render_shadertoy(instrument(plain, name), size, inputs, float_output=True)
     return Frame(**arrays)
 
 

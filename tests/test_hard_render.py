@@ -4,7 +4,7 @@ Every case with a ``// @render`` line is compiled to the shadertoy target and dr
 64x48 into a float framebuffer (tests/hard_render.py): colour, depth, normal and the
 rays. What must hold, for every rendered case:
 
-* no NaN or Inf in colour, depth, normal, or the rays;
+* no NaN or Inf in colour, step count, depth, normal, or the rays;
 * the normal at every hit has unit length;
 * the hit/miss mask agrees with a float64 replay of the same rays through the reference
   evaluator, under the shader's own hit rule and far plane but with 20000 steps: pixels
@@ -43,9 +43,10 @@ class Rendered:
 
 
 def render_case(case: HardCase, text: str | None = None) -> Rendered:
-    result = sdflang.compile(text or case.text, target="shadertoy", filename=f"{case.name}.sdf")
+    text = text or case.text
+    result = sdflang.compile(text, target="shadertoy", filename=f"{case.name}.sdf")
     time = case.times[0]
-    frame = render_frame(result.glsl, SIZE, time=time)
+    frame = render_frame(text, SIZE, time=time, filename=f"{case.name}.sdf")
     marcher = result.scene.settings.marcher
     factor = marcher.step_factor if isinstance(marcher.step_factor, float) else 1.0
     t, hit, steps = reference_march(result.scene, frame.origin[..., :3], frame.ray[..., :3], marcher.epsilon,
@@ -65,7 +66,7 @@ def test_there_are_rendered_cases():
 
 def test_no_nan_or_inf_anywhere(rendered):
     frame = rendered.frame
-    for name in ("color", "depth", "normal", "ray", "origin"):
+    for name in ("color", "steps", "depth", "normal", "ray", "origin"):
         values = getattr(frame, name)
         bad = ~np.isfinite(values).all(axis=-1)
         assert not bad.any(), f"{rendered.case.name}: {bad.sum()} pixels with non-finite {name}, first at {np.argwhere(bad)[0].tolist()}"
@@ -91,12 +92,14 @@ def test_hit_mask_agrees_with_float64_replay(rendered):
     assert starved.sum() <= case.underestimation * pixels, (
         f"{case.name}: {starved.sum()} of {pixels} pixels are misses for lack of steps (allowed {case.underestimation:.2%})"
     )
+    # The shader's steps view agrees: those misses stopped at its step limit, not at the far plane.
+    assert np.all(frame.capped[starved])
 
 
-def test_normals_match_the_field(rendered):
+@pytest.mark.parametrize("path", [p for p in RENDERED if load_case(p).normals is not None], ids=lambda p: p.stem)
+def test_normals_match_the_field(path):
+    rendered = render_case(load_case(path))
     case, frame = rendered.case, rendered.frame
-    if case.normals is None:
-        pytest.skip("the case states no @normals bound")
     hit = frame.hit
     expected = reference_normals(rendered.result.scene, frame.points()[hit], float(np.float32(case.times[0])))
     got = frame.normal[..., :3][hit].astype(np.float64)

@@ -168,8 +168,8 @@ def test_random_scene_renders_without_nan(dim):
         if dim == 2:
             outputs = {"color": gl.render_shadertoy(result.glsl, (32, 24), gl.ShadertoyInputs(time=time), float_output=True)}
         else:
-            frame = render_frame(result.glsl, (32, 24), time=time)
-            outputs = {"color": frame.color, "depth": frame.depth, "normal": frame.normal}
+            frame = render_frame(text, (32, 24), time=time)
+            outputs = {"color": frame.color, "steps": frame.steps, "depth": frame.depth, "normal": frame.normal}
         for name, values in outputs.items():
             assert np.all(np.isfinite(values)), f"non-finite {name} rendering {text} at time {time}"
 

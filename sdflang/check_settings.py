@@ -19,7 +19,7 @@ from . import syntax as sx
 from .diagnostics import did_you_mean
 from .expr import Const, Vec
 from .scene import Material, SceneNode, ShapeNode
-from .settings import (DEFAULT_LIGHT, DIRECTIONAL, POINT, PROJECTIONS, SHADOWS, Blend, Camera, Light, Marcher,
+from .settings import (DEFAULT_LIGHT, DIRECTIONAL, HIT_TESTS, POINT, PROJECTIONS, SHADOWS, Blend, Camera, Light, Marcher,
                        MaterialSpec, Settings, Texture, palette_material)
 from .source import Span
 
@@ -100,6 +100,8 @@ CONSTRUCTORS = {
         Option("step_factor", FACTOR, "k of t += k*d: auto, global or a number in (0, 1]", ("auto", "global"),
                minimum=0, exclusive=True, maximum=1),
         Option("background", COLOR, "the colour of rays that hit nothing"),
+        Option("hit", SYMBOL, "the hit test: absolute |d| < epsilon, or signed d < epsilon (stops inside the solid)",
+               HIT_TESTS),
     )),
 }
 
@@ -320,7 +322,7 @@ class SettingsChecker:
             default = Marcher()
             self.marcher = Marcher(get("steps", default.steps), get("epsilon", default.epsilon), get("far", default.far),
                                    get("step_factor", default.step_factor), get("background", default.background),
-                                   statement.span)
+                                   get("hit", default.hit), statement.span)
 
     # --- the result ---------------------------------------------------------------------
 

@@ -18,7 +18,7 @@ The statements (checked by :mod:`sdflang.check_settings`)::
     light directional(direction: (x, y, z), color, intensity, shadow, softness)
     camera(eye: (0, 0, -1), target: (0, 0, 0), fov: 53.13, orbit: none | mouse)
     marcher(steps: 128, epsilon: 0.001, far: 20, step_factor: auto | global | k,
-            background: (0, 0, 0))
+            background: (0, 0, 0), hit: absolute | signed)
 """
 
 from __future__ import annotations
@@ -143,7 +143,13 @@ class Marcher:
     far: float = 20.0
     step_factor: Union[str, float] = "auto"  # "auto", "global" or a number in (0, 1]
     background: Vec3 = (0.0, 0.0, 0.0)
+    # The hit test: "absolute" |d| < eps (chapter 6's fix: a ray that lands inside walks
+    # back out) or "signed" d < eps (the thesis's first marcher, for its figure 6.2).
+    hit: str = "absolute"
     span: Optional[Span] = None
+
+
+HIT_TESTS = ("absolute", "signed")
 
 
 @dataclass(frozen=True)

@@ -573,10 +573,12 @@ def holes_and_interior_stops(name: str, text: str | None = None):
     return holes, drawn & deep, sure & hit
 
 
-def test_fig06_02b_fixed_hit_test_never_stops_inside_the_solid():
-    holes, interior, covered = holes_and_interior_stops("fig06_02b_marcher_abs_hit.sdf")
+def test_fig06_02_signed_hit_test_stops_inside_and_the_fixed_one_never_does():
+    _, interior_signed, covered = holes_and_interior_stops("fig06_02a_marcher_signed_hit.sdf")
+    _, interior_fixed, _ = holes_and_interior_stops("fig06_02b_marcher_abs_hit.sdf")
     assert covered.sum() > 500
-    assert not interior.any()
+    assert interior_signed.sum() > 10  # the speckles of (A): rays stopped 0.01 or more inside
+    assert not interior_fixed.any()
 
 
 def test_fig06_03_smaller_step_factors_never_add_misses():
@@ -612,7 +614,9 @@ def ring_and_sphere_pixels():
     eye, directions = thesis_rays(W3, H3)
     sphere_t = sphere_hit(eye, directions, (0, 0, 0), 0.2)
     _, _, sphere_sure = truth_hits(ball((0, 0, 0), 0.2))
-    sure = ring_sure & sphere_sure & (np.abs(np.where(ring_hit & (sphere_t < np.inf), ring_t - sphere_t, 1.0)) > 0.02)
+    gap = np.ones(ring_t.shape)
+    np.subtract(ring_t, sphere_t, out=gap, where=ring_hit & (sphere_t < np.inf))
+    sure = ring_sure & sphere_sure & (np.abs(gap) > 0.02)
     ring = sure & ring_hit & (ring_t < sphere_t)
     sphere = sure & (sphere_t < np.inf) & ~ring
     background = sure & ~ring_hit & (sphere_t == np.inf)

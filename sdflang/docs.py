@@ -338,9 +338,13 @@ def stale(root: Path) -> list[str]:
     return out
 
 
-def _default_root() -> Path:
-    """The repository root: the folder above this package (with a grammar/ folder beside it)."""
-    return Path(__file__).resolve().parent.parent
+def _default_root() -> Optional[Path]:
+    """The repository root: the current folder or the one above this package, whichever is a
+    checkout of sdflang (an installed package has no docs/ to write to)."""
+    for folder in (Path.cwd(), Path(__file__).resolve().parent.parent):
+        if (folder / "grammar" / "sdflang.lark").is_file() and (folder / "sdflang" / "catalogue.py").is_file():
+            return folder
+    return None
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
@@ -349,6 +353,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     parser.add_argument("--check", action="store_true", help="write nothing; exit 1 if a file is stale")
     args = parser.parse_args(argv)
     root = args.root or _default_root()
+    if root is None:
+        parser.error("not inside an sdflang checkout: run it from the repository root, or pass --root")
     if args.check:
         outdated = stale(root)
         for path in outdated:

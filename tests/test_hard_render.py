@@ -28,6 +28,7 @@ import sdflang
 from hard_case import CASES, HARD, HardCase, load_case
 from hard_render import Frame, reference_march, reference_normals, render_frame
 from render_truth import segment_blocked_by_sphere, sphere_hit
+from sdflang import gl
 
 RENDERED = [path for path in CASES if load_case(path).render is not None]
 SIZE = (64, 48)
@@ -105,6 +106,22 @@ def test_normals_match_the_field(path):
     got = frame.normal[..., :3][hit].astype(np.float64)
     angles = np.degrees(np.arccos(np.clip(np.sum(expected * got, axis=-1), -1.0, 1.0)))
     assert angles.mean() <= case.normals, f"{case.name}: mean normal error {angles.mean():.3g} degrees"
+
+
+def test_normals_where_the_gradient_vanishes():
+    """The shader's own sceneNormal, called at the sphere's centre (the gradient is the zero
+    vector there) and on the box's medial axis (where it jumps): finite, of unit length."""
+    case = load_case(HARD / "vanishing_gradient.sdf")
+    glsl = sdflang.compile(case.text, target="shadertoy").glsl
+    # The shadertoy target reads Shadertoy's uniforms; evaluate_points declares only iTime.
+    functions = "uniform vec3 iResolution;\nuniform int iFrame;\nuniform vec4 iMouse;\n" + glsl
+    points = case.points
+    for h in (1e-4, 1e-3):
+        call = f"sceneNormal(q.xyz, {h}, vec3(0.0, 0.0, 1.0))"
+        components = [gl.evaluate_points(functions, f"{call}.{axis}", points) for axis in "xyz"]
+        normals = np.stack(components, axis=-1)
+        assert np.all(np.isfinite(normals)), f"non-finite normals at {points[~np.isfinite(normals).all(axis=-1)].tolist()}"
+        assert np.allclose(np.linalg.norm(normals, axis=-1), 1.0, atol=1e-5)
 
 
 def test_more_steps_cure_the_underestimation():

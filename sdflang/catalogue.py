@@ -137,6 +137,8 @@ class Entry:
     # For operators whose GLSL is generated per use (deform): builds the point mapping.
     custom_point: Optional[Callable[[dict, str], Mapping]] = None
     notes: str = ""
+    # The exactness, Lipschitz and bounding-box rules of the analysis (see Rules below).
+    rules: Optional["Rules"] = None
 
     @property
     def signature(self) -> str:
@@ -288,6 +290,47 @@ def _prepare_period(dim: int) -> Callable[[dict], dict]:
     return prepare
 
 
+
+# --- analysis rules (read by sdflang.analysis; documented in docs/analysis.md) ---------------
+#
+# Every entry states three rules of the exactness/Lipschitz analysis, each with a one-line
+# reason: its exactness class, its Lipschitz bound and its bounding box. A rule is a kind
+# from a small vocabulary that sdflang.analysis implements (``args`` parametrizes it);
+# ``keeps_shape`` says whether multiplying an operand's distance by a positive factor
+# leaves this node's shape unchanged (where the analysis may apply its local correction).
+
+
+@dataclass(frozen=True)
+class Rule:
+    kind: str
+    reason: str
+    args: tuple = ()
+
+
+@dataclass(frozen=True)
+class Rules:
+    exactness: Rule
+    lipschitz: Rule
+    bbox: Rule
+    keeps_shape: bool = True
+
+
+def _primitive_rules(bbox: str, why_exact: str, why_box: str, args: tuple = ()) -> Rules:
+    return Rules(
+        Rule("exact", why_exact),
+        Rule("one", "an exact distance changes by at most the distance moved"),
+        Rule(bbox, why_box, args),
+    )
+
+
+def _isometry_rules(bbox: str, why_box: str, args: tuple = ()) -> Rules:
+    return Rules(
+        Rule("keep", "an isometry moves distances along with the shape"),
+        Rule("keep", "an isometry preserves lengths"),
+        Rule(bbox, why_box, args),
+    )
+
+
 # --- the entries ----------------------------------------------------------------------------
 
 ENTRIES: list[Entry] = []
@@ -305,6 +348,7 @@ _add(
         (Param("r", NUMBER, "radius", constraint=NONNEG),),
         "A circle of radius r centred at the origin.",
         "circle(0.3)",
+        rules=_primitive_rules("ball", "length(p) - r is the distance to the circle", "the disc of radius r", ("r",)),
         primitive=Mapping(
             GlslFunction("sdCircle", """// Circle of radius r at the origin. Exact.
 float sdCircle(vec2 p, float r) {
@@ -319,6 +363,7 @@ float sdCircle(vec2 p, float r) {
         (Param("half_size", SIZE2, "half the side lengths (a number for a square)", constraint=NONNEG),),
         "An axis-aligned rectangle centred at the origin.",
         "rect((0.3, 0.1))",
+        rules=_primitive_rules("box", "the distance to the nearest edge outside, to the nearest side inside", "the rectangle itself", ("half_size",)),
         primitive=Mapping(
             GlslFunction("sdRect", """// Axis-aligned rectangle with half-size b at the origin. Exact.
 float sdRect(vec2 p, vec2 b) {
@@ -334,6 +379,7 @@ float sdRect(vec2 p, vec2 b) {
         (Param("a", VEC2, "first vertex"), Param("b", VEC2, "second vertex"), Param("c", VEC2, "third vertex")),
         "The triangle with vertices a, b, c (either orientation).",
         "triangle((-0.3, -0.2), (0.3, -0.2), (0, 0.3))",
+        rules=_primitive_rules("hull", "the distance to the nearest edge, signed by the winding test", "the box around the vertices", ("a", "b", "c")),
         primitive=Mapping(
             GlslFunction("sdTriangle", """// Triangle with vertices a, b, c, either orientation. Exact.
 float sdTriangle(vec2 p, vec2 a, vec2 b, vec2 c) {
@@ -364,6 +410,7 @@ def _line_and_segment(dim: int) -> list[Entry]:
             (Param("a", vec, "a point of the line"), Param("b", vec, "another point of the line")),
             f"The infinite line through a and b ({dim}D); its distance is unsigned.",
             "line((0, 0), (1, 1))" if dim == 2 else "line((0, 0, 0), (0, 1, 0))",
+            rules=_primitive_rules("line", "the length of the perpendicular from p to the line (unsigned)", "infinite along the line's direction, the line's coordinate elsewhere"),
             primitive=Mapping(
                 GlslFunction(f"sdLine{dim}", _dims(dim, """// Infinite line through a and b (unsigned). Exact.
 float sdLine@N(@V p, @V a, @V b) {
@@ -380,6 +427,7 @@ float sdLine@N(@V p, @V a, @V b) {
             (Param("a", vec, "one end"), Param("b", vec, "the other end")),
             f"The segment from a to b ({dim}D); its distance is unsigned. a == b gives a point.",
             "segment((0, 0), (0.5, 0))" if dim == 2 else "segment((0, 0, 0), (0.5, 0, 0))",
+            rules=_primitive_rules("hull", "the distance to the closest point of the segment (unsigned)", "the box around both ends", ("a", "b")),
             primitive=Mapping(
                 GlslFunction(f"sdSegment{dim}", _dims(dim, """// Segment from a to b (unsigned; a point when a == b). Exact.
 float sdSegment@N(@V p, @V a, @V b) {
@@ -403,6 +451,7 @@ _add(
         (Param("r", NUMBER, "radius", constraint=NONNEG),),
         "A sphere of radius r centred at the origin.",
         "sphere(0.2)",
+        rules=_primitive_rules("ball", "length(p) - r is the distance to the sphere", "the cube around the sphere", ("r",)),
         primitive=Mapping(
             GlslFunction("sdSphere", """// Sphere of radius r at the origin. Exact.
 float sdSphere(vec3 p, float r) {
@@ -417,6 +466,7 @@ float sdSphere(vec3 p, float r) {
         (Param("half_size", SIZE3, "half the side lengths (a number for a cube)", constraint=NONNEG),),
         "An axis-aligned box centred at the origin.",
         "box((0.3, 0.2, 0.1))",
+        rules=_primitive_rules("box", "the distance to the nearest face, edge or corner", "the box itself", ("half_size",)),
         primitive=Mapping(
             GlslFunction("sdBox", """// Axis-aligned box with half-size b at the origin. Exact.
 float sdBox(vec3 p, vec3 b) {
@@ -435,6 +485,7 @@ float sdBox(vec3 p, vec3 b) {
         ),
         "The half-space dot(p, normal) <= offset: the plane with that normal, solid behind it.",
         "plane((0, 1, 0), -0.3)",
+        rules=_primitive_rules("plane", "dot(p, n) - offset with a unit normal is the signed distance to the plane", "a half-space: bounded on one side only when the normal is an axis"),
         primitive=Mapping(
             GlslFunction("sdPlane", """// Half-space behind the plane dot(p, n) = offset, n of unit length. Exact.
 float sdPlane(vec3 p, vec3 n, float offset) {
@@ -450,6 +501,7 @@ float sdPlane(vec3 p, vec3 n, float offset) {
         (Param("a", VEC3, "one end of the axis"), Param("b", VEC3, "the other end"), Param("r", NUMBER, "radius", constraint=NONNEG)),
         "The segment a-b inflated by r: a cylinder with hemispherical caps.",
         "capsule((0, -0.2, 0), (0, 0.2, 0), 0.1)",
+        rules=_primitive_rules("hull", "the distance to the axis segment minus r", "the box around both ends grown by r", ("a", "b", "r")),
         primitive=Mapping(
             GlslFunction("sdCapsule", """// Capsule: the segment a-b inflated by r. Exact.
 float sdCapsule(vec3 p, vec3 a, vec3 b, float r) {
@@ -466,6 +518,7 @@ float sdCapsule(vec3 p, vec3 a, vec3 b, float r) {
          Param("minor", NUMBER, "radius of the tube", constraint=NONNEG)),
         "A torus in the XZ plane around the Y axis.",
         "torus(0.3, 0.05)",
+        rules=_primitive_rules("torus", "the distance to the tube's centre circle minus minor (minor <= major)", "radius major + minor around Y, height minor"),
         primitive=Mapping(
             GlslFunction("sdTorus", """// Torus in the XZ plane: ring radius major, tube radius minor.
 // Exact for minor <= major; for minor > major exact outside, a bound inside.
@@ -481,6 +534,7 @@ float sdTorus(vec3 p, float major, float minor) {
         (Param("r", NUMBER, "radius", constraint=NONNEG),),
         "An infinite cylinder of radius r along the Y axis.",
         "cylinder(0.1)",
+        rules=_primitive_rules("cylinder", "the distance to the axis minus r", "radius r around Y, infinite along Y"),
         primitive=Mapping(
             GlslFunction("sdCylinder", """// Infinite cylinder of radius r along Y. Exact.
 float sdCylinder(vec3 p, float r) {
@@ -496,6 +550,7 @@ float sdCylinder(vec3 p, float r) {
          Param("half_height", NUMBER, "half its length along Y", constraint=NONNEG)),
         "A capped cylinder of radius r along Y, from -half_height to half_height.",
         "cylinder(0.1, 0.3)",
+        rules=_primitive_rules("capped_cylinder", "the exact distance to a disc of radius r times a segment of half-length h", "radius r around Y, height half_height"),
         primitive=Mapping(
             GlslFunction("sdCappedCylinder", """// Cylinder of radius r along Y, capped at y = -h and y = h. Exact.
 float sdCappedCylinder(vec3 p, float r, float h) {
@@ -521,6 +576,7 @@ def _isometries(dim: int) -> list[Entry]:
             (Param("s", shape, "the shape"), Param("v", vec, "the offset")),
             "The shape moved by v.",
             "translate(circle(0.3), (0.4, 0.15))" if dim == 2 else "translate(sphere(0.2), (0, 0.2, 0))",
+            rules=_isometry_rules("translate", "the operand's box moved by v"),
             point=Mapping(
                 GlslFunction(f"pTranslate{dim}", _dims(dim, """// Translation by t: the operand is read at p - t. An isometry.
 @V pTranslate@N(@V p, @V t) {
@@ -535,6 +591,7 @@ def _isometries(dim: int) -> list[Entry]:
             (Param("s", shape, "the shape"), Param("normal", vec, "normal of the mirror line/plane through the origin", constraint=NONZERO)),
             "The shape reflected across the line (2D) or plane (3D) through the origin with that normal.",
             "mirror(circle(0.1), (1, 0))" if dim == 2 else "mirror(sphere(0.1), (1, 0, 0))",
+            rules=_isometry_rules("mirror", "the operand's box reflected (interval arithmetic)"),
             point=Mapping(
                 GlslFunction(f"pMirror{dim}", _dims(dim, """// Reflection across the line/plane through the origin with unit normal n. An isometry.
 @V pMirror@N(@V p, @V n) {
@@ -550,6 +607,11 @@ def _isometries(dim: int) -> list[Entry]:
             (Param("s", shape, "the shape"), Param("k", NUMBER, "the scale factor (negative also mirrors through the origin)", constraint=NONZERO)),
             "The shape scaled uniformly by k, with the distance correction f(p/k)*|k|.",
             "scale(circle(0.1), 2)" if dim == 2 else "scale(sphere(0.1), 2)",
+            rules=Rules(
+                Rule("keep", "f(p/k)*|k|: distances scale exactly with the shape"),
+                Rule("keep", "a uniform scale multiplies lengths and distances by the same |k|"),
+                Rule("scale", "the operand's box times k"),
+            ),
             point=Mapping(
                 GlslFunction(f"pScale{dim}", _dims(dim, """// Uniform scale by k: the operand is read at p / k; that distance is off by the factor |k|,
 // which dScale restores (exact where the operand is).
@@ -574,6 +636,11 @@ float dScale(float d, float k) {
              Param("period", SIZE2 if dim == 2 else SIZE3, "the cell size (a number, or one per axis)", constraint=POSITIVE)),
             "Infinite repetition of the shape on a grid of cells of the given size.",
             "repeat(circle(0.1), 0.5)" if dim == 2 else "repeat(sphere(0.1), 0.5)",
+            rules=Rules(
+                Rule("repeat", "exact copies only if the shape fits its cell and is mirror-symmetric in it; else a neighbouring copy can be nearer than the folded one"),
+                Rule("repeat", "1 (the operand's) for a symmetric shape inside its cell; (c/2 + e)/(c/2 - e) for an asymmetric one with extent e from the cell centre; unbounded if it leaves its cell"),
+                Rule("repeat", "infinite: the copies fill space"),
+            ),
             point=Mapping(
                 GlslFunction(f"pRepeat{dim}", _dims(dim, """// Infinite repetition with cell size c: the point folded into the cell around the origin.
 // Exact when the operand is exact, inside its cell and symmetric about the cell's mid-planes;
@@ -598,6 +665,7 @@ _add(
         (Param("s", SHAPE2, "the shape"), Param("angle", NUMBER, "angle in radians, counter-clockwise", angle=True)),
         "The 2D shape rotated counter-clockwise by angle about the origin.",
         "rotate(rect(0.3), pi/4)",
+        rules=_isometry_rules("rotate", "the operand's box turned by the angle (interval arithmetic)", (0, 1)),
         point=Mapping(
             GlslFunction("pRotate", """// Counter-clockwise rotation by a: the operand is read at R(-a) p. An isometry.
 vec2 pRotate(vec2 p, float a) {
@@ -613,6 +681,7 @@ vec2 pRotate(vec2 p, float a) {
         (Param("s", SHAPE2, "the shape"), Param("a", VEC2, "a point of the mirror line"), Param("b", VEC2, "another point of the mirror line")),
         "The 2D shape reflected across the line through a and b.",
         "mirror(circle(0.1), (0, 0.5), (1, 0.5))",
+        rules=_isometry_rules("mirror_line", "the operand's box reflected across the line (interval arithmetic)"),
         point=Mapping(
             GlslFunction("pMirrorLine", """// Reflection across the line through a with unit normal n. An isometry.
 vec2 pMirrorLine(vec2 p, vec2 a, vec2 n) {
@@ -641,6 +710,7 @@ def _rotation(name: str, i: int, j: int) -> Entry:
         (Param("s", SHAPE3, "the shape"), Param("angle", NUMBER, f"angle in radians, from +{first} towards +{second}", angle=True)),
         f"The shape rotated by angle in the {first}{second} plane, from +{first} towards +{second}.",
         f"{name}(box(0.3), pi/4)",
+        rules=_isometry_rules("rotate", "the operand's box turned by the angle (interval arithmetic)", (i, j)),
         point=Mapping(
             GlslFunction(f"p{name[0].upper()}{name[1:]}", f"""// Rotation in the {first}{second} plane by a, from +{first} towards +{second}: the operand is read at R(-a) p. An isometry.
 vec3 p{name[0].upper()}{name[1:]}(vec3 p, float a) {{
@@ -668,6 +738,11 @@ def _combinators(dim: int) -> list[Entry]:
             (Param("shapes", shapes, "the shapes"),),
             "Everything inside any of the shapes: min of the distances.",
             f"union({example_shapes})",
+            rules=Rules(
+                Rule("union", "exact outside (the nearest operand is the nearest surface); inside, min ignores the other operands' overlap: a bound"),
+                Rule("max", "min of L-Lipschitz functions is L-Lipschitz, L the largest"),
+                Rule("union", "the box around the operands' boxes"),
+            ),
             combine=Mapping(
                 GlslFunction("opUnion", """// Union: min of the distances. Exact outside, a bound inside.
 float opUnion(float a, float b) {
@@ -682,6 +757,11 @@ float opUnion(float a, float b) {
             (Param("shapes", shapes, "the shapes"),),
             "What is inside all of the shapes: max of the distances.",
             f"intersect({example_shapes})",
+            rules=Rules(
+                Rule("intersect", "exact inside (every surface is farther than the nearest one); outside, max can miss corners: a bound"),
+                Rule("max", "max of L-Lipschitz functions is L-Lipschitz, L the largest"),
+                Rule("intersect", "the common part of the operands' boxes"),
+            ),
             combine=Mapping(
                 GlslFunction("opIntersect", """// Intersection: max of the distances. Exact inside, a bound outside.
 float opIntersect(float a, float b) {
@@ -696,6 +776,11 @@ float opIntersect(float a, float b) {
             (Param("shapes", shapes, "the shape to cut from, then the shapes cut away", minimum_count=2),),
             "The first shape minus the others: max(a, -b).",
             f"subtract({example_shapes})",
+            rules=Rules(
+                Rule("subtract", "intersect with the inverted cutters: bound outside, exact inside only where the cutters are exact outside"),
+                Rule("max", "max(a, -b) is L-Lipschitz when a and b are, L the largest"),
+                Rule("subtract", "within the first shape's box"),
+            ),
             combine=Mapping(
                 GlslFunction("opSubtract", """// Subtraction a minus b: max(a, -b). A bound.
 float opSubtract(float a, float b) {
@@ -710,6 +795,12 @@ float opSubtract(float a, float b) {
             (Param("shapes", shapes, "the shapes"), smooth_k),
             "Union with a smooth fillet of radius k (polynomial smooth min).",
             f"smooth_union({example_shapes}, k: 0.1)",
+            rules=Rules(
+                Rule("smooth", "the fillet moves the surface: at best a bound on both sides"),
+                Rule("max", "the blend's partial derivatives are >= 0 and sum to 1: L is the operands' largest"),
+                Rule("smooth_union", "the operands' boxes grown by (n-1)*k/4, the most the blend lowers min"),
+                keeps_shape=False,
+            ),
             combine=Mapping(
                 GlslFunction("opSmoothUnion", """// Smooth union with blend radius k (quadratic polynomial smooth min). A bound.
 float opSmoothUnion(float a, float b, float k) {
@@ -726,6 +817,12 @@ float opSmoothUnion(float a, float b, float k) {
             (Param("shapes", shapes, "the shapes"), smooth_k),
             "Intersection with a smooth edge of radius k (polynomial smooth max).",
             f"smooth_intersect({example_shapes}, k: 0.1)",
+            rules=Rules(
+                Rule("smooth", "the rounded edge moves the surface: at best a bound on both sides"),
+                Rule("max", "the blend's partial derivatives are >= 0 and sum to 1: L is the operands' largest"),
+                Rule("smooth_intersect", "within the common part of the operands' boxes (the blend only raises max)"),
+                keeps_shape=False,
+            ),
             combine=Mapping(
                 GlslFunction("opSmoothIntersect", """// Smooth intersection with blend radius k (quadratic polynomial smooth max). A bound.
 float opSmoothIntersect(float a, float b, float k) {
@@ -742,6 +839,12 @@ float opSmoothIntersect(float a, float b, float k) {
             (Param("shapes", shapes, "the shape to cut from, then the shapes cut away", minimum_count=2), smooth_k),
             "The first shape minus the others with a smooth edge of radius k.",
             f"smooth_subtract({example_shapes}, k: 0.1)",
+            rules=Rules(
+                Rule("smooth", "the rounded edge moves the surface: at best a bound on both sides"),
+                Rule("max", "the blend's partial derivatives are >= 0 and sum to 1: L is the operands' largest"),
+                Rule("smooth_subtract", "within the first shape's box (the blend only raises max)"),
+                keeps_shape=False,
+            ),
             combine=Mapping(
                 GlslFunction("opSmoothSubtract", """// Smooth subtraction a minus b with blend radius k: smooth max of a and -b. A bound.
 float opSmoothSubtract(float a, float b, float k) {
@@ -770,6 +873,11 @@ def _distance_operators(dim: int) -> list[Entry]:
             (Param("s", shape, "the shape"),),
             "Inside and outside swapped: -f (the thesis's inversion).",
             f"invert({base})",
+            rules=Rules(
+                Rule("invert", "-f: the surface stays, inside and outside swap their classes"),
+                Rule("keep", "|-f(a) - -f(b)| = |f(a) - f(b)|"),
+                Rule("invert", "infinite: the outside becomes the solid"),
+            ),
             distance=Mapping(
                 GlslFunction("dInvert", """// Inversion: inside and outside swap. Exact where the operand is.
 float dInvert(float d) {
@@ -783,6 +891,12 @@ float dInvert(float d) {
             (Param("s", shape, "the shape"), Param("r", NUMBER, "how far the surface moves out (negative: in)")),
             "The shape grown by r with rounded edges: f - r.",
             f"inflate({'rect(0.2)' if dim == 2 else 'box(0.2)'}, 0.05)",
+            rules=Rules(
+                Rule("inflate", "f - r: exact on the side the surface moves away from (outside for r > 0); a bound on the other side"),
+                Rule("keep", "subtracting a constant keeps the Lipschitz constant"),
+                Rule("inflate", "the operand's box at level r"),
+                keeps_shape=False,
+            ),
             distance=Mapping(
                 GlslFunction("dInflate", """// Inflation by r: the surface moves out by r (in for r < 0). Where the operand is exact:
 // for r >= 0 exact outside (and inside a convex operand), a bound inside; for r < 0 exact
@@ -799,6 +913,12 @@ float dInflate(float d, float r) {
             (Param("s", shape, "the shape"), Param("thickness", NUMBER, "half the thickness of the shell", constraint=NONNEG)),
             "A shell of the given half-thickness around the shape's surface: |f| - thickness.",
             f"onion({base}, 0.01)",
+            rules=Rules(
+                Rule("onion", "|f| - t: exact outside the shell where the operand is exact on both sides; a bound inside the shell"),
+                Rule("keep", "|f| - t has the operand's Lipschitz constant"),
+                Rule("onion", "the operand's box at level t"),
+                keeps_shape=False,
+            ),
             distance=Mapping(
                 GlslFunction("dOnion", """// Onion: a shell of half-thickness t around the surface. Exact outside where the operand is exact.
 float dOnion(float d, float t) {
@@ -822,6 +942,11 @@ _add(
          Param("offset", NUMBER, "distance of the profile's origin from the axis", default=0.0)),
         "The 2D shape revolved around the Y axis: f2((length(p.xz) - offset, p.y)).",
         "revolve(circle(0.05), 0.3)",
+        rules=Rules(
+            Rule("revolve", "(|p.xz| - offset, y) maps the distance in 3D to the distance in the profile's half-plane; profile parts past the axis (u < -offset) don't exist in 3D, so there it is only a bound"),
+            Rule("keep", "the map (|p.xz| - offset, y) is 1-Lipschitz"),
+            Rule("revolve", "radius u_max + offset around Y, the profile's height"),
+        ),
         point=Mapping(
             GlslFunction("pRevolve", """// Revolution around Y: the 2D operand is read at (distance from the axis - offset, height).
 // Exact where the operand is, if the profile lies where u >= -offset (on the axis's positive
@@ -838,6 +963,11 @@ vec2 pRevolve(vec3 p, float offset) {
         (Param("s", SHAPE2, "the 2D shape, in the XY plane"),),
         "The 2D shape extruded infinitely along Z.",
         "extrude(circle(0.1))",
+        rules=Rules(
+            Rule("keep", "the distance to an infinite extrusion is the 2D distance of p.xy"),
+            Rule("keep", "the projection to p.xy is 1-Lipschitz"),
+            Rule("extrude", "the profile's box in XY, infinite along Z"),
+        ),
         point=Mapping(
             GlslFunction("pExtrude", """// Extrusion along Z: the 2D operand is read at p.xy. Exact where the operand is (the finite extrusion adds dExtrude).
 vec2 pExtrude(vec3 p) {
@@ -851,6 +981,11 @@ vec2 pExtrude(vec3 p) {
         (Param("s", SHAPE2, "the 2D shape, in the XY plane"), Param("half_height", NUMBER, "half the depth along Z", constraint=NONNEG)),
         "The 2D shape extruded along Z from -half_height to half_height.",
         "extrude(rect((0.2, 0.05)), 0.1)",
+        rules=Rules(
+            Rule("keep", "the 2D distance and |z| - h are orthogonal: their capped combination is the exact distance to the product shape"),
+            Rule("keep", "the capped combination is 1-Lipschitz in (d, |z| - h)"),
+            Rule("extrude", "the profile's box in XY, half_height along Z", ("half_height",)),
+        ),
         point=Mapping(
             GlslFunction("pExtrude", """// Extrusion along Z: the 2D operand is read at p.xy. Exact where the operand is (the finite extrusion adds dExtrude).
 vec2 pExtrude(vec3 p) {
@@ -874,6 +1009,11 @@ float dExtrude(float d, vec3 p, float h) {
         (Param("s", SHAPE3, "the shape"), Param("k", NUMBER, "turn rate in radians per unit of height")),
         "The shape twisted about Y: the cross-section at height y turned by k*y from +X towards +Z.",
         "twist(box(0.2), 10)",
+        rules=Rules(
+            Rule("twist", "the untwisting map is not an isometry: distances can be overestimated"),
+            Rule("twist", "the untwisting map's Jacobian is a shear of size k*R (R: the surface's largest distance from the Y axis); its largest singular value is (kR + sqrt(4 + (kR)^2))/2"),
+            Rule("twist", "turning about Y keeps the distance from the axis: radius R, the operand's heights"),
+        ),
         point=Mapping(
             GlslFunction("pTwist", """// Twist about Y: the section at height y is turned by k*y from +X towards +Z.
 // Not an isometry: distances can be overestimated (see the analysis).
@@ -917,6 +1057,11 @@ def _deforms() -> list[Entry]:
              Param("map", MAP2 if dim == 2 else MAP3, "a vector expression in the point's coordinates " + ("x, y" if dim == 2 else "x, y, z"))),
             "The shape read at an arbitrary warp of the point, given as an expression in its coordinates.",
             "deform(circle(0.1), (x * cos(y * pi), y * sin(y * pi)))" if dim == 2 else "deform(sphere(0.2), (x, y + 0.1 * sin(10 * x), z))",
+            rules=Rules(
+                Rule("deform", "an arbitrary map: a bound where its Jacobian's norm is <= 1, an overestimate elsewhere"),
+                Rule("deform", "L_s * sup ||J_g||: symbolic derivatives of the map bounded by interval arithmetic cell by cell over the region where the surface can be (spectral norm of |J|)"),
+                Rule("deform", "the cells (branch and bound) whose image under the map meets the operand's box"),
+            ),
             custom_point=_deform_point(dim),
         )
         for dim in (2, 3)

@@ -17,7 +17,7 @@ import sys
 import tempfile
 from typing import Optional, Sequence
 
-from . import __version__, gl
+from . import __version__, analysis, gl
 from .compiler import DEFAULT_TARGET, TARGETS, analyse, compile_source
 from .diagnostics import CompileError, Diagnostic
 from .quality import PRESETS
@@ -286,12 +286,14 @@ def _command_check(args) -> int:
     try:
         source = read_source(args.scene)
         scene = analyse(source)
-        diagnostics = list(scene.diagnostics)
+        scene_analysis = analysis.analyse(scene)
+        diagnostics = list(scene.diagnostics) + list(scene_analysis.diagnostics)
         status = 0
     except CompileError as error:
         source = _source_of(error, source)
         diagnostics = error.diagnostics
         scene = None
+        scene_analysis = None
         status = 1
     if args.json:
         report = {
@@ -300,6 +302,9 @@ def _command_check(args) -> int:
             "dimension": scene.dim if scene else None,
             "diagnostics": [d.as_json() for d in in_order(diagnostics)],
         }
+        # The exactness/Lipschitz analysis: exactness, lipschitz, step_factor, bbox, nodes.
+        report.update(scene_analysis.to_json() if scene_analysis else
+                      {"exactness": None, "lipschitz": None, "step_factor": None, "bbox": None, "nodes": []})
         print(json.dumps(report, indent=2))
     else:
         print_diagnostics(diagnostics, source)

@@ -9,10 +9,11 @@ from __future__ import annotations
 
 import sys
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Callable, Iterator, Optional
 
 from . import __version__
+from . import analysis as _analysis
 from .check import check
 from .diagnostics import CompileError, Diagnostic
 from .emit_sdf import emit_scene_functions
@@ -30,6 +31,8 @@ class CompileResult:
     diagnostics: tuple[Diagnostic, ...]
     scene: Scene
     source_map: SourceMap
+    # The exactness/Lipschitz analysis of the scene (sdflang.analysis.SceneAnalysis).
+    analysis: Optional[_analysis.SceneAnalysis] = field(default=None, compare=False)
 
 
 # The checker admits scenes a few hundred levels deep (check.MAX_NESTING and
@@ -65,15 +68,21 @@ def _first_span(source: SourceFile):
     return Span(1, 1, 1, 2)
 
 
-def generate_sdf(scene: Scene) -> str:
-    """The ``sdf`` target: ``sceneSDF`` and the helpers it needs, nothing else."""
-    helpers, functions = emit_scene_functions(scene)
+def generate_sdf(scene: Scene, analysis: Optional[_analysis.SceneAnalysis] = None, policy="auto") -> str:
+    """The ``sdf`` target: ``sceneSDF`` and the helpers it needs, nothing else.
+
+    With the step-factor policy ``auto`` (the default) ``sceneSDF`` carries the
+    analysis's local corrections: it is a bound wherever the analysis finds one. With
+    ``global`` or a number it is the field as written. The banner says which.
+    """
+    analysis = analysis or _analysis.analyse(scene)
+    helpers, functions = emit_scene_functions(scene, corrections=analysis.corrections(policy))
     return render(
         "sdf.glsl.j2",
         version=__version__,
         filename=comment_safe(scene.source.filename),
         dim=scene.dim,
-        exactness="",
+        exactness=analysis.banner(policy),
         uses_time=scene.uses_time,
         helpers=helpers.sources(),
         functions=[f.text() for f in functions],
@@ -104,12 +113,25 @@ def compile_scene(scene: Scene, target: str = DEFAULT_TARGET, view: Optional[str
     if view is not None and target != "shadertoy":
         raise ValueError("debug views are part of the shadertoy target")
     with deep_recursion():
-        output = TARGETS[target](scene) if view is None else TARGETS[target](scene, view=view)
+        result = _analysis.analyse(scene)
+        generator = TARGETS[target]
+        options = {} if view is None else {"view": view}
+        if _takes_analysis(generator):
+            options["analysis"] = result
+        output = generator(scene, **options)
     if isinstance(output, Generated):
         glsl, regions = output.glsl, output.line_spans
     else:
         glsl, regions = output, {}
-    return CompileResult(glsl, scene.diagnostics, scene, SourceMap.from_glsl(glsl, regions=regions))
+    diagnostics = tuple(scene.diagnostics) + tuple(result.diagnostics)
+    return CompileResult(glsl, diagnostics, scene, SourceMap.from_glsl(glsl, regions=regions), result)
+
+
+def _takes_analysis(generator: Callable) -> bool:
+    """Whether a target's generator takes the analysis (keyword ``analysis``)."""
+    import inspect
+
+    return "analysis" in inspect.signature(generator).parameters
 
 
 def compile(text: str, target: str = DEFAULT_TARGET, filename: str = "<input>", view: Optional[str] = None,

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 from typing import Optional
 
 from .catalogue import GlslFunction, Mapping, expression_helpers
-from .expr import Vec, glsl_float, to_glsl, vec_glsl
+from .expr import Const, Vec, glsl_float, to_glsl, vec_glsl
 from .scene import Material, Scene, SceneNode, ShapeNode
 from .source import Span
 
@@ -65,8 +65,9 @@ class SdfEmitter:
     """Writes ``float NAME(vecN p)`` for a scene: its distance, or its material id.
 
     ``corrections`` maps ``id(node)`` to a factor by which that node's distance is
-    multiplied (the analysis's local Lipschitz correction, 1/L); nodes absent from
-    it are emitted as they are.
+    multiplied (the analysis's local Lipschitz correction, 1/L): a float or an
+    expression (:mod:`sdflang.expr`, possibly on ``time``); nodes absent from it are
+    emitted as they are.
     """
 
     def __init__(self, scene: Scene, helpers: Optional[HelperSet] = None, corrections: Optional[dict] = None):
@@ -90,8 +91,9 @@ class SdfEmitter:
         self._counter += 1
         return f"{prefix}{self._counter}"
 
-    def _emit(self, text: str, node: SceneNode) -> None:
+    def _emit(self, text: str, node: SceneNode, note: str = "") -> None:
         label = node.entry.name if isinstance(node, ShapeNode) else "@ id"
+        label = f"{label} {note}" if note else label
         self._lines.append(_Line("    " + text, node.span, label))
 
     def _args(self, node: ShapeNode, mapping: Mapping) -> list[str]:
@@ -126,9 +128,19 @@ class SdfEmitter:
         else:
             distance, material = self._operator(node, point, with_ids)
         factor = self.corrections.get(id(node))
+        if hasattr(factor, "glsl_call"):
+            # A correction with a guard box (sdflang.analysis.GuardedCorrection).
+            self.helpers.add(factor.helper(node.dim), node.span)
+            corrected = self._fresh("d")
+            self._emit(f"float {corrected} = {factor.glsl_call(distance, point)};", node,
+                       "(Lipschitz correction: 1/L within a guard box)")
+            return corrected, material
+        if isinstance(factor, Const):
+            factor = factor.value
         if factor is not None and factor != 1.0:
             corrected = self._fresh("d")
-            self._emit(f"float {corrected} = {distance} * {glsl_float(factor)};  // Lipschitz correction", node)
+            text = glsl_float(factor) if isinstance(factor, float) else f"({to_glsl(factor)})"
+            self._emit(f"float {corrected} = {distance} * {text};", node, "(Lipschitz correction: 1/L)")
             distance = corrected
         return distance, material
 

@@ -69,16 +69,22 @@ class StepPlan:
 
 
 def step_plan(scene: Scene) -> StepPlan:
-    """The marcher's step for ``marcher(step_factor: ...)``.
+    """The marcher's step for ``marcher(step_factor: ...)``, from the Lipschitz analysis.
 
-    A number is used as it is. ``auto`` (local corrections) and ``global`` (one
-    factor 1/L for the whole scene) come from the Lipschitz analysis; until that
-    exists they step with factor 1 and no correction.
+    ``auto``: local corrections (overestimating parts divided by their L), factor 1;
+    ``global``: no corrections, one factor 1/L for the whole scene; a number: no
+    corrections, that factor (the analysis warns when it is larger than 1/L).
     """
+    from .analysis import analyse
+
+    result = analyse(scene)
     setting = scene.settings.marcher.step_factor
-    if isinstance(setting, float):
-        return StepPlan(setting)
-    return StepPlan()
+    step = result.step_factor(setting)
+    if step.value is None:
+        # No constant global factor (L unbounded or time-dependent): the local corrections
+        # are the sound choice that exists.
+        return StepPlan(1.0, result.corrections("auto"))
+    return StepPlan(step.value, result.corrections(setting))
 
 
 # --- GLSL literals ------------------------------------------------------------------------

@@ -26,10 +26,21 @@ def _argument_values(node: ShapeNode, names, time: float) -> dict:
     return values
 
 
-def _evaluate(node: SceneNode, points: np.ndarray, time: float, with_ids: bool):
+def _evaluate(node: SceneNode, points: np.ndarray, time: float, with_ids: bool, corrections=None):
     """(distance, material id or None) at ``points`` of shape (N, dim)."""
+    distance, ids = _evaluate_node(node, points, time, with_ids, corrections or {})
+    factor = (corrections or {}).get(id(node))
+    if hasattr(factor, "apply"):
+        # A correction with a guard box (sdflang.analysis.GuardedCorrection).
+        distance = factor.apply(distance, points, time)
+    elif factor is not None:
+        distance = distance * (float(evaluate(factor, time)) if not isinstance(factor, (int, float)) else factor)
+    return distance, ids
+
+
+def _evaluate_node(node: SceneNode, points: np.ndarray, time: float, with_ids: bool, corrections: dict):
     if isinstance(node, Material):
-        distance, _ = _evaluate(node.shape, points, time, False)
+        distance, _ = _evaluate(node.shape, points, time, False, corrections)
         return distance, (np.full(distance.shape, float(node.material_id)) if with_ids else None)
     entry = node.entry
     if entry.primitive is not None:
@@ -39,9 +50,9 @@ def _evaluate(node: SceneNode, points: np.ndarray, time: float, with_ids: bool):
     if entry.combine is not None:
         mapping = entry.combine
         values = _argument_values(node, mapping.args, time)
-        distance, ids = _evaluate(node.children[0], points, time, with_ids)
+        distance, ids = _evaluate(node.children[0], points, time, with_ids, corrections)
         for child in node.children[1:]:
-            other, other_ids = _evaluate(child, points, time, with_ids)
+            other, other_ids = _evaluate(child, points, time, with_ids, corrections)
             if with_ids:
                 ids = np.where(entry.pick_first[1](distance, other), ids, other_ids)
             distance = mapping.reference(distance, other, **values)
@@ -51,19 +62,23 @@ def _evaluate(node: SceneNode, points: np.ndarray, time: float, with_ids: bool):
         inner = entry.custom_point(dict(node.prepared), "").reference(points, time=time)
     elif entry.point is not None:
         inner = entry.point.reference(points, **_argument_values(node, entry.point.args, time))
-    distance, ids = _evaluate(node.children[0], np.asarray(inner, dtype=np.float64), time, with_ids)
+    distance, ids = _evaluate(node.children[0], np.asarray(inner, dtype=np.float64), time, with_ids, corrections)
     if entry.distance is not None:
         distance = entry.distance.reference(distance, points, **_argument_values(node, entry.distance.args, time))
     return distance, ids
 
 
-def distance(scene: Scene | SceneNode, points, time: float = 0.0) -> np.ndarray:
-    """The float64 signed distance of the scene at ``points`` (an (N, dim) array)."""
+def distance(scene: Scene | SceneNode, points, time: float = 0.0, corrections: dict | None = None) -> np.ndarray:
+    """The float64 signed distance of the scene at ``points`` (an (N, dim) array).
+
+    ``corrections`` (``id(node)`` -> factor, as for the GLSL generator) multiplies those
+    nodes' distances: the analysis's local correction (:mod:`sdflang.analysis`).
+    """
     root = scene.root if isinstance(scene, Scene) else scene
     points = np.atleast_2d(np.asarray(points, dtype=np.float64))
     if points.shape[-1] != root.dim:
         raise ValueError(f"points have {points.shape[-1]} coordinates, the scene is {root.dim}D")
-    return _evaluate(root, points, time, False)[0]
+    return _evaluate(root, points, time, False, corrections)[0]
 
 
 def distance_and_id(scene: Scene | SceneNode, points, time: float = 0.0) -> tuple[np.ndarray, np.ndarray]:

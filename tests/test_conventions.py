@@ -25,6 +25,7 @@ import pytest
 
 import sdflang
 from sdflang import gl, reference
+from sdflang.compiler import generate_sdf
 
 TOLERANCE = 1e-5  # float32 GL results; the reference meets it with room to spare
 
@@ -34,7 +35,9 @@ def both(text: str, points, time: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
     result = sdflang.compile(text, target="sdf")
     points = np.asarray(points, dtype=np.float64)
     swizzle = "xy" if result.scene.dim == 2 else "xyz"
-    on_gl = gl.evaluate_points(result.glsl, f"sceneSDF(q.{swizzle})", points, time=time)
+    # The field as written (no Lipschitz correction: that scales values, not positions).
+    raw = generate_sdf(result.scene, result.analysis, policy="global")
+    on_gl = gl.evaluate_points(raw, f"sceneSDF(q.{swizzle})", points, time=time)
     return reference.distance(result.scene, points, time), on_gl.astype(np.float64)
 
 

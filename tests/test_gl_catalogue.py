@@ -187,7 +187,8 @@ def test_entry_on_gl_matches_reference(entry, text, half_width):
     scene = result.scene
     assert any(used is entry for used in _entries_used(scene))
     points = sample_points(scene, half_width)
-    expected = reference.distance(scene, points, TIME)
+    # sceneSDF carries the analysis's local Lipschitz corrections; the reference applies the same.
+    expected = reference.distance(scene, points, TIME, corrections=result.analysis.corrections())
     on_gl = gl_values(result.glsl, scene.dim, points)
     assert np.all(np.isfinite(on_gl))
     error = np.max(np.abs(on_gl - expected))

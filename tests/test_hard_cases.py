@@ -64,7 +64,8 @@ def test_header_states_what_must_hold(case):
     assert len(case.points) >= 3
     result = compiled(case)
     assert case.points.shape[1] == result.scene.dim
-    assert not result.diagnostics, f"{case.name}: {result.diagnostics}"
+    # The checker's diagnostics (the analysis's warnings about overestimates are expected).
+    assert not result.scene.diagnostics, f"{case.name}: {result.scene.diagnostics}"
 
 
 def test_scene_sdf_is_finite_and_matches_reference(case):
@@ -74,7 +75,8 @@ def test_scene_sdf_is_finite_and_matches_reference(case):
         on_gl = evaluate_on_gl(result, points, time)
         bad = ~np.isfinite(on_gl)
         assert not bad.any(), f"{case.name} at time {time}: non-finite sceneSDF at {points[bad][:5].tolist()}"
-        expected = reference.distance(result.scene, points, time=float32_time(time))
+        expected = reference.distance(result.scene, points, time=float32_time(time),
+                                      corrections=result.analysis.corrections())
         assert np.all(np.isfinite(expected)), f"{case.name} at time {time}: the reference is not finite"
         error = np.abs(on_gl - expected)
         allowed = case.tolerance + case.relative * np.abs(expected)

@@ -128,7 +128,9 @@ def _check_scene(text: str, seed: int, time: float) -> None:
     swizzle = "xy" if dim == 2 else "xyz"
     on_gl = gl.evaluate_points(result.glsl, f"sceneSDF(q.{swizzle})", points, time=time).astype(np.float64)
     assert np.all(np.isfinite(on_gl)), f"non-finite sceneSDF for {text}"
-    expected = reference.distance(result.scene, points, time=float(np.float32(time)))
+    # sceneSDF carries the analysis's local Lipschitz corrections; the reference applies the same.
+    expected = reference.distance(result.scene, points, time=float(np.float32(time)),
+                                  corrections=result.analysis.corrections())
     error = np.abs(on_gl - expected)
     # float32 against float64 through a few levels of composition: a relative error of a few
     # 1e-6 of the values involved, which stay within ~10 of the unit box for these parameters.

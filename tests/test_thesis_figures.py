@@ -21,6 +21,7 @@ import pytest
 
 import sdflang
 from sdflang import gl
+from sdflang.compiler import generate_sdf
 
 THESIS = Path(__file__).parent.parent / "examples" / "thesis"
 SIZE = (96, 72)
@@ -214,9 +215,13 @@ def test_fig05_15_deformation_is_not_a_distance():
     probes = np.array([[0.0, 0.45], [0.0, -0.45], [0.4, 0.0]])
     true = np.hypot(probes[:, None, 0] - curve[None, :, 0], probes[:, None, 1] - curve[None, :, 1]).min(axis=1)
     result = sdflang.compile((THESIS / "fig05_15_deformation.sdf").read_text(), target="sdf")
-    values = gl.evaluate_points(result.glsl, "sceneSDF(q.xy)", probes)
+    raw = generate_sdf(result.scene, result.analysis, policy="global")  # without the local correction
+    values = gl.evaluate_points(raw, "sceneSDF(q.xy)", probes)
     # above and below the shape the field overestimates the distance: not exact
     assert values[0] > true[0] + 0.03 and values[1] > true[1] + 0.03
+    # the analysis's local correction makes it a bound
+    corrected = gl.evaluate_points(result.glsl, "sceneSDF(q.xy)", probes)
+    assert np.all(np.abs(corrected) <= true + 0.002)
     # inside is where |g(p)| < 0.1, a region taller than it is wide
     inside = field < 0
     assert inside.any()

@@ -54,10 +54,15 @@ def field(node, points: np.ndarray, time: float = 0.0, corrections=None) -> np.n
     return reference.distance(node, points, time, corrections=corrections)
 
 
-def surface(node, lo: np.ndarray, hi: np.ndarray, cells: int, time: float = 0.0) -> Truth:
-    """The zero set of the node's field inside [lo, hi], by grid sign changes and bisection."""
+def surface(node, lo: np.ndarray, hi: np.ndarray, cells: int, time: float = 0.0, finest=None) -> Truth:
+    """The zero set of the node's field inside [lo, hi], by grid sign changes and bisection.
+
+    ``finest``: per axis, the largest cell size (a third of the shape's thinnest extent).
+    """
     dim = len(lo)
     counts = np.maximum((cells * (hi - lo) / (hi - lo).max()).astype(int), 8)
+    if finest is not None:
+        counts = np.maximum(counts, np.minimum(np.ceil((hi - lo) / finest), 400).astype(int))
     axes = [np.linspace(lo[k], hi[k], counts[k] + 1) for k in range(dim)]
     grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1)
     values = field(node, grid.reshape(-1, dim), time).reshape(grid.shape[:-1])

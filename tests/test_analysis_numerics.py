@@ -42,7 +42,8 @@ def truth_for(info, cells: int, window=None) -> Truth:
         cloud = analytic_segment(a, b, 200000)
         cloud = cloud[np.all((cloud >= lo) & (cloud <= hi), axis=1)]
         return Truth(cloud, cKDTree(cloud), lo, hi, float(np.linalg.norm(b - a)) / 200000 * 2)
-    return surface(node, lo, hi, cells)
+    extent = np.array([b - a if math.isfinite(b - a) else np.inf for a, b in zip(info.bbox.lo, info.bbox.hi)])
+    return surface(node, lo, hi, cells, finest=np.maximum(extent / 3, 1e-3))
 
 
 def run_checks(text: str, label: str, cells=None, count: int = 3000, window=None, all_nodes: bool = False,

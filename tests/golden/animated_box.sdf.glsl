@@ -2,6 +2,7 @@
 //
 // Embedding API (--target sdf): float sceneSDF(vec3 p) is the scene's signed
 // distance at p: negative inside, positive outside.
+// Analysis: sceneSDF is the exact signed distance.
 // The scene is animated: sceneSDF reads `float iTime` (seconds), which the host declares.
 //
 // Helper names: sd* distance to a primitive, p* domain operators (the point at which

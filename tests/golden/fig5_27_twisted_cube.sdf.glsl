@@ -2,6 +2,8 @@
 //
 // Embedding API (--target sdf): float sceneSDF(vec3 p) is the scene's signed
 // distance at p: negative inside, positive outside.
+// Analysis: sceneSDF is corrected to a bound: the parts that overestimate (L up to 3.73)
+// are divided by their Lipschitz bound L (the lines marked 'Lipschitz correction').
 //
 // Helper names: sd* distance to a primitive, p* domain operators (the point at which
 // the operand is read), d* distance operators, op* combinators; a 2/3 suffix gives the
@@ -32,5 +34,6 @@ float sceneSDF(vec3 p) {
     vec3 p1 = pTwist(p, 10.0);                      // 2:1 twist
     vec3 p2 = pRotYZ(p1, 0.7853982);                // 2:7 rotYZ
     float d3 = sdBox(p2, vec3(0.2));                // 2:13 box
-    return d3;
+    float d4 = d3 * 0.2679492;                      // 2:1 twist (Lipschitz correction: 1/L)
+    return d4;
 }

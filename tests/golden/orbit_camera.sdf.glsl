@@ -2,6 +2,8 @@
 //
 // Embedding API (--target sdf): float sceneSDF(vec3 p) is the scene's signed
 // distance at p: negative inside, positive outside.
+// Analysis: sceneSDF is corrected to a bound: the parts that overestimate (L up to 1.71)
+// are divided by their Lipschitz bound L (the lines marked 'Lipschitz correction').
 //
 // Helper names: sd* distance to a primitive, p* domain operators (the point at which
 // the operand is read), d* distance operators, op* combinators; a 2/3 suffix gives the
@@ -25,5 +27,6 @@ float sdBox(vec3 p, vec3 b) {
 float sceneSDF(vec3 p) {
     vec3 p1 = pTwist(p, 4.0);                       // 6:1 twist
     float d2 = sdBox(p1, vec3(0.2));                // 6:7 box
-    return d2;
+    float d3 = d2 * 0.5832271;                      // 6:1 twist (Lipschitz correction: 1/L)
+    return d3;
 }

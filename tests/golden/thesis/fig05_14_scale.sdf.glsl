@@ -2,6 +2,7 @@
 //
 // Embedding API (--target sdf): float sceneSDF(vec2 p) is the scene's signed
 // distance at p: negative inside, positive outside.
+// Analysis: sceneSDF is a bound of the distance (never larger): safe at full step.
 //
 // Helper names: sd* distance to a primitive, p* domain operators (the point at which
 // the operand is read), d* distance operators, op* combinators; a 2/3 suffix gives the

@@ -2,6 +2,8 @@
 //
 // Embedding API (--target sdf): float sceneSDF(vec2 p) is the scene's signed
 // distance at p: negative inside, positive outside.
+// Analysis: sceneSDF is corrected to a bound: the parts that overestimate (L up to 12.6)
+// are divided by their Lipschitz bound L (the lines marked 'Lipschitz correction').
 //
 // Helper names: sd* distance to a primitive, p* domain operators (the point at which
 // the operand is read), d* distance operators, op* combinators; a 2/3 suffix gives the
@@ -21,5 +23,6 @@ float sdCircle(vec2 p, float r) {
 float sceneSDF(vec2 p) {
     vec2 p1 = pDeform1(p);                          // 5:1 deform
     float d2 = sdCircle(p1, 0.1);                   // 5:8 circle
-    return d2;
+    float d3 = d2 * 0.07957485;                     // 5:1 deform (Lipschitz correction: 1/L)
+    return d3;
 }

@@ -1258,3 +1258,148 @@ def _path_to(root: SceneNode, target: SceneNode) -> list[SceneNode]:
         for child in children:
             stack.append((child, path + [child]))
     return []
+
+
+# --- documentation: docs/analysis.md (written by `python -m sdflang.docs`) -----------------------
+
+_DOC_INTRO = """# The exactness and Lipschitz analysis
+
+sdflang knows how good its distance field is. For every node of a scene, `sdflang.analysis`
+computes, from rules stated next to each entry in `sdflang/catalogue.py` (the table below):
+
+- its **class**, inside and outside the shape: `exact` (the true signed Euclidean distance),
+  `bound` (never larger than the true distance, right sign: safe to march at full step) or
+  `overestimate` (can be larger: a full step can jump through the surface);
+- **L**, an upper bound of its Lipschitz constant in the form a marcher needs:
+  |f(p) - f(q)| <= L |p - q| for every point p and every q on the node's surface, so
+  |f(p)| <= L d(p, surface) and f / L is a bound. L is 1 for exact and bound fields;
+- a **bounding box**, by interval arithmetic over the parameters (infinite where the shape
+  is: planes, lines, cylinders, `repeat`, `invert`).
+
+`sdflang check SCENE` prints a warning at each operator that degrades the field, e.g.
+
+    scene.sdf:2:1: warning: twist(k=10) can overestimate distances by up to 3.73x (Lipschitz bound over its radius 0.35); its distances are scaled by 0.27
+
+and `sdflang check SCENE --json` reports `exactness`, `lipschitz`, `step_factor`,
+`global_step_factor`, `sdf` (what the generated `sceneSDF` is: exact, bound, corrected), `bbox`,
+`diagnostics` and `nodes` (op, line, column, exactness inside/outside, lipschitz, bbox, correction).
+
+## Local correction and step policies
+
+Where a subtree overestimates, the generated `sceneSDF` divides its distance by its own L
+before it is combined with the rest (lines tagged `Lipschitz correction` in the GLSL), so the
+exact parts of a scene keep full steps. A factor is placed only where it cannot change the
+shape: below `inflate`, `onion` and the smooth combinators (which read distance values, not
+only their sign) the correction waits for the first node above them where it can be applied.
+The marcher setting `step_factor` chooses:
+
+- `auto` (default): the local correction; every step is the full corrected distance;
+- `global`: no local correction; every step is multiplied by 1/L of the whole scene (the
+  thesis's factor k of chapter 6, computed instead of chosen by eye);
+- a number: no local correction, that factor; a number larger than 1/L is accepted with a
+  warning that artefacts are expected.
+
+`analysis.analyse(scene)` returns a `SceneAnalysis`; the shader calls
+`step_factor(policy)` and `corrections(policy)` (see the module's docstring).
+
+## The rules that need a derivation
+
+**Union, intersection, subtraction, inversion.** The union of exact shapes is exact outside
+(the nearest operand is the nearest surface) and a bound inside (min ignores the overlap);
+the intersection is the other way round; `invert` swaps inside and outside; `subtract(a, b)`
+is `intersect(a, invert(b))`. L is the largest of the operands' (min and max of L-Lipschitz
+functions are L-Lipschitz).
+
+**Smooth combinators.** The polynomial smooth min has partial derivatives >= 0 that sum to 1,
+so L is the operands' largest; the fillet moves the surface, so the class is a bound. The
+blend lowers min by at most k/4 per operand: the bounding box grows by (n-1) k/4.
+
+**Inflate and onion** keep exactness on the side the surface moves away from (f - r with r > 0:
+outside; onion: outside the shell) and give bounds on the other side.
+
+**Revolve** maps p to (|p.xz| - offset, y): 1-Lipschitz, so L is kept. It is exact only if the
+profile's surface lies at u >= -offset: profile points past the axis do not exist in 3D (the
+revolved shape only reads r = |p.xz| >= 0), so a nearest profile point there is nearer than
+any real surface point: a bound, not the distance.
+
+**Repeat** folds space into the cell around the origin. If the operand lies inside its cell and
+is mirror-symmetric in every repeated axis (tracked structurally: spheres, boxes, tori,
+centred segments, rotations by multiples of pi/2, ...), the folded copy is always the nearest
+(for p and q in the cell, |p_i| and |q_i| <= c/2 give c - |p_i| - |q_i| >= ||p_i| - |q_i||):
+the operand's class and L are kept. An asymmetric operand with extent e from the cell centre
+(e < c/2) can have a neighbouring copy nearer than its own: per axis the ratio is at most
+(c/2 + e) / (c/2 - e), which is L. An operand that leaves its cell is cut at the cell faces and
+its distance jumps there: no step factor makes it safe (a warning says so).
+
+**Twist.** `twist(s, k)` reads s at T(p), the point turned back by -k y about Y. T keeps y
+and the distance r from the axis. For p anywhere and q on the twisted surface (within radius R
+of the axis, R the radial extent of s's surface box — the twisted shape's own radius), turn both
+by the same angle -k y_p (an isometry): then T(p) - T(q) differs from p - q only in q's
+horizontal part, turned by k (y_p - y_q), which moves it by at most k R |Δy|. With h the
+horizontal distance, |T(p) - T(q)|² <= Δy² + (h + kR |Δy|)²: the shear [[1, 0], [kR, 1]] applied
+to (|Δy|, h). Its largest singular value is
+
+    L = (kR + sqrt(4 + (kR)^2)) / 2,
+
+so |f(p) - f(q)| <= L_s L |p - q|. The often-quoted sqrt(1 + (kR)²) is the norm of the shear's
+first column only, smaller than L (1.41 against 1.62 at kR = 1, 3.60 against 3.73 at kR = 3.46): unsafe. Only q needs to be
+within radius R, which is why the bound holds for points p far from the axis too; when an
+operator above reads the twist at other points (inflate, smooth blends), R covers those.
+
+**Deform.** `deform(s, g)` reads s at g(p): L <= L_s sup ||J_g||. The Jacobian is built by
+forward differentiation of the map's expression (the chain rule node by node, in
+`sdflang/interval.py`) and bounded by interval arithmetic, cell by cell, with ||J||_2 <=
+||M||_2 for M_ij = max |J_ij| over the cell (never larger than the Frobenius norm). Over all of
+space first (infinite intervals: e.g. `(x, y + 0.1 sin(10 x), z)` has sup ||J|| = 1.618
+everywhere); where that is unbounded, over the region where the surface can be: a branch and
+bound keeps the cells of [-4, 4]^n whose image meets the operand's box, and cells reaching to
+infinity show whether the surface is contained. Contained: the Jacobian is bounded over the
+surface's box grown by a margin, every segment from a point of that grown box to the surface
+stays inside it, and outside it the correction uses the distance to the surface's box (a
+guard box, `dGuard` in the GLSL): a bound everywhere. Not contained (the thesis's figure 5.15
+has a blob near (0, n) for every integer n): the bound is computed over |coordinates| <= 4
+and a warning says it is not guaranteed beyond.
+
+**Time.** Parameters that depend on `time` are bounded over all time by interval arithmetic
+(sin and cos of time lie in [-1, 1]). Where a bound is infinite over time (`twist(s, time)`),
+the correction is an expression on `iTime`: L is computed at run time from the current k.
+
+## Tightness
+
+The tests (`tests/test_analysis_numerics.py`) compare every entry, every example and random
+compositions with surfaces found by brute force (grid sign changes bisected), and report the
+sampled maximum of |f(p)| / d(p) and |f(p) - f(q)| / |p - q| over L. Measured:
+
+| field | L | sampled max / L |
+| --- | --- | --- |
+| twist of figure 5.27 (k = 10, R = 0.346) | 3.732 | 0.74 |
+| `twist(box((0.3, 0.2, 0.05)), k)`, k = 2, 5, 20 | 1.349, 2.017, 6.243 | 0.98, 0.91, 0.96 |
+| deform of figure 5.15, over its region \\|y\\| <= 4 | 12.57 | 1.00 |
+| `deform(sphere(0.2), (x, y + 0.1 sin(10 x), z))` | 1.618 | 0.92 |
+| `deform(box(0.2), (x (1 + 0.5 y), y, z))` (guard box) | 1.230 | 0.92 |
+| `deform(torus(0.25, 0.06), (x, 2 y, z))` | 2.000 | 1.00 |
+
+## The rules of every entry
+"""
+
+
+def analysis_markdown(generated_note: str = "") -> str:
+    """docs/analysis.md: the analysis explained, and the rules table generated from the catalogue."""
+    from .catalogue import ENTRIES
+
+    lines = [_DOC_INTRO.rstrip("\n"), ""]
+    if generated_note:
+        lines[0] = lines[0].replace("\n\nsdflang knows", f"\n\n<!-- {generated_note} -->\n\nsdflang knows", 1)
+    lines += ["Each rule is a kind from the vocabulary `sdflang.analysis` implements, with its reason.",
+              "\"keeps shape\": whether a factor on an operand's distance leaves this node's shape unchanged",
+              "(where a local correction may be placed).", ""]
+    header = ["entry", "exactness", "Lipschitz bound", "bounding box", "keeps shape"]
+    lines += ["| " + " | ".join(header) + " |", "|" + "|".join(" --- " for _ in header) + "|"]
+    for entry in ENTRIES:
+        rules = entry.rules
+        cells = [f"`{entry.signature}` ({entry.dim}D)"]
+        for rule in (rules.exactness, rules.lipschitz, rules.bbox):
+            cells.append(f"**{rule.kind}**: {rule.reason}".replace("|", "\\|"))
+        cells.append("yes" if rules.keeps_shape else "no")
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"

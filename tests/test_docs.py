@@ -66,7 +66,8 @@ def test_every_catalogue_example_compiles_to_its_own_variant(entry):
     result = sdflang.compile(entry.example, target="sdf")
     assert result.scene.dim == entry.dim
     assert result.scene.root.entry is entry
-    assert not result.diagnostics
+    # the checker's diagnostics (the analysis warns about twist and deform by design)
+    assert not result.scene.diagnostics
 
 
 def test_entry_sections_show_parameter_ranges():
@@ -84,7 +85,7 @@ def test_a_new_column_appears_in_the_table_and_in_each_section():
         text = docs.catalogue_markdown()
     finally:
         docs.COLUMNS.pop()
-    assert "| signature | dimension | kind | GLSL helpers | doc | arity |" in text
+    assert "| signature | dimension | kind | GLSL helpers | doc | exactness | Lipschitz | arity |" in text
     assert text.count("- arity: ") == len(cat.ENTRIES)
 
 

@@ -109,8 +109,12 @@ def test_lipschitz_view_is_at_most_one_on_an_exact_field_and_above_on_the_twist(
     sphere = raw(SPHERE, "lipschitz")
     assert sphere[..., 0].max() < 1.0 + 1e-2
     # the twisted cube's Jacobian has a shear of k*r: its largest singular value is above 1
-    twisted = raw(TWISTED, "lipschitz", size=(64, 48))
+    # (the field as written: marcher(step_factor: global) leaves out the local correction)
+    twisted = raw("marcher(step_factor: global)\n" + TWISTED, "lipschitz", size=(64, 48))
     assert twisted[..., 0].max() > 1.5
+    # with the analysis's local correction (the default) it is a bound: gradient at most 1
+    corrected = raw(TWISTED, "lipschitz", size=(64, 48))
+    assert corrected[..., 0].max() < 1.0 + 1e-2
 
 
 def test_view_shaders_pass_glslang_for_every_view():

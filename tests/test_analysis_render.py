@@ -1,0 +1,65 @@
+"""End to end: what the local correction buys on the twisted cube of figure 5.27.
+
+Three renders through ``sdflang render --view steps --raw`` (the real shader, real GL):
+
+* full steps, ``marcher(step_factor: 1)``: the field as written, which overestimates by up
+  to 3.73x: some rays jump through the cube (holes);
+* the default, ``step_factor: auto``: the analysis's local correction;
+* the reference, ``step_factor: global`` with a generous step limit: every step scaled by
+  1/L, which the analysis proves safe, and no pixel stops at the step limit.
+
+Full steps miss pixels that the reference hits, inside the cube's silhouette; the
+corrected render misses none. (The corrected field is a bound, so its hit test
+``d < epsilon * t`` accepts points a few epsilon farther out: it may hit silhouette
+pixels next to the reference's, never away from them.)
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+from scipy.ndimage import binary_dilation
+
+ROOT = Path(__file__).parent.parent
+SCENE = "\n".join(line for line in (ROOT / "examples" / "fig5_27_twisted_cube.sdf").read_text().splitlines()
+                  if not line.startswith("//"))
+SIZE = "160x120"
+
+
+def render(tmp_path: Path, step_factor: str, steps: int) -> np.ndarray:
+    scene = tmp_path / f"twisted_{step_factor}.sdf"
+    scene.write_text(f"marcher(step_factor: {step_factor}, steps: {steps})\n{SCENE}\n")
+    raw = tmp_path / f"twisted_{step_factor}.npy"
+    process = subprocess.run([sys.executable, "-m", "sdflang", "render", str(scene), "--view", "steps", "--raw", str(raw),
+                              "--size", SIZE, "-o", str(tmp_path / f"twisted_{step_factor}.png")],
+                             capture_output=True, text=True, cwd=ROOT)
+    assert process.returncode == 0, process.stderr
+    return np.load(raw)
+
+
+def test_twisted_cube_has_holes_at_full_steps_and_none_with_the_correction(tmp_path):
+    reference = render(tmp_path, "global", 4000)
+    assert not (reference[..., 2] > 0.5).any(), "the reference render must converge everywhere"
+    truth = reference[..., 1] > 0.5
+    assert truth.sum() > 2000
+
+    # A second safe render (the field as written, every step times 0.1 < 1/L) agrees pixel
+    # for pixel: the reference's hits are the shape's, not an accident of its settings.
+    slow = render(tmp_path, "0.1", 4000)[..., 1] > 0.5
+    assert np.array_equal(slow, truth)
+
+    full = render(tmp_path, "1", 1000)[..., 1] > 0.5
+    holes = truth & ~full
+    assert holes.sum() >= 3, f"full steps should jump through the cube: {holes.sum()} holes"
+
+    corrected = render(tmp_path, "auto", 1000)
+    assert not (corrected[..., 2] > 0.5).any()
+    hit = corrected[..., 1] > 0.5
+    assert not (truth & ~hit).any(), f"the corrected render misses {(truth & ~hit).sum()} pixels"
+    extra = hit & ~truth
+    assert not (extra & ~binary_dilation(truth, iterations=2)).any(), "extra hits away from the silhouette"
+    print(f"twisted cube {SIZE}: reference hits {truth.sum()}, full-step holes {holes.sum()}, corrected holes 0, "
+          f"corrected extra silhouette hits {extra.sum()}")

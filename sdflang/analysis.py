@@ -56,7 +56,7 @@ local correction; one factor 1/L for every step: the thesis's k, computed), or a
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Callable, Optional, Sequence, Union
 
 import numpy as np
@@ -64,7 +64,7 @@ import numpy as np
 from . import interval as iv
 from .catalogue import Rules
 from .diagnostics import Diagnostic
-from .expr import Const, Expr, Vec, apply, glsl_float, to_glsl, uses_time
+from .expr import Const, Expr, Vec, apply, evaluate, glsl_float, to_glsl
 from .scene import Material, Scene, SceneNode, ShapeNode, walk
 
 EXACT = "exact"
@@ -323,7 +323,7 @@ class GuardedCorrection:
         centre, half = self._centre_half()
         q = np.abs(points - np.asarray(centre)) - np.asarray(half)
         outside = np.sqrt(np.sum(np.maximum(q, 0.0) ** 2, axis=-1))
-        factor = float(np.asarray(iv_evaluate_point(self.factor, time)))
+        factor = float(np.asarray(evaluate(self.factor, time)))
         return np.where(np.max(q, axis=-1) > self.margin, np.sign(distance) * outside, distance * factor)
 
     def helper(self, dim: int):
@@ -349,11 +349,6 @@ float dGuard{dim}(float d, vec{dim} p, float f, vec{dim} c, vec{dim} h, float m)
     def value(self) -> float:
         return _sup(self.factor)
 
-
-def iv_evaluate_point(expr: Expr, time: float):
-    from .expr import evaluate
-
-    return evaluate(expr, time)
 
 
 @dataclass(frozen=True)
@@ -502,6 +497,8 @@ class _Analyser:
         # known to lie inside a box, that box and the margin of the guard.
         self.regions: dict = {}
         self.guards: dict = {}
+        # L of each node with its operands corrected where they could be.
+        self.corrected_l: dict = {}
 
     # --- bounding boxes at a level c >= 0 ------------------------------------------------
     #
@@ -795,15 +792,11 @@ class _Analyser:
                 factor = GuardedCorrection(factor, box.lo, box.hi, margin)
             self.local[id(node)] = factor
             self.corrected_l[id(node)] = ONE
-            self.corrected_at[id(node)] = node
         elif id(node) in self.guards and not scalable:
             # No guard where an operator above reads the values: the bound holds near the surface.
             self.warn(f"deform: an operator above it reads its distances, so its bound holds only within "
                       f"{self.regions[id(node)]}", node)
         return result
-
-    corrected_l: dict
-    corrected_at: dict
 
     def _child_anchor(self, node: ShapeNode, anchor: Optional[Box]) -> Optional[Box]:
         """The anchor box of the operands, in their coordinates."""
@@ -1198,8 +1191,6 @@ def _jacobian_bound(components, box: Box) -> float:
 def analyse(scene: Scene) -> SceneAnalysis:
     """The analysis of every node of the scene, its local corrections and its warnings."""
     analyser = _Analyser(scene)
-    analyser.corrected_l = {}
-    analyser.corrected_at = {}
     analyser.analyse(scene.root, None, True)
     nodes = [analyser.results[id(n)] for n in walk(scene.root)]
     # Warnings at the operators that degrade the field, with where their correction happens.

@@ -28,7 +28,7 @@ from typing import Sequence
 
 import numpy as np
 
-from .expr import Const, Coord, Expr, Op, Time
+from .expr import Const, Coord, Expr, Time
 
 INF = math.inf
 _ULP = 4.0 * np.finfo(np.float64).eps

@@ -111,7 +111,8 @@ def _load(folder: Optional[str]) -> dict[str, dict]:
 
 def _clock(run: dict) -> str:
     return "GL timer queries (GPU time)" if run["clock"] == "gl-timer-query" else \
-        "the wall clock around draw + glFinish (llvmpipe's timer queries do not measure shading)"
+        ("the wall clock around draw + glFinish (bench uses it on CPU renderers, since llvmpipe has been seen to "
+         "answer timer queries with figures that leave out the shading)")
 
 
 def _rows(run: dict) -> list[dict]:
@@ -353,6 +354,11 @@ def command_report(args) -> int:
         if device in runs:
             run = next(iter(runs[device].values()))
             lines.append(f"- **{device}**: `{run['device']}`; times from {_clock(run)}.")
+            default = _default(run)
+            if default:
+                lines.append(f"  Both clocks are kept in the JSON: for the default setting of `{run['scene']}` the "
+                             f"timer query read {default['gpu_timer_ms']['median']:.3f} ms and the wall clock "
+                             f"{default['wall_ms']['median']:.3f} ms per frame (medians).")
         else:
             lines.append(f"- **{device}**: **figures missing** — no {device} run was available when this report "
                          "was generated. Nothing here estimates them.")

@@ -49,6 +49,10 @@ CASES: tuple[Case, ...] = (
     Case("fig5_27_grid", "Figure 5.27: the twisted cube — steps x epsilon",
          "examples/fig5_27_twisted_cube.sdf", ("steps=64,128,256", "epsilon=1e-2,1e-3,1e-4"),
          "A twist by k = 10 is not a distance bound: the field overestimates, rays overshoot."),
+    Case("fig5_27_hit", "Figure 5.27: the hit test (|d| < eps against the thesis's first d < eps)",
+         "examples/fig5_27_twisted_cube.sdf", ("hit=absolute,signed", "step_factor=1,0.5"),
+         "Where the overestimating field puts a step inside the solid, d < eps stops there (figure 6.2); "
+         "|d| < eps walks back out."),
     Case("fig6_3_step_factors", "Figure 6.3: step-factor policies on the twisted cube",
          "examples/fig5_27_twisted_cube.sdf", ("step_factor=auto,global,1,0.75,0.5", "steps=64,128,256"),
          "The thesis scales every step by k = 1, 0.75, 0.5 (figure 6.3); the analysis offers a local "

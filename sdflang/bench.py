@@ -122,6 +122,8 @@ class ShaderBackend:
                   None, 1e-5, (1e-2, 1e-3, 1e-4)),
         Parameter("step_factor", "t += k*d: auto (local Lipschitz corrections), global (one factor) or k",
                   _step_factor, None, 0.25, ("auto", "global", 1.0, 0.75, 0.5)),
+        Parameter("hit", "the hit test: absolute |d| < eps (chapter 6) or signed d < eps (the thesis's first)",
+                  _choice("absolute", "signed"), None, "absolute", ("absolute", "signed")),
         Parameter("shadows", "every light's shadow: as the scene states, off, hard or soft",
                   _choice("scene", "off", "hard", "soft"), "scene", "scene", ("scene", "off", "hard", "soft")),
     )
@@ -140,7 +142,8 @@ class ShaderBackend:
     def default_setting(self, source) -> Setting:
         """What the scene states (the thesis's defaults where it states nothing)."""
         marcher = self.scene(source).settings.marcher
-        stated = {"steps": marcher.steps, "epsilon": marcher.epsilon, "step_factor": marcher.step_factor}
+        stated = {"steps": marcher.steps, "epsilon": marcher.epsilon, "step_factor": marcher.step_factor,
+                  "hit": marcher.hit}
         return Setting(tuple((p.name, stated.get(p.name, p.default)) for p in self.parameters))
 
     def strict_setting(self) -> Setting:
@@ -157,7 +160,7 @@ class ShaderBackend:
         scene = self.scene(source)
         settings = scene.settings
         marcher = dataclasses.replace(settings.marcher, steps=setting["steps"], epsilon=setting["epsilon"],
-                                      step_factor=setting["step_factor"])
+                                      step_factor=setting["step_factor"], hit=setting["hit"])
         lights = settings.lights
         if setting["shadows"] != "scene":
             shadow = "none" if setting["shadows"] == "off" else setting["shadows"]

@@ -2,6 +2,8 @@
 //
 // Embedding API (--target sdf): float sceneSDF(vec3 p) is the scene's signed
 // distance at p: negative inside, positive outside.
+// Analysis: sceneSDF is corrected to a bound: the parts that overestimate (L up to 3.15)
+// are divided by their Lipschitz bound L (the lines marked 'Lipschitz correction').
 //
 // Helper names: sd* distance to a primitive, p* domain operators (the point at which
 // the operand is read), d* distance operators, op* combinators; a 2/3 suffix gives the
@@ -32,5 +34,6 @@ float sceneSDF(vec3 p) {
     vec3 p1 = pRotYZ(p, -0.7853982);                // 9:1 rotYZ
     vec3 p2 = pTwist(p1, 10.0);                     // 9:7 twist
     float d3 = sdBox(p2, vec3(0.2));                // 9:13 box
-    return d3;
+    float d4 = d3 * 0.31783724;                     // 9:7 twist (Lipschitz correction: 1/L)
+    return d4;
 }

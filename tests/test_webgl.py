@@ -16,9 +16,11 @@ marcher written here (the embedding API: ``sceneSDF`` inside someone else's ``ma
 """
 
 import re
+import tempfile
 from pathlib import Path
 
 import numpy as np
+
 import pytest
 
 import sdflang
@@ -200,18 +202,23 @@ def test_shadertoy_target_in_webgl_matches_moderngl(name, text, inputs):
     assert mean < MEAN_LIMIT and within >= PIXEL_FRACTION, (mean * 255, within, largest)
 
 
-def test_chromium_is_stopped_when_it_runs_out_of_time():
-    """A run past its bound ends with WebGLError, and no process of that Chromium is left."""
-    before = _chromium_processes()
+def test_chromium_is_stopped_when_it_runs_out_of_time(tmp_path, monkeypatch):
+    """A run past its bound ends with WebGLError, and no process of that Chromium is left.
+
+    The run's profile folder goes under this test's own temporary folder, so only the
+    processes of this run are looked for (other Chromiums on the machine do not count).
+    """
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
     shader = "void mainImage(out vec4 fragColor, in vec2 fragCoord) { fragColor = vec4(1.0); }\n"
     with pytest.raises(webgl.WebGLError, match="did not finish within"):
         webgl.render_webgl(shader, SIZE, timeout_s=0.05)  # Chromium alone takes seconds to start
-    assert _chromium_processes() <= before
+    assert not _processes_mentioning(str(tmp_path))
 
 
-def _chromium_processes() -> set[int]:
-    """Process ids whose command line is a Chromium started by sdflang.webgl (its profile folder)."""
+def _processes_mentioning(text: str) -> set[int]:
+    """Process ids whose command line contains ``text`` (here: a Chromium profile folder)."""
     found = set()
+    needle = text.encode()
     for entry in Path("/proc").iterdir():
         if not entry.name.isdigit():
             continue
@@ -219,6 +226,6 @@ def _chromium_processes() -> set[int]:
             command = (entry / "cmdline").read_bytes()
         except OSError:
             continue
-        if b"sdflang-webgl-" in command:
+        if needle in command:
             found.add(int(entry.name))
     return found

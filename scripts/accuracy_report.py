@@ -59,8 +59,8 @@ CASES: tuple[Case, ...] = (
          "correction (auto) and one global factor (global)."),
     Case("presets", "Quality presets (`sdflang compile --quality`) on figure 4.5",
          "examples/fig4_5_shadows.sdf", ("steps=64,128,512", "epsilon=3e-3,1e-3,1e-4"),
-         "The grid holds the three presets: draft (64 steps, epsilon 0.003), balanced (128, 0.001: the thesis's "
-         "settings) and exact (512, 0.0001)."),
+         "The grid holds the three presets of `sdflang/quality.py` (draft, balanced, exact), which were chosen from "
+         "this case's GPU run, and the thesis's settings (128 steps, epsilon 0.001: the default row)."),
     Case("many_primitives", "100 primitives — steps x epsilon, and the cost against scene size",
          "docs/accuracy/scenes/many_100.sdf", ("steps=64,128,256", "epsilon=1e-2,1e-3,1e-4"),
          "Many small objects: each evaluation costs more, and rays pass near many silhouettes.",

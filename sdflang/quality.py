@@ -21,10 +21,14 @@ class Preset:
     doc: str
 
 
+# Chosen from the presets run of docs/accuracy.md (figure 4.5 at 1280x720 on an H100; the grid
+# steps 64/128/512 x epsilon 0.003/0.001/0.0001): each preset is on that run's Pareto front.
+# 64 steps left rays near the horizon at the limit (2.6% of pixels wrong at epsilon 0.003), and
+# raising the limit from 128 to 512 cost 4% of the frame while it cut the wrong pixels from 1% to 0.1%.
 PRESETS: dict[str, Preset] = {
-    "draft": Preset(64, 3e-3, "for editing: fewer steps and a hit tolerance of about half a pixel at 320x180"),
-    "balanced": Preset(128, 1e-3, "the thesis's settings (128 steps, epsilon 0.001)"),
-    "exact": Preset(512, 1e-4, "for final pictures: a tenth of the thesis's tolerance and four times the steps"),
+    "draft": Preset(128, 3e-3, "for editing: a hit tolerance of 0.003 (about half a pixel at 320x180)"),
+    "balanced": Preset(512, 1e-3, "the thesis's tolerance (0.001) with a step limit rays near a horizon rarely reach"),
+    "exact": Preset(512, 1e-4, "for final pictures: a tenth of the thesis's tolerance"),
 }
 
 

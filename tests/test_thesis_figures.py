@@ -204,6 +204,16 @@ def test_fig05_14_scaled_subtraction_is_the_figure_halved_and_still_a_distance()
     assert np.allclose(field[region], left[region], atol=2e-3)
 
 
+def test_fig05_15_deformation_is_red_where_the_warped_point_is_in_the_circle():
+    def warped_inside(p):
+        gx, gy = p[..., 0] * np.cos(np.pi * p[..., 1]), p[..., 1] * np.sin(np.pi * p[..., 1])
+        return np.hypot(gx, gy) < 0.1
+    check_region("fig05_15_deformation.sdf", warped_inside)
+    # the picture shows the raw field's bands, not only the white line
+    classes = field_view("fig05_15_deformation.sdf")
+    assert (classes == -1).mean() > 0.8
+
+
 def test_fig05_15_deformation_is_not_a_distance():
     field, uv = field_at_pixels("fig05_15_deformation.sdf", size=(192, 144))
     # the zero set, found independently: points of the picture where |g(p)| is within

@@ -31,9 +31,9 @@ float sdBox(vec3 p, vec3 b) {
 }
 
 float sceneSDF(vec3 p) {
-    vec3 p1 = pRotYZ(p, -0.7853982);                // 13:1 rotYZ
-    vec3 p2 = pTwist(p1, 10.0);                     // 13:7 twist
-    float d3 = sdBox(p2, vec3(0.2));                // 13:13 box
-    float d4 = d3 * 0.31783724;                     // 13:7 twist (Lipschitz correction: 1/L)
+    vec3 p1 = pRotYZ(p, -0.7853982);                // 16:1 rotYZ
+    vec3 p2 = pTwist(p1, 10.0);                     // 16:7 twist
+    float d3 = sdBox(p2, vec3(0.2));                // 16:13 box
+    float d4 = d3 * 0.31783724;                     // 16:7 twist (Lipschitz correction: 1/L)
     return d4;
 }

@@ -411,8 +411,12 @@ class SceneAnalysis:
             return StepFactor(1.0, "1.0", warning)
         value, glsl = self._global_factor()
         if policy == "global":
-            warning = None if self.root.lipschitz_expr is not None else \
-                "the scene's Lipschitz bound is unbounded; no global step factor makes it safe"
+            warning = None
+            if self.root.lipschitz_expr is None:
+                warning = "the scene's Lipschitz bound is unbounded; no global step factor makes it safe"
+            elif value is None:
+                warning = ("the scene's Lipschitz bound grows without limit over time, so no constant global "
+                           "factor exists; the shader uses the local correction instead")
             return StepFactor(value, glsl, warning)
         number = float(policy)
         if not number > 0.0:
@@ -1221,6 +1225,13 @@ def _correction_words(analyser: _Analyser, scene: Scene, node: ShapeNode) -> str
     """Where and by how much the distances of an overestimating node are corrected."""
     if analyser.results[id(node)].lipschitz_expr is None:
         return ""
+    policy = scene.settings.marcher.step_factor
+    if policy == "global":
+        root = analyser.results[id(scene.root)].lipschitz_expr
+        if isinstance(root, Const):
+            return f"; marcher(step_factor: global) scales every step by {1.0 / max(root.value, 1.0):.2g}"
+    elif policy != "auto":
+        return f"; marcher(step_factor: {float(policy):g}) scales every step by {float(policy):g}"
     # The nearest ancestor-or-self that carries a local correction.
     path = _path_to(scene.root, node)
     for candidate in reversed(path):

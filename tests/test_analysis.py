@@ -162,3 +162,17 @@ def _nodes(result):
     from sdflang.scene import walk
 
     return list(walk(result.scene.root))
+
+
+def test_marcher_policies_in_the_warnings():
+    number = sdflang.compile("marcher(step_factor: 0.9)\ntwist(box(0.2), 10)\n", target="sdf")
+    messages = sorted((d.span.line, d.message) for d in number.diagnostics)
+    assert messages[0][0] == 1 and "step factor 0.9 is larger than the safe one (0.318)" in messages[0][1]
+    assert messages[1][0] == 2 and "marcher(step_factor: 0.9) scales every step by 0.9" in messages[1][1]
+    # the sdf target is for other renderers: it stays corrected whatever the marcher setting
+    assert "Lipschitz correction" in number.glsl
+    shader = sdflang.compile("marcher(step_factor: global)\ntwist(box(0.2), 10)\n", target="shadertoy")
+    assert "scales every step by 0.32" in shader.diagnostics[0].message
+    assert "Lipschitz correction" not in shader.glsl and "STEP_FACTOR = 0.3178" in shader.glsl
+    auto = sdflang.compile("twist(box(0.2), 10)\n", target="shadertoy")
+    assert "Lipschitz correction" in auto.glsl and "STEP_FACTOR" not in auto.glsl

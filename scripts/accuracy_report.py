@@ -56,7 +56,9 @@ CASES: tuple[Case, ...] = (
     Case("fig6_3_step_factors", "Figure 6.3: step-factor policies on the twisted cube",
          "examples/fig5_27_twisted_cube.sdf", ("step_factor=auto,global,1,0.75,0.5", "steps=64,128,256"),
          "The thesis scales every step by k = 1, 0.75, 0.5 (figure 6.3); the analysis offers a local "
-         "correction (auto) and one global factor (global)."),
+         "correction (auto) and one global factor (global). The reference steps with factor 0.25 and no "
+         "correction: this twist (k = 10 over the cube's radius 0.2 * sqrt(2) in XZ, k R = 2.83) has the Lipschitz "
+         "bound (k R + sqrt(4 + (k R)^2)) / 2 = 3.15, so a quarter step never overshoots."),
     Case("presets", "Quality presets (`sdflang compile --quality`) on figure 4.5",
          "examples/fig4_5_shadows.sdf", ("steps=64,128,512", "epsilon=3e-3,1e-3,1e-4"),
          "The grid holds the three presets of `sdflang/quality.py` (draft, balanced, exact), which were chosen from "
@@ -326,6 +328,62 @@ def _size_table(run: dict) -> list[str]:
     return lines
 
 
+def _find(run: dict, **setting) -> Optional[dict]:
+    """The row whose setting has these values and the default's everywhere else."""
+    default = _default(run)
+    if default is None:
+        return None
+    wanted = {**default["setting"], **setting}
+    return next((row for row in _rows(run) if row["setting"] == wanted), None)
+
+
+def _summary(device: str, runs: dict[str, dict]) -> list[str]:
+    """A few headline ratios of one device's runs, each from the rows of one run."""
+    out = []
+
+    def line(text: str) -> None:
+        out.append(f"- {text}")
+
+    grid = runs.get("fig4_5_grid")
+    if grid:
+        d, more, fewer = _default(grid), _find(grid, steps=256), _find(grid, steps=64)
+        if d and more and fewer:
+            line(f"Figure 4.5, step limit: 256 steps instead of 128 cost {more['time_ms']['median'] / d['time_ms']['median']:.2f}x "
+                 f"the frame and leave {_pct(more['error']['hit_miss_share'])} of pixels wrong instead of "
+                 f"{_pct(d['error']['hit_miss_share'])}; 64 steps save {1 - fewer['time_ms']['median'] / d['time_ms']['median']:.0%} "
+                 f"and leave {_pct(fewer['error']['hit_miss_share'])} wrong (rays near the horizon stop at the limit: "
+                 f"the capped column).")
+    effects = runs.get("fig4_5_effects")
+    if effects:
+        d, off, soft = _default(effects), _find(effects, shadows="off"), _find(effects, shadows="soft")
+        if d and off and soft:
+            line(f"Figure 4.5, shadows: the two lights' hard shadows make the frame {d['time_ms']['median'] / off['time_ms']['median']:.2f}x "
+                 f"as long as without shadows (colour RMSE without them {off['error']['color_rmse']:.3f}); soft shadows "
+                 f"{soft['time_ms']['median'] / off['time_ms']['median']:.2f}x.")
+    policies = runs.get("fig6_3_step_factors")
+    if policies:
+        one, auto, glob, half = (_find(policies, step_factor=1.0), _find(policies, step_factor="auto"),
+                                 _find(policies, step_factor="global"), _find(policies, step_factor=0.5))
+        if one and auto and glob and half:
+            line(f"Twisted cube, step factor at 128 steps: `auto` takes {auto['iterations']['mean'] / one['iterations']['mean']:.2f}x "
+                 f"and `global` {glob['iterations']['mean'] / one['iterations']['mean']:.2f}x the iterations of factor 1 "
+                 f"({auto['time_ms']['median'] / one['time_ms']['median']:.2f}x and {glob['time_ms']['median'] / one['time_ms']['median']:.2f}x the time), "
+                 f"factor 0.5 {half['iterations']['mean'] / one['iterations']['mean']:.2f}x; wrong pixels: factor 1 "
+                 f"{_pct(one['error']['hit_miss_share'])}, 0.5 {_pct(half['error']['hit_miss_share'])}, `global` "
+                 f"{_pct(glob['error']['hit_miss_share'])}, `auto` {_pct(auto['error']['hit_miss_share'])}.")
+    many = runs.get("many_primitives")
+    if many and many.get("scene_size"):
+        rows = {row["primitives"]: row for row in many["scene_size"]}
+        if 1 in rows and 1000 in rows:
+            line(f"Scene size: 1000 primitives against 1 make the frame {rows[1000]['time_ms']['median'] / rows[1]['time_ms']['median']:.0f}x "
+                 f"as long and the driver's compile (link + first frame) {rows[1000]['link_s'] + rows[1000]['first_frame_s']:.1f} s.")
+    if out:
+        out.insert(0, f"**{device}** (`{next(iter(runs.values()))['device']}`):")
+        out.insert(1, "")
+        out.append("")
+    return out
+
+
 def command_report(args) -> int:
     docs = Path(args.docs)
     figures = docs / "accuracy"
@@ -367,6 +425,10 @@ def command_report(args) -> int:
             lines.append(f"- **{device}**: **figures missing** — no {device} run was available when this report "
                          "was generated. Nothing here estimates them.")
     lines.append("")
+    summary = [text for device, device_runs in runs.items() for text in _summary(device, device_runs)]
+    if summary:
+        lines += ["## Summary", "", "Headline ratios; every figure is from one run on one device (the sections below "
+                  "hold the full tables).", ""] + summary
     for case in CASES:
         present = {device: r[case.name] for device, r in runs.items() if case.name in r}
         missing = [device for device in ("CPU", "GPU") if device not in present]

@@ -1213,7 +1213,7 @@ def _marcher_warning(result: SceneAnalysis) -> None:
     """A warning at ``marcher(step_factor: ...)`` when the policy it names is not safe."""
     marcher = result.scene.settings.marcher
     policy = marcher.step_factor
-    if policy == "auto":
+    if policy == "auto" or result.scene.dim == 2:
         return
     warning = result.step_factor(policy).warning
     if warning:
@@ -1226,6 +1226,9 @@ def _correction_words(analyser: _Analyser, scene: Scene, node: ShapeNode) -> str
     if analyser.results[id(node)].lipschitz_expr is None:
         return ""
     policy = scene.settings.marcher.step_factor
+    if scene.dim == 2:
+        # No marcher: the field view draws the raw field; only the sdf target corrects.
+        policy = "auto"
     if policy == "global":
         root = analyser.results[id(scene.root)].lipschitz_expr
         if isinstance(root, Const):
@@ -1241,11 +1244,12 @@ def _correction_words(analyser: _Analyser, scene: Scene, node: ShapeNode) -> str
                 amount = f"{factor.value:.2g} within its guard box"
             else:
                 amount = f"{factor.value:.2g}" if isinstance(factor, Const) else "1/L at run time"
+            where = " in sceneSDF (--target sdf); the field view draws the raw field" if scene.dim == 2 else ""
             if candidate is node:
-                return f"; its distances are scaled by {amount}"
+                return f"; its distances are scaled by {amount}{where}"
             label = candidate.entry.name if isinstance(candidate, ShapeNode) else "tagged shape"
             return (f"; the distances of the enclosing {label} at {candidate.span.line}:{candidate.span.column} "
-                    f"are scaled by {amount}")
+                    f"are scaled by {amount}{where}")
     return ""
 
 

@@ -342,7 +342,9 @@ def generate_shadertoy(scene: Scene, view: Optional[str] = None) -> Generated:
     if scene.dim == 2:
         if view not in (None, "color"):
             raise ValueError("the debug views are for 3D scenes; a 2D scene is drawn as its field view")
-        helpers, functions = emit_scene_functions(scene, corrections=plan.corrections)
+        # The field view draws the field itself, uncorrected: nothing is marched, and the
+        # thesis's figures (5.15) show an inexact field as it is.
+        helpers, functions = emit_scene_functions(scene)
         chunks.append(Chunk(render("shadertoy.glsl.j2", version=__version__, filename=comment_safe(scene.source.filename),
                                    summary="the 2D distance field view", uses_time=scene.uses_time, channels=""), None))
         chunks.extend(_scene_chunks(helpers, functions))

@@ -28,7 +28,7 @@ from typing import Sequence
 
 import numpy as np
 
-from .expr import Const, Coord, Expr, Time
+from .expr import FLOAT32_TINY, Const, Coord, Expr, Time
 
 INF = math.inf
 _ULP = 4.0 * np.finfo(np.float64).eps
@@ -172,8 +172,9 @@ def _sqrt(x: Interval) -> Interval:
 
 
 def _log(x: Interval) -> Interval:
+    # The language's log clamps its argument to the smallest normal float32 (sdflang.expr).
     with np.errstate(all="ignore"):
-        return _monotone(Interval(np.maximum(x.lo, 0.0), np.maximum(x.hi, 0.0)), np.log)
+        return _monotone(Interval(np.maximum(x.lo, FLOAT32_TINY), np.maximum(x.hi, FLOAT32_TINY)), np.log)
 
 
 def _abs(x: Interval) -> Interval:
@@ -186,8 +187,13 @@ def _clip_unit(x: Interval) -> Interval:
 
 
 def _pow(x: Interval, y: Interval) -> Interval:
-    # GLSL's pow is exp2(y * log2(x)) for x > 0; x <= 0 has no defined value.
-    return _exp(y * _log(x))
+    # The language's pow clamps the base to >= 0 (sdflang.expr): pow(0, y) is 0 for y > 0,
+    # 1 for y = 0 and infinite for y < 0; for a positive base, exp(y log x).
+    result = _exp(y * _log(x))
+    zero = x.lo <= FLOAT32_TINY
+    lo = np.where(zero, np.minimum(result.lo, 0.0), result.lo)
+    hi = np.where(zero & (y.lo < 0.0), INF, result.hi)
+    return Interval(lo, hi)
 
 
 def _exp(x: Interval) -> Interval:

@@ -39,7 +39,9 @@ API for the shader and other callers::
     result = analysis.analyse(scene)          # SceneAnalysis
     result.exactness                          # "exact" | "bound" | "overestimate" (as written)
     result.lipschitz                          # float, inf (unbounded) ; L of the scene as written
-    result.corrections("auto")                # {id(node): Expr factor} for emit_scene_functions
+    result.corrections("auto")                # {id(node): factor} for emit_scene_functions and
+                                              # reference.distance: an Expr (1/L, maybe on time)
+                                              # or a GuardedCorrection (deforms, see below)
     result.corrections("global")              # {} (and for a number: {})
     result.step_factor("auto")                # StepFactor(value=1.0, glsl="1.0", warning=None)
     result.step_factor("global")              # 1/L for every step (GLSL on iTime if L is)

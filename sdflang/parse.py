@@ -12,12 +12,12 @@ from __future__ import annotations
 
 import functools
 import math
-from importlib import resources
 
 from lark import Lark, Token, Transformer
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
 
 from . import syntax as sx
+from .data_files import data_folder
 from .diagnostics import CompileError, Diagnostic, ERROR
 from .source import SourceFile, Span
 
@@ -34,7 +34,7 @@ _TOKEN_DESCRIPTIONS = {
 
 @functools.lru_cache(maxsize=None)
 def _parser() -> Lark:
-    grammar = resources.files("sdflang.grammar").joinpath("sdflang.lark").read_text(encoding="utf-8")
+    grammar = (data_folder("grammar") / "sdflang.lark").read_text(encoding="utf-8")
     return Lark(
         grammar,
         parser="lalr",

@@ -6,11 +6,13 @@ import functools
 
 import jinja2
 
+from .data_files import data_folder
+
 
 @functools.lru_cache(maxsize=None)
 def environment() -> jinja2.Environment:
     return jinja2.Environment(
-        loader=jinja2.PackageLoader("sdflang.templates", "."),
+        loader=jinja2.FileSystemLoader(str(data_folder("templates"))),
         undefined=jinja2.StrictUndefined,
         keep_trailing_newline=True,
         trim_blocks=True,

@@ -62,7 +62,7 @@ def installed(tmp_path_factory) -> Path:
     [wheel] = wheels.glob("sdflang-*.whl")
     # The running pip installs into the new venv (no pip of its own to set up: faster).
     run([sys.executable, "-m", "pip", "--python", venv / "bin" / "python", "install", "--quiet", "--no-deps",
-         "--no-index", wheel])
+         "--no-index", "--ignore-installed", wheel])  # its own copy even if the system Python has one
     return venv / "bin"
 
 

@@ -17,12 +17,12 @@ syntax keyword sdflangFunction fract log max min mix pow sin sqrt
 syntax keyword sdflangFunction tan
 syntax keyword sdflangConstant pi tau time
 syntax keyword sdflangCoordinate x y z
-syntax keyword sdflangSetting absolute ambient attenuation auto background blend color diffuse
-syntax keyword sdflangSetting direction directional epsilon exponent eye far fov global
-syntax keyword sdflangSetting hard hit iChannel0 iChannel1 iChannel2 iChannel3 intensity mouse
-syntax keyword sdflangSetting none orbit planar planar_xz planar_yz point position projection
-syntax keyword sdflangSetting shadow shininess signed soft softness specular spherical step_factor
-syntax keyword sdflangSetting steps target texture triplanar
+syntax keyword sdflangSetting absolute ambient attenuation auto background blend central color
+syntax keyword sdflangSetting diffuse direction directional epsilon exponent eye far forward
+syntax keyword sdflangSetting fov global hard hit iChannel0 iChannel1 iChannel2 iChannel3
+syntax keyword sdflangSetting intensity mouse none normals orbit planar planar_xz planar_yz
+syntax keyword sdflangSetting point position projection shadow shininess signed soft softness
+syntax keyword sdflangSetting specular spherical step_factor steps target tetrahedron texture triplanar
 syntax match sdflangNumber /\v<(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?>/
 syntax match sdflangTag /@/
 syntax match sdflangComment +//.*$+ contains=@Spell

@@ -25,6 +25,7 @@ from typing import Callable, Iterable, Optional, Sequence
 import numpy as np
 
 from . import gl
+from .settings import NORMAL_SCHEMES
 from .views import ViewPixels
 
 SCHEMA = "sdflang-bench/1"
@@ -124,6 +125,8 @@ class ShaderBackend:
                   _step_factor, None, 0.25, ("auto", "global", 1.0, 0.75, 0.5)),
         Parameter("hit", "the hit test: absolute |d| < eps (chapter 6) or signed d < eps (the thesis's first)",
                   _choice("absolute", "signed"), None, "absolute", ("absolute", "signed")),
+        Parameter("normals", "the normals' gradient scheme: tetrahedron (4 evaluations), central (6) or forward (4)",
+                  _choice(*NORMAL_SCHEMES), None, "central", NORMAL_SCHEMES),
         Parameter("shadows", "every light's shadow: as the scene states, off, hard or soft",
                   _choice("scene", "off", "hard", "soft"), "scene", "scene", ("scene", "off", "hard", "soft")),
     )
@@ -143,7 +146,7 @@ class ShaderBackend:
         """What the scene states (the thesis's defaults where it states nothing)."""
         marcher = self.scene(source).settings.marcher
         stated = {"steps": marcher.steps, "epsilon": marcher.epsilon, "step_factor": marcher.step_factor,
-                  "hit": marcher.hit}
+                  "hit": marcher.hit, "normals": marcher.normals}
         return Setting(tuple((p.name, stated.get(p.name, p.default)) for p in self.parameters))
 
     def strict_setting(self) -> Setting:
@@ -160,7 +163,8 @@ class ShaderBackend:
         scene = self.scene(source)
         settings = scene.settings
         marcher = dataclasses.replace(settings.marcher, steps=setting["steps"], epsilon=setting["epsilon"],
-                                      step_factor=setting["step_factor"], hit=setting["hit"])
+                                      step_factor=setting["step_factor"], hit=setting["hit"],
+                                      normals=setting["normals"])
         lights = settings.lights
         if setting["shadows"] != "scene":
             shadow = "none" if setting["shadows"] == "off" else setting["shadows"]

@@ -19,7 +19,7 @@ from . import syntax as sx
 from .diagnostics import did_you_mean
 from .expr import Const, Vec
 from .scene import Material, SceneNode, ShapeNode
-from .settings import (DEFAULT_LIGHT, DIRECTIONAL, HIT_TESTS, POINT, PROJECTIONS, SHADOWS, Blend, Camera, Light, Marcher,
+from .settings import (DEFAULT_LIGHT, DIRECTIONAL, HIT_TESTS, NORMAL_SCHEMES, POINT, PROJECTIONS, SHADOWS, Blend, Camera, Light, Marcher,
                        MaterialSpec, Settings, Texture, palette_material)
 from .source import Span
 
@@ -102,6 +102,8 @@ CONSTRUCTORS = {
         Option("background", COLOR, "the colour of rays that hit nothing"),
         Option("hit", SYMBOL, "the hit test: absolute |d| < epsilon, or signed d < epsilon (stops inside the solid)",
                HIT_TESTS),
+        Option("normals", SYMBOL, "the normals' gradient scheme: tetrahedron (4 evaluations), central differences "
+               "(6) or forward differences (4, the thesis's)", NORMAL_SCHEMES),
     )),
 }
 
@@ -322,7 +324,7 @@ class SettingsChecker:
             default = Marcher()
             self.marcher = Marcher(get("steps", default.steps), get("epsilon", default.epsilon), get("far", default.far),
                                    get("step_factor", default.step_factor), get("background", default.background),
-                                   get("hit", default.hit), statement.span)
+                                   get("hit", default.hit), get("normals", default.normals), statement.span)
 
     # --- the result ---------------------------------------------------------------------
 

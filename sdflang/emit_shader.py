@@ -371,7 +371,7 @@ def generate_shadertoy(scene: Scene, view: Optional[str] = None) -> Generated:
         chunks.append(Chunk(render("views.glsl.j2", view=VIEW_IDS[view], heat=heat_glsl()), default_span))
     chunks.append(Chunk(render("marcher.glsl.j2", step=step, views=views,
                                signed_hit=settings.marcher.hit == "signed"), marcher_span))
-    chunks.append(Chunk(render("normals.glsl.j2"), default_span))
+    chunks.append(Chunk(render("normals.glsl.j2", scheme=settings.marcher.normals), default_span))
     shadow_lights = {kind: next(l for l in lights if l.shadow == kind) for kind in shadows}
     if "hard" in shadows:
         chunks.append(Chunk(render("shadow_hard.glsl.j2", step=step), shadow_lights["hard"].span or default_span))

@@ -18,7 +18,8 @@ The statements (checked by :mod:`sdflang.check_settings`)::
     light directional(direction: (x, y, z), color, intensity, shadow, softness)
     camera(eye: (0, 0, -1), target: (0, 0, 0), fov: 53.13, orbit: none | mouse)
     marcher(steps: 128, epsilon: 0.001, far: 20, step_factor: auto | global | k,
-            background: (0, 0, 0), hit: absolute | signed)
+            background: (0, 0, 0), hit: absolute | signed,
+            normals: tetrahedron | central | forward)
 """
 
 from __future__ import annotations
@@ -146,10 +147,14 @@ class Marcher:
     # The hit test: "absolute" |d| < eps (chapter 6's fix: a ray that lands inside walks
     # back out) or "signed" d < eps (the thesis's first marcher, for its figure 6.2).
     hit: str = "absolute"
+    # The gradient scheme of the normals: "tetrahedron" (4 evaluations), "central"
+    # (6 evaluations) or "forward" (4 evaluations, the thesis's chapter 1).
+    normals: str = "tetrahedron"
     span: Optional[Span] = None
 
 
 HIT_TESTS = ("absolute", "signed")
+NORMAL_SCHEMES = ("tetrahedron", "central", "forward")
 
 
 @dataclass(frozen=True)

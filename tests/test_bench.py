@@ -211,3 +211,32 @@ def test_accuracy_report_from_real_bench_json(tmp_path):
     assert "Where the step-factor policies differ" in text
     assert text.count("| steps=32") >= 2  # the table rows of the swept settings
     assert (docs / "accuracy" / f"{case.name}_color_rmse.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_sweep_of_normal_schemes_gives_one_row_each(tmp_path):
+    path = tmp_path / "sphere.sdf"
+    path.write_text("sphere(0.3)\n")
+    out = tmp_path / "bench.json"
+    status = cli.main(["bench", str(path), "--size", "40x30", "--frames", "1", "--warmup", "1", "--quiet",
+                       "--sweep", "normals=tetrahedron,central,forward", "--json", str(out)])
+    assert status == 0
+    rows = json.loads(out.read_text())["rows"]
+    reference = [row for row in rows if row["is_reference"]]
+    swept = [row for row in rows if not row["is_reference"]]
+    assert len(reference) == 1 and all(value == 0.0 for value in reference[0]["error"].values())
+    assert sorted(row["setting"]["normals"] for row in swept) == ["central", "forward", "tetrahedron"]
+    for row in swept:
+        assert row["error"]["normal_deg_mean"] < 1.0
+
+
+def test_normal_error_measures_only_the_normal_scheme(backend):
+    # The same march with another scheme: hits and depths equal the reference's, the normals differ
+    reference = backend.strict_setting()
+    forward = reference.replace(normals="forward")
+    result = bench.run_bench(SPHERE, [forward], size=SIZE, frames=1, warmup=0, backend=backend, reference=reference)
+    row = next(row for row in result.rows if not row.is_reference)
+    assert row.errors.hit_miss_share == 0.0 and row.errors.depth_max == 0.0
+    assert 0.0 < row.errors.normal_deg_mean < 1.0
+    assert bench.parse_sweep(["normals=forward,central"], backend) == {"normals": ("forward", "central")}
+    with pytest.raises(ValueError, match="normals"):
+        bench.parse_sweep(["normals=sobel"], backend)

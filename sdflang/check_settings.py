@@ -59,7 +59,9 @@ class Constructor:
 
 
 _SHADOW = (Option("shadow", SYMBOL, "shadows cast by this light", SHADOWS),
-           Option("softness", NUMBER, "penumbra hardness k of a soft shadow (larger is harder)", minimum=0, exclusive=True))
+           Option("softness", NUMBER, "penumbra hardness k of a soft shadow (larger is harder)", minimum=0, exclusive=True),
+           Option("specular", SYMBOL, "whether this light adds a specular term to the materials that have one",
+                  ("on", "off")))
 _LIGHT_COMMON = (Option("color", COLOR, "the light's colour"),
                  Option("intensity", NUMBER, "the light's intensity", minimum=0))
 
@@ -75,6 +77,9 @@ CONSTRUCTORS = {
         Option("projection", SYMBOL, "how the texture is laid on the surface", PROJECTIONS),
         Option("scale", NUMBER, "texture repetitions per unit", minimum=0, exclusive=True),
         Option("blend", BLEND, "(second texture, mask texture, n): mix through the mask shaped by x^n"),
+        Option("mask_scale", NUMBER, "the blend's mask is read at uv * mask_scale", minimum=0, exclusive=True),
+        Option("mask_gain", NUMBER, "the blend's mask value is min(red * mask_gain, 1) before x^n",
+               minimum=0, exclusive=True),
     )),
     POINT: Constructor(POINT, (
         Option("position", VEC3, "where the light is"),
@@ -239,11 +244,18 @@ class SettingsChecker:
             blend = None
             if "blend" in values:
                 channel, mask, power = values["blend"][0]
-                blend = Blend(channel, mask, power)
+                blend = Blend(channel, mask, power, values.get("mask_scale", (1.0,))[0],
+                              values.get("mask_gain", (1.0,))[0])
+            else:
+                for option in ("mask_scale", "mask_gain"):
+                    if option in values:
+                        self.sink.error(f"'{option}' shapes a blend's mask; add blend: (iChannel1, iChannel2, 8)",
+                                        values[option][1])
+                        return
             texture = Texture(values["texture"][0], values.get("projection", ("spherical",))[0],
                               values.get("scale", (1.0,))[0], blend)
         else:
-            for option in ("projection", "scale", "blend"):
+            for option in ("projection", "scale", "blend", "mask_scale", "mask_gain"):
                 if option in values:
                     self.sink.error(f"'{option}' needs a texture, e.g. texture: iChannel0", values[option][1])
                     return
@@ -281,6 +293,7 @@ class SettingsChecker:
             intensity=values.get("intensity", (1.0,))[0],
             shadow=shadow,
             softness=values.get("softness", (DEFAULT_LIGHT.softness,))[0],
+            specular=values.get("specular", ("on",))[0] == "on",
             span=statement.span,
         )
         if call.callee == POINT:

@@ -170,6 +170,8 @@ def _texture_chunk(material: MaterialSpec) -> Chunk:
         channel=texture.channel,
         blend=texture.blend,
         power=glsl_float(texture.blend.power) if texture.blend else "",
+        mask_uv="uv" if not texture.blend or texture.blend.scale == 1.0 else f"uv * {glsl_float(texture.blend.scale)}",
+        mask_gain="" if not texture.blend or texture.blend.gain == 1.0 else f" * {glsl_float(texture.blend.gain)}",
         projection=texture.projection,
         plane=planes.get(texture.projection, ""),
         scaled="" if texture.scale == 1.0 else f" * {glsl_float(texture.scale)}",
@@ -218,6 +220,9 @@ def _light_chunk(index: int, light: Light, surfaces: _Surfaces, default_span: Sp
         description = f"light {index}: directional, towards {_shown(light.vector)}"
     if light.shadow != "none":
         description += f", {light.shadow} shadow"
+    specular_term = surfaces.specular and light.specular
+    if surfaces.specular and not light.specular:
+        description += ", no specular term"
     if light.span is not None:
         description += f" ({light.span.line}:{light.span.column})"
     else:
@@ -225,7 +230,7 @@ def _light_chunk(index: int, light: Light, surfaces: _Surfaces, default_span: Sp
 
     diffuse = surfaces.coefficient("diffuse")
     terms = ["diffuse" if diffuse == "1.0" else f"{diffuse} * diffuse"]
-    if surfaces.specular:
+    if specular_term:
         specular = surfaces.coefficient("specular")
         terms.append("specular" if specular == "1.0" else f"{specular} * specular")
     factors = [] if rgb == (1.0, 1.0, 1.0) else [vec3_literal(rgb)]
@@ -253,7 +258,7 @@ def _light_chunk(index: int, light: Light, surfaces: _Surfaces, default_span: Sp
         shadow=light.shadow,
         limit=f"distance({position}, origin)" if light.kind == POINT else "FAR",
         softness=glsl_float(light.softness),
-        specular=surfaces.specular,
+        specular=specular_term,
         exponent=surfaces.coefficient("exponent"),
         contribution=contribution,
     )
@@ -391,13 +396,14 @@ def generate_shadertoy(scene: Scene, view: Optional[str] = None) -> Generated:
         base = "s.color" if surfaces.fields else "base"
     else:
         base = _base_color(surfaces.materials[0])
-    if surfaces.specular:
+    highlights = surfaces.specular and any(light.specular for light in lights)
+    if highlights:
         prologue.append("vec3 v = -rd;")
     if shadows:
         prologue.append("vec3 origin = p + n * (10.0 * eps);  // pushed off the surface, in proportion to the hit distance")
     first_material_span = next((m.span for m in surfaces.materials if m.span is not None), default_span)
     chunks.append(Chunk(render("shade_begin.glsl.j2", prologue=prologue, ambient=surfaces.coefficient("ambient"),
-                               specular=surfaces.specular),
+                               specular=highlights),
                         first_material_span))
     for index, light in enumerate(lights, start=1):
         chunks.append(_light_chunk(index, light, surfaces, default_span))

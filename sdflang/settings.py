@@ -11,11 +11,12 @@ The statements (checked by :mod:`sdflang.check_settings`)::
 
     material NAME = material(color: (r, g, b), ambient: 0.2, diffuse: 1, specular: 0,
                              shininess: 3 | exponent: 8, texture: iChannel0,
-                             projection: spherical, scale: 1, blend: (iChannel1, iChannel2, 8))
+                             projection: spherical, scale: 1, blend: (iChannel1, iChannel2, 8),
+                             mask_scale: 1, mask_gain: 1)
     material ID = material(...)
     light point(position: (x, y, z), color: (r, g, b), intensity: 1,
-                attenuation: (kc, kl, kq), shadow: none | hard | soft, softness: 8)
-    light directional(direction: (x, y, z), color, intensity, shadow, softness)
+                attenuation: (kc, kl, kq), shadow: none | hard | soft, softness: 8, specular: on | off)
+    light directional(direction: (x, y, z), color, intensity, shadow, softness, specular)
     camera(eye: (0, 0, -1), target: (0, 0, 0), fov: 53.13, orbit: none | mouse)
     marcher(steps: 128, epsilon: 0.001, far: 20, step_factor: auto | global | k,
             background: (0, 0, 0), hit: absolute | signed,
@@ -57,11 +58,14 @@ PROJECTIONS = ("spherical", "planar", "planar_xz", "planar_yz", "triplanar")
 
 @dataclass(frozen=True)
 class Blend:
-    """The thesis's homotopy of two textures: mix(first, second, mask^power), mask = red of ``mask``."""
+    """The thesis's homotopy of two textures: mix(first, second, m^power), m = min(gain * red of ``mask``, 1)
+    read at uv * scale (figure 7.2 reads its mask at uv * 0.25 with gain 2)."""
 
     channel: int
     mask: int
     power: float
+    scale: float = 1.0
+    gain: float = 1.0
 
 
 @dataclass(frozen=True)
@@ -107,6 +111,7 @@ class Light:
     attenuation: Vec3 = (1.0, 0.0, 0.0)  # (kc, kl, kq): 1 / (kc + kl d + kq d^2)
     shadow: str = "none"
     softness: float = 8.0  # Quilez's k: larger is harder
+    specular: bool = True  # off: this light adds no specular term (the thesis's directional light, figure 4.4)
     span: Optional[Span] = None
 
     @property

@@ -117,3 +117,35 @@ def test_float_literals_have_a_point_or_exponent():
     # Integer literals appear only where GLSL wants ints: STEPS, the loop counters, the bit tricks.
     assert set(integers) <= {"0", "1", "3", "4", "64"}, set(integers)
     assert "const int STEPS = 64;" in code and "const float STEP_FACTOR = 0.5;" in code
+
+
+BLEND = ("material t = material(texture: iChannel0, blend: (iChannel1, iChannel2, 8){})\nsphere(0.2) @ t")
+
+
+def test_blend_mask_scale_and_gain_code_only_when_they_differ_from_1():
+    plain = glsl(BLEND.format(""))
+    assert "textureLod(iChannel2, uv, 0.0).r, 0.0, 1.0)" in plain
+    assert glsl(BLEND.format(", mask_scale: 1, mask_gain: 1")) == plain
+    scaled = glsl(BLEND.format(", mask_scale: 0.25"))
+    assert "textureLod(iChannel2, uv * 0.25, 0.0).r, 0.0, 1.0)" in scaled
+    gained = glsl(BLEND.format(", mask_gain: 2"))
+    assert "textureLod(iChannel2, uv, 0.0).r * 2.0, 0.0, 1.0)" in gained
+    # the textures themselves are read at the unscaled uv
+    for code in (scaled, gained):
+        assert "textureLod(iChannel0, uv, 0.0)" in code and "textureLod(iChannel1, uv, 0.0)" in code
+
+
+SHINY = "material a = material(specular: 1)\n{}\nsphere(0.2) @ a"
+
+
+def test_no_specular_code_for_a_light_with_specular_off():
+    both = glsl(SHINY.format("light point(position: (1, 2, -3))\nlight directional(direction: (-1, 0, 0))"))
+    assert both.count("reflect(-l, n)") == 2
+    one = glsl(SHINY.format("light point(position: (1, 2, -3))\nlight directional(direction: (-1, 0, 0), specular: off)"))
+    assert one.count("reflect(-l, n)") == 1
+    directional = one[one.index("// light 2"):]
+    assert "specular" not in directional.split("}")[0].replace("no specular term", "")
+    assert glsl(SHINY.format("light point(position: (1, 2, -3), specular: on)")) == glsl(
+        SHINY.format("light point(position: (1, 2, -3))"))
+    none = glsl(SHINY.format("light point(position: (1, 2, -3), specular: off)"))
+    assert "reflect" not in none and "vec3 v = -rd;" not in none

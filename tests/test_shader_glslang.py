@@ -28,6 +28,22 @@ SCENES = {
         "material yz = material(texture: iChannel1, projection: planar_yz)\n"
         "union(sphere(0.2) @ xz, translate(sphere(0.1), (0.3, 0, 0)) @ yz)"
     ),
+    "mask_scale_gain_and_light_specular": (
+        "material t = material(specular: 1, texture: iChannel0, projection: triplanar, "
+        "blend: (iChannel1, iChannel2, 4), mask_scale: 0.25, mask_gain: 2)\n"
+        "material g = material(specular: 0.5, texture: iChannel1, blend: (iChannel0, iChannel3, 2), mask_gain: 3)\n"
+        "material s = material(texture: iChannel2, blend: (iChannel0, iChannel1, 8), mask_scale: 4)\n"
+        "light point(position: (1, 2, -3), specular: off, attenuation: (1, 0.1, 0), shadow: hard)\n"
+        "light directional(direction: (-1, 1, -1), specular: on)\n"
+        "light directional(direction: (1, 0, -1), specular: off, shadow: soft)\n"
+        "union(sphere(0.2) @ t, translate(box(0.1), (0.4, 0, 0)) @ g, translate(sphere(0.1), (-0.4, 0, 0)) @ s)"
+    ),
+    "every_light_specular_off": (
+        "material a = material(specular: 1)\n"
+        "light point(position: (1, 2, -3), specular: off)\n"
+        "light directional(direction: (-1, 1, -1), specular: off)\n"
+        "sphere(0.2) @ a"
+    ),
     "animated_2d": "rotate(rect((0.3, 0.1)), time)",
     "animated_3d_soft": "light directional(direction: (1, 1, -1), shadow: soft)\nrotXZ(box(0.2), time)",
 }

@@ -403,8 +403,9 @@ def test_fig04_01_ambient_is_0_2_everywhere_on_the_sphere():
 THESIS_LIGHTS = (("point", (3.0, 3.0, 1.0)), ("directional", (-1.0, 0.0, 0.0)))
 
 
-def phong_on_sphere(ambient, diffuse, specular, exponent, size=(160, 120)):
-    """Chapter 4 on the sphere of radius 0.2 with the thesis's two lights, from analytic hits."""
+def phong_on_sphere(ambient, diffuse, specular, exponent, size=(160, 120), specular_kinds=("point", "directional")):
+    """Chapter 4 on the sphere of radius 0.2 with the thesis's two lights, from analytic hits;
+    only the lights of ``specular_kinds`` add a specular term."""
     eye, directions = thesis_rays(*size)
     t = sphere_hit(eye, directions, (0, 0, 0), 0.2)
     inside = t < np.inf
@@ -418,18 +419,20 @@ def phong_on_sphere(ambient, diffuse, specular, exponent, size=(160, 120)):
         n_dot_l = np.sum(normals * l, axis=-1)
         reflected = 2.0 * n_dot_l[..., None] * normals - l  # reflect(-l, n)
         intensity = intensity + diffuse * np.maximum(n_dot_l, 0.0)
-        intensity = intensity + specular * np.maximum(np.sum(reflected * view, axis=-1), 0.0) ** exponent
+        if kind in specular_kinds:
+            intensity = intensity + specular * np.maximum(np.sum(reflected * view, axis=-1), 0.0) ** exponent
     facing = inside & (np.sum(normals * view, axis=-1) > 0.3)  # away from the silhouette
     return np.clip(intensity, 0.0, 1.0), facing
 
 
+# as in the thesis's listings, only the point light has a specular term (specular: off on the directional one)
 @pytest.mark.parametrize("name, ambient, diffuse, specular", [
     ("fig04_02_diffuse.sdf", 0.0, 1.0, 0.0),
     ("fig04_03_specular.sdf", 0.0, 0.0, 1.0),
     ("fig04_04_phong.sdf", 0.2, 1.0, 1.0),
 ])
 def test_fig04_phong_terms_match_chapter_4_on_the_sphere(name, ambient, diffuse, specular):
-    expected, facing = phong_on_sphere(ambient, diffuse, specular, 8.0)
+    expected, facing = phong_on_sphere(ambient, diffuse, specular, 8.0, specular_kinds=("point",))
     image = colour(name, size=(160, 120))[..., 0] / 255.0
     assert facing.sum() > 1000
     # each pixel lies within the truth's range over its 3 x 3 neighbourhood (the highlight
@@ -647,7 +650,7 @@ def test_fig07_01_torus_is_red_and_sphere_blue():
     assert np.all(image[background] == 0)
 
 
-def test_fig07_02_sphere_shows_the_blend_and_the_ring_stays_red():
+def test_fig07_02_sphere_shows_the_blend_with_the_mask_scaled_and_gained():
     from sdflang.render import default_texture
 
     ring, sphere, _, sphere_t = ring_and_sphere_pixels()
@@ -660,15 +663,24 @@ def test_fig07_02_sphere_shows_the_blend_and_the_ring_stays_red():
     v = n[..., 1] * 0.5 + 0.5
     mask_image = default_texture(2)[..., 0] / 255.0
     size = mask_image.shape[0]
-    column = np.clip((u * size).astype(int), 0, size - 1)
-    row = size - 1 - np.clip((v * size).astype(int), 0, size - 1)
-    mask = mask_image[row, column]
+
+    def mask_at(u, v):
+        column = np.clip((u * size).astype(int), 0, size - 1)
+        row = size - 1 - np.clip((v * size).astype(int), 0, size - 1)
+        return mask_image[row, column]
+
+    # the thesis's mascara = min(texture(iChannel2, uv * .25).r * 2., 1.), then h(x) = x^8
+    shaped = np.minimum(mask_at(u * 0.25, v * 0.25) * 2.0, 1.0) ** 8
+    unscaled = mask_at(u, v)
     red, blue = image[..., 0], image[..., 2]
-    # where mask^8 < 0.001 the colour is texture 0's (orange or cream: more red than blue) ...
-    texture0 = sphere & (mask < 0.4)
+    # where the shaped mask is below 0.01 the colour is texture 0's (orange or cream: more red than blue) ...
+    texture0 = sphere & (shaped < 0.01)
     assert texture0.sum() > 30 and np.all(red[texture0] > blue[texture0])
-    # ... and the sphere is not one flat colour: texture 1 (teal, pale blue) shows where the mask is high
-    assert (sphere & (blue > red)).sum() > 5
+    # ... where it is 1 (the gain saturates it), texture 1's (teal or pale blue: more blue than red),
+    # also where the mask read at the unscaled uv, without the gain, would have given texture 0
+    texture1 = sphere & (shaped == 1.0)
+    assert texture1.sum() > 30 and np.all(blue[texture1] > red[texture1])
+    assert (texture1 & (unscaled ** 8 < 0.01)).sum() > 10
 
 
 def panels(name: str, count: int, spacing: float, half: float, size=(200, 100)):

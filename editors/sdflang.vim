@@ -20,9 +20,10 @@ syntax keyword sdflangCoordinate x y z
 syntax keyword sdflangSetting absolute ambient attenuation auto background blend central color
 syntax keyword sdflangSetting diffuse direction directional epsilon exponent eye far forward
 syntax keyword sdflangSetting fov global hard hit iChannel0 iChannel1 iChannel2 iChannel3
-syntax keyword sdflangSetting intensity mouse none normals orbit planar planar_xz planar_yz
-syntax keyword sdflangSetting point position projection shadow shininess signed soft softness
-syntax keyword sdflangSetting specular spherical step_factor steps target tetrahedron texture triplanar
+syntax keyword sdflangSetting intensity mask_gain mask_scale mouse none normals off on
+syntax keyword sdflangSetting orbit planar planar_xz planar_yz point position projection shadow
+syntax keyword sdflangSetting shininess signed soft softness specular spherical step_factor steps
+syntax keyword sdflangSetting target tetrahedron texture triplanar
 syntax match sdflangNumber /\v<(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?>/
 syntax match sdflangTag /@/
 syntax match sdflangComment +//.*$+ contains=@Spell

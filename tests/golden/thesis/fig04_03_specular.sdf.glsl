@@ -15,6 +15,6 @@ float sdSphere(vec3 p, float r) {
 }
 
 float sceneSDF(vec3 p) {
-    float d1 = sdSphere(p, 0.2);                    // 17:1 sphere
+    float d1 = sdSphere(p, 0.2);                    // 16:1 sphere
     return d1;
 }

@@ -46,6 +46,10 @@ CASES: tuple[Case, ...] = (
     Case("fig4_5_effects", "Figure 4.5: what the shadows cost",
          "examples/fig4_5_shadows.sdf", ("shadows=scene,off,soft",),
          "Shadow marches add work per light; switching them off changes the picture, not the geometry."),
+    Case("fig4_5_normals", "Figure 4.5: the normal schemes",
+         "examples/fig4_5_shadows.sdf", ("normals=tetrahedron,central,forward",),
+         "The gradient for the normals: the tetrahedron (4 evaluations, the default), central differences "
+         "(6) and the thesis's forward differences (4). The reference uses central differences."),
     Case("fig5_27_grid", "Figure 5.27: the twisted cube — steps x epsilon",
          "examples/fig5_27_twisted_cube.sdf", ("steps=64,128,256", "epsilon=1e-2,1e-3,1e-4"),
          "A twist by k = 10 is not a distance bound: the field overestimates, rays overshoot."),

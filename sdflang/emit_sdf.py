@@ -9,6 +9,8 @@ uses are emitted, dependencies first, in order of first use.
 
 from __future__ import annotations
 
+import re
+
 from dataclasses import dataclass, field
 from typing import Optional
 
@@ -61,6 +63,28 @@ class EmittedFunction:
         return "\n".join(out)
 
 
+_DEFINITION = re.compile(r"^\s*\w+\s+(\w+)\s*=\s*(.*)$")
+_LOCAL = re.compile(r"\b[pdm]\d+\b")
+
+
+def _live_lines(lines: list[_Line], result: str) -> list[_Line]:
+    """The lines whose variable the result needs, directly or through other lines.
+
+    The material function needs the operands' distances for its picks but not, for
+    example, the union of the last two: that line is dropped rather than left dead.
+    """
+    needed = set(_LOCAL.findall(result))
+    kept: list[_Line] = []
+    for line in reversed(lines):
+        definition = _DEFINITION.match(line.text)
+        if definition and definition.group(1) not in needed:
+            continue
+        if definition:
+            needed.update(_LOCAL.findall(definition.group(2)))
+        kept.append(line)
+    return kept[::-1]
+
+
 class SdfEmitter:
     """Writes ``float NAME(vecN p)`` for a scene: its distance, or its material id.
 
@@ -82,7 +106,8 @@ class SdfEmitter:
         vec = f"vec{self.scene.dim}"
         distance, material = self._node(self.scene.root, "p", with_ids)
         result = material if with_ids else distance
-        body = [_Line(f"float {name}({vec} p) {{")] + self._lines + [_Line(f"    return {result};"), _Line("}")]
+        lines = _live_lines(self._lines, result)
+        body = [_Line(f"float {name}({vec} p) {{")] + lines + [_Line(f"    return {result};"), _Line("}")]
         return EmittedFunction(name, body)
 
     # --- helpers -----------------------------------------------------------------------

@@ -149,3 +149,12 @@ def test_no_specular_code_for_a_light_with_specular_off():
         SHINY.format("light point(position: (1, 2, -3))"))
     none = glsl(SHINY.format("light point(position: (1, 2, -3), specular: off)"))
     assert "reflect" not in none and "vec3 v = -rd;" not in none
+
+
+def test_material_function_computes_no_distance_it_does_not_use():
+    """sceneMaterial needs the operands of the last union for its pick, not their union."""
+    glsl = sdflang.compile("union(rotXZ(box(0.3), pi/4), sphere(0.2) @ id 1)").glsl
+    body = glsl[glsl.index("float sceneMaterial("):]
+    body = body[: body.index("\n}\n")]
+    assert "opUnion(" not in body
+    assert "sdBox(" in body and "sdSphere(" in body

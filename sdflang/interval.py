@@ -9,6 +9,12 @@ cells and bounded cell by cell.
 * :class:`Interval` holds arrays ``lo`` and ``hi`` (infinite ends allowed; an empty
   interval never arises from the operations here). Every operation rounds outwards
   by a few units in the last place, so float64 rounding never makes a bound unsound.
+  A single interval may hold plain Python floats instead (:func:`point`,
+  :meth:`Interval.of` of numbers, :func:`evaluate` without coordinates): the analysis
+  bounds each node's parameters one by one, and a numpy call per scalar cost more than
+  the arithmetic (a 10,000-node scene spent seconds here). The float path does the
+  same IEEE operations in the same order as the array path, so both give bit-identical
+  ends; mixing a float interval with an array one takes the array path.
 * :func:`evaluate` bounds an expression's value over boxes of coordinates and an
   interval of time (by default all of time: ``(-inf, inf)``).
 * :func:`evaluate_with_gradient` is forward-mode differentiation in interval
@@ -32,6 +38,7 @@ from .expr import FLOAT32_TINY, Const, Coord, Expr, Time
 
 INF = math.inf
 _ULP = 4.0 * np.finfo(np.float64).eps
+_ULP_FLOAT = float(_ULP)
 
 
 def _down(x: np.ndarray) -> np.ndarray:
@@ -44,8 +51,21 @@ def _up(x: np.ndarray) -> np.ndarray:
         return np.where(np.isfinite(x), x + np.abs(x) * _ULP + 1e-300, x)
 
 
+def _down_float(x: float) -> float:
+    return x - abs(x) * _ULP_FLOAT - 1e-300 if -INF < x < INF else x
+
+
+def _up_float(x: float) -> float:
+    return x + abs(x) * _ULP_FLOAT + 1e-300 if -INF < x < INF else x
+
+
 def _arr(x) -> np.ndarray:
     return np.asarray(x, dtype=np.float64)
+
+
+def _number(x) -> bool:
+    """Whether ``x`` is a plain number (not an array, not a numpy 0-d array)."""
+    return isinstance(x, (float, int)) and not isinstance(x, bool)
 
 
 @dataclass(frozen=True)
@@ -57,6 +77,9 @@ class Interval:
 
     @staticmethod
     def of(lo, hi=None) -> "Interval":
+        if _number(lo) and (hi is None or _number(hi)):
+            lo = float(lo)
+            return Interval(lo, lo if hi is None else float(hi))
         lo = _arr(lo)
         hi = lo if hi is None else _arr(hi)
         lo, hi = np.broadcast_arrays(lo, hi)
@@ -66,7 +89,15 @@ class Interval:
     def everything(shape=()) -> "Interval":
         return Interval(np.full(shape, -INF), np.full(shape, INF))
 
+    @property
+    def is_scalar(self) -> bool:
+        """Whether the ends are plain floats (one interval) rather than arrays."""
+        return type(self.lo) is float
+
     def _new(self, lo, hi) -> "Interval":
+        if type(lo) is float and type(hi) is float:
+            # NaN ends (inf - inf, 0 * inf) mean "anything".
+            return Interval(-INF if lo != lo else _down_float(lo), INF if hi != hi else _up_float(hi))
         lo, hi = _arr(lo), _arr(hi)
         # NaN ends (inf - inf, 0 * inf) mean "anything".
         lo = np.where(np.isnan(lo), -INF, lo)
@@ -76,16 +107,22 @@ class Interval:
     @property
     def magnitude(self) -> np.ndarray:
         """The largest |value| in each interval."""
+        if type(self.lo) is float:
+            return max(abs(self.lo), abs(self.hi))
         return np.maximum(np.abs(self.lo), np.abs(self.hi))
 
     def contains_zero(self) -> np.ndarray:
         return (self.lo <= 0.0) & (self.hi >= 0.0)
 
     def __add__(self, other: "Interval") -> "Interval":
+        if type(self.lo) is float and type(other.lo) is float:
+            return self._new(self.lo + other.lo, self.hi + other.hi)
         with np.errstate(all="ignore"):
             return self._new(self.lo + other.lo, self.hi + other.hi)
 
     def __sub__(self, other: "Interval") -> "Interval":
+        if type(self.lo) is float and type(other.lo) is float:
+            return self._new(self.lo - other.hi, self.hi - other.lo)
         with np.errstate(all="ignore"):
             return self._new(self.lo - other.hi, self.hi - other.lo)
 
@@ -93,6 +130,10 @@ class Interval:
         return Interval(-self.hi, -self.lo)
 
     def __mul__(self, other: "Interval") -> "Interval":
+        if type(self.lo) is float and type(other.lo) is float:
+            products = [self.lo * other.lo, self.lo * other.hi, self.hi * other.lo, self.hi * other.hi]
+            products = [0.0 if p != p else p for p in products]
+            return self._new(min(products), max(products))
         with np.errstate(all="ignore"):
             products = [self.lo * other.lo, self.lo * other.hi, self.hi * other.lo, self.hi * other.hi]
             # 0 * inf is 0 here: an interval end of 0 times anything finite-or-not stays 0.
@@ -101,6 +142,10 @@ class Interval:
             return self._new(stacked.min(axis=0), stacked.max(axis=0))
 
     def reciprocal(self) -> "Interval":
+        if type(self.lo) is float:
+            if self.lo <= 0.0 <= self.hi:
+                return self._new(-INF, INF)
+            return self._new(1.0 / self.hi, 1.0 / self.lo)
         with np.errstate(all="ignore"):
             zero = self.contains_zero()
             lo = np.where(zero, -INF, 1.0 / self.hi)
@@ -111,16 +156,29 @@ class Interval:
         return self * other.reciprocal()
 
     def hull(self, other: "Interval") -> "Interval":
+        if type(self.lo) is float and type(other.lo) is float:
+            return Interval(min(self.lo, other.lo), max(self.hi, other.hi))
         return Interval(np.minimum(self.lo, other.lo), np.maximum(self.hi, other.hi))
 
     def square(self) -> "Interval":
+        if type(self.lo) is float:
+            lo2, hi2 = self.lo * self.lo, self.hi * self.hi
+            return self._new(0.0 if self.lo <= 0.0 <= self.hi else min(lo2, hi2), max(lo2, hi2))
         low = np.where(self.contains_zero(), 0.0, np.minimum(self.lo ** 2, self.hi ** 2))
         with np.errstate(all="ignore"):
             return self._new(low, np.maximum(self.lo ** 2, self.hi ** 2))
 
 
 def point(value, shape=()) -> Interval:
+    if shape == () and _number(value):
+        value = float(value)
+        return Interval(value, value)
     return Interval.of(np.broadcast_to(_arr(value), shape))
+
+
+def _scalar_ends(result: Interval) -> Interval:
+    """A one-element result of the array path as a float interval."""
+    return Interval(float(result.lo), float(result.hi))
 
 
 # --- elementary functions ---------------------------------------------------------------
@@ -275,20 +333,31 @@ ALL_TIME = (-INF, INF)
 
 
 def evaluate(expr: Expr, coords: Sequence[Interval] = (), time: tuple[float, float] = ALL_TIME) -> Interval:
-    """An interval enclosing the expression's values over the boxes ``coords`` and ``time``."""
-    shape = np.shape(coords[0].lo) if coords else ()
-    return _evaluate(expr, tuple(coords), Interval.of(np.full(shape, time[0]), np.full(shape, time[1])), shape)
+    """An interval enclosing the expression's values over the boxes ``coords`` and ``time``.
+
+    Without coordinates (or with float intervals as coordinates) the result is a float
+    interval; with arrays of boxes, arrays of the same shape.
+    """
+    if isinstance(expr, Const) and (not coords or coords[0].is_scalar):
+        value = expr.value
+        return Interval(value, value)
+    scalar = not coords or all(c.is_scalar for c in coords)
+    if scalar:
+        return _evaluate(expr, tuple(coords), Interval(float(time[0]), float(time[1])), (), True)
+    shape = np.shape(coords[0].lo)
+    return _evaluate(expr, tuple(coords), Interval.of(np.full(shape, time[0]), np.full(shape, time[1])), shape, False)
 
 
-def _evaluate(expr: Expr, coords, time: Interval, shape) -> Interval:
+def _evaluate(expr: Expr, coords, time: Interval, shape, scalar: bool) -> Interval:
     if isinstance(expr, Const):
         return point(expr.value, shape)
     if isinstance(expr, Time):
         return time
     if isinstance(expr, Coord):
         return coords[expr.axis]
-    args = [_evaluate(a, coords, time, shape) for a in expr.args]
-    return _FUNCTIONS[expr.name](*args)
+    args = [_evaluate(a, coords, time, shape, scalar) for a in expr.args]
+    result = _FUNCTIONS[expr.name](*args)
+    return _scalar_ends(result) if scalar and type(result.lo) is not float else result
 
 
 # --- derivatives --------------------------------------------------------------------------

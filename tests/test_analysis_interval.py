@@ -113,3 +113,18 @@ def test_spectral_bound_of_an_interval_matrix():
     shear = iv.Interval.of(np.array([0.0]), np.array([3.0]))
     bound = iv.spectral_bound([[one, zero], [shear, one]])[0]
     assert (3 + math.sqrt(13)) / 2 <= bound <= (3 + math.sqrt(13)) / 2 * (1 + 1e-8)
+
+
+@settings(max_examples=200, deadline=None)
+@given(expr=expressions(), box=boxes)
+def test_float_intervals_give_the_same_ends_as_arrays(expr, box):
+    # One interval of floats takes a path of its own (no numpy per scalar); it must round
+    # exactly as the array path, whose enclosures the tests above check against samples.
+    x0, wx, y0, wy = box
+    scalar = iv.evaluate(expr, [iv.Interval.of(x0, x0 + wx), iv.Interval.of(y0, y0 + wy)])
+    array = iv.evaluate(expr, _coords(box))
+    assert type(scalar.lo) is float and type(scalar.hi) is float
+    assert (scalar.lo, scalar.hi) == (float(array.lo[0]), float(array.hi[0])), expr
+    for name in ("square", "reciprocal"):
+        s, v = getattr(scalar, name)(), getattr(array, name)()
+        assert (s.lo, s.hi) == (float(v.lo[0]), float(v.hi[0])), (name, expr)

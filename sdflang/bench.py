@@ -25,7 +25,7 @@ from typing import Callable, Iterable, Optional, Sequence
 import numpy as np
 
 from . import gl
-from .settings import NORMAL_SCHEMES
+from .options import CONSTRUCTORS, POINT, Option, swept_options, value_of, with_values
 from .views import ViewPixels
 
 SCHEMA = "sdflang-bench/1"
@@ -35,29 +35,6 @@ CPU_RENDERERS = ("llvmpipe", "softpipe", "swrast", "swiftshader", "lavapipe")
 
 
 # --- settings -------------------------------------------------------------------------------
-
-
-def _step_factor(text: str):
-    if text in ("auto", "global"):
-        return text
-    value = float(text)
-    if not 0.0 < value <= 1.0:
-        raise ValueError("a step factor is auto, global or a number in (0, 1]")
-    return value
-
-
-def _positive_int(text: str) -> int:
-    value = int(text)
-    if value < 1:
-        raise ValueError("must be a positive whole number")
-    return value
-
-
-def _positive_float(text: str) -> float:
-    value = float(text)
-    if not value > 0.0 or not math.isfinite(value):
-        raise ValueError("must be a positive number")
-    return value
 
 
 def _choice(*options: str) -> Callable[[str], str]:
@@ -112,23 +89,24 @@ def _format_value(value) -> str:
 # --- the shader under test --------------------------------------------------------------------
 
 
+_SHADOW_KINDS = tuple(s for s in CONSTRUCTORS[POINT].option("shadow").symbols if s != "none")
+
+
+def _option_parameter(option: Option) -> Parameter:
+    """A marcher option as a bench parameter: the scene's value by default, its declared sweep and strict value."""
+    return Parameter(option.name, option.doc, option.parse_text, None, option.strict, option.sweep)
+
+
 class ShaderBackend:
     """Builds the shader of a scene for a setting and a view: the ``shadertoy`` target with the
     setting written into the checked scene's marcher and lights, and the debug views of
     :mod:`sdflang.views` where a view is asked for (the timed shader has none)."""
 
+    # The marcher's options that declare sweep values (sdflang.options), then every light's shadow.
     parameters: tuple[Parameter, ...] = (
-        Parameter("steps", "step limit of the marches", _positive_int, None, 4096, (32, 64, 128, 256)),
-        Parameter("epsilon", "hit tolerance at distance 1 (it grows with the distance)", _positive_float,
-                  None, 1e-5, (1e-2, 1e-3, 1e-4)),
-        Parameter("step_factor", "t += k*d: auto (local Lipschitz corrections), global (one factor) or k",
-                  _step_factor, None, 0.25, ("auto", "global", 1.0, 0.75, 0.5)),
-        Parameter("hit", "the hit test: absolute |d| < eps (chapter 6) or signed d < eps (the thesis's first)",
-                  _choice("absolute", "signed"), None, "absolute", ("absolute", "signed")),
-        Parameter("normals", "the normals' gradient scheme: tetrahedron (4 evaluations), central (6) or forward (4)",
-                  _choice(*NORMAL_SCHEMES), None, "central", NORMAL_SCHEMES),
+        *(_option_parameter(option) for option in swept_options()),
         Parameter("shadows", "every light's shadow: as the scene states, off, hard or soft",
-                  _choice("scene", "off", "hard", "soft"), "scene", "scene", ("scene", "off", "hard", "soft")),
+                  _choice("scene", "off", *_SHADOW_KINDS), "scene", "scene", ("scene", "off", *_SHADOW_KINDS)),
     )
 
     def __init__(self):
@@ -145,8 +123,7 @@ class ShaderBackend:
     def default_setting(self, source) -> Setting:
         """What the scene states (the thesis's defaults where it states nothing)."""
         marcher = self.scene(source).settings.marcher
-        stated = {"steps": marcher.steps, "epsilon": marcher.epsilon, "step_factor": marcher.step_factor,
-                  "hit": marcher.hit, "normals": marcher.normals}
+        stated = {option.name: value_of(marcher, option.name) for option in swept_options()}
         return Setting(tuple((p.name, stated.get(p.name, p.default)) for p in self.parameters))
 
     def strict_setting(self) -> Setting:
@@ -162,9 +139,7 @@ class ShaderBackend:
         """The checked scene with ``setting`` in its marcher and lights."""
         scene = self.scene(source)
         settings = scene.settings
-        marcher = dataclasses.replace(settings.marcher, steps=setting["steps"], epsilon=setting["epsilon"],
-                                      step_factor=setting["step_factor"], hit=setting["hit"],
-                                      normals=setting["normals"])
+        marcher = with_values(settings.marcher, **{option.name: setting[option.name] for option in swept_options()})
         lights = settings.lights
         if setting["shadows"] != "scene":
             shadow = "none" if setting["shadows"] == "off" else setting["shadows"]

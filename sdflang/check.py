@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Optional, Union
+from typing import Optional
 
 from . import catalogue as cat
 from . import check_settings
@@ -22,6 +22,7 @@ from .diagnostics import CompileError, DiagnosticSink, closest, did_you_mean
 from .expr import FUNCTIONS, Const, Coord, Expr, FoldError, Op, Time, Vec, apply, uses_time_value
 from .scene import Material, Scene, SceneNode, ShapeNode, walk
 from .source import Span
+from .values import INVALID, Value, is_number as _is_number, type_name
 
 MAX_NESTING = 200  # levels of calls, operators and parentheses in one expression
 # Limits on the scene after let bindings are expanded (a let used twice is copied twice):
@@ -34,32 +35,6 @@ MAX_MATERIAL_ID = 1 << 24  # ids travel as GLSL floats; larger integers are not 
 CONSTANTS = {"pi": Const(math.pi), "tau": Const(2 * math.pi), "time": Time()}
 COORDINATES = ("x", "y", "z")
 KEYWORDS = ("let", "id", "material", "light", "camera", "marcher")
-
-
-class _Invalid:
-    """The value of an expression that had an error (already reported)."""
-
-    def __repr__(self) -> str:
-        return "INVALID"
-
-
-INVALID = _Invalid()
-
-Value = Union[Expr, Vec, ShapeNode, Material, _Invalid]
-
-
-def type_name(value) -> str:
-    if isinstance(value, (Const, Time, Coord, Op)):
-        return "number"
-    if isinstance(value, Vec):
-        return f"vec{value.dim}"
-    if isinstance(value, (ShapeNode, Material)):
-        return f"{value.dim}D shape"
-    return "invalid"
-
-
-def _is_number(value) -> bool:
-    return isinstance(value, (Const, Time, Coord, Op))
 
 
 def _is_shape(value) -> bool:
@@ -354,7 +329,7 @@ class Checker:
     def _TagId(self, node: sx.TagId, depth: int) -> Value:
         shape = self.expression(node.shape, depth)
         material = self.expression(node.material_id, depth)
-        material_id = self._material_id(material, node.material_id.span)
+        material_id = self.material_id(material, node.material_id.span)
         if shape is INVALID or material_id is None:
             return INVALID
         if not _is_shape(shape):
@@ -362,7 +337,7 @@ class Checker:
             return INVALID
         return Material(shape, material_id, None, node.span)
 
-    def _material_id(self, value: Value, span: Span) -> Optional[int]:
+    def material_id(self, value: Value, span: Span) -> Optional[int]:
         if value is INVALID:
             return None
         if not isinstance(value, Const):

@@ -1,8 +1,9 @@
 """Checking the settings statements (``material``, ``light``, ``camera``, ``marcher``).
 
-Each constructor's options are declared once in :data:`CONSTRUCTORS` (name, kind,
-default, allowed symbols); this module binds a statement's arguments to them, checks
-every value and builds the :mod:`sdflang.settings` IR. Numeric values go through the
+Each constructor's options are declared once in :mod:`sdflang.options` (name, kind,
+range, default, derived constants); this module binds a statement's arguments to
+them, checks every value and the float32 constants the emitter derives from them,
+and builds the :mod:`sdflang.settings` IR. Numeric values go through the
 scene checker's expressions (lets, constants and arithmetic work) and must fold to
 constants. Bare names such as ``hard``, ``spherical`` or ``iChannel0`` are symbols,
 validated per option with a did-you-mean.
@@ -11,108 +12,36 @@ validated per option with a did-you-mean.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import replace
 from typing import Optional
 
-from . import check as _check
 from . import syntax as sx
 from .diagnostics import did_you_mean
 from .expr import Const, Vec
+from .options import (BLEND, CHANNEL, CHANNELS, COLOR, CONSTRUCTORS, COUNT, FACTOR, FLOAT32_MAX, LIGHT_KINDS, NUMBER,
+                      SYMBOL, Constructor, Option, has_field)
 from .scene import Material, SceneNode, ShapeNode
-from .settings import (DEFAULT_LIGHT, DIRECTIONAL, HIT_TESTS, NORMAL_SCHEMES, POINT, PROJECTIONS, SHADOWS, Blend, Camera, Light, Marcher,
-                       MaterialSpec, Settings, Texture, palette_material)
+from .settings import (DEFAULT_LIGHT, DIRECTIONAL, POINT, Blend, Camera, Light, Marcher, MaterialSpec, Settings, Texture,
+                       palette_material)
 from .source import Span
-
-NUMBER = "number"
-COUNT = "count"  # an integer >= 1
-VEC3 = "vec3"
-COLOR = "color"  # a vec3 with components >= 0
-SYMBOL = "symbol"
-CHANNEL = "channel"  # iChannel0..3
-BLEND = "blend"  # (iChannelA, iChannelB, power)
-FACTOR = "factor"  # a symbol or a number
-
-CHANNELS = tuple(f"iChannel{i}" for i in range(4))
-MAX_STEPS = 100000
+from .values import INVALID, is_number, type_name
 
 
-@dataclass(frozen=True)
-class Option:
-    name: str
-    kind: str
-    doc: str
-    symbols: tuple[str, ...] = ()
-    minimum: Optional[float] = None  # values must be >= minimum (or > when exclusive)
-    exclusive: bool = False
-    maximum: Optional[float] = None
+def _shown(values) -> str:
+    return "(" + ", ".join(f"{v:g}" for v in values) + ")"
 
 
-@dataclass(frozen=True)
-class Constructor:
-    name: str
-    options: tuple[Option, ...]
-    required: tuple[str, ...] = ()
-
-    @property
-    def signature(self) -> str:
-        return f"{self.name}({', '.join(o.name for o in self.options)})"
-
-
-_SHADOW = (Option("shadow", SYMBOL, "shadows cast by this light", SHADOWS),
-           Option("softness", NUMBER, "penumbra hardness k of a soft shadow (larger is harder)", minimum=0, exclusive=True),
-           Option("specular", SYMBOL, "whether this light adds a specular term to the materials that have one",
-                  ("on", "off")))
-_LIGHT_COMMON = (Option("color", COLOR, "the light's colour"),
-                 Option("intensity", NUMBER, "the light's intensity", minimum=0))
-
-CONSTRUCTORS = {
-    "material": Constructor("material", (
-        Option("color", COLOR, "the base colour (r, g, b)"),
-        Option("ambient", NUMBER, "ambient intensity", minimum=0),
-        Option("diffuse", NUMBER, "diffuse coefficient", minimum=0),
-        Option("specular", NUMBER, "specular coefficient", minimum=0),
-        Option("shininess", NUMBER, "the thesis's k of h_k(x) = x^(2^k)", minimum=0, maximum=10),
-        Option("exponent", NUMBER, "the plain specular exponent n of x^n", minimum=0, exclusive=True, maximum=1024),
-        Option("texture", CHANNEL, "the texture's channel", CHANNELS),
-        Option("projection", SYMBOL, "how the texture is laid on the surface", PROJECTIONS),
-        Option("scale", NUMBER, "texture repetitions per unit", minimum=0, exclusive=True),
-        Option("blend", BLEND, "(second texture, mask texture, n): mix through the mask shaped by x^n"),
-        Option("mask_scale", NUMBER, "the blend's mask is read at uv * mask_scale", minimum=0, exclusive=True),
-        Option("mask_gain", NUMBER, "the blend's mask value is min(red * mask_gain, 1) before x^n",
-               minimum=0, exclusive=True),
-    )),
-    POINT: Constructor(POINT, (
-        Option("position", VEC3, "where the light is"),
-        *_LIGHT_COMMON,
-        Option("attenuation", VEC3, "(kc, kl, kq) of 1/(kc + kl d + kq d^2)", minimum=0),
-        *_SHADOW,
-    ), required=("position",)),
-    DIRECTIONAL: Constructor(DIRECTIONAL, (
-        Option("direction", VEC3, "the direction towards the light"),
-        *_LIGHT_COMMON,
-        *_SHADOW,
-    ), required=("direction",)),
-    "camera": Constructor("camera", (
-        Option("eye", VEC3, "where the eye is"),
-        Option("target", VEC3, "the point the eye looks at"),
-        Option("fov", NUMBER, "field of view across the shorter side, in degrees", minimum=0, exclusive=True, maximum=179),
-        Option("orbit", SYMBOL, "what turns the camera around the target", ("none", "mouse")),
-    )),
-    "marcher": Constructor("marcher", (
-        Option("steps", COUNT, "the step limit"),
-        Option("epsilon", NUMBER, "hit tolerance at distance 1 (it grows with distance)", minimum=0, exclusive=True),
-        Option("far", NUMBER, "the far plane", minimum=0, exclusive=True),
-        Option("step_factor", FACTOR, "k of t += k*d: auto, global or a number in (0, 1]", ("auto", "global"),
-               minimum=0, exclusive=True, maximum=1),
-        Option("background", COLOR, "the colour of rays that hit nothing"),
-        Option("hit", SYMBOL, "the hit test: absolute |d| < epsilon, or signed d < epsilon (stops inside the solid)",
-               HIT_TESTS),
-        Option("normals", SYMBOL, "the normals' gradient scheme: tetrahedron (4 evaluations), central differences "
-               "(6) or forward differences (4, the thesis's)", NORMAL_SCHEMES),
-    )),
-}
-
-LIGHT_KINDS = (POINT, DIRECTIONAL)
+def color_suggestion(components) -> tuple[tuple[float, ...], float]:
+    """What a colour above 1 probably meant, and by what it was scaled: bytes 0..255 scaled to
+    0..1 when every component is a whole number up to 255 and one is above 10 (``(255, 128, 0)``
+    -> ``(1, 0.502, 0)``), else the colour scaled so that its brightest component is 1 (what a
+    light's ``intensity`` can then make up)."""
+    brightest = max(components)
+    if all(float(c).is_integer() for c in components) and 10 < brightest <= 255:
+        scale = 255.0
+    else:
+        scale = brightest
+    return tuple(round(c / scale, 3) for c in components), scale
 
 
 def _syntax_children(node) -> list:
@@ -214,7 +143,7 @@ class SettingsChecker:
     def _material(self, statement: sx.MaterialStatement) -> None:
         label = statement.label
         if isinstance(label, sx.Number):
-            material_id = self.checker._material_id(Const(label.value), label.span)
+            material_id = self.checker.material_id(Const(label.value), label.span)
             name = None
             key = f"material {label.text}"
         else:
@@ -259,20 +188,14 @@ class SettingsChecker:
                 if option in values:
                     self.sink.error(f"'{option}' needs a texture, e.g. texture: iChannel0", values[option][1])
                     return
+        fields, extra = self._ir_values(CONSTRUCTORS["material"], values, MaterialSpec,
+                                        consumed=("shininess", "texture", "projection", "scale", "blend", "mask_scale",
+                                                  "mask_gain"))
         base = palette_material(material_id)
-        exponent = base.exponent
         if "shininess" in values:
-            exponent = 2.0 ** values["shininess"][0]
-        elif "exponent" in values:
-            exponent = values["exponent"][0]
-        color = values["color"][0] if "color" in values else ((1.0, 1.0, 1.0) if texture else base.color)
-        spec = MaterialSpec(
-            material_id, name, color,
-            ambient=values.get("ambient", (base.ambient,))[0],
-            diffuse=values.get("diffuse", (base.diffuse,))[0],
-            specular=values.get("specular", (base.specular,))[0],
-            exponent=exponent, texture=texture, span=statement.span,
-        )
+            fields["exponent"] = 2.0 ** values["shininess"][0]
+        fields.setdefault("color", (1.0, 1.0, 1.0) if texture else base.color)
+        spec = replace(base, name=name, texture=texture, span=statement.span, extra=extra, **fields)
         self.materials[material_id] = spec
         if name is not None:
             self.material_names[name] = (material_id, label.span)
@@ -281,21 +204,14 @@ class SettingsChecker:
         call = self._call(statement.value, LIGHT_KINDS, "light")
         if call is None:
             return
-        values = self._bind(CONSTRUCTORS[call.callee], call.arguments, call.span)
+        constructor = CONSTRUCTORS[call.callee]
+        values = self._bind(constructor, call.arguments, call.span)
         if values is None:
             return
-        shadow = values.get("shadow", ("none",))[0]
-        if "softness" in values and shadow != "soft":
+        if "softness" in values and values.get("shadow", ("none",))[0] != "soft":
             self.sink.error("'softness' shapes a soft shadow; add shadow: soft", values["softness"][1])
             return
-        common = dict(
-            color=values.get("color", ((1.0, 1.0, 1.0),))[0],
-            intensity=values.get("intensity", (1.0,))[0],
-            shadow=shadow,
-            softness=values.get("softness", (DEFAULT_LIGHT.softness,))[0],
-            specular=values.get("specular", ("on",))[0] == "on",
-            span=statement.span,
-        )
+        fields, extra = self._ir_values(constructor, values, Light)
         if call.callee == POINT:
             attenuation = values.get("attenuation", ((1.0, 0.0, 0.0), None))
             if sum(attenuation[0]) <= 0:
@@ -303,15 +219,14 @@ class SettingsChecker:
                 return
             if attenuation[0][0] <= 0:
                 self.sink.warning("with kc = 0 the light is infinitely bright at its position", attenuation[1])
-            self.lights.append(Light(POINT, values["position"][0], attenuation=attenuation[0], **common))
         else:
             direction, span = values["direction"]
             length = math.sqrt(sum(c * c for c in direction))
             if length == 0:
                 self.sink.error("a directional light needs a nonzero direction (towards the light)", span)
                 return
-            unit = tuple(c / length for c in direction)
-            self.lights.append(Light(DIRECTIONAL, unit, **common))
+            fields["vector"] = tuple(c / length for c in direction)
+        self.lights.append(Light(call.callee, span=statement.span, extra=extra, **fields))
 
     def _setting(self, statement: sx.SettingStatement) -> None:
         keyword = statement.keyword
@@ -323,21 +238,30 @@ class SettingsChecker:
         values = self._bind(CONSTRUCTORS[keyword], statement.arguments, statement.span)
         if values is None:
             return
-        get = lambda name, default: values[name][0] if name in values else default  # noqa: E731
         if keyword == "camera":
-            default = Camera()
-            camera = Camera(get("eye", default.eye), get("target", default.target), get("fov", default.fov),
-                            get("orbit", "none") == "mouse", statement.span)
+            fields, extra = self._ir_values(CONSTRUCTORS["camera"], values, Camera)
+            camera = Camera(span=statement.span, extra=extra, **fields)
             if camera.eye == camera.target:
                 where = values.get("target", values.get("eye", (None, statement.span)))[1]
                 self.sink.error("the camera's eye and target are the same point", where)
                 return
             self.camera = camera
         else:
-            default = Marcher()
-            self.marcher = Marcher(get("steps", default.steps), get("epsilon", default.epsilon), get("far", default.far),
-                                   get("step_factor", default.step_factor), get("background", default.background),
-                                   get("hit", default.hit), get("normals", default.normals), statement.span)
+            fields, extra = self._ir_values(CONSTRUCTORS["marcher"], values, Marcher)
+            self.marcher = Marcher(span=statement.span, extra=extra, **fields)
+
+    def _ir_values(self, constructor: Constructor, values: dict, ir_class, consumed=()) -> tuple[dict, tuple]:
+        """The stated options as IR: keyword arguments for the fields of ``ir_class``, and the
+        ``extra`` values of options it has no field for (except those the caller ``consumed``)."""
+        fields, extra = {}, {}
+        for option in constructor.options:
+            if option.name in values and option.name not in consumed:
+                value = option.ir_value(values[option.name][0])
+                if has_field(ir_class, option):
+                    fields[option.attribute] = value
+                else:
+                    extra[option.name] = value
+        return fields, tuple(sorted(extra.items()))
 
     # --- the result ---------------------------------------------------------------------
 
@@ -400,7 +324,31 @@ class SettingsChecker:
                 self.sink.error(f"{constructor.name}() is missing option '{name}' ({option.doc}); "
                                 f"e.g. {constructor.name}({name}: (1, 1, 1))", span)
                 ok = False
+        if ok and not self._derived_fit(constructor, bound):
+            return None
         return bound if ok else None
+
+    def _derived_fit(self, constructor: Constructor, bound: dict) -> bool:
+        """Whether every float32 constant derived from the statement's values is finite in float32;
+        an error at the first stated option that declares one that is not."""
+        values = {o.name: bound[o.name][0] if o.name in bound else o.default for o in constructor.options}
+        reported = []
+        for option in constructor.options:
+            for derived in option.derived:
+                if derived in reported or option.name not in bound:
+                    continue
+                reported.append(derived)
+                try:
+                    constants = derived.compute(values)
+                except (ArithmeticError, ValueError):
+                    constants = (math.inf,)
+                bad = [c for c in constants if not math.isfinite(c) or abs(c) > FLOAT32_MAX]
+                if bad:
+                    shown = _shown(constants) if len(constants) > 1 else f"{constants[0]:g}"
+                    self.sink.error(f"option '{option.name}' of {constructor.name}() makes the {derived.name} = "
+                                    f"{shown}, beyond a 32-bit float (largest about 3.4e38)", bound[option.name][1])
+                    return False
+        return True
 
     def _symbol(self, what: str, node, symbols: tuple[str, ...]) -> Optional[str]:
         shown = ", ".join(symbols)
@@ -436,62 +384,65 @@ class SettingsChecker:
         if kind in (NUMBER, FACTOR, COUNT):
             value = self._number(option, what, node)
             if value is not None and kind == COUNT:
-                if not value.is_integer() or not 1 <= value <= MAX_STEPS:
-                    self.sink.error(f"{what} must be a whole number from 1 to {MAX_STEPS}, got {value:g}", node.span)
+                problem = option.out_of_range(value)
+                if problem:
+                    self.sink.error(f"{what} must be {problem}, got {value:g}", node.span)
                     return None
                 return int(value)
             return value
-        return self._vector(option, what, node)
+        return self._vector(constructor, option, what, node)
 
     def _constant(self, what: str, node):
         value = self.checker.expression(node, 0)
-        if value is _check.INVALID:
+        if value is INVALID:
             return value
-        if isinstance(value, Vec) or _check._is_number(value):
+        if isinstance(value, Vec) or is_number(value):
             items = value.items if isinstance(value, Vec) else (value,)
             if not all(isinstance(i, Const) for i in items):
                 self.sink.error(f"{what} must be a constant: settings cannot depend on time", node.span)
-                return _check.INVALID
+                return INVALID
         return value
 
     def _number(self, option: Option, what: str, node) -> Optional[float]:
         value = self._constant(what, node)
-        if value is _check.INVALID:
+        if value is INVALID:
             return None
         if not isinstance(value, Const):
-            self.sink.error(f"{what} must be a number, not a {_check.type_name(value)}", node.span)
+            self.sink.error(f"{what} must be a number, not a {type_name(value)}", node.span)
             return None
         if not self._in_range(option, what, value.value, node.span):
             return None
         return value.value
 
-    def _vector(self, option: Option, what: str, node) -> Optional[tuple]:
+    def _bright_color(self, constructor: Constructor, what: str, components, span: Span) -> None:
+        suggestion, scale = color_suggestion(components)
+        meant = _shown(suggestion)
+        if scale != 255.0 and "intensity" in {o.name for o in constructor.options}:
+            meant += f" with intensity: {scale:g}"
+        self.sink.warning(f"{what}: colour components run from 0 to 1, so {_shown(components)} is brighter "
+                          f"than white; did you mean {meant}?", span)
+
+    def _vector(self, constructor: Constructor, option: Option, what: str, node) -> Optional[tuple]:
         value = self._constant(what, node)
-        if value is _check.INVALID:
+        if value is INVALID:
             return None
         if not isinstance(value, Vec) or value.dim != 3:
             example = "(r, g, b)" if option.kind == COLOR else "(x, y, z)"
-            self.sink.error(f"{what} must be a vec3 {example}, not a {_check.type_name(value)}", node.span)
+            self.sink.error(f"{what} must be a vec3 {example}, not a {type_name(value)}", node.span)
             return None
         components = value.values()
-        checked = replace(option, minimum=0.0) if option.kind == COLOR else option
-        bad = [c for c in components if not self._in_range(checked, what, c, node.span, quiet=True)]
+        bad = [c for c in components if not self._in_range(option, what, c, node.span, quiet=True)]
         if bad:
-            self._in_range(checked, what, bad[0], node.span, shown=components)
+            self._in_range(option, what, bad[0], node.span, shown=components)
             return None
+        if option.kind == COLOR and max(components) > 1:
+            self._bright_color(constructor, what, components, node.span)
         return tuple(float(c) for c in components)
 
     def _in_range(self, option: Option, what: str, value: float, span: Span, shown=None, quiet=False) -> bool:
         text = f"({', '.join(f'{c:g}' for c in shown)})" if shown is not None else f"{value:g}"
-        problem = None
-        if option.minimum is not None:
-            if option.exclusive and value <= option.minimum:
-                problem = f"> {option.minimum:g}"
-            elif not option.exclusive and value < option.minimum:
-                problem = f">= {option.minimum:g}"
-        if problem is None and option.maximum is not None and value > option.maximum:
-            problem = f"<= {option.maximum:g}"
-        if problem is not None and not quiet:
+        problem = option.out_of_range(value)
+        if problem and not quiet:
             component = " (every component)" if shown is not None else ""
             self.sink.error(f"{what} must be {problem}{component}, got {text}", span)
-        return problem is None
+        return not problem

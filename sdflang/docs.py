@@ -27,7 +27,7 @@ from typing import Callable, Optional, Sequence
 
 from . import catalogue as cat
 from .check import CONSTANTS, COORDINATES, KEYWORDS
-from .check_settings import CONSTRUCTORS
+from .options import CONSTRUCTORS
 from .analysis import analysis_markdown
 from .expr import FUNCTIONS
 
@@ -211,19 +211,50 @@ def _option_range(option) -> str:
     return ", ".join(parts) or "any"
 
 
+def _setting_value(value) -> str:
+    if isinstance(value, tuple):
+        return "(" + ", ".join(_setting_value(v) for v in value) + ")"
+    if isinstance(value, float):
+        return f"{value:g}" if value.is_integer() or abs(value) < 1e-3 else f"{value:.6g}"
+    return str(value)
+
+
+def option_default_text(option) -> str:
+    if option.default_text:
+        return option.default_text
+    return "required" if option.default is None else f"`{_setting_value(option.default)}`"
+
+
+def _option_notes(option) -> str:
+    """The effects an option turns on, the constants derived from it and the bench's sweep."""
+    notes = []
+    if option.effects:
+        notes.append("effect " + ", ".join(f"`{e}`" for e in option.effects))
+    for derived in option.derived:
+        notes.append(f"the {derived.name} must fit a 32-bit float")
+    if option.sweep:
+        notes.append(f"bench sweeps {', '.join(_setting_value(v) for v in option.sweep)} "
+                     f"(reference {_setting_value(option.strict)})")
+    return "; ".join(notes)
+
+
 def _settings_section() -> list[str]:
     lines = [
         "## Settings statements", "",
         "`material NAME = material(...)` (or `material ID = material(...)`), `light point(...)`,",
-        "`light directional(...)`, `camera(...)` and `marcher(...)` take named options:", "",
+        "`light directional(...)`, `camera(...)` and `marcher(...)` take named options, declared in",
+        "`sdflang/options.py`. A colour's components run from 0 to 1 (a warning says so above 1).",
+        "Effects are the parts of the generated shader (`sdflang/effects/`) an option turns on or selects;",
+        "derived constants are values the compiler computes from options and writes into the shader.", "",
     ]
     for constructor in CONSTRUCTORS.values():
         lines += [f"### `{constructor.name}(...)`", ""]
         if constructor.required:
             lines += ["Required: " + ", ".join(f"`{r}`" for r in constructor.required) + ".", ""]
         lines += _table(
-            ["option", "kind", "valid values", "meaning"],
-            [[f"`{o.name}`", o.kind, _option_range(o), o.doc] for o in constructor.options],
+            ["option", "kind", "default", "valid values", "meaning", "notes"],
+            [[f"`{o.name}`", o.kind, option_default_text(o), _option_range(o), o.doc, _option_notes(o)]
+             for o in constructor.options],
         )
         lines.append("")
     return lines

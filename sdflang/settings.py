@@ -7,7 +7,8 @@ at distance 1 (growing with distance), far plane 20, ambient 0.2, one point ligh
 background. Every stated setting keeps the span of the statement that stated it, so
 that generated code maps back to it.
 
-The statements (checked by :mod:`sdflang.check_settings`)::
+The statements (declared option by option in :mod:`sdflang.options`, checked by
+:mod:`sdflang.check_settings`)::
 
     material NAME = material(color: (r, g, b), ambient: 0.2, diffuse: 1, specular: 0,
                              shininess: 3 | exponent: 8, texture: iChannel0,
@@ -94,6 +95,9 @@ class MaterialSpec:
     exponent: float = 8.0
     texture: Optional[Texture] = None
     span: Optional[Span] = None  # None for a palette material nobody stated
+    # Values of options declared without a field here (sdflang.options), by name: what a newly
+    # declared option's effect reads through sdflang.options.value_of.
+    extra: tuple[tuple[str, object], ...] = ()
 
 
 def palette_material(material_id: int) -> MaterialSpec:
@@ -113,6 +117,9 @@ class Light:
     softness: float = 8.0  # Quilez's k: larger is harder
     specular: bool = True  # off: this light adds no specular term (the thesis's directional light, figure 4.4)
     span: Optional[Span] = None
+    # Values of options declared without a field here (sdflang.options), by name: what a newly
+    # declared option's effect reads through sdflang.options.value_of.
+    extra: tuple[tuple[str, object], ...] = ()
 
     @property
     def attenuated(self) -> bool:
@@ -129,6 +136,9 @@ class Camera:
     fov: float = THESIS_FOV  # degrees, across the shorter side of the image
     orbit: bool = False
     span: Optional[Span] = None
+    # Values of options declared without a field here (sdflang.options), by name: what a newly
+    # declared option's effect reads through sdflang.options.value_of.
+    extra: tuple[tuple[str, object], ...] = ()
 
     @property
     def is_thesis(self) -> bool:
@@ -156,6 +166,9 @@ class Marcher:
     # (6 evaluations) or "forward" (4 evaluations, the thesis's chapter 1).
     normals: str = "tetrahedron"
     span: Optional[Span] = None
+    # Values of options declared without a field here (sdflang.options), by name: what a newly
+    # declared option's effect reads through sdflang.options.value_of.
+    extra: tuple[tuple[str, object], ...] = ()
 
 
 HIT_TESTS = ("absolute", "signed")

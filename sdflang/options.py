@@ -1,0 +1,268 @@
+"""The settings catalogue: one declaration per option of the settings statements.
+
+``material``, ``light point``, ``light directional``, ``camera`` and ``marcher`` take
+named options, each declared once here as an :class:`Option`: its name, kind, valid
+range, default, doc, the bench's sweep values, the shader effect it turns on or
+selects (a module of :mod:`sdflang.effects`) and the float32 constants the emitter
+derives from it. Everything else reads these declarations:
+
+* the checker (:mod:`sdflang.check_settings`) binds and validates arguments against
+  them and builds the :mod:`sdflang.settings` IR;
+* the bench (:mod:`sdflang.bench`) sweeps the options that declare sweep values;
+* the docs (:mod:`sdflang.docs`) list them in docs/catalogue.md and the editor keyword lists;
+* the emitter's effects read the values through :func:`value_of`.
+
+Adding an option is adding one :class:`Option` to its constructor in
+:data:`CONSTRUCTORS`: an option whose name is not a field of the settings IR class is
+kept in that object's ``extra`` values, where its effect reads it.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from typing import Callable, Mapping, Optional
+
+from .settings import (DIRECTIONAL, HIT_TESTS, NORMAL_SCHEMES, POINT, PROJECTIONS, SHADOWS, THESIS_FOV, Camera, Light,
+                       Marcher, MaterialSpec)
+
+NUMBER = "number"
+COUNT = "count"  # an integer >= 1
+VEC3 = "vec3"
+COLOR = "color"  # a vec3 (r, g, b): a warning above 1
+SYMBOL = "symbol"
+CHANNEL = "channel"  # iChannel0..3
+BLEND = "blend"  # (iChannelA, iChannelB, power)
+FACTOR = "factor"  # a symbol or a number
+
+CHANNELS = tuple(f"iChannel{i}" for i in range(4))
+MAX_STEPS = 100000
+FLOAT32_MAX = 3.4028234663852886e38
+
+
+@dataclass(frozen=True)
+class Derived:
+    """A float32 constant the emitter computes from a statement's values (stated or default).
+
+    ``compute`` maps the statement's values by option name to the constants (an empty
+    tuple where the emitter writes none, e.g. no orbit radius without an orbit); the
+    checker reports an error at the declaring option when one is not a finite float32.
+    """
+
+    name: str
+    compute: Callable[[Mapping[str, object]], tuple[float, ...]]
+
+
+@dataclass(frozen=True)
+class Option:
+    name: str
+    kind: str
+    doc: str
+    default: object = None  # in the scene's terms (a symbol, a tuple); None: see default_text
+    default_text: str = ""  # how the docs state a default that is not one value
+    symbols: tuple[str, ...] = ()
+    minimum: Optional[float] = None  # values must be >= minimum (or > when exclusive)
+    exclusive: bool = False
+    maximum: Optional[float] = None
+    sweep: tuple = ()  # the bench's default sweep (none: the bench does not vary it)
+    strict: object = None  # the bench's reference render's value (with sweep)
+    effects: tuple[str, ...] = ()  # the effects (sdflang.effects) this option turns on or selects
+    derived: tuple[Derived, ...] = ()
+    field: str = ""  # the settings IR's attribute (default: the name); see value_of
+    to_ir: Optional[Callable[[object], object]] = None  # checked value -> IR value (e.g. "mouse" -> True)
+
+    @property
+    def attribute(self) -> str:
+        return self.field or self.name
+
+    def ir_value(self, value):
+        return value if self.to_ir is None else self.to_ir(value)
+
+    def parse_text(self, text: str):
+        """A value of this option written on a command line (``bench --sweep``); ValueError if invalid."""
+        text = text.strip()
+        if self.symbols and text in self.symbols:
+            return text
+        if self.kind == SYMBOL:
+            raise ValueError(f"must be one of {', '.join(self.symbols)}")
+        if self.kind not in (NUMBER, COUNT, FACTOR):
+            raise ValueError(f"a {self.kind} cannot be given on the command line")
+        try:
+            value = int(text) if self.kind == COUNT else float(text)
+        except ValueError:
+            expected = "a whole number" if self.kind == COUNT else "a number"
+            names = f" or one of {', '.join(self.symbols)}" if self.symbols else ""
+            raise ValueError(f"must be {expected}{names}") from None
+        problem = self.out_of_range(value)
+        if problem:
+            raise ValueError(f"must be {problem}")
+        return value
+
+    def out_of_range(self, value: float) -> str:
+        """What ``value`` violates (``> 0``, ``<= 1``, ...), or "" when it is in range."""
+        if not math.isfinite(value):
+            return "finite"
+        if self.kind == COUNT and (value != int(value) or not 1 <= value <= MAX_STEPS):
+            return f"a whole number from 1 to {MAX_STEPS}"
+        if self.minimum is not None:
+            if self.exclusive and value <= self.minimum:
+                return f"> {self.minimum:g}"
+            if not self.exclusive and value < self.minimum:
+                return f">= {self.minimum:g}"
+        if self.maximum is not None and value > self.maximum:
+            return f"<= {self.maximum:g}"
+        return ""
+
+
+@dataclass(frozen=True)
+class Constructor:
+    name: str
+    options: tuple[Option, ...]
+    required: tuple[str, ...] = ()
+
+    @property
+    def signature(self) -> str:
+        return f"{self.name}({', '.join(o.name for o in self.options)})"
+
+    def option(self, name: str) -> Option:
+        for option in self.options:
+            if option.name == name:
+                return option
+        raise KeyError(name)
+
+
+# --- derived constants ------------------------------------------------------------------------
+
+
+def _focal(values) -> tuple[float, ...]:
+    return (0.5 / math.tan(math.radians(values["fov"]) / 2.0),)
+
+
+def _orbit_radius(values) -> tuple[float, ...]:
+    if values["orbit"] != "mouse":
+        return ()
+    return (math.sqrt(sum((e - t) ** 2 for e, t in zip(values["eye"], values["target"]))),)
+
+
+def _light_rgb(values) -> tuple[float, ...]:
+    return tuple(c * values["intensity"] for c in values["color"])
+
+
+_ORBIT_RADIUS = Derived("orbit radius |eye - target|", _orbit_radius)
+_COLOR_TIMES_INTENSITY = Derived("colour x intensity", _light_rgb)
+
+# --- the declarations ----------------------------------------------------------------------------
+
+_SHADOW = (Option("shadow", SYMBOL, "shadows cast by this light", "none", symbols=SHADOWS, effects=("shadow_hard", "shadow_soft")),
+           Option("softness", NUMBER, "penumbra hardness k of a soft shadow (larger is harder)", 8.0,
+                  minimum=0, exclusive=True, effects=("shadow_soft",)),
+           Option("specular", SYMBOL, "whether this light adds a specular term to the materials that have one",
+                  "on", symbols=("on", "off"), effects=("specular",), to_ir=lambda s: s == "on"))
+_LIGHT_COMMON = (Option("color", COLOR, "the light's colour", (1.0, 1.0, 1.0), minimum=0, derived=(_COLOR_TIMES_INTENSITY,)),
+                 Option("intensity", NUMBER, "the light's intensity", 1.0, minimum=0, derived=(_COLOR_TIMES_INTENSITY,)))
+
+CONSTRUCTORS: dict[str, Constructor] = {
+    "material": Constructor("material", (
+        Option("color", COLOR, "the base colour (r, g, b)", default_text="the palette's colour of the id; white with a texture",
+               minimum=0),
+        Option("ambient", NUMBER, "ambient intensity", 0.2, minimum=0),
+        Option("diffuse", NUMBER, "diffuse coefficient", 1.0, minimum=0),
+        Option("specular", NUMBER, "specular coefficient", 0.0, minimum=0, effects=("specular",)),
+        Option("shininess", NUMBER, "the thesis's k of h_k(x) = x^(2^k)", default_text="3 (exponent 8)",
+               minimum=0, maximum=10, effects=("specular",)),
+        Option("exponent", NUMBER, "the plain specular exponent n of x^n", 8.0, minimum=0, exclusive=True, maximum=1024,
+               effects=("specular",)),
+        Option("texture", CHANNEL, "the texture's channel", default_text="none", symbols=CHANNELS, effects=("texture",)),
+        Option("projection", SYMBOL, "how the texture is laid on the surface", "spherical", symbols=PROJECTIONS,
+               effects=("texture",)),
+        Option("scale", NUMBER, "texture repetitions per unit", 1.0, minimum=0, exclusive=True, effects=("texture",)),
+        Option("blend", BLEND, "(second texture, mask texture, n): mix through the mask shaped by x^n",
+               default_text="none", effects=("texture",)),
+        Option("mask_scale", NUMBER, "the blend's mask is read at uv * mask_scale", 1.0, minimum=0, exclusive=True,
+               effects=("texture",)),
+        Option("mask_gain", NUMBER, "the blend's mask value is min(red * mask_gain, 1) before x^n", 1.0,
+               minimum=0, exclusive=True, effects=("texture",)),
+    )),
+    POINT: Constructor(POINT, (
+        Option("position", VEC3, "where the light is", field="vector"),
+        *_LIGHT_COMMON,
+        Option("attenuation", VEC3, "(kc, kl, kq) of 1/(kc + kl d + kq d^2)", (1.0, 0.0, 0.0), minimum=0),
+        *_SHADOW,
+    ), required=("position",)),
+    DIRECTIONAL: Constructor(DIRECTIONAL, (
+        Option("direction", VEC3, "the direction towards the light", field="vector"),
+        *_LIGHT_COMMON,
+        *_SHADOW,
+    ), required=("direction",)),
+    "camera": Constructor("camera", (
+        Option("eye", VEC3, "where the eye is", (0.0, 0.0, -1.0),
+               derived=(_ORBIT_RADIUS,)),
+        Option("target", VEC3, "the point the eye looks at", (0.0, 0.0, 0.0),
+               derived=(_ORBIT_RADIUS,)),
+        Option("fov", NUMBER, "field of view across the shorter side, in degrees", THESIS_FOV,
+               minimum=0, exclusive=True, maximum=179, derived=(Derived("focal length 0.5 / tan(fov / 2)", _focal),)),
+        Option("orbit", SYMBOL, "what turns the camera around the target", "none", symbols=("none", "mouse"),
+               to_ir=lambda s: s == "mouse"),
+    )),
+    "marcher": Constructor("marcher", (
+        Option("steps", COUNT, "the step limit", 128, sweep=(32, 64, 128, 256), strict=4096),
+        Option("epsilon", NUMBER, "hit tolerance at distance 1 (it grows with distance)", 0.001,
+               minimum=0, exclusive=True, sweep=(1e-2, 1e-3, 1e-4), strict=1e-5),
+        Option("far", NUMBER, "the far plane", 20.0, minimum=0, exclusive=True),
+        Option("step_factor", FACTOR, "k of t += k*d: auto, global or a number in (0, 1]", "auto",
+               symbols=("auto", "global"), minimum=0, exclusive=True, maximum=1,
+               sweep=("auto", "global", 1.0, 0.75, 0.5), strict=0.25),
+        Option("background", COLOR, "the colour of rays that hit nothing", (0.0, 0.0, 0.0), minimum=0),
+        Option("hit", SYMBOL, "the hit test: absolute |d| < epsilon, or signed d < epsilon (stops inside the solid)",
+               "absolute", symbols=HIT_TESTS, sweep=HIT_TESTS, strict="absolute", effects=("march",)),
+        Option("normals", SYMBOL, "the normals' gradient scheme: tetrahedron (4 evaluations), central differences "
+               "(6) or forward differences (4, the thesis's)", "tetrahedron", symbols=NORMAL_SCHEMES,
+               sweep=NORMAL_SCHEMES, strict="central", effects=("normals",)),
+    )),
+}
+
+LIGHT_KINDS = (POINT, DIRECTIONAL)
+
+# The settings IR class each constructor builds.
+IR_CLASSES = {"material": MaterialSpec, POINT: Light, DIRECTIONAL: Light, "camera": Camera, "marcher": Marcher}
+
+
+def _constructor_of(ir) -> Constructor:
+    if isinstance(ir, Light):
+        return CONSTRUCTORS[ir.kind]
+    for name, cls in IR_CLASSES.items():
+        if isinstance(ir, cls):
+            return CONSTRUCTORS[name]
+    raise TypeError(f"{type(ir).__name__} is not a settings IR object")
+
+
+def has_field(ir_class, option: Option) -> bool:
+    return option.attribute in {f.name for f in dataclasses.fields(ir_class)}
+
+
+def value_of(ir, name: str):
+    """The value of option ``name`` of a settings IR object (camera, marcher, a light or material):
+    its field, or its ``extra`` value for an option without a field, or the declared default."""
+    option = _constructor_of(ir).option(name)
+    if has_field(type(ir), option):
+        return getattr(ir, option.attribute)
+    return dict(ir.extra).get(name, option.ir_value(option.default))
+
+
+def with_values(ir, **values):
+    """``ir`` with options set by name (IR values), fields or ``extra`` alike (for tools like bench)."""
+    constructor = _constructor_of(ir)
+    fields, extra = {}, dict(ir.extra)
+    for name, value in values.items():
+        option = constructor.option(name)
+        if has_field(type(ir), option):
+            fields[option.attribute] = value
+        else:
+            extra[name] = value
+    return dataclasses.replace(ir, **fields, extra=tuple(sorted(extra.items())))
+
+
+def swept_options() -> tuple[Option, ...]:
+    """The marcher's options that the bench varies, in declaration order."""
+    return tuple(o for o in CONSTRUCTORS["marcher"].options if o.sweep)

@@ -18,8 +18,9 @@ from . import catalogue as cat
 from . import check_settings
 from . import syntax as sx
 from .catalogue import Entry, Param
-from .diagnostics import CompileError, DiagnosticSink, closest, did_you_mean
+from .diagnostics import CompileError, DiagnosticSink, did_you_mean
 from .expr import FUNCTIONS, Const, Coord, Expr, FoldError, Op, Time, Vec, apply, uses_time_value
+from .hints import function_hint, name_hint, parameter_meant
 from .scene import Material, Scene, SceneNode, ShapeNode, walk
 from .source import Span
 from .values import INVALID, Value, is_number as _is_number, type_name
@@ -35,6 +36,8 @@ MAX_MATERIAL_ID = 1 << 24  # ids travel as GLSL floats; larger integers are not 
 CONSTANTS = {"pi": Const(math.pi), "tau": Const(2 * math.pi), "time": Time()}
 COORDINATES = ("x", "y", "z")
 KEYWORDS = ("let", "id", "material", "light", "camera", "marcher")
+# GLSL habits: the minimum of two distances is their union, the maximum their intersection.
+SHAPE_COMBINATIONS = {"min": "union(a, b)", "max": "intersect(a, b)"}
 
 
 def _is_shape(value) -> bool:
@@ -240,10 +243,10 @@ class Checker:
             self.sink.error(f"'{name}' is a function; call it, e.g. {name}(...)", node.span)
             return INVALID
         candidates = [*self.bindings, *CONSTANTS, *self.coordinates]
-        meant = closest(name, candidates)
+        meant, hint = name_hint(name, candidates)
         if meant in self.bindings:
             self.bindings[meant].used = True  # the misspelt use is its use: no "never used" warning too
-        self.sink.error(f"unknown name '{name}'" + (f"; did you mean '{meant}'?" if meant else ""), node.span)
+        self.sink.error(f"unknown name '{name}'" + hint, node.span)
         return INVALID
 
     def _VectorLiteral(self, node: sx.VectorLiteral, depth: int) -> Value:
@@ -383,7 +386,7 @@ class Checker:
                 self.sink.error(f"'{name}' is a {type_name(value)}, not a function", node.callee_span)
             else:
                 self.sink.error(
-                    f"unknown function '{name}'" + did_you_mean(name, [*cat.CATALOGUE, *FUNCTIONS]), node.callee_span
+                    f"unknown function '{name}'" + function_hint(name, [*cat.CATALOGUE, *FUNCTIONS]), node.callee_span
                 )
             for argument in node.arguments:
                 self.expression(argument.value, depth)
@@ -405,7 +408,10 @@ class Checker:
             return INVALID
         for value, argument in zip(values, node.arguments):
             if not _is_number(value):
-                self.sink.error(f"{node.callee}() works on numbers, not on a {type_name(value)}", argument.span)
+                hint = ""
+                if _is_shape(value) and node.callee in SHAPE_COMBINATIONS:
+                    hint = f"; combine shapes with {SHAPE_COMBINATIONS[node.callee]}"
+                self.sink.error(f"{node.callee}() works on numbers, not on a {type_name(value)}{hint}", argument.span)
                 return INVALID
         return self._fold(lambda: apply(node.callee, *values), node.span)
 
@@ -442,6 +448,11 @@ class Checker:
         for bound, errors in attempts:
             if not errors:
                 return self._build(bound, node)
+        first_dim = next((v.dim for v in values if _is_shape(v)), None)
+        grouping = self._grouping_hint(node, entries, values, first_dim)
+        if grouping is not None:
+            self.sink.error(*grouping)
+            return INVALID
         # Report the variant that came closest: fewest errors, preferring one whose arity fits.
         signatures = sorted({entry.signature for entry in entries})
         if len(signatures) > 1 and all(rank == 1 for _, errors in attempts for _, _, rank in errors):
@@ -451,7 +462,6 @@ class Checker:
                 node.span,
             )
             return INVALID
-        first_dim = shape_dims[0] if shape_dims else None
         _, errors = min(
             attempts,
             key=lambda attempt: (
@@ -463,6 +473,57 @@ class Checker:
         for message, span, _ in errors:
             self.sink.error(message, span)
         return INVALID
+
+    def _grouping_hint(self, node: sx.Call, entries, values: list[Value], first_dim) -> Optional[tuple[str, Span]]:
+        """For a vector given as separate numbers, ``box(0.2, 0.3, 0.1)``: (message, span) saying
+        how to group them, when grouping makes the call's arity fit one variant; else None."""
+        positional = [(v, a) for v, a in zip(values, node.arguments) if a.name is None]
+        named = [(v, a) for v, a in zip(values, node.arguments) if a.name is not None]
+        for entry in sorted(entries, key=lambda e: e.dim != first_dim):
+            params = [p for p in entry.params if not p.named_only]
+            for plan in _grouping_plans(params, positional, 0):
+                groups = [(param, start, count) for param, start, count in plan if count > 1]
+                if not groups:
+                    continue
+                arguments, grouped_values, texts = [], [], []
+                for param, start, count in plan:
+                    items = positional[start:start + count]
+                    if count == 1:
+                        grouped_values.append(items[0][0])
+                        arguments.append(items[0][1])
+                        texts.append(self._source_text(items[0][1].span))
+                        continue
+                    span = items[0][1].span.to(items[-1][1].span)
+                    grouped_values.append(Vec(tuple(v for v, _ in items)))
+                    arguments.append(sx.Argument(None, sx.VectorLiteral(tuple(a.value for _, a in items), span), span))
+                    parts = [self._source_text(a.span) for _, a in items]
+                    texts.append(None if None in parts else "(" + ", ".join(parts) + ")")
+                grouped_values.extend(v for v, _ in named)
+                arguments.extend(a for _, a in named)
+                texts.extend(self._source_text(a.span) for _, a in named)
+                regrouped = sx.Call(node.callee, node.callee_span, tuple(arguments), node.span)
+                _, errors = self._bind(entry, regrouped, grouped_values)
+                if any(rank == 1 for _, _, rank in errors):
+                    continue
+                numbers = sum(count for _, _, count in groups)
+                if len(groups) == 1:
+                    takes = f"a vec{groups[0][2]} for {groups[0][0].name}"
+                else:
+                    names = [param.name for param, _, _ in groups]
+                    takes = f"vectors for {', '.join(names[:-1])} and {names[-1]}"
+                call = None if None in texts else f"{node.callee}({', '.join(texts)})"
+                if call is None or len(call) > 80:
+                    call = "(" + ", ".join(["..."] * groups[0][2]) + ")"
+                message = f"{entry.name}() takes {takes}, not {numbers} separate numbers: write {call}"
+                _, start, count = groups[0]
+                return message, positional[start][1].span.to(positional[start + count - 1][1].span)
+        return None
+
+    def _source_text(self, span: Span) -> Optional[str]:
+        """The text of a one-line span of the file, or None for a span over several lines."""
+        if span.line != span.end_line:
+            return None
+        return self.module.source.line_text(span.line)[span.column - 1:span.end_column - 1]
 
     def _map_expression(self, node: sx.Expression, dim: int, depth: int) -> Value:
         saved = self.coordinates
@@ -514,7 +575,9 @@ class Checker:
                 continue
             param = next((p for p in params if p.name == argument.name), None)
             if param is None:
-                errors.append((f"{entry.name}() has no parameter '{argument.name}'" + did_you_mean(argument.name, [p.name for p in params]) + f" (it takes {entry.signature})", argument.span, 1))
+                meant = parameter_meant(argument.name, [p.name for p in params])
+                hint = f"; did you mean '{meant}'?" if meant else ""
+                errors.append((f"{entry.name}() has no parameter '{argument.name}'{hint} (it takes {entry.signature})", argument.span, 1))
                 continue
             if param.name in by_name:
                 errors.append((f"argument '{param.name}' is given twice: by position and by name", argument.span, 1))
@@ -631,6 +694,35 @@ class Checker:
 def _short(doc: str) -> str:
     """A parameter's doc without its parenthesized remarks, to quote inside a message."""
     return doc.split(" (")[0]
+
+
+_VECTOR_DIMS = {cat.VEC2: 2, cat.VEC3: 3, cat.SIZE2: 2, cat.SIZE3: 3}
+
+
+def _grouping_plans(params: list[Param], positional: list, index: int):
+    """Ways to read the positional arguments from ``index`` on as the parameters ``params``, each
+    vector parameter taking one argument or its components as consecutive numbers.
+
+    Yields lists of (param, first argument index, argument count). Variadic parameters
+    end the search: their arity fits any count.
+    """
+    if not params or index == len(positional):
+        if index == len(positional):
+            yield []
+        return
+    param, rest = params[0], params[1:]
+    if param.type in cat.VARIADIC_TYPES:
+        return
+    counts = [1]
+    dim = _VECTOR_DIMS.get(param.type)
+    if dim is not None:
+        counts.append(dim)
+    for count in counts:
+        items = positional[index:index + count]
+        if len(items) < count or (count > 1 and not all(_is_number(v) for v, _ in items)):
+            continue
+        for plan in _grouping_plans(rest, positional, index + count):
+            yield [(param, index, count), *plan]
 
 
 def entry_span(span) -> Span:

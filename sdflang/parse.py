@@ -12,13 +12,18 @@ from __future__ import annotations
 
 import functools
 import math
+import re
+from dataclasses import dataclass
+from typing import Optional
 
 from lark import Lark, Token, Transformer
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
 
+from . import catalogue as cat
 from . import syntax as sx
 from .data_files import data_folder
 from .diagnostics import CompileError, Diagnostic, ERROR
+from .hints import parameter_meant
 from .source import SourceFile, Span
 
 MAX_SYNTAX_ERRORS = 20
@@ -252,6 +257,139 @@ def _unclosed(text: str, end: int) -> str:
     return f"{len(stack)} '(' are not closed (the last at {line}:{column})"
 
 
+@dataclass(frozen=True)
+class _Patch:
+    """A same-length rewrite of the text at a habit from another tool (``;`` -> `` ``,
+    ``=`` -> ``:``), so that parsing goes on past it and later errors are still found."""
+
+    line: int
+    column: int
+    replacement: str
+
+
+def _apply(text: str, patch: _Patch) -> str:
+    lines = text.split("\n")
+    line = lines[patch.line - 1]
+    start = patch.column - 1
+    lines[patch.line - 1] = line[:start] + patch.replacement + line[start + len(patch.replacement):]
+    return "\n".join(lines)
+
+
+def _habit_character(error: UnexpectedCharacters, text: str) -> Optional[tuple[Diagnostic, _Patch]]:
+    """A character other tools use where this language has something else: ``#`` and ``;``."""
+    offset = error.pos_in_stream
+    char = text[offset] if offset < len(text) else ""
+    where = Span.point(error.line, error.column)
+    if char == "#":
+        end = text.find("\n", offset)
+        length = (len(text) if end < 0 else end) - offset
+        if end > 0 and text[end - 1] == "\r":
+            length -= 1
+        message = "'#' does not start a comment: comments are '// ...' to the end of the line, or '/* ... */'"
+        return Diagnostic(ERROR, message, where), _Patch(error.line, error.column, " " * length)
+    if char == ";":
+        message = "statements need no ';' separator; delete it"
+        return Diagnostic(ERROR, message, where), _Patch(error.line, error.column, " ")
+    return None
+
+
+def _value_stack(error: UnexpectedInput) -> list:
+    """What the parser had built when it stopped: tokens and the transformer's values, oldest first."""
+    interactive = getattr(error, "interactive_parser", None)
+    return list(interactive.parser_state.value_stack) if interactive is not None else []
+
+
+def _habit_equals(error: UnexpectedToken, text: str) -> Optional[tuple[Diagnostic, _Patch]]:
+    """``name=value`` for an argument (Python, OpenSCAD, Shader Park): this language writes ``name: value``."""
+    if error.token.type != "EQUAL" or "COLON" not in set(error.accepts or error.expected):
+        return None
+    stack = _value_stack(error)
+    if not stack or not isinstance(stack[-1], Token) or stack[-1].type != "NAME":
+        return None
+    argument = stack[-1]
+    callee = None
+    index = len(stack) - 2
+    while index >= 0 and (isinstance(stack[index], list) or (isinstance(stack[index], Token) and stack[index].type == "COMMA")):
+        index -= 1
+    if index >= 1 and isinstance(stack[index], Token) and stack[index].type == "LPAR" and isinstance(stack[index - 1], Token):
+        callee = stack[index - 1]
+    rewrite = _named_argument_rewrite(text, callee, stack[index] if callee is not None else None, str(argument))
+    message = "named arguments are written 'name: value', not 'name=value'"
+    if rewrite:
+        message += f": write {rewrite}"
+    return Diagnostic(ERROR, message, _token_span(error.token)), _Patch(error.token.line, error.token.column, ":")
+
+
+def _named_argument_rewrite(text: str, callee: Optional[Token], opening: Optional[Token], argument: str) -> str:
+    """The call rewritten with ':' (and the catalogue's parameter names), or just the argument,
+    e.g. ``sphere(r: 0.2), or sphere(0.2) by position`` for ``sphere(radius=0.2)``."""
+    entries = cat.variants(str(callee)) if callee is not None else ()
+    parameters = [p.name for e in entries for p in e.params]
+
+    def corrected(name: str) -> str:
+        if not entries or name in parameters:
+            return name
+        return parameter_meant(name, parameters) or name
+
+    if opening is None:
+        return f"{argument}: ..."
+    start = opening.start_pos
+    depth, end = 0, None
+    for index in range(start, len(text)):
+        char = text[index]
+        if char == "\n":
+            break
+        depth += (char == "(") - (char == ")")
+        if depth == 0:
+            end = index + 1
+            break
+    if end is None:
+        return f"{corrected(argument)}: ..."
+    inside = text[start + 1:end - 1]
+    pieces, depth, current = [], 0, ""
+    for char in inside:
+        if char == "," and depth == 0:
+            pieces.append(current)
+            current = ""
+            continue
+        depth += (char == "(") - (char == ")")
+        current += char
+    pieces.append(current)
+    rewritten, values = [], []
+    for piece in pieces:
+        match = _NAMED_WITH_EQUALS.fullmatch(piece.strip())
+        if match:
+            rewritten.append(f"{corrected(match[1])}: {match[2].strip()}")
+            values.append((corrected(match[1]), match[2].strip()))
+        else:
+            rewritten.append(piece.strip())
+            values.append((None, piece.strip()))
+    call = f"{callee}({', '.join(rewritten)})"
+    if len(call) > 80:
+        return f"{corrected(argument)}: ..."
+    if entries and len(values) == 1 and values[0][0] is not None:
+        positional = [p.name for p in entries[0].params if not p.named_only]
+        if positional and positional[0] == values[0][0]:
+            call += f", or {callee}({values[0][1]}) by position"
+    return call
+
+
+# An argument written "name=value" (or "name: value", or one this recovery already rewrote to "name:value").
+_NAMED_WITH_EQUALS = re.compile(r"([A-Za-z_][A-Za-z0-9_]*)\s*(?:=(?!=)|:)(.*)", re.S)
+
+
+def _habit(error: UnexpectedInput, text: str) -> Optional[tuple[Diagnostic, _Patch]]:
+    """The message and recovery for a habit from another tool, or None for any other error."""
+    comment = _unterminated_comment(text)
+    if comment is not None:
+        return None
+    if isinstance(error, UnexpectedCharacters):
+        return _habit_character(error, text)
+    if isinstance(error, UnexpectedToken) and not isinstance(error, UnexpectedEOF):
+        return _habit_equals(error, text)
+    return None
+
+
 def _syntax_error(error: UnexpectedInput, text: str) -> Diagnostic:
     """The diagnostic for lark's error; ``text`` is what the parser read (offsets refer to it)."""
     comment = _unterminated_comment(text)
@@ -338,6 +476,12 @@ def parse_source(source: SourceFile) -> sx.Module:
         try:
             parsed = _parser().parse(text)
         except UnexpectedInput as error:
+            habit = _habit(error, text)
+            if habit is not None:
+                diagnostic, patch = habit
+                diagnostics.append(diagnostic)
+                source = SourceFile(_apply(source.text, patch), source.filename)
+                continue
             diagnostic = _syntax_error(error, text)
             diagnostics.append(diagnostic)
             first_line = _resync_line(source, diagnostic.span.line)

@@ -1,0 +1,163 @@
+"""Habits from other tools get a message that says what to write instead, for every entry of the
+catalogue and every word of the synonyms table; the suggested text is compiled to show it is right.
+
+The single cases, with their exact messages and carets, are in tests/errors/habit_*.sdf.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+import sdflang
+from sdflang import catalogue as cat
+from sdflang.check import CONSTANTS
+from sdflang.expr import FUNCTIONS
+from sdflang.hints import FUNCTION_SYNONYMS, NAME_SYNONYMS, PARAMETER_SYNONYMS
+
+# Components for the n-th vector argument: positive, distinct points, not collinear in 2D or 3D.
+POINTS = [(0.1, 0.25, 0.2), (0.05, 0.3, 0.15), (0.2, 0.1, 0.35)]
+VECTOR_DIMS = {cat.VEC2: 2, cat.VEC3: 3, cat.SIZE2: 2, cat.SIZE3: 3}
+
+
+def _shape(dim: int) -> str:
+    return "sphere(0.3)" if dim == 3 else "circle(0.3)"
+
+
+def _value_text(param: cat.Param, vector_index: int, dim: int) -> str:
+    if param.type in cat.SHAPE_TYPES:
+        return _shape(cat.SHAPE_TYPES[param.type])
+    if param.type in cat.MAP_TYPES:
+        return "(x, y, z)" if cat.MAP_TYPES[param.type] == 3 else "(x, y)"
+    if param.type in VECTOR_DIMS:
+        components = POINTS[vector_index][:VECTOR_DIMS[param.type]]
+        return "(" + ", ".join(f"{c:g}" for c in components) + ")"
+    return "0.1"
+
+
+def _error_messages(text: str) -> list[str]:
+    with pytest.raises(sdflang.CompileError) as caught:
+        sdflang.compile(text, target="sdf")
+    return [d.message for d in caught.value.diagnostics if d.severity == "error"]
+
+
+def _with_vectors(entry: cat.Entry) -> bool:
+    params = [p for p in entry.params if not p.named_only]
+    return any(p.type in VECTOR_DIMS for p in params) and not any(p.type in cat.VARIADIC_TYPES for p in params)
+
+
+SEPARATE_NUMBER_ENTRIES = [e for e in cat.ENTRIES if _with_vectors(e)]
+
+
+@pytest.mark.parametrize("entry", SEPARATE_NUMBER_ENTRIES, ids=lambda e: f"{e.name}{e.dim}d-{len(e.params)}")
+def test_vectors_given_as_separate_numbers(entry):
+    """Every vector parameter of the catalogue: its components spelt as separate numbers get a
+    message showing the call with them grouped, and that call compiles."""
+    separate, grouped = [], []
+    vectors = 0
+    for param in entry.params:
+        if param.named_only or (not param.required and param.type not in VECTOR_DIMS):
+            continue
+        text = _value_text(param, vectors, entry.dim)
+        if param.type in VECTOR_DIMS:
+            vectors += 1
+            separate.append(text[1:-1])
+        else:
+            separate.append(text)
+        grouped.append(text)
+    wrong = f"{entry.name}({', '.join(separate)})"
+    right = f"{entry.name}({', '.join(grouped)})"
+    messages = _error_messages(wrong)
+    assert len(messages) == 1, messages
+    assert messages[0].endswith(f"separate numbers: write {right}"), messages
+    assert sdflang.compile(right, target="sdf").glsl
+
+
+NAMED_ENTRIES = [
+    entry for entry in cat.ENTRIES if not any(p.type in cat.VARIADIC_TYPES for p in entry.params)
+]
+
+
+@pytest.mark.parametrize("entry", NAMED_ENTRIES, ids=lambda e: f"{e.name}{e.dim}d-{len(e.params)}")
+def test_named_arguments_with_equals(entry):
+    """``name=value`` for every parameter of every entry: the message's rewrite compiles."""
+    vectors = 0
+    arguments = []
+    for param in entry.params:
+        arguments.append(f"{param.name}={_value_text(param, vectors, entry.dim)}")
+        vectors += param.type in VECTOR_DIMS
+    messages = _error_messages(f"{entry.name}({', '.join(arguments)})")
+    assert len(messages) == len(arguments), messages
+    for message in messages:
+        assert message.startswith("named arguments are written 'name: value', not 'name=value': write "), message
+    suggestion = messages[0].split(": write ", 1)[1].split(", or ")[0]
+    assert suggestion == f"{entry.name}({', '.join(a.replace('=', ': ', 1) for a in arguments)})"
+    assert sdflang.compile(suggestion, target="sdf").glsl
+
+
+def test_equals_suggests_the_parameter_the_entry_has():
+    [message] = _error_messages("box(size=0.2)")
+    assert message.endswith("write box(half_size: 0.2), or box(0.2) by position")
+
+
+KNOWN_FUNCTIONS = {*cat.CATALOGUE, *FUNCTIONS}
+SYNONYM_WORDS = [(word, synonym) for synonym in FUNCTION_SYNONYMS for word in synonym.words]
+
+
+def test_synonyms_name_what_exists():
+    for synonym in FUNCTION_SYNONYMS:
+        assert synonym.name == "" or synonym.name in KNOWN_FUNCTIONS, synonym
+        assert synonym.name or synonym.note, synonym
+        for word in synonym.words:
+            assert word not in KNOWN_FUNCTIONS, f"{word} is a real name"
+    for synonym in NAME_SYNONYMS:
+        assert synonym.name in CONSTANTS, synonym
+    parameters = {p.name for entry in cat.ENTRIES for p in entry.params}
+    assert set(PARAMETER_SYNONYMS) <= parameters
+
+
+@pytest.mark.parametrize("word, synonym", SYNONYM_WORDS, ids=[w for w, _ in SYNONYM_WORDS])
+def test_a_synonym_beats_edit_distance(word, synonym):
+    """Each word of the table, typed as a call, is answered with the catalogue's name for it."""
+    [message] = _error_messages(f"{word}(0.1)")
+    if synonym.name:
+        expected = f"unknown function '{word}'; did you mean '{synonym.name}'?"
+        assert message.startswith(expected), message
+    else:
+        assert message == f"unknown function '{word}'; {synonym.note}"
+
+
+@pytest.mark.parametrize("typed, meant", [
+    ("sdBox", "box"), ("fBox", "box"), ("opUnion", "union"), ("opSmoothUnion", "smooth_union"),
+    ("sdRoundBox", "inflate"), ("opSubtraction", "subtract"), ("pMod3", "repeat"), ("pR", "rotXZ"),
+    ("rotateY", "rotXZ"), ("rotateX", "rotYZ"), ("rotateZ", "rotXY"), ("Sphere", "sphere"),
+])
+def test_prefixes_and_spellings_of_other_tools(typed, meant):
+    [message] = _error_messages(f"{typed}(0.1)")
+    assert message.startswith(f"unknown function '{typed}'; did you mean '{meant}'?"), message
+
+
+def test_rotation_about_y_is_rotxz_not_rotyz():
+    """Edit distance alone says rotYZ; a rotation about y turns the XZ plane."""
+    [message] = _error_messages("rotY(box(0.2), 1)")
+    assert "did you mean 'rotXZ'?" in message and "rotYZ" not in message
+
+
+@pytest.mark.parametrize("typed, meant", [("PI", "pi"), ("TAU", "tau"), ("iTime", "time"), ("u_time", "time")])
+def test_constants_from_other_tools(typed, meant):
+    [message] = _error_messages(f"sphere({typed})")
+    assert message == f"unknown name '{typed}'; did you mean '{meant}'?"
+
+
+@pytest.mark.parametrize("call, meant", [
+    ("sphere(radius: 0.2)", "r"), ("box(size: 0.2)", "half_size"), ("rotXZ(box(0.2), theta: 1)", "angle"),
+    ("translate(box(0.2), offset: (1, 0, 0))", "v"), ("smooth_union(box(0.2), sphere(0.2), radius: 0.1)", "k"),
+])
+def test_parameter_names_from_other_tools(call, meant):
+    [message] = _error_messages(call)
+    assert f"; did you mean '{meant}'?" in message, message
+
+
+@pytest.mark.parametrize("function, combinator", [("min", "union"), ("max", "intersect")])
+def test_min_and_max_of_shapes(function, combinator):
+    [message] = _error_messages(f"{function}(sphere(0.1), box(0.1))")
+    assert message.endswith(f"combine shapes with {combinator}(a, b)")

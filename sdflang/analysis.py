@@ -1,7 +1,7 @@
 """The exactness and Lipschitz analysis: how good is each node's distance, and how to march it.
 
 For every node of a checked scene the analysis computes, from the rules each catalogue
-entry declares (:class:`sdflang.catalogue.Rules`, one line of reason each; the table is
+entry declares (:class:`sdflang.rules.Rules`, one line of reason each; the table is
 ``docs/analysis.md``):
 
 * its **class** inside and outside the shape: ``exact`` (the true signed Euclidean
@@ -59,167 +59,24 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Callable, Optional, Sequence, Union
+from typing import Optional, Sequence, Union
 
 import numpy as np
 
-from . import interval as iv
-from .catalogue import Rules
+from . import deform_search
+from .boxes import INF, Box, hi, mag, number, sup, vector, widen
+from .rules import Rules
+from .deform_search import DEFORM_EXTENT, Budget, DeformRegion
 from .diagnostics import Diagnostic
-from .expr import Const, Expr, Vec, apply, evaluate, glsl_float, to_glsl
+from .expr import Const, Expr, apply, evaluate, glsl_float, to_glsl
+from .rules import BOUND, EXACT, ONE, OVER, ROUNDING, sigma_shear, worst  # noqa: F401 (the API)
 from .scene import Material, Scene, SceneNode, ShapeNode, walk
 
-EXACT = "exact"
-BOUND = "bound"
-OVER = "overestimate"
-_RANK = {EXACT: 0, BOUND: 1, OVER: 2}
-
-INF = math.inf
-# Bounds within this of 1 are 1: the margin the interval arithmetic adds for float rounding.
-ROUNDING = 1e-8
-
-# Half the side of the region searched for a deform's surface when the map's preimage
-# cannot be shown to be bounded (scene units; the camera of the examples sits within 3).
-DEFORM_EXTENT = 4.0
 # The margin around a deform's surface box over which its Jacobian is bounded (outside it
 # the guard applies): the larger of an absolute and a relative size.
 GUARD_MARGIN = 0.05
 GUARD_MARGIN_RELATIVE = 0.25
-# Branch-and-bound depth of that search (cells per axis: 2**depth) and cells per axis
-# over which a deform's Jacobian is bounded.
-DEFORM_DEPTH = {2: 9, 3: 6}
-JACOBIAN_CELLS = {2: 96, 3: 24}
-OUTER_DEPTH = {2: 5, 3: 4}
 
-
-def worst(*classes: str) -> str:
-    return max(classes, key=lambda c: _RANK[c])
-
-
-def sigma_shear(s: float) -> float:
-    """The largest singular value of the shear [[1, 0], [s, 1]]: (s + sqrt(4 + s^2)) / 2."""
-    return (s + math.sqrt(4.0 + s * s)) / 2.0
-
-
-# --- boxes ---------------------------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class Box:
-    """An axis-aligned box [lo, hi] (ends may be infinite; empty when some lo > hi)."""
-
-    lo: tuple[float, ...]
-    hi: tuple[float, ...]
-
-    @property
-    def dim(self) -> int:
-        return len(self.lo)
-
-    @staticmethod
-    def everything(dim: int) -> "Box":
-        return Box((-INF,) * dim, (INF,) * dim)
-
-    @staticmethod
-    def empty(dim: int) -> "Box":
-        return Box((INF,) * dim, (-INF,) * dim)
-
-    @staticmethod
-    def from_intervals(items: Sequence[iv.Interval]) -> "Box":
-        return Box(tuple(float(i.lo) for i in items), tuple(float(i.hi) for i in items))
-
-    @property
-    def is_empty(self) -> bool:
-        return any(a > b for a, b in zip(self.lo, self.hi))
-
-    @property
-    def is_bounded(self) -> bool:
-        return self.is_empty or all(math.isfinite(v) for v in self.lo + self.hi)
-
-    def intervals(self) -> list[iv.Interval]:
-        assert not self.is_empty
-        return [iv.Interval.of(a, b) for a, b in zip(self.lo, self.hi)]
-
-    def union(self, other: "Box") -> "Box":
-        if self.is_empty:
-            return other
-        if other.is_empty:
-            return self
-        return Box(tuple(map(min, self.lo, other.lo)), tuple(map(max, self.hi, other.hi)))
-
-    def intersect(self, other: "Box") -> "Box":
-        box = Box(tuple(map(max, self.lo, other.lo)), tuple(map(min, self.hi, other.hi)))
-        return Box.empty(self.dim) if box.is_empty else box
-
-    def expand(self, margin: float) -> "Box":
-        if self.is_empty:
-            return self
-        return Box(tuple(v - margin for v in self.lo), tuple(v + margin for v in self.hi))
-
-    def magnitude(self, axis: int) -> float:
-        return max(abs(self.lo[axis]), abs(self.hi[axis]))
-
-    def radius_y(self) -> float:
-        """The largest distance from the Y axis of a point of the (3D) box."""
-        if self.is_empty:
-            return 0.0
-        return math.hypot(self.magnitude(0), self.magnitude(2))
-
-    def to_json(self):
-        if self.is_empty:
-            return None
-        finite = lambda v: v if math.isfinite(v) else None  # noqa: E731
-        return [[finite(v) for v in self.lo], [finite(v) for v in self.hi]]
-
-    def __str__(self) -> str:
-        return " x ".join(f"[{a:.3g}, {b:.3g}]" for a, b in zip(self.lo, self.hi))
-
-
-def _union_all(boxes: Sequence[Box], dim: int) -> Box:
-    out = Box.empty(dim)
-    for box in boxes:
-        out = out.union(box)
-    return out
-
-
-def _intersect_all(boxes: Sequence[Box], dim: int) -> Box:
-    out = Box.everything(dim)
-    for box in boxes:
-        out = out.intersect(box)
-    return out
-
-
-# --- parameters as intervals -------------------------------------------------------------
-
-
-def _interval(value: Expr) -> iv.Interval:
-    return iv.evaluate(value)
-
-
-def _number(node: ShapeNode, name: str) -> iv.Interval:
-    return _interval(node.prepared_argument(name))
-
-
-def _vector(node: ShapeNode, name: str) -> list[iv.Interval]:
-    value = node.prepared_argument(name)
-    return [_interval(item) for item in value.items]
-
-
-def _constant(node: ShapeNode, name: str) -> Optional[float]:
-    value = node.prepared_argument(name)
-    return value.value if isinstance(value, Const) else None
-
-
-def _constant_vector(node: ShapeNode, name: str) -> Optional[tuple[float, ...]]:
-    value = node.prepared_argument(name)
-    return value.values() if isinstance(value, Vec) and value.is_constant else None
-
-
-def _hi(i: iv.Interval) -> float:
-    return float(i.hi)
-
-
-def _mag(i: iv.Interval) -> float:
-    return float(i.magnitude)
 
 
 # --- results --------------------------------------------------------------------------------
@@ -249,7 +106,7 @@ class NodeAnalysis:
     @property
     def lipschitz(self) -> float:
         """L as a number: its bound over all time; inf when unbounded."""
-        return _sup(self.lipschitz_expr)
+        return sup(self.lipschitz_expr)
 
     @property
     def exactness(self) -> str:
@@ -264,38 +121,7 @@ class NodeAnalysis:
         return self.node.entry.name if isinstance(self.node, ShapeNode) else "@ id"
 
 
-def _sup(expr: Optional[Expr]) -> float:
-    if expr is None:
-        return INF
-    if isinstance(expr, Const):
-        return expr.value
-    return _hi(iv.evaluate(expr))
 
-
-def _bounded_over_time(expr: Optional[Expr]) -> Optional[Expr]:
-    """A constant L where the expression's bound over all time is finite, else the expression."""
-    if expr is None or isinstance(expr, Const):
-        return expr
-    top = _sup(expr)
-    return Const(top) if math.isfinite(top) else expr
-
-
-def _times(a: Optional[Expr], b: Optional[Expr]) -> Optional[Expr]:
-    if a is None or b is None:
-        return None
-    return _bounded_over_time(apply("*", a, b))
-
-
-def _largest(items: Sequence[Optional[Expr]]) -> Optional[Expr]:
-    if any(i is None for i in items):
-        return None
-    out = items[0]
-    for item in items[1:]:
-        out = apply("max", out, item)
-    return _bounded_over_time(out)
-
-
-ONE = Const(1.0)
 
 
 @dataclass(frozen=True)
@@ -349,7 +175,7 @@ float dGuard{dim}(float d, vec{dim} p, float f, vec{dim} c, vec{dim} h, float m)
 
     @property
     def value(self) -> float:
-        return _sup(self.factor)
+        return sup(self.factor)
 
 
 
@@ -480,7 +306,7 @@ class SceneAnalysis:
 
 
 def _factor_value(factor) -> float:
-    return factor.value if isinstance(factor, GuardedCorrection) else _sup(factor)
+    return factor.value if isinstance(factor, GuardedCorrection) else sup(factor)
 
 
 def _json_number(value: float):
@@ -491,10 +317,15 @@ def _json_number(value: float):
 
 
 class _Analyser:
+    """Walks the scene once, applying each entry's declared rules (:mod:`sdflang.rules`); the
+    rule implementations call back for boxes (:meth:`solid`, :meth:`band`) and the deform and
+    repeat factors, which are cached here."""
+
     def __init__(self, scene: Scene):
         self.scene = scene
         self._solid: dict = {}
         self._band: dict = {}
+        self._cache: dict = {}
         self.results: dict = {}
         self.local: dict = {}
         self.diagnostics: list[Diagnostic] = []
@@ -503,6 +334,8 @@ class _Analyser:
         # known to lie inside a box, that box and the margin of the guard.
         self.regions: dict = {}
         self.guards: dict = {}
+        # deform nodes: the work each may still do (sdflang.deform_search).
+        self.budgets: dict = {}
         # L of each node with its operands corrected where they could be.
         self.corrected_l: dict = {}
 
@@ -514,256 +347,25 @@ class _Analyser:
         c = max(c, 0.0)
         key = (id(node), c)
         if key not in self._solid:
-            self._solid[key] = _widen(self._box(node, c, solid=True))
+            self._solid[key] = widen(self._box(node, c, solid=True))
         return self._solid[key]
 
     def band(self, node: SceneNode, c: float) -> Box:
         c = max(c, 0.0)
         key = (id(node), c)
         if key not in self._band:
-            self._band[key] = _widen(self._box(node, c, solid=False).intersect(self.solid(node, c)))
+            self._band[key] = widen(self._box(node, c, solid=False).intersect(self.solid(node, c)))
         return self._band[key]
 
     def _box(self, node: SceneNode, c: float, solid: bool) -> Box:
         if isinstance(node, Material):
             return self.solid(node.shape, c) if solid else self.band(node.shape, c)
         rule = node.entry.rules.bbox
-        method = getattr(self, "_box_" + rule.kind)
-        return method(node, c, solid, rule.args)
+        return rule.implementation(self, node, c, solid, rule.args)
 
-    def _child(self, node: ShapeNode, c: float, solid: bool, index: int = 0) -> Box:
+    def child_box(self, node: ShapeNode, c: float, solid: bool, index: int = 0) -> Box:
         child = node.children[index]
         return self.solid(child, c) if solid else self.band(child, c)
-
-    # primitives
-
-    def _box_ball(self, node, c, solid, args):
-        r = _hi(_number(node, "r")) + c
-        return Box((-r,) * node.dim, (r,) * node.dim)
-
-    def _box_box(self, node, c, solid, args):
-        h = [_hi(i) + c for i in _vector(node, "half_size")]
-        return Box(tuple(-v for v in h), tuple(h))
-
-    def _box_hull(self, node, c, solid, args):
-        points = [_vector(node, name) for name in args if name != "r"]
-        grow = c + (_hi(_number(node, "r")) if "r" in args else 0.0)
-        lo = tuple(min(float(p[i].lo) for p in points) - grow for i in range(node.dim))
-        hi = tuple(max(float(p[i].hi) for p in points) + grow for i in range(node.dim))
-        return Box(lo, hi)
-
-    def _box_line(self, node, c, solid, args):
-        a, b = _vector(node, "a"), _vector(node, "b")
-        lo, hi = [], []
-        for i in range(node.dim):
-            fixed = float(a[i].lo) == float(a[i].hi) == float(b[i].lo) == float(b[i].hi)
-            lo.append(float(a[i].lo) - c if fixed else -INF)
-            hi.append(float(a[i].hi) + c if fixed else INF)
-        return Box(tuple(lo), tuple(hi))
-
-    def _box_plane(self, node, c, solid, args):
-        n = _constant_vector(node, "normal")
-        offset = _number(node, "offset")
-        box = Box.everything(3)
-        if n is None:
-            return box
-        axes = [i for i, v in enumerate(n) if v != 0.0]
-        if len(axes) != 1:
-            return box
-        i = axes[0]
-        sign = 1.0 if n[i] > 0 else -1.0
-        # sign * p_i <= offset + c (solid); |sign * p_i - offset| <= c (band)
-        top = _hi(offset) + c
-        bottom = float(offset.lo) - c
-        lo, hi = list(box.lo), list(box.hi)
-        if sign > 0:
-            hi[i] = top
-            if not solid:
-                lo[i] = bottom
-        else:
-            lo[i] = -top
-            if not solid:
-                hi[i] = -bottom
-        return Box(tuple(lo), tuple(hi))
-
-    def _box_torus(self, node, c, solid, args):
-        minor = _hi(_number(node, "minor")) + c
-        ring = _hi(_number(node, "major")) + minor
-        return Box((-ring, -minor, -ring), (ring, minor, ring))
-
-    def _box_cylinder(self, node, c, solid, args):
-        r = _hi(_number(node, "r")) + c
-        return Box((-r, -INF, -r), (r, INF, r))
-
-    def _box_capped_cylinder(self, node, c, solid, args):
-        r = _hi(_number(node, "r")) + c
-        h = _hi(_number(node, "half_height")) + c
-        return Box((-r, -h, -r), (r, h, r))
-
-    # point maps (the node's box from the operand's: the inverse of the point map)
-
-    def _mapped(self, node, c, solid, function: Callable[[list], list]) -> Box:
-        inner = self._child(node, c, solid)
-        if inner.is_empty:
-            return inner
-        return Box.from_intervals(function(inner.intervals()))
-
-    def _box_translate(self, node, c, solid, args):
-        v = _vector(node, "v")
-        return self._mapped(node, c, solid, lambda x: [a + b for a, b in zip(x, v)])
-
-    def _box_mirror(self, node, c, solid, args):
-        n = _vector(node, "normal")
-        return self._mapped(node, c, solid, lambda x: _reflect(x, n, None))
-
-    def _box_mirror_line(self, node, c, solid, args):
-        n, a = _vector(node, "normal"), _vector(node, "a")
-        return self._mapped(node, c, solid, lambda x: _reflect(x, n, a))
-
-    def _box_scale(self, node, c, solid, args):
-        # f = |k| f_s(p / k): the level c is the operand's level c / |k|.
-        k = _number(node, "k")
-        if bool(k.contains_zero()):
-            return Box.everything(node.dim)
-        inner = self._child(node, c / float(min(abs(k.lo), abs(k.hi))), solid)
-        if inner.is_empty:
-            return inner
-        return Box.from_intervals([x * k for x in inner.intervals()])
-
-    def _box_rotate(self, node, c, solid, args):
-        i, j = args
-        angle = _number(node, "angle")
-        return self._mapped(node, c, solid, lambda x: _rotate(x, i, j, angle, +1))
-
-    def _box_repeat(self, node, c, solid, args):
-        inner = self._child(node, c, solid)
-        return inner if inner.is_empty else Box.everything(node.dim)
-
-    def _box_revolve(self, node, c, solid, args):
-        profile = self._child(node, c, solid)
-        if profile.is_empty:
-            return Box.empty(3)
-        rho = max(profile.hi[0] + _hi(_number(node, "offset")), 0.0)
-        return Box((-rho, profile.lo[1], -rho), (rho, profile.hi[1], rho))
-
-    def _box_extrude(self, node, c, solid, args):
-        profile = self._child(node, c, solid)
-        if profile.is_empty:
-            return Box.empty(3)
-        h = _hi(_number(node, "half_height")) + c if args else INF
-        return Box((profile.lo[0], profile.lo[1], -h), (profile.hi[0], profile.hi[1], h))
-
-    def _box_twist(self, node, c, solid, args):
-        inner = self._child(node, c, solid)
-        if inner.is_empty:
-            return inner
-        rho = inner.radius_y()
-        return Box((-rho, inner.lo[1], -rho), (rho, inner.hi[1], rho))
-
-    def _box_deform(self, node, c, solid, args):
-        target = self._child(node, c, solid)
-        return self._deform_region(node, target)[0]
-
-    # combinators and distance operators
-
-    def _box_union(self, node, c, solid, args):
-        return _union_all([self._child(node, c, solid, i) for i in range(len(node.children))], node.dim)
-
-    def _box_intersect(self, node, c, solid, args):
-        solids = _intersect_all([self.solid(ch, c) for ch in node.children], node.dim)
-        if solid:
-            return solids
-        return solids.intersect(_union_all([self.band(ch, c) for ch in node.children], node.dim))
-
-    def _box_subtract(self, node, c, solid, args):
-        first = self.solid(node.children[0], c)
-        if solid:
-            return first
-        return first.intersect(_union_all([self.band(ch, c) for ch in node.children], node.dim))
-
-    def _blend(self, node) -> float:
-        k = max(_hi(_number(node, "k")), 0.0)
-        return (len(node.children) - 1) * k / 4.0
-
-    def _box_smooth_union(self, node, c, solid, args):
-        e = self._blend(node)
-        return _union_all([self._child(node, c + e, solid, i) for i in range(len(node.children))], node.dim)
-
-    def _box_smooth_intersect(self, node, c, solid, args):
-        solids = _intersect_all([self.solid(ch, c) for ch in node.children], node.dim)
-        if solid:
-            return solids
-        e = self._blend(node)
-        return solids.intersect(_union_all([self.band(ch, c + e) for ch in node.children], node.dim))
-
-    def _box_smooth_subtract(self, node, c, solid, args):
-        first = self.solid(node.children[0], c)
-        if solid:
-            return first
-        e = self._blend(node)
-        return first.intersect(_union_all([self.band(ch, c + e) for ch in node.children], node.dim))
-
-    def _box_invert(self, node, c, solid, args):
-        return Box.everything(node.dim) if solid else self.band(node.children[0], c)
-
-    def _box_inflate(self, node, c, solid, args):
-        r = _number(node, "r")
-        if solid:
-            return self.solid(node.children[0], c + _hi(r))
-        return self.band(node.children[0], c + _mag(r))
-
-    def _box_onion(self, node, c, solid, args):
-        return self.band(node.children[0], c + _hi(_number(node, "thickness")))
-
-    # --- deform: where the surface can be -------------------------------------------------
-
-    def _deform_region(self, node: ShapeNode, target: Box) -> tuple[Box, bool]:
-        """(box, contained): the box around the points whose image lies in ``target``;
-        ``contained`` is false when they may extend beyond the searched region."""
-        key = ("deform", id(node), target)
-        if key in self._solid:
-            return self._solid[key]
-        dim = node.dim
-        components = node.prepared_argument("map").items
-        if target.is_empty:
-            result = (Box.empty(dim), True)
-            self._solid[key] = result
-            return result
-        lo = np.full((1, dim), -DEFORM_EXTENT)
-        hi = np.full((1, dim), DEFORM_EXTENT)
-        for _ in range(DEFORM_DEPTH[dim]):
-            keep = _meets(components, lo, hi, target)
-            lo, hi = lo[keep], hi[keep]
-            if len(lo) == 0:
-                break
-            lo, hi = _split(lo, hi)
-        if len(lo):
-            keep = _meets(components, lo, hi, target)
-            lo, hi = lo[keep], hi[keep]
-        if len(lo) == 0:
-            box = Box.empty(dim)
-        else:
-            box = Box(tuple(lo.min(axis=0)), tuple(hi.max(axis=0)))
-        # Outside the searched cube: cells of a grid whose outer layers reach to infinity
-        # (each axis cut into [-inf, -E], pieces of [-E, E], [E, inf]); the surface is
-        # contained when no outer cell's image meets the target.
-        pieces = 2 ** OUTER_DEPTH[dim]
-        edges = np.concatenate([[-INF], np.linspace(-DEFORM_EXTENT, DEFORM_EXTENT, pieces + 1), [INF]])
-        index = np.stack(np.meshgrid(*[np.arange(len(edges) - 1)] * dim, indexing="ij"), axis=-1).reshape(-1, dim)
-        outer = np.any((index == 0) | (index == len(edges) - 2), axis=1)
-        index = index[outer]
-        cell_lo, cell_hi = edges[index], edges[index + 1]
-        meets = _meets(components, cell_lo, cell_hi, target)
-        contained = not meets.any()
-        unbounded = box
-        if not contained:
-            unbounded = box.union(Box(tuple(cell_lo[meets].min(axis=0)), tuple(cell_hi[meets].max(axis=0))))
-        result_box = box if contained else unbounded
-        self._solid[key] = (result_box, contained)
-        # The part found inside the searched cube: where the Jacobian is bounded when the
-        # surface is not contained.
-        self._solid[("deform-searched", id(node), target)] = box
-        return result_box, contained
 
     # --- the per-node rules --------------------------------------------------------------
 
@@ -782,16 +384,17 @@ class _Analyser:
         keeps = rules.keeps_shape
         child_anchor = self._child_anchor(node, anchor)
         children = [self.analyse(child, child_anchor, scalable and keeps) for child in node.children]
-        inside, outside = self._exactness(node, rules.exactness, children)
-        raw, corrected_in, factor, explanation = self._lipschitz(node, rules.lipschitz, children, anchor)
-        symmetric = self._symmetry(node, children)
+        inside, outside = rules.exactness.implementation(self, node, children, rules.exactness.args)
+        raw, corrected_in, factor, explanation = rules.lipschitz.implementation(
+            self, node, children, anchor, rules.lipschitz.args)
+        symmetric = frozenset(rules.symmetry.implementation(self, node, children, rules.symmetry.args))
         limited = any(c.region_limited for c in children) or (id(node) in self.regions and raw is not None)
         result = NodeAnalysis(node, inside, outside, raw, self.solid(node, 0.0), factor, explanation, symmetric,
                               self.regions.get(id(node)), limited)
         self.results[id(node)] = result
         # The L of this node given that its operands were corrected where they could be.
         self.corrected_l[id(node)] = corrected_in
-        if scalable and corrected_in is not None and _sup(corrected_in) > 1.0:
+        if scalable and corrected_in is not None and sup(corrected_in) > 1.0:
             factor = _reciprocal(corrected_in)
             if id(node) in self.guards:
                 box, margin = self.guards[id(node)]
@@ -802,10 +405,13 @@ class _Analyser:
             # No guard where an operator above reads the values: the bound holds near the surface.
             self.warn(f"deform: an operator above it reads its distances, so its bound holds only within "
                       f"{self.regions[id(node)]}", node)
+        budget = self.budgets.get(id(node))
+        if budget is not None and budget.exhausted:
+            self.warn("deform: " + deform_search.budget_words(node.prepared_argument("map").items), node)
         return result
 
     def _child_anchor(self, node: ShapeNode, anchor: Optional[Box]) -> Optional[Box]:
-        """The anchor box of the operands, in their coordinates."""
+        """The anchor box of the operands, in their coordinates (the entry's anchor rule)."""
         rules = node.entry.rules
         if not node.children:
             return None
@@ -814,167 +420,46 @@ class _Analyser:
             anchor = own if anchor is None else anchor.union(own)
         if anchor is None:
             return None
-        kind = rules.bbox.kind
-        if kind in ("union", "intersect", "subtract", "smooth_union", "smooth_intersect", "smooth_subtract",
-                    "invert", "inflate", "onion"):
-            return anchor
-        if anchor.is_empty:
-            return anchor
-        if not anchor.is_bounded:
-            return Box.everything(node.children[0].dim)
-        x = anchor.intervals()
-        if kind == "translate":
-            return Box.from_intervals([a - b for a, b in zip(x, _vector(node, "v"))])
-        if kind == "mirror":
-            return Box.from_intervals(_reflect(x, _vector(node, "normal"), None))
-        if kind == "mirror_line":
-            return Box.from_intervals(_reflect(x, _vector(node, "normal"), _vector(node, "a")))
-        if kind == "scale":
-            k = _number(node, "k")
-            return Box.from_intervals([a / k for a in x])
-        if kind == "rotate":
-            i, j = rules.bbox.args
-            return Box.from_intervals(_rotate(x, i, j, _number(node, "angle"), -1))
-        if kind == "repeat":
-            period = _vector(node, "period")
-            return Box(tuple(-_hi(p) / 2 for p in period), tuple(_hi(p) / 2 for p in period))
-        if kind == "revolve":
-            rho = iv.Interval.of(0.0, math.hypot(anchor.magnitude(0), anchor.magnitude(2)))
-            return Box.from_intervals([rho - _number(node, "offset"), x[1]])
-        if kind == "extrude":
-            return Box.from_intervals(x[:2])
-        if kind == "twist":
-            rho = anchor.radius_y()
-            return Box((-rho, anchor.lo[1], -rho), (rho, anchor.hi[1], rho))
-        if kind == "deform":
-            values = [iv.evaluate(item, x) for item in node.prepared_argument("map").items]
-            return Box.from_intervals(values)
-        raise AssertionError(kind)
+        return rules.anchor.implementation(self, node, anchor, rules.anchor.args)
 
-    def _exactness(self, node: ShapeNode, rule, children: list[NodeAnalysis]) -> tuple[str, str]:
-        kind = rule.kind
-        if kind == "exact":
-            return EXACT, EXACT
-        if kind == "keep":
-            return children[0].inside, children[0].outside
-        if len(children) == 1 and kind in ("union", "intersect", "smooth"):
-            return children[0].inside, children[0].outside
-        ins = [c.inside for c in children]
-        outs = [c.outside for c in children]
-        if kind == "union":
-            return worst(BOUND, *ins), worst(*outs)
-        if kind == "intersect":
-            return worst(*ins), worst(BOUND, *outs)
-        if kind == "subtract":
-            # a minus b = intersect(a, invert(b)): b's outside class counts inside.
-            first, rest = children[0], children[1:]
-            inside = worst(first.inside, *(c.outside for c in rest))
-            return inside, worst(BOUND, first.outside, *(c.inside for c in rest))
-        if kind == "smooth":
-            return worst(BOUND, *ins, *outs), worst(BOUND, *ins, *outs)
-        if kind == "invert":
-            return children[0].outside, children[0].inside
-        child = children[0]
-        if kind == "inflate":
-            r = _number(node, "r")
-            both = worst(BOUND, child.inside, child.outside)
-            if float(r.lo) > 0.0:
-                return both, child.outside
-            if float(r.hi) < 0.0:
-                return child.inside, both
-            if float(r.lo) == float(r.hi) == 0.0:
-                return child.inside, child.outside
-            return both, both
-        if kind == "onion":
-            both = worst(child.inside, child.outside)
-            return worst(BOUND, both), both
-        if kind == "revolve":
-            profile = self.band(node.children[0], 0.0)
-            crosses = profile.is_empty is False and profile.lo[0] + float(_number(node, "offset").lo) < 0.0
-            if crosses:
-                return worst(BOUND, child.inside), worst(BOUND, child.outside)
-            return child.inside, child.outside
-        if kind == "twist":
-            k = _number(node, "k")
-            if float(k.lo) == float(k.hi) == 0.0:
-                return child.inside, child.outside
-            return OVER, OVER
-        if kind == "deform":
-            top = _sup(self._deform_factor(node)[0])
-            if top <= 1.0 + ROUNDING:
-                return worst(BOUND, child.inside), worst(BOUND, child.outside)
-            return OVER, OVER
-        if kind == "repeat":
-            factor, _ = self._repeat_factor(node, children[0], None)
-            if factor == 1.0:
-                return child.inside, child.outside
-            return OVER, OVER
-        raise AssertionError(kind)
+    # --- deform: where the surface can be, and its map's stretch there --------------------
 
-    def _lipschitz(self, node: ShapeNode, rule, children: list[NodeAnalysis], anchor: Optional[Box]):
-        """(L as written, L with corrected operands, own factor, explanation)."""
-        kind = rule.kind
-        raw_children = [c.lipschitz_expr for c in children]
-        corrected_children = [self.corrected_l[id(c.node)] for c in children]
-        if kind == "one":
-            return ONE, ONE, None, ""
-        if kind in ("keep", "max"):
-            return _largest(raw_children), _largest(corrected_children), None, ""
-        if kind == "twist":
-            factor, explanation = self._twist_factor(node, anchor)
-        elif kind == "deform":
-            factor, explanation = self._deform_factor(node, anchor)
-        elif kind == "repeat":
-            value, explanation = self._repeat_factor(node, children[0], anchor)
-            factor = None if value is None else Const(value)
-        else:
-            raise AssertionError(kind)
-        if isinstance(factor, Const) and factor.value <= 1.0 + ROUNDING:
-            # No overestimate from this node's own rule (k = 0, a contracting map, ...).
-            return raw_children[0], corrected_children[0], None, ""
-        return _times(raw_children[0], factor), _times(corrected_children[0], factor), factor, explanation
+    def budget(self, node: ShapeNode) -> Budget:
+        return self.budgets.setdefault(id(node), Budget(deform_search.WORK_BUDGET))
 
-    def _twist_factor(self, node: ShapeNode, anchor: Optional[Box]) -> tuple[Optional[Expr], str]:
-        # The surface of the twist lies within the operand's radius (turning about Y keeps it).
-        region = self.band(node.children[0], 0.0)
-        if anchor is not None:
-            region = region.union(anchor)
-        radius = region.radius_y()
-        k_expr = node.prepared_argument("k")
-        k = _mag(_number(node, "k"))
-        if not math.isfinite(radius):
-            return None, f"twist: its shape reaches infinitely far from the Y axis, so no Lipschitz bound exists"
-        if math.isfinite(k):
-            value = sigma_shear(k * radius)
-            shown = f"k={_fmt(k)}" if isinstance(k_expr, Const) else f"k up to {_fmt(k)} over time"
-            return Const(value), (f"twist({shown}) can overestimate distances by up to {value:.3g}x "
-                                  f"(Lipschitz bound over its radius {radius:.2g})")
-        # k unbounded over time: the bound at the current k, computed at run time.
-        kr = apply("*", apply("abs", k_expr), Const(radius))
-        value = apply("/", apply("+", kr, apply("sqrt", apply("+", Const(4.0), apply("*", kr, kr)))), Const(2.0))
-        return value, (f"twist(k={to_glsl(k_expr, time='time')}): k is unbounded over time; it can overestimate "
-                       f"distances by (kR + sqrt(4 + (kR)^2))/2 with R = {radius:.2g}, computed at run time")
+    def deform_region(self, node: ShapeNode, target: Box) -> DeformRegion:
+        key = ("deform", id(node), target)
+        if key not in self._cache:
+            components = node.prepared_argument("map").items
+            self._cache[key] = deform_search.search(components, target, node.dim, self.budget(node))
+        return self._cache[key]
 
-    def _deform_factor(self, node: ShapeNode, anchor: Optional[Box] = None) -> tuple[Optional[Expr], str]:
+    def deform_factor(self, node: ShapeNode, anchor: Optional[Box] = None) -> tuple[Optional[Expr], str]:
         key = ("deform-factor", id(node), anchor)
-        if key in self._solid:
-            return self._solid[key]
-        result = self._compute_deform_factor(node, anchor)
-        self._solid[key] = result
-        return result
+        if key not in self._cache:
+            self._cache[key] = self._compute_deform_factor(node, anchor)
+        return self._cache[key]
 
     def _compute_deform_factor(self, node: ShapeNode, anchor: Optional[Box]) -> tuple[Optional[Expr], str]:
         dim = node.dim
         components = node.prepared_argument("map").items
         # 1. A global bound: the Jacobian over all of space (infinite intervals).
-        _, jac = iv.jacobian(components, [iv.Interval.of(np.array([-INF]), np.array([INF])) for _ in range(dim)])
-        global_bound = float(iv.spectral_bound(jac)[0])
+        global_bound = deform_search.global_jacobian_bound(components, dim)
         if math.isfinite(global_bound) and global_bound <= 1.0 + ROUNDING:
             return Const(global_bound), ""
         # 2. Over the region where the surface can be (and the anchor), cell by cell.
         target = self.band(node.children[0], 0.0)
-        region, contained = self._deform_region(node, target)
-        searched = self._solid.get(("deform-searched", id(node), target), region)
+        found = self.deform_region(node, target)
+        if not found.known:
+            # The search met no cell of its cube, but cells beyond it may hold the surface:
+            # nothing is known about where it is, so only a bound over all of space holds.
+            if math.isfinite(global_bound):
+                return Const(global_bound), _deform_words(
+                    global_bound, f"everywhere; its surface lies beyond |coordinates| <= {found.extent:g}")
+            return None, (f"deform: its surface lies beyond |coordinates| <= {found.extent:g}, where the search "
+                          "for it stopped, and its map's Jacobian is unbounded over all of space; "
+                          "no Lipschitz bound exists")
+        region, contained, searched = found.box, found.contained, found.searched
         if anchor is not None:
             region = region.union(anchor)
             searched = searched.union(anchor) if searched.is_bounded else searched
@@ -991,7 +476,7 @@ class _Analyser:
         margin = max(GUARD_MARGIN, GUARD_MARGIN_RELATIVE * max(h - l for l, h in zip(box.lo, box.hi)))
         # (a guard needs the surface inside the box; without one, no margin helps)
         grown = box.expand(margin) if contained else box
-        regional = _jacobian_bound(components, grown)
+        regional = deform_search.jacobian_bound(components, grown, self.budget(node))
         if math.isfinite(global_bound) and global_bound <= regional:
             return Const(global_bound), _deform_words(global_bound, "everywhere")
         if not math.isfinite(regional):
@@ -1003,12 +488,14 @@ class _Analyser:
             where = f"over {grown}, around where its surface can be; outside it the distance to that box is used"
         else:
             where = (f"over {grown}, where its surface can be; its surface extends beyond |coordinates| <= "
-                     f"{DEFORM_EXTENT:g}, and the bound is not guaranteed outside that box")
+                     f"{found.extent:g}, and the bound is not guaranteed outside that box")
         return Const(regional), _deform_words(regional, where)
 
-    def _repeat_factor(self, node: ShapeNode, child: NodeAnalysis, anchor: Optional[Box]) -> tuple[Optional[float], str]:
+    # --- repeat ----------------------------------------------------------------------------
+
+    def repeat_factor(self, node: ShapeNode, child: NodeAnalysis, anchor: Optional[Box]) -> tuple[Optional[float], str]:
         inner = self.band(node.children[0], 0.0).union(self.solid(node.children[0], 0.0))
-        period = _vector(node, "period")
+        period = vector(node, "period")
         if inner.is_empty:
             return 1.0, ""
         half = [float(p.lo) / 2.0 for p in period]
@@ -1025,67 +512,6 @@ class _Analyser:
         ratio = max((h + e) / (h - e) for e, h in zip(extent, half))
         return ratio, (f"repeat(period={shown}) can overestimate distances by up to {ratio:.3g}x (the shape is not "
                        "mirror-symmetric in its cell: a neighbouring copy can be nearer than its own)")
-
-    def _symmetry(self, node: ShapeNode, children: list[NodeAnalysis]) -> frozenset:
-        """Axes i with f(p) = f(p with p_i negated) (used by repeat's rule)."""
-        kind = node.entry.rules.bbox.kind
-        dim = node.dim
-        every = frozenset(range(dim))
-        if kind in ("ball", "box", "torus", "cylinder", "capped_cylinder"):
-            return every
-        if kind in ("hull", "line"):
-            names = [p.name for p in node.entry.params if p.type in ("vec2", "vec3")]
-            points = [_constant_vector(node, n) for n in names]
-            if any(p is None for p in points):
-                return frozenset()
-            out = set()
-            for i in range(dim):
-                mirrored = [tuple(-v if k == i else v for k, v in enumerate(p)) for p in points]
-                if kind == "hull" and sorted(mirrored) == sorted(points):
-                    out.add(i)
-                if kind == "line" and all(_on_line(m, points[0], points[1]) for m in mirrored):
-                    out.add(i)
-            return frozenset(out)
-        if kind == "plane":
-            n = _constant_vector(node, "normal")
-            return frozenset(i for i in range(3) if n is not None and n[i] == 0.0)
-        if not children:
-            return frozenset()
-        inner = children[0].symmetric
-        if kind in ("union", "intersect", "subtract", "smooth_union", "smooth_intersect", "smooth_subtract"):
-            out = every
-            for child in children:
-                out = out & child.symmetric
-            return out
-        if kind in ("invert", "inflate", "onion", "scale", "repeat"):
-            return inner
-        if kind == "translate":
-            v = _constant_vector(node, "v")
-            return frozenset(i for i in inner if v is not None and v[i] == 0.0)
-        if kind in ("mirror", "mirror_line"):
-            n = _constant_vector(node, "normal")
-            a = _constant_vector(node, "a") if kind == "mirror_line" else (0.0,) * dim
-            if n is None or a is None:
-                return frozenset()
-            return frozenset(i for i in inner if n[i] == 0.0 or (abs(n[i]) == 1.0 and a[i] == 0.0))
-        if kind == "rotate":
-            i, j = node.entry.rules.bbox.args
-            angle = _constant(node, "angle")
-            others = frozenset(k for k in inner if k not in (i, j))
-            if angle is None:
-                return others
-            quarter = angle / (math.pi / 2)
-            if abs(quarter - round(quarter)) > 1e-12:
-                return others
-            if round(quarter) % 2 == 0:
-                return others | frozenset(k for k in inner if k in (i, j))
-            swapped = {i: j, j: i}
-            return others | frozenset(k for k in (i, j) if swapped[k] in inner)
-        if kind == "revolve":
-            return frozenset({0, 2}) | (frozenset({1}) if 1 in inner else frozenset())
-        if kind == "extrude":
-            return frozenset({2}) | frozenset(k for k in inner if k in (0, 1))
-        return frozenset()
 
     # --- diagnostics ----------------------------------------------------------------------
 
@@ -1104,94 +530,8 @@ def _deform_words(value: float, where: str) -> str:
     return f"deform can overestimate distances by up to {value:.3g}x (largest stretch of its map {where})"
 
 
-def _on_line(point, a, b) -> bool:
-    p, a, b = (np.asarray(v, dtype=np.float64) for v in (point, a, b))
-    d = b - a
-    t = np.dot(p - a, d) / np.dot(d, d)
-    return float(np.linalg.norm(p - a - t * d)) <= 1e-12 * (1.0 + float(np.linalg.norm(p)))
-
-
 def _reciprocal(expr: Expr) -> Expr:
     return apply("/", ONE, expr)
-
-
-def _widen(box: Box) -> Box:
-    """Outward rounding of a computed box (relative 1e-9): float64 errors never make it unsound."""
-    if box.is_empty:
-        return box
-    return Box(tuple(v - 1e-9 * (1.0 + abs(v)) for v in box.lo), tuple(v + 1e-9 * (1.0 + abs(v)) for v in box.hi))
-
-
-def _reflect(x: list, n: list, a: Optional[list]) -> list:
-    """p - 2 ((p - a) . n) n over boxes (n of unit length)."""
-    q = x if a is None else [xi - ai for xi, ai in zip(x, a)]
-    dot = q[0] * n[0]
-    for qi, ni in zip(q[1:], n[1:]):
-        dot = dot + qi * ni
-    two = iv.point(2.0)
-    return [xi - two * dot * ni for xi, ni in zip(x, n)]
-
-
-def _rotate(x: list, i: int, j: int, angle: iv.Interval, direction: int) -> list:
-    """The box turned by +angle (direction +1: from the operand to the node) or -angle."""
-    c = iv._cos(angle)
-    s = iv._sin(angle)
-    u, v = x[i], x[j]
-    if direction > 0:
-        new_u, new_v = c * u - s * v, s * u + c * v
-    else:
-        new_u, new_v = c * u + s * v, c * v - s * u
-    # Any rotation keeps the distance from the centre of the plane.
-    radius = math.hypot(float(u.magnitude), float(v.magnitude))
-    disc = iv.Interval.of(-radius, radius)
-    new_u = iv.Interval(np.maximum(new_u.lo, disc.lo), np.minimum(new_u.hi, disc.hi))
-    new_v = iv.Interval(np.maximum(new_v.lo, disc.lo), np.minimum(new_v.hi, disc.hi))
-    out = list(x)
-    out[i], out[j] = new_u, new_v
-    return out
-
-
-def _meets(components, lo: np.ndarray, hi: np.ndarray, target: Box) -> np.ndarray:
-    """Cells [lo, hi] (rows) whose image under the map may meet the target box."""
-    coords = [iv.Interval(lo[:, k].copy(), hi[:, k].copy()) for k in range(lo.shape[1])]
-    keep = np.ones(len(lo), dtype=bool)
-    for axis, component in enumerate(components):
-        value = iv.evaluate(component, coords)
-        value_lo = np.broadcast_to(value.lo, keep.shape)
-        value_hi = np.broadcast_to(value.hi, keep.shape)
-        keep &= (value_hi >= target.lo[axis]) & (value_lo <= target.hi[axis])
-    return keep
-
-
-def _split(lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Every cell cut in half along every axis (2**dim children each)."""
-    dim = lo.shape[1]
-    mid = (lo + hi) / 2.0
-    out_lo, out_hi = [], []
-    for corner in range(1 << dim):
-        cell_lo = lo.copy()
-        cell_hi = hi.copy()
-        for axis in range(dim):
-            if corner >> axis & 1:
-                cell_lo[:, axis] = mid[:, axis]
-            else:
-                cell_hi[:, axis] = mid[:, axis]
-        out_lo.append(cell_lo)
-        out_hi.append(cell_hi)
-    return np.concatenate(out_lo), np.concatenate(out_hi)
-
-
-def _jacobian_bound(components, box: Box) -> float:
-    """sup over the box of ||J||_2, bounded cell by cell (a grid of cells over the box)."""
-    dim = box.dim
-    n = JACOBIAN_CELLS[dim]
-    edges = [np.linspace(box.lo[k], box.hi[k], n + 1) for k in range(dim)]
-    grids_lo = np.meshgrid(*[e[:-1] for e in edges], indexing="ij")
-    grids_hi = np.meshgrid(*[e[1:] for e in edges], indexing="ij")
-    # Cells share faces exactly (the same edge values), so they cover the box.
-    coords = [iv.Interval(g_lo.ravel(), g_hi.ravel()) for g_lo, g_hi in zip(grids_lo, grids_hi)]
-    _, jac = iv.jacobian(components, coords)
-    return float(np.max(iv.spectral_bound(jac)))
 
 
 def analyse(scene: Scene) -> SceneAnalysis:
@@ -1273,7 +613,7 @@ def _path_to(root: SceneNode, target: SceneNode) -> list[SceneNode]:
 _DOC_INTRO = """# The exactness and Lipschitz analysis
 
 sdflang knows how good its distance field is. For every node of a scene, `sdflang.analysis`
-computes, from rules stated next to each entry in `sdflang/catalogue.py` (the table below):
+computes, from rules declared on each entry in `sdflang/catalogue.py` (objects of `sdflang/rules.py`; the table below):
 
 - its **class**, inside and outside the shape: `exact` (the true signed Euclidean distance),
   `bound` (never larger than the true distance, right sign: safe to march at full step) or
@@ -1361,12 +701,20 @@ forward differentiation of the map's expression (the chain rule node by node, in
 space first (infinite intervals: e.g. `(x, y + 0.1 sin(10 x), z)` has sup ||J|| = 1.618
 everywhere); where that is unbounded, over the region where the surface can be: a branch and
 bound keeps the cells of [-4, 4]^n whose image meets the operand's box, and cells reaching to
-infinity show whether the surface is contained. Contained: the Jacobian is bounded over the
+infinity show whether the surface is contained. "No cell of the cube" never means "absent":
+while the cube holds none and the cells beyond it may, the cube grows (8 times per step, up to
+|coordinates| <= 1,048,576), and the part found is searched again with fine cells; if the
+surface is still beyond, only the bound over all of space is given (or none), with a warning.
+Contained: the Jacobian is bounded over the
 surface's box grown by a margin, every segment from a point of that grown box to the surface
 stays inside it, and outside it the correction uses the distance to the surface's box (a
 guard box, `dGuard` in the GLSL): a bound everywhere. Not contained (the thesis's figure 5.15
-has a blob near (0, n) for every integer n): the bound is computed over |coordinates| <= 4
-and a warning says it is not guaranteed beyond.
+has a blob near (0, n) for every integer n): the bound is computed over the part found
+and a warning says it is not guaranteed beyond. Each deform's search and Jacobian bound share a
+work budget counted in cell evaluations times operations of its map (not seconds, so the
+answer does not depend on the machine): past it the search keeps its coarser cells and the
+Jacobian is bounded over fewer, larger cells, a looser bound that still holds, and a warning
+says so.
 
 **Time.** Parameters that depend on `time` are bounded over all time by interval arithmetic
 (sin and cos of time lie in [-1, 1]). Where a bound is infinite over time (`twist(s, time)`),
@@ -1398,15 +746,18 @@ def analysis_markdown(generated_note: str = "") -> str:
     lines = [_DOC_INTRO.rstrip("\n"), ""]
     if generated_note:
         lines[0] = lines[0].replace("\n\nsdflang knows", f"\n\n<!-- {generated_note} -->\n\nsdflang knows", 1)
-    lines += ["Each rule is a kind from the vocabulary `sdflang.analysis` implements, with its reason.",
-              "\"keeps shape\": whether a factor on an operand's distance leaves this node's shape unchanged",
-              "(where a local correction may be placed).", ""]
-    header = ["entry", "exactness", "Lipschitz bound", "bounding box", "keeps shape"]
+    lines += ["Each rule is an object of `sdflang/rules.py` (its kind, which points at the implementation),",
+              "with its reason; every entry declares all five, and an entry with a missing or unknown rule",
+              "is refused when the catalogue is loaded. \"anchor\": where the operands are read, given where",
+              "the node is read; \"symmetry\": the axes the shape is mirror-symmetric in (what `repeat`'s",
+              "rule reads), declared, never inferred from another rule. \"keeps shape\": whether a factor on",
+              "an operand's distance leaves this node's shape unchanged (where a local correction may be placed).", ""]
+    header = ["entry", "exactness", "Lipschitz bound", "bounding box", "anchor", "symmetry", "keeps shape"]
     lines += ["| " + " | ".join(header) + " |", "|" + "|".join(" --- " for _ in header) + "|"]
     for entry in ENTRIES:
         rules = entry.rules
         cells = [f"`{entry.signature}` ({entry.dim}D)"]
-        for rule in (rules.exactness, rules.lipschitz, rules.bbox):
+        for rule in (rules.exactness, rules.lipschitz, rules.bbox, rules.anchor, rules.symmetry):
             cells.append(f"**{rule.kind}**: {rule.reason}".replace("|", "\\|"))
         cells.append("yes" if rules.keeps_shape else "no")
         lines.append("| " + " | ".join(cells) + " |")

@@ -30,11 +30,13 @@ Each helper's comment says whether the function is an exact distance or a bound.
 
 from __future__ import annotations
 
+from contextlib import contextmanager
 from dataclasses import dataclass, field
-from typing import Callable, Optional
+from typing import Callable, Iterator, Optional
 
 import numpy as np
 
+from . import rules as R
 from .expr import EXPRESSION_HELPERS, Const, Vec, apply
 
 # Parameter types.
@@ -133,12 +135,15 @@ class Entry:
     # and the reference, e.g. normalizing a plane's normal; works on expressions,
     # so it folds constants and keeps time-dependent values symbolic.
     prepare: Callable[[dict], dict] = lambda args: args
+    # The argument names ``prepare`` adds (the analysis rules may read them).
+    prepared_names: tuple[str, ...] = ()
     distinct: tuple[Distinct, ...] = ()
     # For operators whose GLSL is generated per use (deform): builds the point mapping.
     custom_point: Optional[Callable[[dict, str], Mapping]] = None
     notes: str = ""
-    # The exactness, Lipschitz and bounding-box rules of the analysis (see Rules below).
-    rules: Optional["Rules"] = None
+    # The analysis rules (exactness, Lipschitz, bounding box, anchor, symmetry: sdflang.rules),
+    # checked when the entry is added.
+    rules: Optional[R.Rules] = None
 
     @property
     def signature(self) -> str:
@@ -291,44 +296,36 @@ def _prepare_period(dim: int) -> Callable[[dict], dict]:
 
 
 
-# --- analysis rules (read by sdflang.analysis; documented in docs/analysis.md) ---------------
+# --- analysis rules (sdflang.rules; documented in docs/analysis.md) ---------------------------
 #
-# Every entry states three rules of the exactness/Lipschitz analysis, each with a one-line
-# reason: its exactness class, its Lipschitz bound and its bounding box. A rule is a kind
-# from a small vocabulary that sdflang.analysis implements (``args`` parametrizes it);
-# ``keeps_shape`` says whether multiplying an operand's distance by a positive factor
-# leaves this node's shape unchanged (where the analysis may apply its local correction).
+# Every entry declares its five rules (exactness, Lipschitz bound, bounding box, anchor,
+# symmetry), each a rule object of sdflang.rules with a one-line reason; nothing is inferred
+# from another rule's name. ``keeps_shape`` says whether multiplying an operand's distance by a
+# positive factor leaves this node's shape unchanged (where the analysis may apply its local
+# correction).
 
 
-@dataclass(frozen=True)
-class Rule:
-    kind: str
-    reason: str
-    args: tuple = ()
-
-
-@dataclass(frozen=True)
-class Rules:
-    exactness: Rule
-    lipschitz: Rule
-    bbox: Rule
-    keeps_shape: bool = True
-
-
-def _primitive_rules(bbox: str, why_exact: str, why_box: str, args: tuple = ()) -> Rules:
-    return Rules(
-        Rule("exact", why_exact),
-        Rule("one", "an exact distance changes by at most the distance moved"),
-        Rule(bbox, why_box, args),
+def _primitive_rules(bbox: R.Rule, symmetry: R.Rule, why_exact: str, exactness: R.RuleKind = R.EXACT_BY_FORMULA) -> R.Rules:
+    return R.Rules(
+        exactness(why_exact),
+        R.ONE_LIPSCHITZ("an exact distance changes by at most the distance moved"),
+        bbox,
+        R.NO_ANCHOR("a primitive reads no operand"),
+        symmetry,
     )
 
 
-def _isometry_rules(bbox: str, why_box: str, args: tuple = ()) -> Rules:
-    return Rules(
-        Rule("keep", "an isometry moves distances along with the shape"),
-        Rule("keep", "an isometry preserves lengths"),
-        Rule(bbox, why_box, args),
+def _isometry_rules(bbox: R.Rule, anchor: R.Rule, symmetry: R.Rule) -> R.Rules:
+    return R.Rules(
+        R.KEEP_CLASS("an isometry moves distances along with the shape"),
+        R.KEEP_LIPSCHITZ("an isometry preserves lengths"),
+        bbox,
+        anchor,
+        symmetry,
     )
+
+
+_EVERY_AXIS = "the formula is unchanged when any coordinate is negated"
 
 
 # --- the entries ----------------------------------------------------------------------------
@@ -337,6 +334,8 @@ ENTRIES: list[Entry] = []
 
 
 def _add(*entries: Entry) -> None:
+    for entry in entries:
+        R.check_entry(entry)
     ENTRIES.extend(entries)
 
 
@@ -348,7 +347,7 @@ _add(
         (Param("r", NUMBER, "radius", constraint=NONNEG),),
         "A circle of radius r centred at the origin.",
         "circle(0.3)",
-        rules=_primitive_rules("ball", "length(p) - r is the distance to the circle", "the disc of radius r", ("r",)),
+        rules=_primitive_rules(R.BALL_BOX("the disc of radius r"), R.SYMMETRIC_AXES(_EVERY_AXIS), "length(p) - r is the distance to the circle"),
         primitive=Mapping(
             GlslFunction("sdCircle", """// Circle of radius r at the origin. Exact.
 float sdCircle(vec2 p, float r) {
@@ -363,7 +362,7 @@ float sdCircle(vec2 p, float r) {
         (Param("half_size", SIZE2, "half the side lengths (a number for a square)", constraint=NONNEG),),
         "An axis-aligned rectangle centred at the origin.",
         "rect((0.3, 0.1))",
-        rules=_primitive_rules("box", "the distance to the nearest edge outside, to the nearest side inside", "the rectangle itself", ("half_size",)),
+        rules=_primitive_rules(R.BOX_BOX("the rectangle itself"), R.SYMMETRIC_AXES("abs(p) makes it symmetric in both axes"), "the distance to the nearest edge outside, to the nearest side inside"),
         primitive=Mapping(
             GlslFunction("sdRect", """// Axis-aligned rectangle with half-size b at the origin. Exact.
 float sdRect(vec2 p, vec2 b) {
@@ -379,7 +378,7 @@ float sdRect(vec2 p, vec2 b) {
         (Param("a", VEC2, "first vertex"), Param("b", VEC2, "second vertex"), Param("c", VEC2, "third vertex")),
         "The triangle with vertices a, b, c (either orientation).",
         "triangle((-0.3, -0.2), (0.3, -0.2), (0, 0.3))",
-        rules=_primitive_rules("hull", "the distance to the nearest edge, signed by the winding test", "the box around the vertices", ("a", "b", "c")),
+        rules=_primitive_rules(R.HULL_BOX("the box around the vertices", "a", "b", "c"), R.SYMMETRIC_POINTS("symmetric in an axis where mirroring the vertices gives the same vertices", "a", "b", "c"), "the distance to the nearest edge, signed by the winding test"),
         primitive=Mapping(
             GlslFunction("sdTriangle", """// Triangle with vertices a, b, c, either orientation. Exact.
 float sdTriangle(vec2 p, vec2 a, vec2 b, vec2 c) {
@@ -410,7 +409,7 @@ def _line_and_segment(dim: int) -> list[Entry]:
             (Param("a", vec, "a point of the line"), Param("b", vec, "another point of the line")),
             f"The infinite line through a and b ({dim}D); its distance is unsigned.",
             "line((0, 0), (1, 1))" if dim == 2 else "line((0, 0, 0), (0, 1, 0))",
-            rules=_primitive_rules("line", "the length of the perpendicular from p to the line (unsigned)", "infinite along the line's direction, the line's coordinate elsewhere"),
+            rules=_primitive_rules(R.LINE_BOX("infinite along the line's direction, the line's coordinate elsewhere"), R.SYMMETRIC_LINE("symmetric in an axis where the mirrored line is the same line"), "the length of the perpendicular from p to the line (unsigned)"),
             primitive=Mapping(
                 GlslFunction(f"sdLine{dim}", _dims(dim, """// Infinite line through a and b (unsigned). Exact.
 float sdLine@N(@V p, @V a, @V b) {
@@ -427,7 +426,7 @@ float sdLine@N(@V p, @V a, @V b) {
             (Param("a", vec, "one end"), Param("b", vec, "the other end")),
             f"The segment from a to b ({dim}D); its distance is unsigned. a == b gives a point.",
             "segment((0, 0), (0.5, 0))" if dim == 2 else "segment((0, 0, 0), (0.5, 0, 0))",
-            rules=_primitive_rules("hull", "the distance to the closest point of the segment (unsigned)", "the box around both ends", ("a", "b")),
+            rules=_primitive_rules(R.HULL_BOX("the box around both ends", "a", "b"), R.SYMMETRIC_POINTS("symmetric in an axis where mirroring the ends gives the same ends", "a", "b"), "the distance to the closest point of the segment (unsigned)"),
             primitive=Mapping(
                 GlslFunction(f"sdSegment{dim}", _dims(dim, """// Segment from a to b (unsigned; a point when a == b). Exact.
 float sdSegment@N(@V p, @V a, @V b) {
@@ -451,7 +450,7 @@ _add(
         (Param("r", NUMBER, "radius", constraint=NONNEG),),
         "A sphere of radius r centred at the origin.",
         "sphere(0.2)",
-        rules=_primitive_rules("ball", "length(p) - r is the distance to the sphere", "the cube around the sphere", ("r",)),
+        rules=_primitive_rules(R.BALL_BOX("the cube around the sphere"), R.SYMMETRIC_AXES(_EVERY_AXIS), "length(p) - r is the distance to the sphere"),
         primitive=Mapping(
             GlslFunction("sdSphere", """// Sphere of radius r at the origin. Exact.
 float sdSphere(vec3 p, float r) {
@@ -466,7 +465,7 @@ float sdSphere(vec3 p, float r) {
         (Param("half_size", SIZE3, "half the side lengths (a number for a cube)", constraint=NONNEG),),
         "An axis-aligned box centred at the origin.",
         "box((0.3, 0.2, 0.1))",
-        rules=_primitive_rules("box", "the distance to the nearest face, edge or corner", "the box itself", ("half_size",)),
+        rules=_primitive_rules(R.BOX_BOX("the box itself"), R.SYMMETRIC_AXES("abs(p) makes it symmetric in every axis"), "the distance to the nearest face, edge or corner"),
         primitive=Mapping(
             GlslFunction("sdBox", """// Axis-aligned box with half-size b at the origin. Exact.
 float sdBox(vec3 p, vec3 b) {
@@ -485,7 +484,7 @@ float sdBox(vec3 p, vec3 b) {
         ),
         "The half-space dot(p, normal) <= offset: the plane with that normal, solid behind it.",
         "plane((0, 1, 0), -0.3)",
-        rules=_primitive_rules("plane", "dot(p, n) - offset with a unit normal is the signed distance to the plane", "a half-space: bounded on one side only when the normal is an axis"),
+        rules=_primitive_rules(R.PLANE_BOX("a half-space: bounded on one side only when the normal is an axis"), R.SYMMETRIC_PLANE("symmetric in the axes the normal has no component along"), "dot(p, n) - offset with a unit normal is the signed distance to the plane"),
         primitive=Mapping(
             GlslFunction("sdPlane", """// Half-space behind the plane dot(p, n) = offset, n of unit length. Exact.
 float sdPlane(vec3 p, vec3 n, float offset) {
@@ -501,7 +500,7 @@ float sdPlane(vec3 p, vec3 n, float offset) {
         (Param("a", VEC3, "one end of the axis"), Param("b", VEC3, "the other end"), Param("r", NUMBER, "radius", constraint=NONNEG)),
         "The segment a-b inflated by r: a cylinder with hemispherical caps.",
         "capsule((0, -0.2, 0), (0, 0.2, 0), 0.1)",
-        rules=_primitive_rules("hull", "the distance to the axis segment minus r", "the box around both ends grown by r", ("a", "b", "r")),
+        rules=_primitive_rules(R.HULL_BOX("the box around both ends grown by r", "a", "b", "r"), R.SYMMETRIC_POINTS("symmetric in an axis where mirroring the ends gives the same ends", "a", "b"), "the distance to the axis segment minus r"),
         primitive=Mapping(
             GlslFunction("sdCapsule", """// Capsule: the segment a-b inflated by r. Exact.
 float sdCapsule(vec3 p, vec3 a, vec3 b, float r) {
@@ -518,7 +517,7 @@ float sdCapsule(vec3 p, vec3 a, vec3 b, float r) {
          Param("minor", NUMBER, "radius of the tube", constraint=NONNEG)),
         "A torus in the XZ plane around the Y axis.",
         "torus(0.3, 0.05)",
-        rules=_primitive_rules("torus", "the distance to the tube's centre circle minus minor (minor <= major)", "radius major + minor around Y, height minor"),
+        rules=_primitive_rules(R.TORUS_BOX("radius major + minor around Y, height minor"), R.SYMMETRIC_AXES("a function of |p.xz| and |p.y|, symmetric in every axis"), "exact when minor <= major (checked): the distance to the tube's centre circle minus minor; for minor > major exact outside, a bound inside (the tube reaches past the axis)", R.EXACT_TORUS),
         primitive=Mapping(
             GlslFunction("sdTorus", """// Torus in the XZ plane: ring radius major, tube radius minor.
 // Exact for minor <= major; for minor > major exact outside, a bound inside.
@@ -534,7 +533,7 @@ float sdTorus(vec3 p, float major, float minor) {
         (Param("r", NUMBER, "radius", constraint=NONNEG),),
         "An infinite cylinder of radius r along the Y axis.",
         "cylinder(0.1)",
-        rules=_primitive_rules("cylinder", "the distance to the axis minus r", "radius r around Y, infinite along Y"),
+        rules=_primitive_rules(R.CYLINDER_BOX("radius r around Y, infinite along Y"), R.SYMMETRIC_AXES("a function of |p.xz|, symmetric in every axis"), "the distance to the axis minus r"),
         primitive=Mapping(
             GlslFunction("sdCylinder", """// Infinite cylinder of radius r along Y. Exact.
 float sdCylinder(vec3 p, float r) {
@@ -550,7 +549,7 @@ float sdCylinder(vec3 p, float r) {
          Param("half_height", NUMBER, "half its length along Y", constraint=NONNEG)),
         "A capped cylinder of radius r along Y, from -half_height to half_height.",
         "cylinder(0.1, 0.3)",
-        rules=_primitive_rules("capped_cylinder", "the exact distance to a disc of radius r times a segment of half-length h", "radius r around Y, height half_height"),
+        rules=_primitive_rules(R.CAPPED_CYLINDER_BOX("radius r around Y, height half_height"), R.SYMMETRIC_AXES("a function of |p.xz| and |p.y|, symmetric in every axis"), "the exact distance to a disc of radius r times a segment of half-length h"),
         primitive=Mapping(
             GlslFunction("sdCappedCylinder", """// Cylinder of radius r along Y, capped at y = -h and y = h. Exact.
 float sdCappedCylinder(vec3 p, float r, float h) {
@@ -576,7 +575,7 @@ def _isometries(dim: int) -> list[Entry]:
             (Param("s", shape, "the shape"), Param("v", vec, "the offset")),
             "The shape moved by v.",
             "translate(circle(0.3), (0.4, 0.15))" if dim == 2 else "translate(sphere(0.2), (0, 0.2, 0))",
-            rules=_isometry_rules("translate", "the operand's box moved by v"),
+            rules=_isometry_rules(R.TRANSLATE_BOX("the operand's box moved by v"), R.TRANSLATE_ANCHOR("the region moved back by v"), R.TRANSLATE_SYMMETRY("the operand's symmetric axes along which v is 0")),
             point=Mapping(
                 GlslFunction(f"pTranslate{dim}", _dims(dim, """// Translation by t: the operand is read at p - t. An isometry.
 @V pTranslate@N(@V p, @V t) {
@@ -591,7 +590,7 @@ def _isometries(dim: int) -> list[Entry]:
             (Param("s", shape, "the shape"), Param("normal", vec, "normal of the mirror line/plane through the origin", constraint=NONZERO)),
             "The shape reflected across the line (2D) or plane (3D) through the origin with that normal.",
             "mirror(circle(0.1), (1, 0))" if dim == 2 else "mirror(sphere(0.1), (1, 0, 0))",
-            rules=_isometry_rules("mirror", "the operand's box reflected (interval arithmetic)"),
+            rules=_isometry_rules(R.MIRROR_BOX("the operand's box reflected (interval arithmetic)"), R.MIRROR_ANCHOR("the region reflected (interval arithmetic)"), R.MIRROR_SYMMETRY("the operand's symmetric axes that the reflection keeps or maps onto themselves")),
             point=Mapping(
                 GlslFunction(f"pMirror{dim}", _dims(dim, """// Reflection across the line/plane through the origin with unit normal n. An isometry.
 @V pMirror@N(@V p, @V n) {
@@ -607,10 +606,12 @@ def _isometries(dim: int) -> list[Entry]:
             (Param("s", shape, "the shape"), Param("k", NUMBER, "the scale factor (negative also mirrors through the origin)", constraint=NONZERO)),
             "The shape scaled uniformly by k, with the distance correction f(p/k)*|k|.",
             "scale(circle(0.1), 2)" if dim == 2 else "scale(sphere(0.1), 2)",
-            rules=Rules(
-                Rule("keep", "f(p/k)*|k|: distances scale exactly with the shape"),
-                Rule("keep", "a uniform scale multiplies lengths and distances by the same |k|"),
-                Rule("scale", "the operand's box times k"),
+            rules=R.Rules(
+                R.KEEP_CLASS("f(p/k)*|k|: distances scale exactly with the shape"),
+                R.KEEP_LIPSCHITZ("a uniform scale multiplies lengths and distances by the same |k|"),
+                R.SCALE_BOX("the operand's box times k"),
+                R.SCALE_ANCHOR("the region divided by k"),
+                R.KEEP_SYMMETRY("p/k negates p_i's image when p_i is negated: the operand's symmetric axes"),
             ),
             point=Mapping(
                 GlslFunction(f"pScale{dim}", _dims(dim, """// Uniform scale by k: the operand is read at p / k; that distance is off by the factor |k|,
@@ -636,10 +637,12 @@ float dScale(float d, float k) {
              Param("period", SIZE2 if dim == 2 else SIZE3, "the cell size (a number, or one per axis)", constraint=POSITIVE)),
             "Infinite repetition of the shape on a grid of cells of the given size.",
             "repeat(circle(0.1), 0.5)" if dim == 2 else "repeat(sphere(0.1), 0.5)",
-            rules=Rules(
-                Rule("repeat", "exact copies only if the shape fits its cell and is mirror-symmetric in it; else a neighbouring copy can be nearer than the folded one"),
-                Rule("repeat", "1 (the operand's) for a symmetric shape inside its cell; (c/2 + e)/(c/2 - e) for an asymmetric one with extent e from the cell centre; unbounded if it leaves its cell"),
-                Rule("repeat", "infinite: the copies fill space"),
+            rules=R.Rules(
+                R.REPEAT_CLASS("exact copies only if the shape fits its cell and is mirror-symmetric in it (its declared symmetry); else a neighbouring copy can be nearer than the folded one"),
+                R.REPEAT_LIPSCHITZ("1 (the operand's) for a symmetric shape inside its cell; (c/2 + e)/(c/2 - e) for an asymmetric one with extent e from the cell centre; unbounded if it leaves its cell"),
+                R.REPEAT_BOX("infinite: the copies fill space"),
+                R.REPEAT_ANCHOR("the cell around the origin: every point is folded into it"),
+                R.KEEP_SYMMETRY("folding into a cell centred at the origin keeps the operand's symmetric axes"),
             ),
             point=Mapping(
                 GlslFunction(f"pRepeat{dim}", _dims(dim, """// Infinite repetition with cell size c: the point folded into the cell around the origin.
@@ -665,7 +668,7 @@ _add(
         (Param("s", SHAPE2, "the shape"), Param("angle", NUMBER, "angle in radians, counter-clockwise", angle=True)),
         "The 2D shape rotated counter-clockwise by angle about the origin.",
         "rotate(rect(0.3), pi/4)",
-        rules=_isometry_rules("rotate", "the operand's box turned by the angle (interval arithmetic)", (0, 1)),
+        rules=_isometry_rules(R.ROTATE_BOX("the operand's box turned by the angle (interval arithmetic)", 0, 1), R.ROTATE_ANCHOR("the region turned back by the angle", 0, 1), R.ROTATE_SYMMETRY("for a multiple of a quarter turn (judged by its cos and sin) the operand's axes, swapped for odd turns", 0, 1)),
         point=Mapping(
             GlslFunction("pRotate", """// Counter-clockwise rotation by a: the operand is read at R(-a) p. An isometry.
 vec2 pRotate(vec2 p, float a) {
@@ -681,7 +684,7 @@ vec2 pRotate(vec2 p, float a) {
         (Param("s", SHAPE2, "the shape"), Param("a", VEC2, "a point of the mirror line"), Param("b", VEC2, "another point of the mirror line")),
         "The 2D shape reflected across the line through a and b.",
         "mirror(circle(0.1), (0, 0.5), (1, 0.5))",
-        rules=_isometry_rules("mirror_line", "the operand's box reflected across the line (interval arithmetic)"),
+        rules=_isometry_rules(R.MIRROR_LINE_BOX("the operand's box reflected across the line (interval arithmetic)"), R.MIRROR_LINE_ANCHOR("the region reflected across the line"), R.MIRROR_LINE_SYMMETRY("the operand's symmetric axes that the reflection keeps")),
         point=Mapping(
             GlslFunction("pMirrorLine", """// Reflection across the line through a with unit normal n. An isometry.
 vec2 pMirrorLine(vec2 p, vec2 a, vec2 n) {
@@ -692,6 +695,7 @@ vec2 pMirrorLine(vec2 p, vec2 a, vec2 n) {
             ("a", "normal"),
         ),
         prepare=_prepare_mirror_line,
+        prepared_names=("normal",),
         distinct=(Distinct("a", "b", "a mirror line needs two distinct points a and b"),),
     ),
 )
@@ -710,7 +714,7 @@ def _rotation(name: str, i: int, j: int) -> Entry:
         (Param("s", SHAPE3, "the shape"), Param("angle", NUMBER, f"angle in radians, from +{first} towards +{second}", angle=True)),
         f"The shape rotated by angle in the {first}{second} plane, from +{first} towards +{second}.",
         f"{name}(box(0.3), pi/4)",
-        rules=_isometry_rules("rotate", "the operand's box turned by the angle (interval arithmetic)", (i, j)),
+        rules=_isometry_rules(R.ROTATE_BOX("the operand's box turned by the angle (interval arithmetic)", i, j), R.ROTATE_ANCHOR("the region turned back by the angle", i, j), R.ROTATE_SYMMETRY("for a multiple of a quarter turn (judged by its cos and sin) the operand's axes, swapped for odd turns", i, j)),
         point=Mapping(
             GlslFunction(f"p{name[0].upper()}{name[1:]}", f"""// Rotation in the {first}{second} plane by a, from +{first} towards +{second}: the operand is read at R(-a) p. An isometry.
 vec3 p{name[0].upper()}{name[1:]}(vec3 p, float a) {{
@@ -738,10 +742,12 @@ def _combinators(dim: int) -> list[Entry]:
             (Param("shapes", shapes, "the shapes"),),
             "Everything inside any of the shapes: min of the distances.",
             f"union({example_shapes})",
-            rules=Rules(
-                Rule("union", "exact outside (the nearest operand is the nearest surface); inside, min ignores the other operands' overlap: a bound"),
-                Rule("max", "min of L-Lipschitz functions is L-Lipschitz, L the largest"),
-                Rule("union", "the box around the operands' boxes"),
+            rules=R.Rules(
+                R.UNION_CLASS("exact outside (the nearest operand is the nearest surface); inside, min ignores the other operands' overlap: a bound"),
+                R.LARGEST_LIPSCHITZ("min of L-Lipschitz functions is L-Lipschitz, L the largest"),
+                R.UNION_BOX("the box around the operands' boxes"),
+                R.SAME_ANCHOR("the operands are read where the union is"),
+                R.COMMON_SYMMETRY("the axes every operand is symmetric in"),
             ),
             combine=Mapping(
                 GlslFunction("opUnion", """// Union: min of the distances. Exact outside, a bound inside.
@@ -757,10 +763,12 @@ float opUnion(float a, float b) {
             (Param("shapes", shapes, "the shapes"),),
             "What is inside all of the shapes: max of the distances.",
             f"intersect({example_shapes})",
-            rules=Rules(
-                Rule("intersect", "exact inside (every surface is farther than the nearest one); outside, max can miss corners: a bound"),
-                Rule("max", "max of L-Lipschitz functions is L-Lipschitz, L the largest"),
-                Rule("intersect", "the common part of the operands' boxes"),
+            rules=R.Rules(
+                R.INTERSECT_CLASS("exact inside (every surface is farther than the nearest one); outside, max can miss corners: a bound"),
+                R.LARGEST_LIPSCHITZ("max of L-Lipschitz functions is L-Lipschitz, L the largest"),
+                R.INTERSECT_BOX("the common part of the operands' boxes"),
+                R.SAME_ANCHOR("the operands are read where the intersection is"),
+                R.COMMON_SYMMETRY("the axes every operand is symmetric in"),
             ),
             combine=Mapping(
                 GlslFunction("opIntersect", """// Intersection: max of the distances. Exact inside, a bound outside.
@@ -776,10 +784,12 @@ float opIntersect(float a, float b) {
             (Param("shapes", shapes, "the shape to cut from, then the shapes cut away", minimum_count=2),),
             "The first shape minus the others: max(a, -b).",
             f"subtract({example_shapes})",
-            rules=Rules(
-                Rule("subtract", "intersect with the inverted cutters: bound outside, exact inside only where the cutters are exact outside"),
-                Rule("max", "max(a, -b) is L-Lipschitz when a and b are, L the largest"),
-                Rule("subtract", "within the first shape's box"),
+            rules=R.Rules(
+                R.SUBTRACT_CLASS("intersect with the inverted cutters: bound outside, exact inside only where the cutters are exact outside"),
+                R.LARGEST_LIPSCHITZ("max(a, -b) is L-Lipschitz when a and b are, L the largest"),
+                R.SUBTRACT_BOX("within the first shape's box"),
+                R.SAME_ANCHOR("the operands are read where the difference is"),
+                R.COMMON_SYMMETRY("the axes every operand is symmetric in"),
             ),
             combine=Mapping(
                 GlslFunction("opSubtract", """// Subtraction a minus b: max(a, -b). A bound.
@@ -795,10 +805,12 @@ float opSubtract(float a, float b) {
             (Param("shapes", shapes, "the shapes"), smooth_k),
             "Union with a smooth fillet of radius k (polynomial smooth min).",
             f"smooth_union({example_shapes}, k: 0.1)",
-            rules=Rules(
-                Rule("smooth", "the fillet moves the surface: at best a bound on both sides"),
-                Rule("max", "the blend's partial derivatives are >= 0 and sum to 1: L is the operands' largest"),
-                Rule("smooth_union", "the operands' boxes grown by (n-1)*k/4, the most the blend lowers min"),
+            rules=R.Rules(
+                R.SMOOTH_CLASS("the fillet moves the surface: at best a bound on both sides"),
+                R.LARGEST_LIPSCHITZ("the blend's partial derivatives are >= 0 and sum to 1: L is the operands' largest"),
+                R.SMOOTH_UNION_BOX("the operands' boxes grown by (n-1)*k/4, the most the blend lowers min"),
+                R.SAME_ANCHOR("the operands are read where the blend is, and in its blend zone"),
+                R.COMMON_SYMMETRY("the axes every operand is symmetric in"),
                 keeps_shape=False,
             ),
             combine=Mapping(
@@ -817,10 +829,12 @@ float opSmoothUnion(float a, float b, float k) {
             (Param("shapes", shapes, "the shapes"), smooth_k),
             "Intersection with a smooth edge of radius k (polynomial smooth max).",
             f"smooth_intersect({example_shapes}, k: 0.1)",
-            rules=Rules(
-                Rule("smooth", "the rounded edge moves the surface: at best a bound on both sides"),
-                Rule("max", "the blend's partial derivatives are >= 0 and sum to 1: L is the operands' largest"),
-                Rule("smooth_intersect", "within the common part of the operands' boxes (the blend only raises max)"),
+            rules=R.Rules(
+                R.SMOOTH_CLASS("the rounded edge moves the surface: at best a bound on both sides"),
+                R.LARGEST_LIPSCHITZ("the blend's partial derivatives are >= 0 and sum to 1: L is the operands' largest"),
+                R.SMOOTH_INTERSECT_BOX("within the common part of the operands' boxes (the blend only raises max)"),
+                R.SAME_ANCHOR("the operands are read where the blend is, and in its blend zone"),
+                R.COMMON_SYMMETRY("the axes every operand is symmetric in"),
                 keeps_shape=False,
             ),
             combine=Mapping(
@@ -839,10 +853,12 @@ float opSmoothIntersect(float a, float b, float k) {
             (Param("shapes", shapes, "the shape to cut from, then the shapes cut away", minimum_count=2), smooth_k),
             "The first shape minus the others with a smooth edge of radius k.",
             f"smooth_subtract({example_shapes}, k: 0.1)",
-            rules=Rules(
-                Rule("smooth", "the rounded edge moves the surface: at best a bound on both sides"),
-                Rule("max", "the blend's partial derivatives are >= 0 and sum to 1: L is the operands' largest"),
-                Rule("smooth_subtract", "within the first shape's box (the blend only raises max)"),
+            rules=R.Rules(
+                R.SMOOTH_CLASS("the rounded edge moves the surface: at best a bound on both sides"),
+                R.LARGEST_LIPSCHITZ("the blend's partial derivatives are >= 0 and sum to 1: L is the operands' largest"),
+                R.SMOOTH_SUBTRACT_BOX("within the first shape's box (the blend only raises max)"),
+                R.SAME_ANCHOR("the operands are read where the blend is, and in its blend zone"),
+                R.COMMON_SYMMETRY("the axes every operand is symmetric in"),
                 keeps_shape=False,
             ),
             combine=Mapping(
@@ -873,10 +889,12 @@ def _distance_operators(dim: int) -> list[Entry]:
             (Param("s", shape, "the shape"),),
             "Inside and outside swapped: -f (the thesis's inversion).",
             f"invert({base})",
-            rules=Rules(
-                Rule("invert", "-f: the surface stays, inside and outside swap their classes"),
-                Rule("keep", "|-f(a) - -f(b)| = |f(a) - f(b)|"),
-                Rule("invert", "infinite: the outside becomes the solid"),
+            rules=R.Rules(
+                R.INVERT_CLASS("-f: the surface stays, inside and outside swap their classes"),
+                R.KEEP_LIPSCHITZ("|-f(a) - -f(b)| = |f(a) - f(b)|"),
+                R.INVERT_BOX("infinite: the outside becomes the solid"),
+                R.SAME_ANCHOR("the operand is read at the same points"),
+                R.KEEP_SYMMETRY("-f has the operand's symmetric axes"),
             ),
             distance=Mapping(
                 GlslFunction("dInvert", """// Inversion: inside and outside swap. Exact where the operand is.
@@ -891,10 +909,12 @@ float dInvert(float d) {
             (Param("s", shape, "the shape"), Param("r", NUMBER, "how far the surface moves out (negative: in)")),
             "The shape grown by r with rounded edges: f - r.",
             f"inflate({'rect(0.2)' if dim == 2 else 'box(0.2)'}, 0.05)",
-            rules=Rules(
-                Rule("inflate", "f - r: exact on the side the surface moves away from (outside for r > 0); a bound on the other side"),
-                Rule("keep", "subtracting a constant keeps the Lipschitz constant"),
-                Rule("inflate", "the operand's box at level r"),
+            rules=R.Rules(
+                R.INFLATE_CLASS("f - r: exact on the side the surface moves away from (outside for r > 0); a bound on the other side"),
+                R.KEEP_LIPSCHITZ("subtracting a constant keeps the Lipschitz constant"),
+                R.INFLATE_BOX("the operand's box at level r"),
+                R.SAME_ANCHOR("the operand is read at the same points, at its level r"),
+                R.KEEP_SYMMETRY("f - r has the operand's symmetric axes"),
                 keeps_shape=False,
             ),
             distance=Mapping(
@@ -913,10 +933,12 @@ float dInflate(float d, float r) {
             (Param("s", shape, "the shape"), Param("thickness", NUMBER, "half the thickness of the shell", constraint=NONNEG)),
             "A shell of the given half-thickness around the shape's surface: |f| - thickness.",
             f"onion({base}, 0.01)",
-            rules=Rules(
-                Rule("onion", "|f| - t: exact outside the shell where the operand is exact on both sides; a bound inside the shell"),
-                Rule("keep", "|f| - t has the operand's Lipschitz constant"),
-                Rule("onion", "the operand's box at level t"),
+            rules=R.Rules(
+                R.ONION_CLASS("|f| - t: exact outside the shell where the operand is exact on both sides; a bound inside the shell"),
+                R.KEEP_LIPSCHITZ("|f| - t has the operand's Lipschitz constant"),
+                R.ONION_BOX("the operand's box at level t"),
+                R.SAME_ANCHOR("the operand is read at the same points, within t of its surface"),
+                R.KEEP_SYMMETRY("|f| - t has the operand's symmetric axes"),
                 keeps_shape=False,
             ),
             distance=Mapping(
@@ -942,10 +964,12 @@ _add(
          Param("offset", NUMBER, "distance of the profile's origin from the axis", default=0.0)),
         "The 2D shape revolved around the Y axis: f2((length(p.xz) - offset, p.y)).",
         "revolve(circle(0.05), 0.3)",
-        rules=Rules(
-            Rule("revolve", "(|p.xz| - offset, y) maps the distance in 3D to the distance in the profile's half-plane; profile parts past the axis (u < -offset) don't exist in 3D, so there it is only a bound"),
-            Rule("keep", "the map (|p.xz| - offset, y) is 1-Lipschitz"),
-            Rule("revolve", "radius u_max + offset around Y, the profile's height"),
+        rules=R.Rules(
+            R.REVOLVE_CLASS("(|p.xz| - offset, y) maps the distance in 3D to the distance in the profile's half-plane; profile parts past the axis (u < -offset) don't exist in 3D, so there it is only a bound"),
+            R.KEEP_LIPSCHITZ("the map (|p.xz| - offset, y) is 1-Lipschitz"),
+            R.REVOLVE_BOX("radius u_max + offset around Y, the profile's height"),
+            R.REVOLVE_ANCHOR("the region in (distance from the axis - offset, height)"),
+            R.REVOLVE_SYMMETRY("symmetric in X and Z (a function of |p.xz|), and in Y where the profile is"),
         ),
         point=Mapping(
             GlslFunction("pRevolve", """// Revolution around Y: the 2D operand is read at (distance from the axis - offset, height).
@@ -963,10 +987,12 @@ vec2 pRevolve(vec3 p, float offset) {
         (Param("s", SHAPE2, "the 2D shape, in the XY plane"),),
         "The 2D shape extruded infinitely along Z.",
         "extrude(circle(0.1))",
-        rules=Rules(
-            Rule("keep", "the distance to an infinite extrusion is the 2D distance of p.xy"),
-            Rule("keep", "the projection to p.xy is 1-Lipschitz"),
-            Rule("extrude", "the profile's box in XY, infinite along Z"),
+        rules=R.Rules(
+            R.KEEP_CLASS("the distance to an infinite extrusion is the 2D distance of p.xy"),
+            R.KEEP_LIPSCHITZ("the projection to p.xy is 1-Lipschitz"),
+            R.EXTRUDE_BOX("the profile's box in XY, infinite along Z"),
+            R.EXTRUDE_ANCHOR("the region's XY part"),
+            R.EXTRUDE_SYMMETRY("symmetric in Z (|z| or none), and in X, Y where the profile is"),
         ),
         point=Mapping(
             GlslFunction("pExtrude", """// Extrusion along Z: the 2D operand is read at p.xy. Exact where the operand is (the finite extrusion adds dExtrude).
@@ -981,10 +1007,12 @@ vec2 pExtrude(vec3 p) {
         (Param("s", SHAPE2, "the 2D shape, in the XY plane"), Param("half_height", NUMBER, "half the depth along Z", constraint=NONNEG)),
         "The 2D shape extruded along Z from -half_height to half_height.",
         "extrude(rect((0.2, 0.05)), 0.1)",
-        rules=Rules(
-            Rule("keep", "the 2D distance and |z| - h are orthogonal: their capped combination is the exact distance to the product shape"),
-            Rule("keep", "the capped combination is 1-Lipschitz in (d, |z| - h)"),
-            Rule("extrude", "the profile's box in XY, half_height along Z", ("half_height",)),
+        rules=R.Rules(
+            R.KEEP_CLASS("the 2D distance and |z| - h are orthogonal: their capped combination is the exact distance to the product shape"),
+            R.KEEP_LIPSCHITZ("the capped combination is 1-Lipschitz in (d, |z| - h)"),
+            R.EXTRUDE_BOX("the profile's box in XY, half_height along Z", "half_height"),
+            R.EXTRUDE_ANCHOR("the region's XY part"),
+            R.EXTRUDE_SYMMETRY("symmetric in Z (|z| or none), and in X, Y where the profile is"),
         ),
         point=Mapping(
             GlslFunction("pExtrude", """// Extrusion along Z: the 2D operand is read at p.xy. Exact where the operand is (the finite extrusion adds dExtrude).
@@ -1009,10 +1037,12 @@ float dExtrude(float d, vec3 p, float h) {
         (Param("s", SHAPE3, "the shape"), Param("k", NUMBER, "turn rate in radians per unit of height")),
         "The shape twisted about Y: the cross-section at height y turned by k*y from +X towards +Z.",
         "twist(box(0.2), 10)",
-        rules=Rules(
-            Rule("twist", "the untwisting map is not an isometry: distances can be overestimated"),
-            Rule("twist", "the untwisting map's Jacobian is a shear of size k*R (R: the surface's largest distance from the Y axis); its largest singular value is (kR + sqrt(4 + (kR)^2))/2"),
-            Rule("twist", "turning about Y keeps the distance from the axis: radius R, the operand's heights"),
+        rules=R.Rules(
+            R.TWIST_CLASS("the untwisting map is not an isometry: distances can be overestimated"),
+            R.TWIST_LIPSCHITZ("the untwisting map's Jacobian is a shear of size k*R (R: the surface's largest distance from the Y axis); its largest singular value is (kR + sqrt(4 + (kR)^2))/2"),
+            R.TWIST_BOX("turning about Y keeps the distance from the axis: radius R, the operand's heights"),
+            R.TWIST_ANCHOR("turning about Y keeps the radius: the region's radius and heights"),
+            R.NO_SYMMETRY("the turn by k*y breaks the mirror symmetries (not tracked)"),
         ),
         point=Mapping(
             GlslFunction("pTwist", """// Twist about Y: the section at height y is turned by k*y from +X towards +Z.
@@ -1057,10 +1087,12 @@ def _deforms() -> list[Entry]:
              Param("map", MAP2 if dim == 2 else MAP3, "a vector expression in the point's coordinates " + ("x, y" if dim == 2 else "x, y, z"))),
             "The shape read at an arbitrary warp of the point, given as an expression in its coordinates.",
             "deform(circle(0.1), (x * cos(y * pi), y * sin(y * pi)))" if dim == 2 else "deform(sphere(0.2), (x, y + 0.1 * sin(10 * x), z))",
-            rules=Rules(
-                Rule("deform", "an arbitrary map: a bound where its Jacobian's norm is <= 1, an overestimate elsewhere"),
-                Rule("deform", "L_s * sup ||J_g||: symbolic derivatives of the map bounded by interval arithmetic cell by cell over the region where the surface can be (spectral norm of |J|)"),
-                Rule("deform", "the cells (branch and bound) whose image under the map meets the operand's box"),
+            rules=R.Rules(
+                R.DEFORM_CLASS("an arbitrary map: a bound where its Jacobian's norm is <= 1, an overestimate elsewhere"),
+                R.DEFORM_LIPSCHITZ("L_s * sup ||J_g||: symbolic derivatives of the map bounded by interval arithmetic cell by cell over the region where the surface can be (spectral norm of |J|)"),
+                R.DEFORM_BOX("the cells (branch and bound) whose image under the map meets the operand's box"),
+                R.DEFORM_ANCHOR("the image of the region under the map (interval arithmetic)"),
+                R.NO_SYMMETRY("an arbitrary map: no symmetry is known"),
             ),
             custom_point=_deform_point(dim),
         )
@@ -1076,6 +1108,37 @@ _add(*_deforms())
 CATALOGUE: dict[str, tuple[Entry, ...]] = {}
 for _entry in ENTRIES:
     CATALOGUE[_entry.name] = CATALOGUE.get(_entry.name, ()) + (_entry,)
+
+
+def register(entry: Entry) -> None:
+    """Add an entry to the catalogue (checked as at load: :func:`sdflang.rules.check_entry`)."""
+    R.check_entry(entry)
+    ENTRIES.append(entry)
+    CATALOGUE[entry.name] = CATALOGUE.get(entry.name, ()) + (entry,)
+
+
+def unregister(entry: Entry) -> None:
+    """Remove an entry that :func:`register` added."""
+    ENTRIES.remove(entry)
+    remaining = tuple(e for e in CATALOGUE.get(entry.name, ()) if e is not entry)
+    if remaining:
+        CATALOGUE[entry.name] = remaining
+    else:
+        CATALOGUE.pop(entry.name, None)
+
+
+@contextmanager
+def registered(*entries: Entry) -> Iterator[None]:
+    """The entries in the catalogue for the duration of a ``with`` block (tests of new entries)."""
+    added = []
+    try:
+        for entry in entries:
+            register(entry)
+            added.append(entry)
+        yield
+    finally:
+        for entry in reversed(added):
+            unregister(entry)
 
 
 def variants(name: str) -> tuple[Entry, ...]:

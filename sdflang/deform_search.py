@@ -38,7 +38,7 @@ DEFORM_DEPTH = {2: 9, 3: 6}
 JACOBIAN_CELLS = {2: 96, 3: 24}
 OUTER_DEPTH = {2: 5, 3: 4}
 # Units of work (cell evaluations times operations of the map) one deform may use.
-WORK_BUDGET = 20_000_000
+WORK_BUDGET = 4_000_000
 
 
 def expression_size(expr: Expr) -> int:
@@ -136,15 +136,16 @@ def _search_box(components, target: Box, within: Box, budget: Budget) -> Box:
     return Box(tuple(lo.min(axis=0)), tuple(hi.max(axis=0)))
 
 
-def _outer_cells(components, target: Box, dim: int, extent: float) -> Optional[Box]:
+def _outer_cells(components, target: Box, dim: int, extent: float, budget: Budget) -> Optional[Box]:
     """The box around the cells outside the cube (reaching to infinity) whose image meets the
-    target; None when none does."""
+    target; None when none does. Always evaluated (soundness needs it); its work is counted."""
     pieces = 2 ** OUTER_DEPTH[dim]
     edges = np.concatenate([[-INF], np.linspace(-extent, extent, pieces + 1), [INF]])
     index = np.stack(np.meshgrid(*[np.arange(len(edges) - 1)] * dim, indexing="ij"), axis=-1).reshape(-1, dim)
     outer = np.any((index == 0) | (index == len(edges) - 2), axis=1)
     index = index[outer]
     cell_lo, cell_hi = edges[index], edges[index + 1]
+    budget.left -= len(cell_lo) * map_size(components)
     hits = meets(components, cell_lo, cell_hi, target)
     if not hits.any():
         return None
@@ -158,7 +159,7 @@ def search(components, target: Box, dim: int, budget: Budget) -> DeformRegion:
     extent = DEFORM_EXTENT
     while True:
         found = _search_box(components, target, Box((-extent,) * dim, (extent,) * dim), budget)
-        beyond = _outer_cells(components, target, dim, extent)
+        beyond = _outer_cells(components, target, dim, extent, budget)
         if extent > DEFORM_EXTENT and not found.is_empty:
             # Found in a grown cube, whose cells are coarse: search again within what was found.
             found = _search_box(components, target, found, budget)
@@ -166,7 +167,7 @@ def search(components, target: Box, dim: int, budget: Budget) -> DeformRegion:
             return DeformRegion(found, True, found, extent)
         if not found.is_empty:
             return DeformRegion(found.union(beyond), False, found, extent)
-        if extent * EXTENT_GROWTH > LARGEST_EXTENT or budget.exhausted:
+        if extent * EXTENT_GROWTH > LARGEST_EXTENT or budget.left <= 0:
             return DeformRegion(beyond, False, found, extent, known=False)
         extent *= EXTENT_GROWTH
 

@@ -102,12 +102,14 @@ class ShaderBackend:
     setting written into the checked scene's marcher and lights, and the debug views of
     :mod:`sdflang.views` where a view is asked for (the timed shader has none)."""
 
-    # The marcher's options that declare sweep values (sdflang.options), then every light's shadow.
-    parameters: tuple[Parameter, ...] = (
-        *(_option_parameter(option) for option in swept_options()),
-        Parameter("shadows", "every light's shadow: as the scene states, off, hard or soft",
-                  _choice("scene", "off", *_SHADOW_KINDS), "scene", "scene", ("scene", "off", *_SHADOW_KINDS)),
-    )
+    @property
+    def parameters(self) -> tuple[Parameter, ...]:
+        """The marcher's options that declare sweep values (sdflang.options), then every light's shadow."""
+        return (
+            *(_option_parameter(option) for option in swept_options()),
+            Parameter("shadows", "every light's shadow: as the scene states, off, hard or soft",
+                      _choice("scene", "off", *_SHADOW_KINDS), "scene", "scene", ("scene", "off", *_SHADOW_KINDS)),
+        )
 
     def __init__(self):
         self._scenes: dict = {}

@@ -27,6 +27,7 @@ from typing import Callable, Optional, Sequence
 
 from . import catalogue as cat
 from .check import CONSTANTS, COORDINATES, KEYWORDS
+from . import effects as shader_effects
 from .options import CONSTRUCTORS
 from .analysis import analysis_markdown
 from .expr import FUNCTIONS
@@ -279,6 +280,22 @@ def _settings_section() -> list[str]:
     return lines
 
 
+def _effects_section() -> list[str]:
+    turned_on: dict[str, list[str]] = {}
+    for constructor in CONSTRUCTORS.values():
+        for option in constructor.options:
+            for name in option.effects:
+                turned_on.setdefault(name, []).append(f"`{constructor.name}({option.name}:)`")
+    rows = [[f"`{e.name}`", f"`{e.template}`", e.doc, e.when, ", ".join(dict.fromkeys(turned_on.get(e.name, [])))]
+            for e in shader_effects.EFFECTS]
+    return [
+        "## Effects of the shadertoy target", "",
+        "Each part of the generated shader that a setting turns on or selects is an effect: a module of",
+        "`sdflang/effects/` with its one template, written only when the scene uses it.", "",
+        *_table(["effect", "template", "what it adds", "written when", "options"], rows), "",
+    ]
+
+
 def catalogue_markdown() -> str:
     lines = [
         "# The sdflang catalogue", "",
@@ -300,6 +317,7 @@ def catalogue_markdown() -> str:
     lines += _math_section()
     lines += _synonyms_section()
     lines += _settings_section()
+    lines += _effects_section()
     return "\n".join(lines).rstrip("\n") + "\n"
 
 

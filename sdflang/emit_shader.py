@@ -5,6 +5,10 @@ values folded at compile time, and only the parts the scene uses are written: no
 shadow march without a shadow-casting light, no specular term without a specular
 material, no material lookup for a single material, no texture code without textures,
 no ``iMouse`` without an orbit camera. 2D scenes get the thesis's field view instead.
+The parts a setting turns on or selects are effects (:mod:`sdflang.effects`, one module
+and one template each); this module writes the frame around them: constants, the
+scene's functions, the material lookup, ``shade()`` with one block per light, and
+``mainImage`` with the camera.
 
 Each part is a :class:`Chunk` that remembers the statement that asked for it (the
 ``light`` for its lighting lines, ``marcher(...)`` for the march; the scene
@@ -15,27 +19,23 @@ any output line maps back to a line of the .sdf file (:mod:`sdflang.source_map`)
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Optional
 
 from . import __version__
 from .check_settings import scene_material_ids
 from .emit_sdf import emit_scene_functions
 from .expr import glsl_float
+from . import effects as shader_effects
+from .effects import Chunk, Frame, Surfaces, vec3_literal
+from .effects import texture as texture_effect
 from .scene import Scene
-from .settings import DIRECTIONAL, POINT, Camera, Light, MaterialSpec, Settings
+from .settings import POINT, Camera, Light, MaterialSpec, Settings
 from .source import Span
 from .template_loader import comment_safe, render
-from .views import VIEW_IDS, heat_glsl
 
 COMMENT_COLUMN = 52
 COEFFICIENTS = ("ambient", "diffuse", "specular", "exponent")
-
-
-@dataclass(frozen=True)
-class Chunk:
-    text: str
-    span: Optional[Span]
 
 
 @dataclass(frozen=True)
@@ -90,13 +90,6 @@ def step_plan(scene: Scene) -> StepPlan:
 # --- GLSL literals ------------------------------------------------------------------------
 
 
-def vec3_literal(values) -> str:
-    items = [glsl_float(float(v)) for v in values]
-    if len(set(items)) == 1:
-        return f"vec3({items[0]})"
-    return f"vec3({', '.join(items)})"
-
-
 def _shown(values) -> str:
     return "(" + ", ".join(f"{v:g}" for v in values) + ")"
 
@@ -115,22 +108,7 @@ def _look(material: MaterialSpec) -> tuple:
     return (material.color, material.ambient, material.diffuse, material.specular, material.exponent, material.texture)
 
 
-@dataclass
-class _Surfaces:
-    """The scene's materials and what the lighting code reads of them."""
-
-    materials: list[MaterialSpec]
-    lookup: bool
-    fields: list[str]  # coefficients that differ between materials (Surface struct fields)
-    specular: bool
-
-    def coefficient(self, name: str) -> str:
-        if name in self.fields:
-            return f"s.{name}"
-        return glsl_float(getattr(self.materials[0], name))
-
-
-def _surfaces(scene: Scene) -> _Surfaces:
+def _surfaces(scene: Scene) -> Surfaces:
     settings: Settings = scene.settings
     ids = sorted(scene_material_ids(scene.root))
     materials = [settings.material(i) for i in ids]
@@ -141,53 +119,18 @@ def _surfaces(scene: Scene) -> _Surfaces:
         fields.remove("exponent")
     if not specular and "specular" in fields:
         fields.remove("specular")
-    return _Surfaces(materials, len(looks) > 1, fields, specular)
-
-
-def _texture_name(material: MaterialSpec) -> str:
-    return f"texture{material.material_id}"
-
-
-def _texture_chunk(material: MaterialSpec) -> Chunk:
-    texture = material.texture
-    label = f"material '{material.name}'" if material.name else f"material {material.material_id}"
-    planes = {"planar": "xy", "planar_xz": "xz", "planar_yz": "yz"}
-    descriptions = {
-        "spherical": "spherical projection uv = (atan(n.x, n.z) / 2pi + 0.5, n.y / 2 + 0.5), n = normalize(p)",
-        "planar": "planar projection onto the XY plane",
-        "planar_xz": "planar projection onto the XZ plane",
-        "planar_yz": "planar projection onto the YZ plane",
-        "triplanar": "triplanar projection weighted by |n|",
-    }
-    description = descriptions[texture.projection]
-    if texture.scale != 1.0:
-        description += f", {texture.scale:g} repetitions per unit"
-    text = render(
-        "texture.glsl.j2",
-        function=_texture_name(material),
-        label=label,
-        description=description,
-        channel=texture.channel,
-        blend=texture.blend,
-        power=glsl_float(texture.blend.power) if texture.blend else "",
-        mask_uv="uv" if not texture.blend or texture.blend.scale == 1.0 else f"uv * {glsl_float(texture.blend.scale)}",
-        mask_gain="" if not texture.blend or texture.blend.gain == 1.0 else f" * {glsl_float(texture.blend.gain)}",
-        projection=texture.projection,
-        plane=planes.get(texture.projection, ""),
-        scaled="" if texture.scale == 1.0 else f" * {glsl_float(texture.scale)}",
-    )
-    return Chunk(text, material.span)
+    return Surfaces(tuple(materials), len(looks) > 1, tuple(fields), specular)
 
 
 def _base_color(material: MaterialSpec) -> str:
     color = vec3_literal(material.color)
     if material.texture is None:
         return color
-    call = f"{_texture_name(material)}(p, n)"
+    call = f"{texture_effect.function_name(material)}(p, n)"
     return call if material.color == (1.0, 1.0, 1.0) else f"{color} * {call}"
 
 
-def _surface_value(material: MaterialSpec, surfaces: _Surfaces) -> str:
+def _surface_value(material: MaterialSpec, surfaces: Surfaces) -> str:
     color = _base_color(material)
     if not surfaces.fields:
         return color
@@ -195,7 +138,7 @@ def _surface_value(material: MaterialSpec, surfaces: _Surfaces) -> str:
     return f"Surface({color}, {values})"
 
 
-def _materials_chunk(surfaces: _Surfaces, default_span: Span) -> Chunk:
+def _materials_chunk(surfaces: Surfaces, default_span: Span) -> Chunk:
     cases = []
     for material in surfaces.materials:
         label = f"material '{material.name}'" if material.name else f"material {material.material_id}"
@@ -212,7 +155,8 @@ def _materials_chunk(surfaces: _Surfaces, default_span: Span) -> Chunk:
 # --- lights -----------------------------------------------------------------------------------
 
 
-def _light_chunk(index: int, light: Light, surfaces: _Surfaces, default_span: Span) -> Chunk:
+def _light_chunk(index: int, light: Light, frame: Frame, effects) -> Chunk:
+    surfaces = frame.surfaces
     rgb = tuple(c * light.intensity for c in light.color)
     if light.kind == POINT:
         description = f"light {index}: point at {_shown(light.vector)}"
@@ -220,7 +164,6 @@ def _light_chunk(index: int, light: Light, surfaces: _Surfaces, default_span: Sp
         description = f"light {index}: directional, towards {_shown(light.vector)}"
     if light.shadow != "none":
         description += f", {light.shadow} shadow"
-    specular_term = surfaces.specular and light.specular
     if surfaces.specular and not light.specular:
         description += ", no specular term"
     if light.span is not None:
@@ -228,16 +171,15 @@ def _light_chunk(index: int, light: Light, surfaces: _Surfaces, default_span: Sp
     else:
         description += " (the default light)"
 
+    # The effects' lines: factors of the contribution (a shadow's lit) first, then terms beside diffuse.
+    factor_lines = [part for effect in effects for part in effect.light_factors(frame, light)]
+    term_lines = [part for effect in effects for part in effect.light_terms(frame, light)]
     diffuse = surfaces.coefficient("diffuse")
-    terms = ["diffuse" if diffuse == "1.0" else f"{diffuse} * diffuse"]
-    if specular_term:
-        specular = surfaces.coefficient("specular")
-        terms.append("specular" if specular == "1.0" else f"{specular} * specular")
+    terms = ["diffuse" if diffuse == "1.0" else f"{diffuse} * diffuse"] + [part.name for part in term_lines]
     factors = [] if rgb == (1.0, 1.0, 1.0) else [vec3_literal(rgb)]
     sum_text = " + ".join(terms)
     factors.append(f"({sum_text})" if len(terms) > 1 else sum_text)
-    if light.shadow != "none":
-        factors.append("lit")
+    factors += [part.name for part in factor_lines]
     contribution = " * ".join(factors)
     if light.kind == POINT and light.attenuated:
         kc, kl, kq = light.attenuation
@@ -247,22 +189,17 @@ def _light_chunk(index: int, light: Light, surfaces: _Surfaces, default_span: Sp
         if kq:
             parts.append("dist * dist" if kq == 1.0 else f"{glsl_float(kq)} * dist * dist")
         contribution += f" / ({' + '.join(parts)})"
-    position = vec3_literal(light.vector)
     text = render(
         "light.glsl.j2",
         description=description,
         point=light.kind == POINT,
         needs_distance=light.attenuated,
-        position=position,
+        position=vec3_literal(light.vector),
         direction=vec3_literal(light.vector),
-        shadow=light.shadow,
-        limit=f"distance({position}, origin)" if light.kind == POINT else "FAR",
-        softness=glsl_float(light.softness),
-        specular=specular_term,
-        exponent=surfaces.coefficient("exponent"),
+        lines=[part.line for part in factor_lines + term_lines],
         contribution=contribution,
     )
-    return Chunk(text, light.span or default_span)
+    return Chunk(text, light.span or frame.default_span)
 
 
 # --- camera ---------------------------------------------------------------------------------
@@ -357,34 +294,23 @@ def generate_shadertoy(scene: Scene, view: Optional[str] = None) -> Generated:
         return assemble(chunks)
 
     surfaces = _surfaces(scene)
-    textured = [m for m in surfaces.materials if m.texture is not None]
-    channels = sorted({c for m in textured for c in m.texture.channels})
-    lights = settings.lights
-    shadows = {light.shadow for light in lights} - {"none"}
-    marcher_span = settings.marcher.span or default_span
     step = "d" if plan.factor == 1.0 else "STEP_FACTOR * d"
+    frame = Frame(scene, surfaces, step, view, default_span)
+    effects = [effect for effect in shader_effects.EFFECTS if effect.used(frame)]
+    frame = replace(frame, used=frozenset(effect.name for effect in effects))
+    textured = texture_effect.textured(frame)
+    channels = sorted({c for m in textured for c in m.texture.channels})
+    marcher_span = settings.marcher.span or default_span
 
-    summary = "sphere tracing, Phong lighting" + (", shadows" if shadows else "") + (", textures" if textured else "")
+    summary = ", ".join(["sphere tracing, Phong lighting", *dict.fromkeys(e.summary for e in effects if e.summary)])
     chunks.append(Chunk(render("shadertoy.glsl.j2", version=__version__, filename=comment_safe(scene.source.filename),
                                summary=summary, uses_time=scene.uses_time,
                                channels=", ".join(f"iChannel{c}" for c in channels)), None))
     chunks.append(Chunk(render("constants.glsl.j2", lines=_constants(scene, plan)), marcher_span))
     helpers, functions = emit_scene_functions(scene, with_material=surfaces.lookup, corrections=plan.corrections)
     chunks.extend(_scene_chunks(helpers, functions))
-    views = view is not None
-    if views:
-        chunks.append(Chunk(render("views.glsl.j2", view=VIEW_IDS[view], heat=heat_glsl()), default_span))
-    chunks.append(Chunk(render("marcher.glsl.j2", step=step, views=views,
-                               signed_hit=settings.marcher.hit == "signed"), marcher_span))
-    chunks.append(Chunk(render("normals.glsl.j2", scheme=settings.marcher.normals), default_span))
-    shadow_lights = {kind: next(l for l in lights if l.shadow == kind) for kind in shadows}
-    if "hard" in shadows:
-        chunks.append(Chunk(render("shadow_hard.glsl.j2", step=step), shadow_lights["hard"].span or default_span))
-    if "soft" in shadows:
-        chunks.append(Chunk(render("shadow_soft.glsl.j2", step_h=step.replace("d", "h")),
-                            shadow_lights["soft"].span or default_span))
-    for material in textured:
-        chunks.append(_texture_chunk(material))
+    for effect in effects:
+        chunks.extend(effect.functions(frame))
     if surfaces.lookup:
         chunks.append(_materials_chunk(surfaces, default_span))
 
@@ -396,21 +322,18 @@ def generate_shadertoy(scene: Scene, view: Optional[str] = None) -> Generated:
         base = "s.color" if surfaces.fields else "base"
     else:
         base = _base_color(surfaces.materials[0])
-    highlights = surfaces.specular and any(light.specular for light in lights)
-    if highlights:
-        prologue.append("vec3 v = -rd;")
-    if shadows:
-        prologue.append("vec3 origin = p + n * (10.0 * eps);  // pushed off the surface, in proportion to the hit distance")
+    prologue += [line for effect in effects for line in effect.prologue(frame)]
     first_material_span = next((m.span for m in surfaces.materials if m.span is not None), default_span)
-    chunks.append(Chunk(render("shade_begin.glsl.j2", prologue=prologue, ambient=surfaces.coefficient("ambient"),
-                               specular=highlights),
+    chunks.append(Chunk(render("shade_begin.glsl.j2", prologue=list(dict.fromkeys(prologue)),
+                               ambient=surfaces.coefficient("ambient"), specular="specular" in frame.used),
                         first_material_span))
-    for index, light in enumerate(lights, start=1):
-        chunks.append(_light_chunk(index, light, surfaces, default_span))
+    for index, light in enumerate(settings.lights, start=1):
+        chunks.append(_light_chunk(index, light, frame, effects))
     chunks.append(Chunk(render("shade_end.glsl.j2", base=base), first_material_span))
     view_id = "sceneMaterial(p)" if surfaces.lookup else glsl_float(float(surfaces.materials[0].material_id))
     chunks.append(Chunk(render("image3d.glsl.j2", camera=_camera_lines(settings.camera),
-                               background=vec3_literal(settings.marcher.background), views=views, view_id=view_id),
+                               background=vec3_literal(settings.marcher.background), views="views" in frame.used,
+                               view_id=view_id, after_shade=[line for e in effects for line in e.after_shade(frame)]),
                         settings.camera.span or default_span))
     return assemble(chunks)
 

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import functools
+from pathlib import Path
+from typing import Optional
 
 import jinja2
 
@@ -10,9 +12,10 @@ from .data_files import data_folder
 
 
 @functools.lru_cache(maxsize=None)
-def environment() -> jinja2.Environment:
+def environment(folder: Optional[Path] = None) -> jinja2.Environment:
+    """The templates of ``folder`` (default: the package's; an effect may keep its own beside it)."""
     return jinja2.Environment(
-        loader=jinja2.FileSystemLoader(str(data_folder("templates"))),
+        loader=jinja2.FileSystemLoader(str(folder or data_folder("templates"))),
         undefined=jinja2.StrictUndefined,
         keep_trailing_newline=True,
         trim_blocks=True,

@@ -46,7 +46,7 @@ def test_with_values_sets_fields_by_option_name():
 
 
 def test_bench_sweeps_exactly_the_options_that_declare_sweeps():
-    names = [p.name for p in bench.ShaderBackend.parameters]
+    names = [p.name for p in bench.default_backend().parameters]
     assert names == [o.name for o in swept_options()] + ["shadows"]
     for option in swept_options():
         parameter = bench.default_backend().parameter(option.name)

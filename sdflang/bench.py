@@ -646,6 +646,15 @@ def format_size_table(rows: Sequence[SizeRow], device: str) -> str:
     return "\n".join(lines) + "\n"
 
 
+def check_plotting() -> None:
+    """Raise ImportError, saying what to install, if :func:`plot` cannot work here (check before benching)."""
+    try:
+        import matplotlib  # noqa: F401
+    except ImportError as error:
+        raise ImportError(f"--plot needs the Python package matplotlib ({error}); "
+                          "install it with: pip install matplotlib") from None
+
+
 def plot(result: BenchResult, path: str, error: str = "color_rmse") -> None:
     """Time against error, the Pareto front drawn, the default and the recommendation marked."""
     import matplotlib

@@ -39,7 +39,8 @@ EXAMPLES = """examples:
 EXIT_STATUS = """exit status:
   0  success (warnings do not fail)
   1  bad input: the scene has errors, reported as FILE:LINE:COL: error: MESSAGE
-  2  bad usage: unknown option or target, unreadable scene, unwritable output
+  2  bad usage: unknown option or target, unreadable scene, unwritable output,
+     or a missing system piece (no EGL driver for render and bench)
   3  a bug in sdflang (invalid GLSL found by --validate or render, or an internal error)
 """
 
@@ -329,6 +330,11 @@ def _command_bench(args) -> int:
         raise _UsageError(str(error)) from None
     if any(n < 1 for n in counts):
         raise _UsageError("--scene-size takes positive counts of primitives")
+    if args.plot:
+        try:
+            bench.check_plotting()  # before the bench's minutes of work, not after
+        except ImportError as error:
+            raise _UsageError(str(error)) from None
     document = {}
     source = None
     try:
@@ -424,7 +430,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                 "render": _command_render}
     try:
         return handlers[args.command](args)
-    except _UsageError as error:
+    except (_UsageError, gl.GLUnavailable) as error:  # bad usage, or a system piece missing
         print(f"sdflang: error: {error}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

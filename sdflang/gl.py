@@ -80,15 +80,33 @@ def wrap_shadertoy(image_shader: str) -> str:
     return SHADERTOY_HEADER + image_shader + SHADERTOY_FOOTER
 
 
+# What a machine without a usable EGL driver needs (Debian/Ubuntu package names).
+EGL_PACKAGES = "libegl1 libegl-mesa0 libgl1-mesa-dri"
+
+
+class GLUnavailable(RuntimeError):
+    """No OpenGL context can be made on this machine: a missing system piece, not a bug in sdflang.
+
+    Distinct from :class:`GLError` (the driver rejected a shader) so that callers that turn
+    a rejected shader into an internal compiler error do not blame sdflang for a missing driver.
+    """
+
+
 @functools.lru_cache(maxsize=None)
 def context():
-    """The shared standalone EGL context (created on first use)."""
-    import moderngl
-
+    """The shared standalone EGL context (created on first use); :class:`GLUnavailable` if none can be made."""
+    try:
+        import moderngl
+    except ImportError as error:
+        raise GLUnavailable(f"rendering needs the Python package moderngl ({error}); "
+                            "install it with: pip install moderngl") from None
     try:
         return moderngl.create_standalone_context(backend="egl")
-    except Exception as error:  # moderngl raises plain Exceptions for missing EGL
-        raise GLError(f"cannot create a headless OpenGL context through EGL: {error}") from None
+    except Exception as error:  # moderngl raises plain Exceptions for a missing or unusable EGL
+        raise GLUnavailable(
+            f"cannot create a headless OpenGL context through EGL ({error}). Rendering needs an EGL driver: "
+            f"a GPU's, or Mesa's software renderer, which works without a GPU "
+            f"(Debian/Ubuntu: apt-get install {EGL_PACKAGES})") from None
 
 
 def renderer_name() -> str:

@@ -2,10 +2,14 @@
 
 The repository's tracked files are copied to a temporary folder (so no build/ folder is
 left in the tree), built into a wheel without build isolation by the running Python, and
-installed with ``--no-deps`` into a new venv that sees the system's site-packages (for
-lark, jinja2 and numpy). The installed ``sdflang`` command then compiles an example in a
-folder outside the repository: the grammar and the templates must have shipped as
-package data, or it fails.
+installed with ``--no-deps`` into a new venv made from the interpreter that runs the tests.
+That venv sees the running environment's site-packages (for lark, jinja2, numpy, ...)
+through a ``.pth`` file: whether the tests run with the system Python or inside a venv of
+their own (as ``.ci/run`` does, and as a user following the README does), the dependencies
+are the ones the running interpreter has; ``--system-site-packages`` would show the base
+interpreter's instead, which a venv's user may not have filled. The installed ``sdflang``
+command then compiles an example in a folder outside the repository: the grammar and the
+templates must have shipped as package data, or it fails.
 
 It runs in the normal suite, so ``.ci/run`` (the README's test command) runs it.
 """
@@ -14,6 +18,7 @@ from __future__ import annotations
 
 import json
 import shutil
+import site
 import subprocess
 import sys
 from pathlib import Path
@@ -44,6 +49,26 @@ def run(command, **kwargs) -> subprocess.CompletedProcess:
     return result
 
 
+def running_site_folders() -> list[str]:
+    """The site-packages folders of the interpreter running the tests (a venv's, then its base's if it sees them)."""
+    folders = list(site.getsitepackages())
+    if site.ENABLE_USER_SITE:
+        folders.append(site.getusersitepackages())
+    return [folder for folder in folders if Path(folder).is_dir()]
+
+
+def see_running_environment(venv: Path) -> None:
+    """Let ``venv`` import what the running interpreter imports, after its own packages.
+
+    The folders are appended to the venv's ``sys.path`` by a ``.pth`` file; ``.pth`` files
+    inside them are not run, so an editable sdflang there does not shadow the venv's copy.
+    """
+    code = "import sysconfig; print(sysconfig.get_paths()['purelib'])"
+    own = Path(run([venv / "bin" / "python", "-c", code]).stdout.strip())
+    own.mkdir(parents=True, exist_ok=True)
+    (own / "running-environment.pth").write_text("".join(f"{folder}\n" for folder in running_site_folders()))
+
+
 @pytest.fixture(scope="module")
 def installed(tmp_path_factory) -> Path:
     """The bin/ folder of a fresh venv with sdflang installed from a wheel of the tracked files."""
@@ -58,7 +83,8 @@ def installed(tmp_path_factory) -> Path:
     run([sys.executable, "-m", "pip", "wheel", "--quiet", "--no-deps", "--no-build-isolation",
          "--wheel-dir", wheels, source])
     venv = base / "venv"
-    run([sys.executable, "-m", "venv", "--system-site-packages", "--without-pip", venv])
+    run([sys.executable, "-m", "venv", "--without-pip", venv])
+    see_running_environment(venv)
     [wheel] = wheels.glob("sdflang-*.whl")
     # The running pip installs into the new venv (no pip of its own to set up: faster).
     run([sys.executable, "-m", "pip", "--python", venv / "bin" / "python", "install", "--quiet", "--no-deps",
@@ -71,6 +97,14 @@ def test_installed_package_is_the_venv_copy(installed, tmp_path):
     location = Path(result.stdout.strip()).resolve()
     assert installed.parent.resolve() in location.parents, location
     assert ROOT.resolve() not in location.parents
+
+
+def test_dependencies_come_from_the_running_environment(installed, tmp_path):
+    """The venv imports lark and numpy from where the interpreter running the tests does (not its base's)."""
+    code = "import lark, numpy; print(lark.__file__); print(numpy.__file__)"
+    ours = run([sys.executable, "-c", code], cwd=tmp_path).stdout
+    theirs = run([installed / "python", "-c", code], cwd=tmp_path).stdout
+    assert theirs == ours
 
 
 def test_grammar_and_templates_ship_as_package_data(installed, tmp_path):
@@ -103,3 +137,20 @@ def test_installed_command_reports_errors(installed, tmp_path):
     result = subprocess.run([installed / "sdflang", "check", scene.name], capture_output=True, text=True, cwd=tmp_path)
     assert result.returncode == 1
     assert result.stderr.startswith("bad.sdf:1:1: error: unknown function 'sphre'; did you mean 'sphere'?")
+
+
+def test_installed_command_renders(installed, tmp_path):
+    shutil.copy(ROOT / "examples" / "design_card.sdf", tmp_path / "design_card.sdf")
+    result = run([installed / "sdflang", "render", "design_card.sdf", "-o", "card.png", "--size", "16x16"],
+                 cwd=tmp_path)
+    assert result.stderr == ""
+    assert (tmp_path / "card.png").read_bytes().startswith(b"\x89PNG")
+
+
+def test_ci_runs_the_readme_test_command_inside_a_fresh_venv():
+    """CI sees what a user of the README sees: the test command runs in a new venv, not the system Python."""
+    lines = [line.strip() for line in (ROOT / ".ci" / "run").read_text(encoding="utf-8").splitlines()]
+    made = next(i for i, line in enumerate(lines) if line.startswith("python3 -m venv "))
+    activated = next(i for i, line in enumerate(lines) if line.startswith("source ") and line.endswith("/bin/activate\""))
+    assert "--system-site-packages" not in lines[made]
+    assert made < activated < lines.index("bash scripts/run-tests.sh")

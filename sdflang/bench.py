@@ -115,11 +115,14 @@ class ShaderBackend:
         self._scenes: dict = {}
 
     def scene(self, source):
-        from .compiler import analyse
+        """The checked scene; :class:`CompileError` for bad input or a 2D scene (nothing to march)."""
+        from .compiler import analyse, require_3d
 
         key = (source.filename, source.text)
         if key not in self._scenes:
-            self._scenes[key] = analyse(source)
+            scene = analyse(source)
+            require_3d(scene, "bench measures the marcher: it needs a 3D scene")
+            self._scenes[key] = scene
         return self._scenes[key]
 
     def default_setting(self, source) -> Setting:
@@ -152,8 +155,6 @@ class ShaderBackend:
         from .compiler import compile_scene
 
         scene = self.configured(source, setting)
-        if scene.dim != 3:
-            raise ValueError("bench measures the marcher: it needs a 3D scene")
         if view == "color" and not raw:
             return compile_scene(scene).glsl
         return ("#define SDF_RAW\n" if raw else "") + compile_scene(scene, view=view).glsl

@@ -389,8 +389,6 @@ def _command_render(args) -> int:
         if args.output is None and args.raw is None:
             raise _UsageError("render needs -o OUT.png, --raw OUT.npy or both")
         view = None if args.view == "color" and args.raw is None else args.view
-        if view is not None and analyse(source).dim == 2:
-            raise _UsageError("--view and --raw are for 3D scenes (a 2D scene is drawn as its field view)")
         result = compile_source(source, target="shadertoy", view=view, quality=args.quality)
     except CompileError as error:
         print_diagnostics(error.diagnostics, _source_of(error, source))

@@ -108,10 +108,23 @@ def compile_source(source: SourceFile, target: str = DEFAULT_TARGET, view: Optio
     return compile_scene(scene, target, view)
 
 
+def require_3d(scene: Scene, reason: str) -> None:
+    """Raise :class:`CompileError` at the scene's expression if it is 2D; ``reason`` says what needs 3D.
+
+    The one rule for every "wrong kind of scene" (the debug views, ``--raw``, bench): bad
+    input, exit status 1, located where the scene's shape is written.
+    """
+    if scene.dim != 3:
+        message = f"{reason}, but this scene is 2D (drawn as its distance field: no rays are marched)"
+        raise CompileError([Diagnostic("error", message, scene.root.span)])
+
+
 def compile_scene(scene: Scene, target: str = DEFAULT_TARGET, view: Optional[str] = None) -> CompileResult:
     """Generate a target from a checked scene (for tools that change its settings first, like bench)."""
     if view is not None and target != "shadertoy":
         raise ValueError("debug views are part of the shadertoy target")
+    if view is not None:
+        require_3d(scene, "the debug views (--view, --raw) show what the marcher did: they need a 3D scene")
     with deep_recursion():
         result = _analysis.analyse(scene)
         generator = TARGETS[target]

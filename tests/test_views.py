@@ -52,7 +52,7 @@ def test_views_are_selected_by_one_define_and_absent_unless_asked():
         shader = sdflang.compile(SPHERE, target="shadertoy", view=name).glsl
         assert f"#define SDF_VIEW {index}\n" in shader
         assert shader.count("#define SDF_VIEW") == 1
-    with pytest.raises(ValueError):
+    with pytest.raises(sdflang.CompileError):  # a 2D scene has no marcher to show (tests/test_scene_kind.py)
         sdflang.compile("circle(0.3)\n", target="shadertoy", view="steps")
 
 
@@ -154,7 +154,7 @@ def test_render_cli_writes_views_and_raw_values(tmp_path):
     assert values[..., 0].max() <= 128 and values[..., 1].max() == 1.0
     flat = tmp_path / "flat.sdf"
     flat.write_text("circle(0.3)\n")
-    assert cli.main(["render", str(flat), "--view", "steps", "-o", str(tmp_path / "x.png")]) == 2
+    assert cli.main(["render", str(flat), "--view", "steps", "-o", str(tmp_path / "x.png")]) == 1
     assert not (tmp_path / "x.png").exists()
     assert cli.main(["render", str(scene)]) == 2
 

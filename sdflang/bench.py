@@ -26,6 +26,7 @@ import numpy as np
 
 from . import gl
 from .options import CONSTRUCTORS, POINT, Option, swept_options, value_of, with_values
+from .output_name import output_name
 from .views import ViewPixels
 
 SCHEMA = "sdflang-bench/1"
@@ -517,7 +518,7 @@ def run_bench(source, settings: Sequence[Setting], size: tuple[int, int] = (320,
             renderer.release()
         bar.close()
     return BenchResult(
-        scene=source.filename, device=gl.renderer_name(), clock=chosen, size=size, frames=frames, warmup=warmup,
+        scene=output_name(source.filename), device=gl.renderer_name(), clock=chosen, size=size, frames=frames, warmup=warmup,
         reference=reference, default=default, budget=dict(DEFAULT_BUDGET if budget is None else budget),
         rows=tuple(rows))
 

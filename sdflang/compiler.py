@@ -18,6 +18,7 @@ from .check import check
 from .diagnostics import CompileError, Diagnostic
 from .emit_sdf import emit_scene_functions
 from .emit_shader import Generated, generate_shadertoy
+from .output_name import output_name
 from .parse import parse_source
 from .scene import Scene
 from .source import SourceFile
@@ -80,7 +81,7 @@ def generate_sdf(scene: Scene, analysis: Optional[_analysis.SceneAnalysis] = Non
     return render(
         "sdf.glsl.j2",
         version=__version__,
-        filename=comment_safe(scene.source.filename),
+        filename=comment_safe(output_name(scene.source.filename)),
         dim=scene.dim,
         exactness=analysis.banner(policy),
         uses_time=scene.uses_time,

@@ -29,6 +29,7 @@ from .expr import glsl_float
 from . import effects as shader_effects
 from .effects import Chunk, Frame, Surfaces, vec3_literal
 from .effects import texture as texture_effect
+from .output_name import output_name
 from .scene import Scene
 from .settings import POINT, Camera, Light, MaterialSpec, Settings
 from .source import Span
@@ -281,13 +282,14 @@ def generate_shadertoy(scene: Scene, view: Optional[str] = None) -> Generated:
     default_span = scene.root.span
     plan = step_plan(scene)
     chunks: list[Chunk] = []
+    banner_name = comment_safe(output_name(scene.source.filename))  # no absolute path (output_name)
     if scene.dim == 2:
         if view not in (None, "color"):
             raise ValueError("the debug views are for 3D scenes; a 2D scene is drawn as its field view")
         # The field view draws the field itself, uncorrected: nothing is marched, and the
         # thesis's figures (5.15) show an inexact field as it is.
         helpers, functions = emit_scene_functions(scene)
-        chunks.append(Chunk(render("shadertoy.glsl.j2", version=__version__, filename=comment_safe(scene.source.filename),
+        chunks.append(Chunk(render("shadertoy.glsl.j2", version=__version__, filename=banner_name,
                                    summary="the 2D distance field view", uses_time=scene.uses_time, channels=""), None))
         chunks.extend(_scene_chunks(helpers, functions))
         chunks.append(Chunk(render("field2d.glsl.j2"), default_span))
@@ -303,7 +305,7 @@ def generate_shadertoy(scene: Scene, view: Optional[str] = None) -> Generated:
     marcher_span = settings.marcher.span or default_span
 
     summary = ", ".join(["sphere tracing, Phong lighting", *dict.fromkeys(e.summary for e in effects if e.summary)])
-    chunks.append(Chunk(render("shadertoy.glsl.j2", version=__version__, filename=comment_safe(scene.source.filename),
+    chunks.append(Chunk(render("shadertoy.glsl.j2", version=__version__, filename=banner_name,
                                summary=summary, uses_time=scene.uses_time,
                                channels=", ".join(f"iChannel{c}" for c in channels)), None))
     chunks.append(Chunk(render("constants.glsl.j2", lines=_constants(scene, plan)), marcher_span))

@@ -248,7 +248,8 @@ class SettingsChecker:
             self.camera = camera
         else:
             fields, extra = self._ir_values(CONSTRUCTORS["marcher"], values, Marcher)
-            self.marcher = Marcher(span=statement.span, extra=extra, **fields)
+            stated = tuple((name, span) for name, (_, span) in values.items())  # what --quality leaves alone
+            self.marcher = Marcher(span=statement.span, extra=extra, stated=stated, **fields)
 
     def _ir_values(self, constructor: Constructor, values: dict, ir_class, consumed=()) -> tuple[dict, tuple]:
         """The stated options as IR: keyword arguments for the fields of ``ir_class``, and the

@@ -75,7 +75,7 @@ def _build_parser() -> argparse.ArgumentParser:
     compile_parser.add_argument("--target", default=DEFAULT_TARGET, choices=sorted(TARGETS),
                                 help=f"what to generate (default: {DEFAULT_TARGET})")
     compile_parser.add_argument("--quality", choices=sorted(PRESETS),
-                                help="marcher steps and epsilon: " + "; ".join(
+                                help="marcher steps and epsilon, where the scene states none (stated ones win): " + "; ".join(
                                     f"{name} {p.steps} steps, epsilon {p.epsilon:g}" for name, p in PRESETS.items()))
     compile_parser.add_argument("--view", choices=VIEWS,
                                 help="add the debug views (#define SDF_VIEW n selects one; this one by default)")

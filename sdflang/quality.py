@@ -2,8 +2,11 @@
 and hit tolerance, chosen from ``sdflang bench`` measurements (docs/accuracy.md shows what
 each costs and how far each is from a strict reference render).
 
-A preset overrides the steps and epsilon a scene states; the step factor, far plane and
-background stay as the scene says.
+Settings a scene states win: a preset fills only the steps and epsilon that the scene's
+``marcher(...)`` leaves unstated, and a note at each stated one says the preset left it
+alone. A scene states a setting for a reason the preset cannot know (the thesis's line
+figures state epsilon 0.01 because their line has radius 0: a smaller tolerance loses it).
+The step factor, far plane and background always stay as the scene says.
 """
 
 from __future__ import annotations
@@ -11,6 +14,7 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass
 
+from .diagnostics import NOTE, Diagnostic
 from .scene import Scene
 
 
@@ -33,9 +37,20 @@ PRESETS: dict[str, Preset] = {
 
 
 def apply_quality(scene: Scene, name: str) -> Scene:
-    """``scene`` with the preset's steps and epsilon in its marcher settings."""
+    """``scene`` with the preset's steps and epsilon where its marcher does not state them.
+
+    Each stated one is kept, with a note in the scene's diagnostics (located at its value).
+    """
     if name not in PRESETS:
         raise ValueError(f"unknown quality {name!r}; presets: {', '.join(PRESETS)}")
     preset = PRESETS[name]
-    marcher = dataclasses.replace(scene.settings.marcher, steps=preset.steps, epsilon=preset.epsilon)
-    return dataclasses.replace(scene, settings=dataclasses.replace(scene.settings, marcher=marcher))
+    marcher = scene.settings.marcher
+    stated = dict(marcher.stated)
+    wanted = {"steps": preset.steps, "epsilon": preset.epsilon}
+    filled = {option: value for option, value in wanted.items() if option not in stated}
+    notes = tuple(
+        Diagnostic(NOTE, f"--quality {name} leaves {option}: {getattr(marcher, option):g} as the scene states it "
+                         f"(the preset's is {value:g}; settings a scene states win over presets)", stated[option])
+        for option, value in wanted.items() if option in stated)
+    settings = dataclasses.replace(scene.settings, marcher=dataclasses.replace(marcher, **filled))
+    return dataclasses.replace(scene, settings=settings, diagnostics=tuple(scene.diagnostics) + notes)

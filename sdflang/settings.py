@@ -169,6 +169,9 @@ class Marcher:
     # Values of options declared without a field here (sdflang.options), by name: what a newly
     # declared option's effect reads through sdflang.options.value_of.
     extra: tuple[tuple[str, object], ...] = ()
+    # The options the scene's marcher(...) states, with the span of each value: what
+    # ``--quality`` presets leave alone (sdflang.quality).
+    stated: tuple[tuple[str, Span], ...] = ()
 
 
 HIT_TESTS = ("absolute", "signed")

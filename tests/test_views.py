@@ -163,7 +163,7 @@ def test_compile_quality_presets_set_the_marcher(tmp_path, capsys):
     from sdflang.quality import PRESETS
 
     scene = tmp_path / "scene.sdf"
-    scene.write_text("marcher(steps: 99, epsilon: 0.01, far: 7)\n" + SPHERE)
+    scene.write_text("marcher(far: 7)\n" + SPHERE)  # stated steps and epsilon win: tests/test_quality.py
     for name, preset in PRESETS.items():
         assert cli.main(["compile", str(scene), "--quality", name]) == 0
         shader = capsys.readouterr().out

@@ -131,3 +131,26 @@ def test_png_is_readable_by_others(tmp_path):
     umask = os.umask(0)
     os.umask(umask)
     assert stat.S_IMODE(out.stat().st_mode) == 0o666 & ~umask
+
+
+def test_readme_synopsis_of_render_names_every_option():
+    """The README's `sdflang render` synopsis lists each of the command's options (--channelN for the four)."""
+    from sdflang.cli import _build_parser
+
+    readme = (EXAMPLES.parent / "README.md").read_text(encoding="utf-8")
+    block = readme[readme.index("## Command line"):]
+    lines = block[:block.index("\n\n", block.index("sdflang render"))].splitlines()
+    start = next(i for i, line in enumerate(lines) if line.strip().startswith("sdflang render"))
+    synopsis = lines[start]
+    for line in lines[start + 1:]:
+        if line.strip().startswith("sdflang "):
+            break
+        synopsis += line
+    render = _build_parser()._subparsers._group_actions[0].choices["render"]
+    words = set(synopsis.replace("[", " ").replace("]", " ").split())
+    missing = []
+    for action in render._actions:
+        names = {"--channelN" if name.startswith("--channel") else name for name in action.option_strings}
+        if names and "--help" not in names and not names & words:
+            missing.append(sorted(names))
+    assert missing == []

@@ -312,6 +312,15 @@ def _command_check(args) -> int:
     return status
 
 
+def _check_writable_folder(option: str, path: str) -> None:
+    """A usage error now if ``path`` cannot be written later (its folder is missing or read-only)."""
+    folder = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(folder):
+        raise _UsageError(f"{option} {path}: the folder {os.path.dirname(path) or '.'} does not exist")
+    if not os.access(folder, os.W_OK):
+        raise _UsageError(f"{option} {path}: the folder {os.path.dirname(path) or '.'} is not writable")
+
+
 def _command_bench(args) -> int:
     # Measure the driver's compiler, not its cache (set before the GL context exists).
     os.environ.setdefault("MESA_SHADER_CACHE_DISABLE", "true")
@@ -335,6 +344,9 @@ def _command_bench(args) -> int:
             bench.check_plotting()  # before the bench's minutes of work, not after
         except ImportError as error:
             raise _UsageError(str(error)) from None
+    for option, path in (("--json", args.json), ("--plot", args.plot)):
+        if path and path != "-":
+            _check_writable_folder(option, path)
     document = {}
     source = None
     try:

@@ -74,3 +74,11 @@ def test_the_main_job_needs_no_extra():
         if "extra" not in marker:
             unconditional.add(re.split(r"[<>=!~\[ ]", name.strip(), maxsplit=1)[0].lower())
     assert {"lark", "jinja2", "numpy", "moderngl", "pillow", "matplotlib", "tqdm"} <= unconditional
+
+
+@pytest.mark.parametrize("option", ["--json", "--plot"])
+def test_bench_output_in_a_missing_folder_fails_before_benching(tmp_path, option):
+    done = run(["bench", str(EXAMPLES / "design_card.sdf"), option, "no/such/folder/out"], cwd=tmp_path)
+    assert done.returncode == 2, done.stderr
+    assert done.stderr == f"sdflang: error: {option} no/such/folder/out: the folder no/such/folder does not exist\n"
+    assert done.stdout == ""

@@ -63,7 +63,7 @@ from typing import Optional, Sequence, Union
 
 import numpy as np
 
-from . import deform_search
+from . import deform_search, float32_range
 from .boxes import INF, Box, hi, mag, number, sup, vector, widen
 from .rules import Rules
 from .deform_search import DEFORM_EXTENT, Budget, DeformRegion
@@ -546,6 +546,7 @@ def analyse(scene: Scene) -> SceneAnalysis:
             continue
         if result.explanation:
             analyser.warn(result.explanation + _correction_words(analyser, scene, node), node)
+    analyser.diagnostics.extend(float32_range.check(scene))
     result = SceneAnalysis(scene, nodes, analyser.results, analyser.local, analyser.diagnostics)
     _marcher_warning(result)
     return result
@@ -715,6 +716,15 @@ work budget counted in cell evaluations times operations of its map (not seconds
 answer does not depend on the machine): past it the search keeps its coarser cells and the
 Jacobian is bounded over fewer, larger cells, a looser bound that still holds, and a warning
 says so.
+
+**Float32.** The analysis is in float64; the GLSL runs in float32. Where float32 cannot hold
+the scene's values faithfully, a warning at the node says so (`sdflang/float32_range.py`): a
+period, scale or normal below the smallest normal float32 (GPUs read it as 0), or a point read
+at coordinates whose squares overflow float32 (beyond 1.8e19: `scale(s, 1e-20)`,
+`translate(s, (0, 3e38, 0))`, `torus(3e38, 1e38)`), judged over the marcher's view by the
+entries' anchor rules. Constant angles beyond one turn are reduced to (-pi, pi] through their
+cos and sin before emission (float32 cannot reduce 1e30 itself), and `repeat`'s symmetry test
+judges quarter turns by the angle's cos and sin, never by its float64 value.
 
 **Time.** Parameters that depend on `time` are bounded over all time by interval arithmetic
 (sin and cos of time lie in [-1, 1]). Where a bound is infinite over time (`twist(s, time)`),

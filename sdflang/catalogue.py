@@ -30,6 +30,7 @@ Each helper's comment says whether the function is an exact distance or a bound.
 
 from __future__ import annotations
 
+import math
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Callable, Iterator, Optional
@@ -137,6 +138,10 @@ class Entry:
     prepare: Callable[[dict], dict] = lambda args: args
     # The argument names ``prepare`` adds (the analysis rules may read them).
     prepared_names: tuple[str, ...] = ()
+    # Primitives: the parameters the GLSL helper subtracts from the point (or from its length)
+    # before squaring (a segment's ends, a torus's major radius): sdflang.float32_range checks that
+    # those squares fit in float32.
+    squared_params: tuple[str, ...] = ()
     distinct: tuple[Distinct, ...] = ()
     # For operators whose GLSL is generated per use (deform): builds the point mapping.
     custom_point: Optional[Callable[[dict, str], Mapping]] = None
@@ -285,6 +290,16 @@ def _prepare_mirror_line(args: dict) -> dict:
     return {**args, "normal": normal}
 
 
+def _reduce_angle(args: dict) -> dict:
+    """A constant angle beyond one turn, reduced to (-pi, pi] through its cos and sin: float32 GLSL
+    cannot reduce 1e30 itself (its cos is then wrong), and the reference's float64 cos and sin of
+    the reduced angle are those of the original. Angles within one turn are kept as written."""
+    angle = args["angle"]
+    if isinstance(angle, Const) and math.isfinite(angle.value) and abs(angle.value) > 2.0 * math.pi:
+        return {**args, "angle": Const(math.atan2(math.sin(angle.value), math.cos(angle.value)))}
+    return args
+
+
 def _prepare_period(dim: int) -> Callable[[dict], dict]:
     def prepare(args: dict) -> dict:
         period = args["period"]
@@ -379,6 +394,7 @@ float sdRect(vec2 p, vec2 b) {
         "The triangle with vertices a, b, c (either orientation).",
         "triangle((-0.3, -0.2), (0.3, -0.2), (0, 0.3))",
         rules=_primitive_rules(R.HULL_BOX("the box around the vertices", "a", "b", "c"), R.SYMMETRIC_POINTS("symmetric in an axis where mirroring the vertices gives the same vertices", "a", "b", "c"), "the distance to the nearest edge, signed by the winding test"),
+        squared_params=("a", "b", "c"),
         primitive=Mapping(
             GlslFunction("sdTriangle", """// Triangle with vertices a, b, c, either orientation. Exact.
 float sdTriangle(vec2 p, vec2 a, vec2 b, vec2 c) {
@@ -410,6 +426,7 @@ def _line_and_segment(dim: int) -> list[Entry]:
             f"The infinite line through a and b ({dim}D); its distance is unsigned.",
             "line((0, 0), (1, 1))" if dim == 2 else "line((0, 0, 0), (0, 1, 0))",
             rules=_primitive_rules(R.LINE_BOX("infinite along the line's direction, the line's coordinate elsewhere"), R.SYMMETRIC_LINE("symmetric in an axis where the mirrored line is the same line"), "the length of the perpendicular from p to the line (unsigned)"),
+            squared_params=("a", "b"),
             primitive=Mapping(
                 GlslFunction(f"sdLine{dim}", _dims(dim, """// Infinite line through a and b (unsigned). Exact.
 float sdLine@N(@V p, @V a, @V b) {
@@ -427,6 +444,7 @@ float sdLine@N(@V p, @V a, @V b) {
             f"The segment from a to b ({dim}D); its distance is unsigned. a == b gives a point.",
             "segment((0, 0), (0.5, 0))" if dim == 2 else "segment((0, 0, 0), (0.5, 0, 0))",
             rules=_primitive_rules(R.HULL_BOX("the box around both ends", "a", "b"), R.SYMMETRIC_POINTS("symmetric in an axis where mirroring the ends gives the same ends", "a", "b"), "the distance to the closest point of the segment (unsigned)"),
+            squared_params=("a", "b"),
             primitive=Mapping(
                 GlslFunction(f"sdSegment{dim}", _dims(dim, """// Segment from a to b (unsigned; a point when a == b). Exact.
 float sdSegment@N(@V p, @V a, @V b) {
@@ -501,6 +519,7 @@ float sdPlane(vec3 p, vec3 n, float offset) {
         "The segment a-b inflated by r: a cylinder with hemispherical caps.",
         "capsule((0, -0.2, 0), (0, 0.2, 0), 0.1)",
         rules=_primitive_rules(R.HULL_BOX("the box around both ends grown by r", "a", "b", "r"), R.SYMMETRIC_POINTS("symmetric in an axis where mirroring the ends gives the same ends", "a", "b"), "the distance to the axis segment minus r"),
+        squared_params=("a", "b"),
         primitive=Mapping(
             GlslFunction("sdCapsule", """// Capsule: the segment a-b inflated by r. Exact.
 float sdCapsule(vec3 p, vec3 a, vec3 b, float r) {
@@ -518,6 +537,7 @@ float sdCapsule(vec3 p, vec3 a, vec3 b, float r) {
         "A torus in the XZ plane around the Y axis.",
         "torus(0.3, 0.05)",
         rules=_primitive_rules(R.TORUS_BOX("radius major + minor around Y, height minor"), R.SYMMETRIC_AXES("a function of |p.xz| and |p.y|, symmetric in every axis"), "exact when minor <= major (checked): the distance to the tube's centre circle minus minor; for minor > major exact outside, a bound inside (the tube reaches past the axis)", R.EXACT_TORUS),
+        squared_params=("major",),
         primitive=Mapping(
             GlslFunction("sdTorus", """// Torus in the XZ plane: ring radius major, tube radius minor.
 // Exact for minor <= major; for minor > major exact outside, a bound inside.
@@ -669,6 +689,7 @@ _add(
         "The 2D shape rotated counter-clockwise by angle about the origin.",
         "rotate(rect(0.3), pi/4)",
         rules=_isometry_rules(R.ROTATE_BOX("the operand's box turned by the angle (interval arithmetic)", 0, 1), R.ROTATE_ANCHOR("the region turned back by the angle", 0, 1), R.ROTATE_SYMMETRY("for a multiple of a quarter turn (judged by its cos and sin) the operand's axes, swapped for odd turns", 0, 1)),
+        prepare=_reduce_angle,
         point=Mapping(
             GlslFunction("pRotate", """// Counter-clockwise rotation by a: the operand is read at R(-a) p. An isometry.
 vec2 pRotate(vec2 p, float a) {
@@ -715,6 +736,7 @@ def _rotation(name: str, i: int, j: int) -> Entry:
         f"The shape rotated by angle in the {first}{second} plane, from +{first} towards +{second}.",
         f"{name}(box(0.3), pi/4)",
         rules=_isometry_rules(R.ROTATE_BOX("the operand's box turned by the angle (interval arithmetic)", i, j), R.ROTATE_ANCHOR("the region turned back by the angle", i, j), R.ROTATE_SYMMETRY("for a multiple of a quarter turn (judged by its cos and sin) the operand's axes, swapped for odd turns", i, j)),
+        prepare=_reduce_angle,
         point=Mapping(
             GlslFunction(f"p{name[0].upper()}{name[1:]}", f"""// Rotation in the {first}{second} plane by a, from +{first} towards +{second}: the operand is read at R(-a) p. An isometry.
 vec3 p{name[0].upper()}{name[1:]}(vec3 p, float a) {{

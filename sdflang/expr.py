@@ -116,8 +116,19 @@ def _clamped_unit(function):
     return lambda x: function(np.clip(x, -1.0, 1.0))
 
 
+# The largest float32: pow(0, y < 0) in the language (GLSL leaves it undefined; +infinity in IEEE).
+FLOAT32_MAX = 3.4028234663852886e38
+
+
 def _clamped_pow(x, y):
-    return np.power(np.maximum(x, 0.0), y)
+    """The language's pow: the base clamped to >= 0; pow(0, y) is 0 for y > 0, 1 for y = 0 and the
+    largest float32 for y < 0, where GLSL leaves pow undefined (llvmpipe returns arbitrary finite
+    values): the GLSL helper ``powDefined`` computes the same."""
+    x, y = np.broadcast_arrays(np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64))
+    with np.errstate(all="ignore"):
+        positive = np.power(np.where(x > 0.0, x, 1.0), y)
+    at_zero = np.where(y > 0.0, 0.0, np.where(y == 0.0, 1.0, FLOAT32_MAX))
+    return np.where(x > 0.0, positive, at_zero)[()]
 
 
 def _clamped_log(x):
@@ -285,7 +296,14 @@ float timePhase(float t, float k, vec3 period) {
 
 # GLSL helpers that printed expressions may call, by name: the emitter adds the ones a
 # scene's expressions need (``needs`` of :func:`to_glsl`).
-EXPRESSION_HELPERS = {TIME_PHASE: TIME_PHASE_SOURCE}
+POW_DEFINED = "powDefined"
+POW_DEFINED_SOURCE = """// pow as the language defines it where GLSL leaves it undefined (a base <= 0): the base clamped
+// to >= 0, and pow(0, y) = 0 for y > 0, 1 for y = 0, the largest float32 for y < 0.
+float powDefined(float x, float y) {
+    return x > 0.0 ? pow(x, y) : (y > 0.0 ? 0.0 : (y == 0.0 ? 1.0 : 3.4028235e38));
+}"""
+
+EXPRESSION_HELPERS = {TIME_PHASE: TIME_PHASE_SOURCE, POW_DEFINED: POW_DEFINED_SOURCE}
 
 
 def time_linear(expr: Expr) -> tuple[float, Expr] | None:
@@ -397,6 +415,14 @@ class _Printer:
         if name in _PERIODIC:
             return f"{function.glsl}({self.phase(expr.args[0])})"
         args = [self.text(a, 0) for a in expr.args]
+        if name == "pow" and not (isinstance(expr.args[1], Const) and expr.args[1].value > 0.0):
+            # An exponent that may be <= 0: GLSL's pow(0, y) is undefined there.
+            if self.needs is None:
+                # No helper can be added here: the same definition, inline.
+                x, y = (f"({a})" for a in args)
+                return f"({x} > 0.0 ? pow({x}, {y}) : ({y} > 0.0 ? 0.0 : ({y} == 0.0 ? 1.0 : 3.4028235e38)))"
+            self.needs.add(POW_DEFINED)
+            return f"{POW_DEFINED}({', '.join(args)})"
         if function.guard is not None and not (name in ("sqrt", "pow") and _nonnegative(expr.args[0])):
             return function.guard.format(*args)
         return f"{function.glsl}({', '.join(args)})"

@@ -1,0 +1,102 @@
+"""Where float32 GLSL cannot represent a scene's values faithfully: located warnings.
+
+The reference evaluates in float64; the GLSL in float32, whose largest value is 3.4e38 and whose
+smallest normal value is 1.2e-38 (GPUs flush smaller ones to zero). Three things go wrong there,
+each warned at the node that causes it:
+
+* a constant parameter beyond float32's range (it becomes inf), or one that must not be 0 (a
+  period, a scale, a normal) but is below the smallest normal (GPUs read it as 0:
+  ``repeat(s, 1e-38)`` divides by zero);
+* the point at which a node is read grows past sqrt(3.4e38) = 1.8e19 (``scale(s, 1e-20)`` reads s
+  at p / 1e-20; ``translate(s, (0, 3e38, 0))`` at p - 3e38): every helper squares its point's
+  coordinates (a length), which overflows to inf;
+* a primitive whose helper squares the point minus a parameter (``Entry.squared_params``: the
+  torus's major radius, a segment's ends) of that size (``torus(3e38, 1e38)``).
+
+The region starts as the marcher's view (|coordinates| up to ``far``, at least 100) and goes down
+the tree through each entry's anchor rule (:mod:`sdflang.rules`), which maps the region a node
+is read in to its operands' coordinates. Parameters that grow without bound over time are not
+judged (their range is the whole line).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Iterator
+
+from . import interval as iv
+from .boxes import Box
+from .catalogue import MAP_TYPES, NONZERO, POSITIVE
+from .diagnostics import Diagnostic
+from .expr import Vec
+from .scene import Material, Scene, SceneNode, ShapeNode
+
+FLOAT32_MAX = 3.4028234663852886e38
+FLOAT32_TINY = 1.1754943508222875e-38
+# Coordinates whose square still fits in float32.
+SQUARE_LIMIT = math.sqrt(FLOAT32_MAX)
+SMALLEST_VIEW = 100.0
+
+
+def _magnitudes(value) -> Iterator[tuple[float, float]]:
+    """(smallest |v|, largest |v|) of each component of a prepared argument over all time."""
+    items = value.items if isinstance(value, Vec) else (value,)
+    for item in items:
+        interval = iv.evaluate(item)
+        lo, hi = float(interval.lo), float(interval.hi)
+        smallest = 0.0 if lo <= 0.0 <= hi else min(abs(lo), abs(hi))
+        yield smallest, max(abs(lo), abs(hi))
+
+
+def check(scene: Scene) -> list[Diagnostic]:
+    far = max(float(scene.settings.marcher.far), SMALLEST_VIEW)
+    dim = scene.root.dim
+    out: list[Diagnostic] = []
+    _visit(scene.root, Box((-far,) * dim, (far,) * dim), out, warned_region=False)
+    return out
+
+
+def _visit(node: SceneNode, region: Box, out: list, warned_region: bool) -> None:
+    if isinstance(node, Material):
+        _visit(node.shape, region, out, warned_region)
+        return
+    entry = node.entry
+    params = {p.name: p for p in entry.params}
+    largest_squared = 0.0
+    for name, value in node.prepared:
+        if name in params and (params[name].is_shape or params[name].type in MAP_TYPES):
+            continue
+        ranges = [(smallest, largest) for smallest, largest in _magnitudes(value) if math.isfinite(largest)]
+        huge = [largest for _, largest in ranges if largest > FLOAT32_MAX]
+        tiny = [smallest for smallest, _ in ranges if 0.0 < smallest < FLOAT32_TINY]
+        if huge:
+            out.append(_warning(node, f"{entry.name}: {name} = {max(huge):.3g} is beyond float32's range "
+                                      f"(largest {FLOAT32_MAX:.3g}): the GLSL reads it as infinity"))
+        elif tiny and name in params and params[name].constraint in (POSITIVE, NONZERO):
+            out.append(_warning(node, f"{entry.name}: {name} = {min(tiny):.3g} is below the smallest normal "
+                                      f"float32 ({FLOAT32_TINY:.3g}): GPUs read it as 0"))
+        if name in entry.squared_params and ranges:
+            largest_squared = max(largest_squared, max(largest for _, largest in ranges))
+    reach = region.largest_magnitude() if region.is_bounded else math.inf
+    if not warned_region and math.isfinite(reach) and node.children == () and reach + largest_squared > SQUARE_LIMIT:
+        out.append(_warning(node, f"{entry.name}: its helper squares lengths up to {reach + largest_squared:.3g}, "
+                                  f"beyond float32's {SQUARE_LIMIT:.3g} (whose square is its largest value): "
+                                  "the GLSL gives inf or NaN where the reference gives a distance"))
+    if not node.children:
+        return
+    rule = entry.rules.anchor
+    inner = rule.implementation(None, node, region, rule.args) if region.is_bounded else None
+    inner = Box.everything(node.children[0].dim) if inner is None else inner
+    reach_inside = inner.largest_magnitude() if inner.is_bounded else math.inf
+    if not warned_region and reach <= SQUARE_LIMIT < reach_inside < math.inf:
+        out.append(_warning(node, f"{entry.name}: its operand is read at coordinates up to {reach_inside:.3g} "
+                                  f"(from a view of |coordinates| <= {reach:.3g}); float32 squares of them "
+                                  f"overflow beyond {SQUARE_LIMIT:.3g}: the GLSL gives inf or NaN where the reference "
+                                  "gives a distance"))
+        warned_region = True
+    for child in node.children:
+        _visit(child, inner, out, warned_region)
+
+
+def _warning(node: ShapeNode, message: str) -> Diagnostic:
+    return Diagnostic("warning", "float32: " + message, node.span)

@@ -97,3 +97,21 @@ def test_gallery_page_links_every_example_and_its_small_picture():
         assert picture.stat().st_size < gallery.MAX_PNG_BYTES
     readme = (ROOT / "README.md").read_text()
     assert readme.count(gallery.START) == 1 and readme.count(gallery.END) == 1
+
+
+@pytest.mark.parametrize("path", EXAMPLES, ids=_name)
+def test_every_gallery_caption_is_a_sentence_of_its_own(path):
+    """The caption is the first sentence of the scene's header comment, never the file name."""
+    title = gallery.Example(path.relative_to(ROOT)).title
+    assert title != path.stem, f"{_name(path)} has no header comment: its caption is its file name"
+    assert title[0].isupper() and title.endswith("."), f"{_name(path)}: {title!r} is not a sentence"
+    assert len(title.split()) >= 5, title
+
+
+def test_the_revolved_ring_is_seen_from_above_not_edge_on():
+    # revolve turns the profile about Y: the ring lies in the plane y = 0. Edge-on (the view
+    # along that plane) it looks like a flat capsule; 30 degrees above it, the hole shows.
+    camera = sdflang.compile((ROOT / "examples" / "revolve_extrude.sdf").read_text()).scene.settings.camera
+    view = np.subtract(camera.target, camera.eye)
+    elevation = np.degrees(np.arcsin(abs(view[1]) / np.linalg.norm(view)))
+    assert elevation >= 30, f"the camera looks at the ring from {elevation:.1f} degrees above its plane"

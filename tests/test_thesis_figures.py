@@ -656,9 +656,11 @@ def test_fig07_02_sphere_shows_the_blend_with_the_mask_scaled_and_gained():
     ring, sphere, _, sphere_t = ring_and_sphere_pixels()
     image = colour("fig07_02_texture.sdf")
     assert np.all(image[ring][:, 1:] == 0)
-    # the thesis's spherical projection of the hit, and the mask texel there (GL's rows count from the bottom)
+    # the thesis's spherical projection of the hit, and the mask texel there (GL's rows count from the bottom);
+    # the example turns the thesis's set-up half a turn about Y (its seam behind): the hit, in the
+    # thesis's frame here, is at (-x, y, -z) in the scene's
     eye, directions = thesis_rays(W3, H3)
-    n = (eye + directions * np.where(sphere, sphere_t, 0.0)[..., None]) / 0.2
+    n = (eye + directions * np.where(sphere, sphere_t, 0.0)[..., None]) / 0.2 * np.array([-1.0, 1.0, -1.0])
     u = np.arctan2(n[..., 0], n[..., 2]) / (2 * math.pi) + 0.5
     v = n[..., 1] * 0.5 + 0.5
     mask_image = default_texture(2)[..., 0] / 255.0
@@ -681,6 +683,17 @@ def test_fig07_02_sphere_shows_the_blend_with_the_mask_scaled_and_gained():
     texture1 = sphere & (shaped == 1.0)
     assert texture1.sum() > 30 and np.all(blue[texture1] > red[texture1])
     assert (texture1 & (unscaled ** 8 < 0.01)).sum() > 10
+
+
+def test_fig07_02_texture_seam_faces_away_from_the_camera():
+    """The spherical projection's seam, the half meridian n = (0, sin a, -cos a) where
+    atan(n.x, n.z) jumps, has no point that faces the scene's stated eye."""
+    scene = sdflang.compile((THESIS / "fig07_02_texture.sdf").read_text()).scene
+    eye = np.asarray(scene.settings.camera.eye, dtype=np.float64)
+    angles = np.linspace(-math.pi / 2, math.pi / 2, 181)
+    seam = np.stack([np.zeros_like(angles), np.sin(angles), -np.cos(angles)], axis=-1)  # sphere r 0.2 at 0
+    facing = np.sum(seam * (eye - 0.2 * seam), axis=-1)
+    assert facing.max() < 0, f"the seam faces the camera at {eye} (up to {facing.max():.3f})"
 
 
 def panels(name: str, count: int, spacing: float, half: float, size=(200, 100)):

@@ -33,7 +33,7 @@ float sdBox(vec3 p, vec3 b) {
 }
 
 float sceneSDF(vec3 p) {
-    vec3 p1 = pRotXZ(p, timePhase(iTime, 1.0, vec3(6.28125, 0.0019378662, -2.5590314e-6))); // 1:1 rotXZ
-    float d2 = sdBox(p1, vec3(0.2));                // 1:7 box
+    vec3 p1 = pRotXZ(p, timePhase(iTime, 1.0, vec3(6.28125, 0.0019378662, -2.5590314e-6))); // 2:1 rotXZ
+    float d2 = sdBox(p1, vec3(0.2));                // 2:7 box
     return d2;
 }

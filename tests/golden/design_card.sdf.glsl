@@ -32,9 +32,9 @@ float opUnion(float a, float b) {
 }
 
 float sceneSDF(vec3 p) {
-    vec3 p1 = pRotXZ(p, 0.7853982);                 // 1:7 rotXZ
-    float d2 = sdBox(p1, vec3(0.3));                // 1:13 box
-    float d3 = sdSphere(p, 0.2);                    // 1:30 sphere
-    float d4 = opUnion(d2, d3);                     // 1:1 union
+    vec3 p1 = pRotXZ(p, 0.7853982);                 // 2:7 rotXZ
+    float d2 = sdBox(p1, vec3(0.2));                // 2:13 box
+    float d3 = sdSphere(p, 0.25);                   // 2:30 sphere
+    float d4 = opUnion(d2, d3);                     // 2:1 union
     return d4;
 }

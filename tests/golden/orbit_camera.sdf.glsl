@@ -2,21 +2,12 @@
 //
 // Embedding API (--target sdf): float sceneSDF(vec3 p) is the scene's signed
 // distance at p: negative inside, positive outside.
-// Analysis: sceneSDF is corrected to a bound: the parts that overestimate (L up to 1.71)
-// are divided by their Lipschitz bound L (the lines marked 'Lipschitz correction').
+// Analysis: sceneSDF is a bound of the distance (never larger): safe at full step.
 //
 // Helper names: sd* distance to a primitive, p* domain operators (the point at which
 // the operand is read), d* distance operators, op* combinators; a 2/3 suffix gives the
 // dimension where a name exists in both. Each helper says whether it is exact or a bound.
 // Comments "// L:C name" give the .sdf line and column that produced each line.
-
-// Twist about Y: the section at height y is turned by k*y from +X towards +Z.
-// Not an isometry: distances can be overestimated (see the analysis).
-vec3 pTwist(vec3 p, float k) {
-    float a = k * p.y;
-    float c = cos(a), s = sin(a);
-    return vec3(c * p.x + s * p.z, p.y, -s * p.x + c * p.z);
-}
 
 // Axis-aligned box with half-size b at the origin. Exact.
 float sdBox(vec3 p, vec3 b) {
@@ -24,9 +15,57 @@ float sdBox(vec3 p, vec3 b) {
     return length(max(q, 0.0)) + min(max(q.x, max(q.y, q.z)), 0.0);
 }
 
+// Translation by t: the operand is read at p - t. An isometry.
+vec3 pTranslate3(vec3 p, vec3 t) {
+    return p - t;
+}
+
+// Sphere of radius r at the origin. Exact.
+float sdSphere(vec3 p, float r) {
+    return length(p) - r;
+}
+
+// Union: min of the distances. Exact outside, a bound inside.
+float opUnion(float a, float b) {
+    return min(a, b);
+}
+
+// Torus in the XZ plane: ring radius major, tube radius minor.
+// Exact for minor <= major; for minor > major exact outside, a bound inside.
+float sdTorus(vec3 p, float major, float minor) {
+    return length(vec2(length(p.xz) - major, p.y)) - minor;
+}
+
+// The parameter in [0, 1] of the point of segment a-b closest to p (0 when a == b).
+float segmentParameter(vec3 pa, vec3 ba) {
+    return clamp(dot(pa, ba) / max(dot(ba, ba), 1e-30), 0.0, 1.0);
+}
+float segmentParameter(vec2 pa, vec2 ba) {
+    return clamp(dot(pa, ba) / max(dot(ba, ba), 1e-30), 0.0, 1.0);
+}
+
+// Capsule: the segment a-b inflated by r. Exact.
+float sdCapsule(vec3 p, vec3 a, vec3 b, float r) {
+    vec3 pa = p - a, ba = b - a;
+    return length(pa - ba * segmentParameter(pa, ba)) - r;
+}
+
+// Half-space behind the plane dot(p, n) = offset, n of unit length. Exact.
+float sdPlane(vec3 p, vec3 n, float offset) {
+    return dot(p, n) - offset;
+}
+
 float sceneSDF(vec3 p) {
-    vec3 p1 = pTwist(p, 4.0);                       // 6:1 twist
-    float d2 = sdBox(p1, vec3(0.2));                // 6:7 box
-    float d3 = d2 * 0.5832271;                      // 6:1 twist (Lipschitz correction: 1/L)
-    return d3;
+    float d1 = sdBox(p, vec3(0.15));                // 9:3 box
+    vec3 p2 = pTranslate3(p, vec3(0.3, 0.0, 0.0));  // 10:3 translate
+    float d3 = sdSphere(p2, 0.1);                   // 10:13 sphere
+    float d4 = opUnion(d1, d3);                     // 8:1 union
+    vec3 p5 = pTranslate3(p, vec3(0.0, 0.0, 0.3));  // 11:3 translate
+    float d6 = sdTorus(p5, 0.12, 0.03);             // 11:13 torus
+    float d7 = opUnion(d4, d6);                     // 8:1 union
+    float d8 = sdCapsule(p, vec3(-0.15, -0.1, -0.3), vec3(0.15, 0.1, -0.3), 0.04); // 12:3 capsule
+    float d9 = opUnion(d7, d8);                     // 8:1 union
+    float d10 = sdPlane(p, vec3(0.0, 1.0, 0.0), -0.15); // 13:3 plane
+    float d11 = opUnion(d9, d10);                   // 8:1 union
+    return d11;
 }

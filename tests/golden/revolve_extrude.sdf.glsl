@@ -70,15 +70,15 @@ float dInflate(float d, float r) {
 }
 
 float sceneSDF(vec3 p) {
-    vec2 p1 = pRevolve(p, 0.3);                     // 2:13 revolve
-    float d2 = sdCircle(p1, 0.05);                  // 2:21 circle
-    vec3 p3 = pTranslate3(p, vec3(0.0, 0.2, 0.0));  // 4:14 translate
-    vec2 p4 = pExtrude(p3);                         // 3:11 extrude
-    float d5 = sdRect(p4, vec2(0.2, 0.05));         // 3:19 rect
-    float d6 = dExtrude(d5, p3, 0.1);               // 3:11 extrude
-    float d7 = opUnion(d2, d6);                     // 4:1 union
-    float d8 = sdSegment3(p, vec3(0.0), vec3(0.5, 0.0, 0.0)); // 4:51 segment
-    float d9 = dInflate(d8, 0.05);                  // 4:43 inflate
-    float d10 = opUnion(d7, d9);                    // 4:1 union
+    vec2 p1 = pRevolve(p, 0.3);                     // 4:13 revolve
+    float d2 = sdCircle(p1, 0.05);                  // 4:21 circle
+    vec3 p3 = pTranslate3(p, vec3(0.0, 0.2, 0.0));  // 6:21 translate
+    vec2 p4 = pExtrude(p3);                         // 5:11 extrude
+    float d5 = sdRect(p4, vec2(0.2, 0.05));         // 5:19 rect
+    float d6 = dExtrude(d5, p3, 0.1);               // 5:11 extrude
+    float d7 = opUnion(d2, d6);                     // 6:1 union
+    float d8 = sdSegment3(p, vec3(0.0), vec3(0.5, 0.0, 0.0)); // 6:65 segment
+    float d9 = dInflate(d8, 0.05);                  // 6:57 inflate
+    float d10 = opUnion(d7, d9);                    // 6:1 union
     return d10;
 }

@@ -155,7 +155,8 @@ def gallery_page(items: list[Example]) -> str:
     if thesis:
         text += (
             "## The thesis, figure by figure\n\n"
-            "One scene per figure of the thesis \"Funciones de distancia con signo\" (chapters 1 and 3 to 7); "
+            "One scene per figure of the thesis *Funciones de distancia con signo* (\"Signed distance functions\"; "
+            "Lukas Häring García, Universidad de Granada, 2019-2020), chapters 1 and 3 to 7; "
             "each file's header comment names the figure, what it shows, the thesis's parameters, and where "
             "the thesis's own listing is wrong.\n\n" + table(thesis, PAGE.parent) + "\n"
         )

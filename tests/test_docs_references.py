@@ -68,8 +68,13 @@ def subcommands(parser: argparse.ArgumentParser) -> dict[str, argparse.ArgumentP
     return dict(action.choices)
 
 
-def documented_options(line: str) -> set[str]:
-    return set(OPTION.findall(line))
+def documented_options(line: str, known: set[str] = frozenset()) -> set[str]:
+    """The options a synopsis line names; ``--channelN`` stands for each known ``--channel<digit>``."""
+    found = set()
+    for option in OPTION.findall(line):
+        numbered = {k for k in known if option.endswith("N") and re.fullmatch(re.escape(option[:-1]) + r"\d", k)}
+        found |= numbered or {option}
+    return found
 
 
 def option_actions(parser: argparse.ArgumentParser) -> list[argparse.Action]:
@@ -87,11 +92,11 @@ def test_the_synopsis_has_every_command_and_no_other():
 @pytest.mark.parametrize("command", sorted(COMMANDS))
 def test_the_synopsis_lists_every_option_of_the_command_and_no_other(command):
     line = synopsis()[command]
-    written = documented_options(line)
     actions = option_actions(COMMANDS[command])
+    known = {s for a in actions for s in a.option_strings}
+    written = documented_options(line, known)
     missing = [a.option_strings[-1] for a in actions if not written & set(a.option_strings)]
     assert not missing, f"sdflang {command} has options the README's synopsis omits: {missing}"
-    known = {s for a in actions for s in a.option_strings}
     assert written <= known, f"the README's synopsis of {command} names options it lacks: {sorted(written - known)}"
 
 

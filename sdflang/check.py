@@ -18,9 +18,10 @@ from . import catalogue as cat
 from . import check_settings
 from . import syntax as sx
 from .catalogue import Entry, Param
-from .diagnostics import CompileError, DiagnosticSink, did_you_mean
+from .diagnostics import ERROR, CompileError, Diagnostic, DiagnosticSink, did_you_mean
 from .expr import FUNCTIONS, Const, Coord, Expr, FoldError, Op, Time, Vec, apply, uses_time_value
 from .hints import function_hint, name_hint, parameter_meant
+from .parse import SyntaxErrors
 from .scene import Material, Scene, SceneNode, ShapeNode, walk
 from .source import Span
 from .values import INVALID, Value, is_number as _is_number, type_name
@@ -85,6 +86,17 @@ class Checker:
     # --- statements -------------------------------------------------------------------
 
     def check(self) -> Scene:
+        root, settings = self.check_statements()
+        self.sink.raise_if_errors()
+        assert root is not None
+        uses_time = any(
+            isinstance(node, ShapeNode) and any(uses_time_value(v) for _, v in node.prepared)
+            for node in walk(root)
+        )
+        return Scene(root, self.module.source, tuple(self.sink.items), uses_time, settings)
+
+    def check_statements(self):
+        """Check every statement, collecting diagnostics; (the scene's root or None, the settings)."""
         scenes: list[tuple[Value, sx.SceneStatement]] = []
         for statement in self.module.statements:
             if isinstance(statement, sx.Let):
@@ -99,13 +111,7 @@ class Checker:
             if binding.used or binding.value is INVALID or name in self.used_before_binding:
                 continue  # an invalid value had its error already
             self.sink.warning(f"'{name}' is bound but never used", binding.span)
-        self.sink.raise_if_errors()
-        assert root is not None
-        uses_time = any(
-            isinstance(node, ShapeNode) and any(uses_time_value(v) for _, v in node.prepared)
-            for node in walk(root)
-        )
-        return Scene(root, self.module.source, tuple(self.sink.items), uses_time, settings)
+        return root, settings
 
     def _let(self, statement: sx.Let) -> None:
         name = statement.name
@@ -204,6 +210,9 @@ class Checker:
             )
             return INVALID
         return value
+
+    def _Broken(self, node: sx.Broken, depth: int) -> Value:
+        return INVALID  # a statement with a syntax error, reported by the parser
 
     def _Number(self, node: sx.Number, depth: int) -> Value:
         if not math.isfinite(node.value) or abs(node.value) > FLOAT32_MAX:
@@ -734,3 +743,28 @@ def entry_span(span) -> Span:
 def check(module: sx.Module, sink: Optional[DiagnosticSink] = None) -> Scene:
     """Check a parsed module; raise :class:`CompileError` listing every error found."""
     return Checker(module, sink).check()
+
+
+def with_checker_errors(failure: SyntaxErrors) -> list[Diagnostic]:
+    """The syntax errors and the checker's errors in the statements recovered around them,
+    in file order; warnings are left out (a name used only in a broken statement is not unused).
+
+    A checker's error whose span holds a place the recovery patched repeats that syntax
+    error (``box(size=0.2)`` read as ``box(size:0.2)``: no parameter 'size'), and is dropped.
+    """
+    if failure.recovered is None:
+        return list(failure.diagnostics)
+    sink = DiagnosticSink()
+    try:
+        Checker(failure.recovered, sink).check_statements()
+    except CompileError:  # an expression nested too deeply stops the checker
+        pass
+    errors = [
+        d for d in sink.items
+        if d.severity == ERROR and not any(_holds(d.span, patched) for patched in failure.patched)
+    ]
+    return sorted([*failure.diagnostics, *errors], key=lambda d: (d.span.line, d.span.column))
+
+
+def _holds(span: Span, point: Span) -> bool:
+    return (span.line, span.column) <= (point.line, point.column) < (span.end_line, span.end_column)

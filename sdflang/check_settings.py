@@ -132,6 +132,8 @@ class SettingsChecker:
     def _call(self, value, expected: tuple[str, ...], what: str) -> Optional[sx.Call]:
         if isinstance(value, sx.Call) and value.callee in expected:
             return value
+        if isinstance(value, sx.Broken):
+            return None  # a syntax error, reported by the parser
         shown = " or ".join(f"{name}(...)" for name in expected)
         if isinstance(value, sx.Call):
             self.sink.error(f"unknown {what} '{value.callee}' (a {what} is {shown})"

@@ -14,12 +14,12 @@ from typing import Callable, Iterator, Optional
 
 from . import __version__
 from . import analysis as _analysis
-from .check import check
+from .check import check, with_checker_errors
 from .diagnostics import CompileError, Diagnostic
 from .emit_sdf import emit_scene_functions
 from .emit_shader import Generated, generate_shadertoy
 from .output_name import output_name
-from .parse import parse_source
+from .parse import SyntaxErrors, parse_source
 from .scene import Scene
 from .source import SourceFile
 from .source_map import SourceMap
@@ -56,7 +56,11 @@ def analyse(source: SourceFile) -> Scene:
     """Parse and check; raise :class:`CompileError` with every diagnostic on bad input."""
     try:
         with deep_recursion():
-            return check(parse_source(source))
+            try:
+                module = parse_source(source)
+            except SyntaxErrors as failure:
+                raise CompileError(with_checker_errors(failure)) from None
+            return check(module)
     except RecursionError:
         raise CompileError(
             [Diagnostic("error", "the scene is nested too deeply to compile", _first_span(source))]

@@ -437,18 +437,99 @@ def _syntax_error(error: UnexpectedInput, text: str) -> Diagnostic:
     return Diagnostic(ERROR, message, _token_span(token))
 
 
-def _resync_line(source: SourceFile, after_line: int) -> int | None:
-    """The next line after ``after_line`` where a new statement plausibly starts.
+_COMMENTS = re.compile(r"/\*.*?\*/|//[^\n]*", re.S)
+_STATEMENT_KEYWORDS = ("let", "material", "light", "camera", "marcher")
+_WORD = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
+_STATEMENT_TYPES = (sx.Let, sx.SceneStatement, sx.MaterialStatement, sx.LightStatement, sx.SettingStatement)
 
-    After a syntax error the parser starts again there, so that an error in one
-    statement does not hide the errors of the statements after it.
+
+def _starts_statement(line: str) -> bool:
+    """Whether a new statement plausibly starts at this line (after a syntax error the parser
+    starts again there): a statement keyword, or a name or '(' at column 1 on a line that closes
+    no parenthesis it did not open (such a line continues a call left open above it)."""
+    stripped = line.lstrip()
+    word = _WORD.match(stripped)
+    if word is None and not stripped.startswith("("):
+        return False
+    rest = stripped[word.end():].lstrip() if word else stripped
+    if word and word[0] in _STATEMENT_KEYWORDS and not (word[0] == "material" and rest.startswith("(")):
+        return True
+    if stripped != line:
+        return False
+    code = line.split("//", 1)[0]
+    depth = 0
+    for char in code:
+        depth += (char == "(") - (char == ")")
+        if depth < 0:
+            return False
+    return True
+
+
+def _resync_line(source: SourceFile, error: Span, first_line: int) -> int | None:
+    """The line where parsing starts again after a syntax error at ``error``.
+
+    An error at the first token of a line below the statement's start means that the
+    statement ran into that line (an unclosed '(' or a missing value): the parser starts
+    again at that very line, so that the statement there is read and its own errors found.
+    Otherwise it starts at the next line where a statement plausibly starts, so that an
+    error in one statement does not hide the errors of the statements after it.
     """
     lines = source.lines()
-    for number in range(after_line + 1, len(lines) + 1):
-        text = lines[number - 1]
-        if text[:1].isalpha() or text.startswith("_"):
+    at_line_start = not lines[error.line - 1][:error.column - 1].strip() if error.line <= len(lines) else False
+    if at_line_start and error.line > first_line and _starts_statement(lines[error.line - 1]):
+        return error.line
+    for number in range(error.line + 1, len(lines) + 1):
+        if _starts_statement(lines[number - 1]):
             return number
     return None
+
+
+def _recovered(error: UnexpectedInput, where: Span) -> list:
+    """The statements the parser completed before ``error``, and a placeholder (with a
+    :class:`sx.Broken` value) for the one it was reading: a ``let`` or a material keeps its
+    name, so that uses of the name are not reported as unknown."""
+    stack = _value_stack(error)
+    statements: list = []
+    index = 0
+    while index < len(stack):
+        item = stack[index]
+        if isinstance(item, list) and all(isinstance(s, _STATEMENT_TYPES) for s in item):
+            statements.extend(item)
+        elif isinstance(item, _STATEMENT_TYPES):
+            statements.append(item)
+        else:
+            break
+        index += 1
+    rest = stack[index:]
+    if not rest:
+        return statements
+    span = _span_of(rest[0]).to(where)
+    first, second = rest[0], rest[1] if len(rest) > 1 else None
+    named = isinstance(second, Token) and second.type == "NAME"
+    if isinstance(first, Token) and first.type == "LET":
+        if named:
+            statements.append(sx.Let(str(second), _token_span(second), sx.Broken(span), span))
+    elif isinstance(first, Token) and first.type == "MATERIAL":
+        if named:
+            statements.append(sx.MaterialStatement(sx.Name(str(second), _token_span(second)), sx.Broken(span), span))
+    elif not (isinstance(first, Token) and first.type in ("LIGHT", "CAMERA", "MARCHER")):
+        statements.append(sx.SceneStatement(sx.Broken(span), span))
+    return statements
+
+
+class SyntaxErrors(CompileError):
+    """Syntax errors, with the module recovered around them.
+
+    ``recovered`` holds the statements that parsed (and placeholders for those that did
+    not), so that the checker can report their errors too; it is None where the parser
+    gave up early (too many errors). ``patched`` are the places the recovery rewrote (a
+    habit such as ``name=value``): a checker's error there would repeat the syntax error.
+    """
+
+    def __init__(self, diagnostics, recovered: Optional[sx.Module], patched: tuple[Span, ...]):
+        super().__init__(diagnostics)
+        self.recovered = recovered
+        self.patched = patched
 
 
 def _text_from(source: SourceFile, first_line: int) -> str:
@@ -469,9 +550,14 @@ def parse_source(source: SourceFile) -> sx.Module:
         raise CompileError([Diagnostic(ERROR, "the file contains a NUL byte (is it a text file?)", Span.point(line, column))])
 
     diagnostics: list[Diagnostic] = []
-    statements = None
+    statements: list = []
+    patched: list[Span] = []
+    original = source
+    lost_text = False  # lines skipped after an error, where the scene may have been
     first_line: int | None = 1
-    while first_line is not None and len(diagnostics) < MAX_SYNTAX_ERRORS:
+    while first_line is not None:
+        if len(diagnostics) >= MAX_SYNTAX_ERRORS:
+            raise SyntaxErrors(diagnostics, None, tuple(patched))
         text = _text_from(source, first_line)
         try:
             parsed = _parser().parse(text)
@@ -480,18 +566,42 @@ def parse_source(source: SourceFile) -> sx.Module:
             if habit is not None:
                 diagnostic, patch = habit
                 diagnostics.append(diagnostic)
+                patched.append(diagnostic.span)
                 source = SourceFile(_apply(source.text, patch), source.filename)
                 continue
             diagnostic = _syntax_error(error, text)
             diagnostics.append(diagnostic)
-            first_line = _resync_line(source, diagnostic.span.line)
+            statements.extend(_recovered(error, diagnostic.span))
+            first_line = _resync_line(source, diagnostic.span, first_line)
+            lines = source.lines()
+            skipped = lines[diagnostic.span.line:len(lines) if first_line is None else first_line - 1]
+            lost_text = lost_text or bool(_COMMENTS.sub("", "\n".join(skipped)).strip())
             continue
-        if first_line == 1:
-            statements = parsed
+        statements.extend(parsed)
         break
     if diagnostics:
-        raise CompileError(diagnostics)
+        raise SyntaxErrors(diagnostics, _recovered_module(statements, original, lost_text), tuple(patched))
     return sx.Module(tuple(statements), source)
+
+
+def _recovered_module(statements: list, source: SourceFile, lost_text: bool) -> sx.Module:
+    """The statements around the syntax errors, each name bound once.
+
+    A placeholder let for a name bound before would add an error of its own; a file whose
+    scene may have been in the lines skipped after an error gets a placeholder scene, not
+    a "no scene" error.
+    """
+    kept, bound = [], set()
+    for statement in statements:
+        if isinstance(statement, sx.Let) and isinstance(statement.value, sx.Broken) and statement.name in bound:
+            continue
+        if isinstance(statement, sx.Let):
+            bound.add(statement.name)
+        kept.append(statement)
+    if lost_text and not any(isinstance(s, sx.SceneStatement) for s in kept):
+        end = source.end()
+        kept.append(sx.SceneStatement(sx.Broken(end), end))
+    return sx.Module(tuple(kept), source)
 
 
 def parse(text: str, filename: str = "<input>") -> sx.Module:

@@ -80,7 +80,18 @@ class TagMaterial:
     span: Span
 
 
-Expression = Union[Number, Name, VectorLiteral, Unary, Binary, Call, TagId, TagMaterial]
+@dataclass(frozen=True)
+class Broken:
+    """The value of a statement the parser could not read (its syntax error is reported).
+
+    Only in the module the parser recovers around syntax errors: the checker takes it as a
+    value with an error, so nothing that depends on the statement is reported again.
+    """
+
+    span: Span
+
+
+Expression = Union[Number, Name, VectorLiteral, Unary, Binary, Call, TagId, TagMaterial, Broken]
 
 
 @dataclass(frozen=True)

@@ -6,6 +6,9 @@ The single cases, with their exact messages and carets, are in tests/errors/habi
 
 from __future__ import annotations
 
+import re
+from pathlib import Path
+
 import pytest
 
 import sdflang
@@ -13,6 +16,7 @@ from sdflang import catalogue as cat
 from sdflang.check import CONSTANTS
 from sdflang.expr import FUNCTIONS
 from sdflang.hints import FUNCTION_SYNONYMS, NAME_SYNONYMS, PARAMETER_SYNONYMS
+from test_errors import expectations
 
 # Components for the n-th vector argument: positive, distinct points, not collinear in 2D or 3D.
 POINTS = [(0.1, 0.25, 0.2), (0.05, 0.3, 0.15), (0.2, 0.1, 0.35)]
@@ -161,3 +165,48 @@ def test_parameter_names_from_other_tools(call, meant):
 def test_min_and_max_of_shapes(function, combinator):
     [message] = _error_messages(f"{function}(sphere(0.1), box(0.1))")
     assert message.endswith(f"combine shapes with {combinator}(a, b)")
+
+
+# --- recovery after an unclosed parenthesis ------------------------------------------------------
+
+ERRORS = Path(__file__).parent / "errors"
+UNCLOSED = "let unclosed_ = union(sphere(0.1), box(0.2)\n"
+
+
+def _checker_error_files() -> list[Path]:
+    """The error files that parse (their errors are all the checker's), but for those whose
+    errors are placed by the statements above them ("no scene": after the last statement)
+    or that must start with a byte order mark."""
+    found = []
+    for path in sorted(ERRORS.glob("*.sdf")):
+        data = path.read_bytes()
+        try:
+            sdflang.parse(data.decode("utf-8"))
+        except (UnicodeDecodeError, sdflang.CompileError):
+            continue
+        if data.startswith(b"\xef\xbb\xbf") or any("has no scene" in e.message for e in expectations(data)):
+            continue
+        found.append(path)
+    return found
+
+
+def _one_line_lower(message: str) -> str:
+    """A message's references to places of the file ("at 2:16", "at line 1"), one line lower."""
+    message = re.sub(r"\b(\d+):(\d+)\b", lambda m: f"{int(m[1]) + 1}:{m[2]}", message)
+    return re.sub(r"\bline (\d+)\b", lambda m: f"line {int(m[1]) + 1}", message)
+
+
+@pytest.mark.parametrize("path", _checker_error_files(), ids=lambda p: p.stem)
+def test_an_unclosed_parenthesis_hides_no_later_error(path):
+    """Each error file that parses, below a statement with an unclosed '(': the file's own errors
+    are all still reported, one line lower, besides the unclosed '(' and nothing else."""
+    text = path.read_bytes().decode("utf-8")
+    expected = sorted(
+        (e.line + 1, e.column, _one_line_lower(e.message)) for e in expectations(text.encode()) if e.severity == "error"
+    )
+    with pytest.raises(sdflang.CompileError) as caught:
+        sdflang.compile(UNCLOSED + text, target="sdf")
+    reported = [(d.span.line, d.span.column, d.message) for d in caught.value.diagnostics if d.severity == "error"]
+    unclosed = [r for r in reported if "the '(' at 1:22 is not closed" in r[2]]
+    assert len(unclosed) == 1, reported
+    assert sorted(r for r in reported if r not in unclosed) == expected

@@ -18,8 +18,8 @@ from typing import Optional
 from . import syntax as sx
 from .diagnostics import did_you_mean
 from .expr import Const, Vec
-from .options import (BLEND, CHANNEL, CHANNELS, COLOR, CONSTRUCTORS, COUNT, FACTOR, FLOAT32_MAX, LIGHT_KINDS, NUMBER,
-                      SYMBOL, Constructor, Option, has_field)
+from .options import (BLEND, CHANNEL, CHANNELS, COLOR, CONSTRUCTORS, COUNT, FACTOR, FLOAT32_MAX, FLOAT32_MIN_NORMAL,
+                      LIGHT_KINDS, NUMBER, SYMBOL, Constructor, Option, has_field)
 from .scene import Material, SceneNode, ShapeNode
 from .settings import (DEFAULT_LIGHT, DIRECTIONAL, POINT, Blend, Camera, Light, Marcher, MaterialSpec, Settings, Texture,
                        palette_material)
@@ -216,10 +216,13 @@ class SettingsChecker:
         fields, extra = self._ir_values(constructor, values, Light)
         if call.callee == POINT:
             attenuation = values.get("attenuation", ((1.0, 0.0, 0.0), None))
-            if sum(attenuation[0]) <= 0:
-                self.sink.error("attenuation (kc, kl, kq) needs some factor > 0", attenuation[1])
+            # A factor below float32's smallest normal may be 0 on the GPU.
+            effective = [c if c >= FLOAT32_MIN_NORMAL else 0.0 for c in attenuation[0]]
+            if sum(effective) <= 0:
+                self.sink.error(f"attenuation (kc, kl, kq) needs some factor >= {FLOAT32_MIN_NORMAL:g} "
+                                "(the smallest normal 32-bit float)", attenuation[1])
                 return
-            if attenuation[0][0] <= 0:
+            if effective[0] <= 0:
                 self.sink.warning("with kc = 0 the light is infinitely bright at its position", attenuation[1])
         else:
             direction, span = values["direction"]

@@ -265,7 +265,9 @@ def _settings_section() -> list[str]:
         "`light directional(...)`, `camera(...)` and `marcher(...)` take named options, declared in",
         "`sdflang/options.py`. A colour's components run from 0 to 1 (a warning says so above 1).",
         "Effects are the parts of the generated shader (`sdflang/effects/`) an option turns on or selects;",
-        "derived constants are values the compiler computes from options and writes into the shader.", "",
+        "derived constants are values the compiler computes from options and writes into the shader.",
+        "An option that must be > 0 must also be at least 1.17549e-38, the smallest normal 32-bit float",
+        "(a GPU may flush smaller values to 0).", "",
     ]
     for constructor in CONSTRUCTORS.values():
         lines += [f"### `{constructor.name}(...)`", ""]

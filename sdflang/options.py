@@ -39,6 +39,9 @@ FACTOR = "factor"  # a symbol or a number
 CHANNELS = tuple(f"iChannel{i}" for i in range(4))
 MAX_STEPS = 100000
 FLOAT32_MAX = 3.4028234663852886e38
+# The smallest normal float32: a GPU may flush anything smaller to 0 (GLSL ES 3.00 allows it),
+# so an option that must be > 0 must be at least this to stay > 0 in the shader.
+FLOAT32_MIN_NORMAL = 1.1754943508222875e-38
 
 
 @dataclass(frozen=True)
@@ -112,6 +115,8 @@ class Option:
                 return f">= {self.minimum:g}"
         if self.maximum is not None and value > self.maximum:
             return f"<= {self.maximum:g}"
+        if self.exclusive and self.minimum == 0 and value < FLOAT32_MIN_NORMAL:
+            return f">= {FLOAT32_MIN_NORMAL:g}, the smallest normal 32-bit float (a GPU may make less 0)"
         return ""
 
 

@@ -89,3 +89,46 @@ def test_colours_above_one_get_a_located_did_you_mean(statement, expected):
 def test_colours_within_zero_to_one_get_no_warning():
     result = sdflang.compile("material m = material(color: (1, 0.5, 0))\nmarcher(background: (1, 1, 1))\nsphere(0.2) @ m\n")
     assert not [d for d in result.diagnostics if "colour" in d.message]
+
+
+def _positive_options():
+    for name, constructor in CONSTRUCTORS.items():
+        for option in constructor.options:
+            if option.exclusive and option.minimum == 0:
+                yield pytest.param(name, option, id=f"{name}.{option.name}")
+
+
+@pytest.mark.parametrize("constructor, option", list(_positive_options()))
+def test_positive_options_reject_values_a_gpu_may_flush_to_zero(constructor, option):
+    """1e-39 is > 0 in double but subnormal in float32 (1e-46 even rounds to 0): the shader could see 0."""
+    for tiny in ("1e-39", "1e-46"):
+        problem = option.out_of_range(float(tiny))
+        assert problem.startswith(">= 1.17549e-38"), (tiny, problem)
+    assert option.out_of_range(1.2e-38) == ""
+    with pytest.raises(ValueError, match="smallest normal"):
+        option.parse_text("1e-40")
+
+
+def test_a_subnormal_epsilon_is_a_located_error():
+    with pytest.raises(sdflang.CompileError) as raised:
+        sdflang.compile("marcher(epsilon: 1e-45)\nsphere(0.2)\n")
+    [error] = raised.value.diagnostics
+    assert error.message.startswith("option 'epsilon' of marcher() must be >= 1.17549e-38")
+    assert (error.span.line, error.span.column) == (1, 18)
+
+
+@pytest.mark.parametrize("attenuation, problem", [
+    ("(1e-46, 0, 0)", "error"),  # every factor rounds to 0 in float32: 1 / 0
+    ("(1e-39, 0, 0)", "error"),  # subnormal: a GPU may flush it to 0
+    ("(1e-39, 1, 0)", "warning"),  # kc is 0 on such a GPU: infinitely bright at the light
+    ("(1.2e-38, 1, 0)", None),
+])
+def test_attenuation_counts_only_factors_a_gpu_keeps(attenuation, problem):
+    text = f"light point(position: (1, 1, 1), attenuation: {attenuation})\nsphere(0.2)\n"
+    try:
+        diagnostics = sdflang.compile(text).diagnostics
+    except sdflang.CompileError as error:
+        diagnostics = error.diagnostics
+    found = [d.severity for d in diagnostics if "attenuation" in d.message or "kc = 0" in d.message]
+    assert found == ([problem] if problem else [])
+    assert all(d.span.line == 1 and d.span.column == 47 for d in diagnostics)

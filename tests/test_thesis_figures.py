@@ -685,10 +685,12 @@ def test_fig07_02_sphere_shows_the_blend_with_the_mask_scaled_and_gained():
     assert (texture1 & (unscaled ** 8 < 0.01)).sum() > 10
 
 
-def test_fig07_02_texture_seam_faces_away_from_the_camera():
+@pytest.mark.parametrize("path", [THESIS / "fig07_02_texture.sdf", THESIS.parent / "fig7_2_texture_blend.sdf"],
+                         ids=lambda p: p.name)
+def test_fig07_02_texture_seam_faces_away_from_the_camera(path):
     """The spherical projection's seam, the half meridian n = (0, sin a, -cos a) where
     atan(n.x, n.z) jumps, has no point that faces the scene's stated eye."""
-    scene = sdflang.compile((THESIS / "fig07_02_texture.sdf").read_text()).scene
+    scene = sdflang.compile(path.read_text()).scene
     eye = np.asarray(scene.settings.camera.eye, dtype=np.float64)
     angles = np.linspace(-math.pi / 2, math.pi / 2, 181)
     seam = np.stack([np.zeros_like(angles), np.sin(angles), -np.cos(angles)], axis=-1)  # sphere r 0.2 at 0

@@ -9,6 +9,12 @@
 // dimension where a name exists in both. Each helper says whether it is exact or a bound.
 // Comments "// L:C name" give the .sdf line and column that produced each line.
 
+// Rotation in the XZ plane by a, from +X towards +Z: the operand is read at R(-a) p. An isometry.
+vec3 pRotXZ(vec3 p, float a) {
+    float c = cos(a), s = sin(a);
+    return vec3(c * p.x + s * p.z, p.y, -s * p.x + c * p.z);
+}
+
 // Rotation in the YZ plane by a, from +Y towards +Z: the operand is read at R(-a) p. An isometry.
 vec3 pRotYZ(vec3 p, float a) {
     float c = cos(a), s = sin(a);
@@ -42,11 +48,12 @@ float opUnion(float a, float b) {
 }
 
 float sceneSDF(vec3 p) {
-    vec3 p1 = pRotYZ(p, 0.7853982);                 // 6:25 rotYZ
-    float d2 = sdTorus(p1, 0.3, 0.05);              // 6:31 torus
-    float d3 = sdPlane(p, vec3(0.0, 0.0, -1.0), 0.0); // 6:56 plane
-    float d4 = opIntersect(d2, d3);                 // 6:15 intersect
-    float d5 = sdSphere(p, 0.2);                    // 7:23 sphere
-    float d6 = opUnion(d4, d5);                     // 7:1 union
-    return d6;
+    vec3 p1 = pRotXZ(p, 3.1415927);                 // 12:1 rotXZ
+    vec3 p2 = pRotYZ(p1, 0.7853982);                // 11:25 rotYZ
+    float d3 = sdTorus(p2, 0.3, 0.05);              // 11:31 torus
+    float d4 = sdPlane(p1, vec3(0.0, 0.0, -1.0), 0.0); // 11:56 plane
+    float d5 = opIntersect(d3, d4);                 // 11:15 intersect
+    float d6 = sdSphere(p1, 0.2);                   // 12:29 sphere
+    float d7 = opUnion(d5, d6);                     // 12:7 union
+    return d7;
 }

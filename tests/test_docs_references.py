@@ -162,10 +162,16 @@ def repo_paths(page: Path) -> list[str]:
 def command_lines(page: Path) -> list[str]:
     """The ``sdflang ...`` commands the page shows in code (fenced or indented), one per line."""
     commands = []
+    fenced = False
     for line in page.read_text(encoding="utf-8").splitlines():
+        if line.startswith("```"):
+            fenced = not fenced
+            continue
+        if not (fenced or line.startswith("    ")):
+            continue
         text = line.strip().lstrip("$ ")
         for prefix in ("sdflang ", "python -m sdflang "):
-            if text.startswith(prefix) and (line.startswith("    ") or line.startswith(prefix)):
+            if text.startswith(prefix):
                 commands.append(text[len(prefix):])
     return commands
 
@@ -220,3 +226,35 @@ def test_the_checks_see_the_readmes_commands_and_links():
     assert any(c.startswith("render ") and "--channel0" in c for c in command_lines(README))
     assert "docs/gallery.md" in links(README)
     assert slug("Debug views and what accuracy costs") in anchors(README)
+
+
+def runnable(command: str) -> list[str] | None:
+    """The command's words, or None where it has placeholders (SCENE, [--option ...], scene.sdf)."""
+    words = shlex.split(command)
+    if any(w.isupper() or w.startswith("[") or w in PLACEHOLDER_SCENES for w in words):
+        return None
+    return words
+
+
+SHOWN_COMMANDS = [(page, words) for page in PAGES for command in command_lines(page)
+                  if (words := runnable(command)) is not None]
+
+
+def test_the_docs_show_commands_to_run():
+    assert sum(1 for page, _ in SHOWN_COMMANDS if page == README) >= 4
+
+
+@pytest.mark.parametrize("page, words", SHOWN_COMMANDS, ids=[" ".join(w[:2]) for _, w in SHOWN_COMMANDS])
+def test_every_shown_command_runs_from_the_repository_root(page, words, tmp_path):
+    import subprocess
+    import sys
+
+    outputs = []
+    for index, (before, word) in enumerate(zip([""] + words, words)):
+        if before in OUTPUT_OPTIONS:
+            words[index] = str(tmp_path / Path(word).name)
+            outputs.append(Path(words[index]))
+    done = subprocess.run([sys.executable, "-m", "sdflang", *words], cwd=ROOT, capture_output=True, text=True,
+                          timeout=300)
+    assert done.returncode == 0, f"{_named(page)}: sdflang {' '.join(words)}\n{done.stderr}"
+    assert all(path.is_file() for path in outputs)

@@ -8,6 +8,7 @@ values) and map boxes through reflections and rotations by interval arithmetic.
 from __future__ import annotations
 
 import math
+import operator
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Optional, Sequence
 
@@ -47,11 +48,11 @@ class Box:
 
     @property
     def is_empty(self) -> bool:
-        return any(a > b for a, b in zip(self.lo, self.hi))
+        return any(map(operator.gt, self.lo, self.hi))
 
     @property
     def is_bounded(self) -> bool:
-        return self.is_empty or all(math.isfinite(v) for v in self.lo + self.hi)
+        return all(map(math.isfinite, self.lo)) and all(map(math.isfinite, self.hi)) or self.is_empty
 
     def intervals(self) -> list[iv.Interval]:
         assert not self.is_empty
@@ -80,7 +81,7 @@ class Box:
         """The largest |coordinate| of a point of the box (0 when empty)."""
         if self.is_empty:
             return 0.0
-        return max(self.magnitude(axis) for axis in range(self.dim))
+        return max(map(abs, self.lo + self.hi))
 
     def radius_y(self) -> float:
         """The largest distance from the Y axis of a point of the (3D) box."""

@@ -28,7 +28,7 @@ from . import interval as iv
 from .boxes import Box
 from .catalogue import MAP_TYPES, NONZERO, POSITIVE
 from .diagnostics import Diagnostic
-from .expr import Vec
+from .expr import Const, Vec
 from .scene import Material, Scene, SceneNode, ShapeNode
 
 FLOAT32_MAX = 3.4028234663852886e38
@@ -42,6 +42,9 @@ def _magnitudes(value) -> Iterator[tuple[float, float]]:
     """(smallest |v|, largest |v|) of each component of a prepared argument over all time."""
     items = value.items if isinstance(value, Vec) else (value,)
     for item in items:
+        if isinstance(item, Const):
+            yield abs(item.value), abs(item.value)
+            continue
         interval = iv.evaluate(item)
         lo, hi = float(interval.lo), float(interval.hi)
         smallest = 0.0 if lo <= 0.0 <= hi else min(abs(lo), abs(hi))

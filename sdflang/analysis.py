@@ -59,17 +59,17 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Optional, Sequence, Union
+from typing import Optional, Union
 
 import numpy as np
 
 from . import deform_search, float32_range
-from .boxes import INF, Box, hi, mag, number, sup, vector, widen
+from .boxes import Box, sup, vector, widen
 from .rules import Rules
-from .deform_search import DEFORM_EXTENT, Budget, DeformRegion
+from .deform_search import Budget, DeformRegion
 from .diagnostics import Diagnostic
 from .expr import Const, Expr, apply, evaluate, glsl_float, to_glsl
-from .rules import BOUND, EXACT, ONE, OVER, ROUNDING, sigma_shear, worst  # noqa: F401 (the API)
+from .rules import BOUND, EXACT, ONE, OVER, ROUNDING, worst
 from .scene import Material, Scene, SceneNode, ShapeNode, walk
 
 # The margin around a deform's surface box over which its Jacobian is bounded (outside it

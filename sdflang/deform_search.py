@@ -17,7 +17,6 @@ so the result does not depend on the machine.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Optional
 

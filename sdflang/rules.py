@@ -32,7 +32,7 @@ import numpy as np
 from . import interval as iv
 from .boxes import (INF, Box, constant, constant_vector, hi, intersect_all, mag, number, reflect, rotate, sup,
                     union_all, vector)
-from .expr import Const, Expr, apply
+from .expr import Const, Expr, apply, to_glsl
 
 EXACT = "exact"
 BOUND = "bound"
@@ -620,8 +620,6 @@ def _lipschitz_twist(ctx, node, children, anchor, args):
                             f"twist({shown}) can overestimate distances by up to {value:.3g}x "
                             f"(Lipschitz bound over its radius {radius:.2g})")
     # k unbounded over time: the bound at the current k, computed at run time.
-    from .expr import to_glsl
-
     kr = apply("*", apply("abs", k_expr), Const(radius))
     value = apply("/", apply("+", kr, apply("sqrt", apply("+", Const(4.0), apply("*", kr, kr)))), Const(2.0))
     return _with_factor(ctx, children, value,

@@ -27,6 +27,13 @@ from .source import Span
 from .values import INVALID, is_number, type_name
 
 
+def _stated_or_default(constructor: Constructor, values: dict):
+    """name -> the stated value of that option, or its declared default."""
+    def stated(name: str):
+        return values[name][0] if name in values else constructor.option(name).default
+    return stated
+
+
 def _shown(values) -> str:
     return "(" + ", ".join(f"{v:g}" for v in values) + ")"
 
@@ -170,21 +177,20 @@ class SettingsChecker:
             self.sink.error("give either shininess (k of x^(2^k)) or exponent (n of x^n), not both",
                             values["exponent"][1])
             return
+        stated = _stated_or_default(CONSTRUCTORS["material"], values)
         texture = None
         if "texture" in values:
             blend = None
             if "blend" in values:
                 channel, mask, power = values["blend"][0]
-                blend = Blend(channel, mask, power, values.get("mask_scale", (1.0,))[0],
-                              values.get("mask_gain", (1.0,))[0])
+                blend = Blend(channel, mask, power, stated("mask_scale"), stated("mask_gain"))
             else:
                 for option in ("mask_scale", "mask_gain"):
                     if option in values:
                         self.sink.error(f"'{option}' shapes a blend's mask; add blend: (iChannel1, iChannel2, 8)",
                                         values[option][1])
                         return
-            texture = Texture(values["texture"][0], values.get("projection", ("spherical",))[0],
-                              values.get("scale", (1.0,))[0], blend)
+            texture = Texture(values["texture"][0], stated("projection"), stated("scale"), blend)
         else:
             for option in ("projection", "scale", "blend", "mask_scale", "mask_gain"):
                 if option in values:
@@ -210,12 +216,13 @@ class SettingsChecker:
         values = self._bind(constructor, call.arguments, call.span)
         if values is None:
             return
-        if "softness" in values and values.get("shadow", ("none",))[0] != "soft":
+        stated = _stated_or_default(constructor, values)
+        if "softness" in values and stated("shadow") != "soft":
             self.sink.error("'softness' shapes a soft shadow; add shadow: soft", values["softness"][1])
             return
         fields, extra = self._ir_values(constructor, values, Light)
         if call.callee == POINT:
-            attenuation = values.get("attenuation", ((1.0, 0.0, 0.0), None))
+            attenuation = (stated("attenuation"), values["attenuation"][1] if "attenuation" in values else None)
             # A factor below float32's smallest normal may be 0 on the GPU.
             effective = [c if c >= FLOAT32_MIN_NORMAL else 0.0 for c in attenuation[0]]
             if sum(effective) <= 0:

@@ -18,6 +18,7 @@ one module with its template, its name to :data:`EFFECTS`, and its option's decl
 
 from __future__ import annotations
 
+from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Optional
@@ -84,7 +85,7 @@ class LightLine:
 
 
 @dataclass(frozen=True)
-class Effect:
+class Effect(ABC):
     """A part of the shader; subclasses say when it is used and what it contributes (see the module)."""
 
     name: str
@@ -94,8 +95,9 @@ class Effect:
     summary: str = ""  # its words in the shader's first comment ("shadows")
     when: str = ""  # when the shader has it, for the docs ("a light with shadow: hard")
 
+    @abstractmethod
     def used(self, frame: Frame) -> bool:
-        raise NotImplementedError
+        """Whether the scene's shader has this effect."""
 
     def context(self, frame: Frame) -> dict:
         """The template's variables."""

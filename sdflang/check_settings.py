@@ -355,11 +355,14 @@ class SettingsChecker:
                     constants = derived.compute(values)
                 except (ArithmeticError, ValueError):
                     constants = (math.inf,)
-                bad = [c for c in constants if not math.isfinite(c) or abs(c) > FLOAT32_MAX]
-                if bad:
-                    shown = _shown(constants) if len(constants) > 1 else f"{constants[0]:g}"
-                    self.sink.error(f"option '{option.name}' of {constructor.name}() makes the {derived.name} = "
-                                    f"{shown}, beyond a 32-bit float (largest about 3.4e38)", bound[option.name][1])
+                shown = _shown(constants) if len(constants) > 1 else f"{constants[0]:g}" if constants else ""
+                what = f"option '{option.name}' of {constructor.name}() makes the {derived.name} = {shown}"
+                if any(not math.isfinite(c) or abs(c) > FLOAT32_MAX for c in constants):
+                    self.sink.error(f"{what}, beyond a 32-bit float (largest about 3.4e38)", bound[option.name][1])
+                    return False
+                if derived.positive and any(c < FLOAT32_MIN_NORMAL for c in constants):
+                    self.sink.error(f"{what}, below the smallest normal 32-bit float ({FLOAT32_MIN_NORMAL:g}; "
+                                    "a GPU may make it 0)", bound[option.name][1])
                     return False
         return True
 

@@ -28,7 +28,7 @@ from typing import Callable, Optional, Sequence
 from . import catalogue as cat
 from .check import CONSTANTS, COORDINATES, KEYWORDS
 from . import effects as shader_effects
-from .options import CONSTRUCTORS
+from .options import CONSTRUCTORS, FLOAT32_MIN_NORMAL
 from .analysis import analysis_markdown
 from .expr import FUNCTIONS
 from .hints import documented_synonyms
@@ -251,7 +251,8 @@ def _option_notes(option) -> str:
     if option.effects:
         notes.append("effect " + ", ".join(f"`{e}`" for e in option.effects))
     for derived in option.derived:
-        notes.append(f"the {derived.name} must fit a 32-bit float")
+        floor = f" and be at least {FLOAT32_MIN_NORMAL:g}" if derived.positive else ""
+        notes.append(f"the {derived.name} must fit a 32-bit float{floor}")
     if option.sweep:
         notes.append(f"bench sweeps {', '.join(_setting_value(v) for v in option.sweep)} "
                      f"(reference {_setting_value(option.strict)})")

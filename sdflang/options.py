@@ -50,11 +50,13 @@ class Derived:
 
     ``compute`` maps the statement's values by option name to the constants (an empty
     tuple where the emitter writes none, e.g. no orbit radius without an orbit); the
-    checker reports an error at the declaring option when one is not a finite float32.
+    checker reports an error at the declaring option when one is not a finite float32
+    (or, if ``positive``, is below the smallest normal float32, which a GPU may make 0).
     """
 
     name: str
     compute: Callable[[Mapping[str, object]], tuple[float, ...]]
+    positive: bool = False  # must also be at least the smallest normal float32 (a divisor, a length)
 
 
 @dataclass(frozen=True)
@@ -154,7 +156,7 @@ def _light_rgb(values) -> tuple[float, ...]:
     return tuple(c * values["intensity"] for c in values["color"])
 
 
-_ORBIT_RADIUS = Derived("orbit radius |eye - target|", _orbit_radius)
+_ORBIT_RADIUS = Derived("orbit radius |eye - target|", _orbit_radius, positive=True)
 _COLOR_TIMES_INTENSITY = Derived("colour x intensity", _light_rgb)
 
 # --- the declarations ----------------------------------------------------------------------------

@@ -132,3 +132,13 @@ def test_attenuation_counts_only_factors_a_gpu_keeps(attenuation, problem):
     found = [d.severity for d in diagnostics if "attenuation" in d.message or "kc = 0" in d.message]
     assert found == ([problem] if problem else [])
     assert all(d.span.line == 1 and d.span.column == 47 for d in diagnostics)
+
+
+def test_an_orbit_radius_a_gpu_may_flush_to_zero_is_a_located_error():
+    """eye and target 1e-40 apart: distinct in double, but the radius is subnormal in float32."""
+    with pytest.raises(sdflang.CompileError) as raised:
+        sdflang.compile("camera(eye: (0, 0, 1e-40), target: (0, 0, 0), orbit: mouse)\nsphere(0.2)\n")
+    [error] = raised.value.diagnostics
+    assert error.message.startswith("option 'eye' of camera() makes the orbit radius |eye - target| = 1e-40, below")
+    assert (error.span.line, error.span.column) == (1, 13)
+    assert sdflang.compile("camera(eye: (0, 0, 1e-30), target: (0, 0, 0), orbit: mouse)\nsphere(0.2)\n").glsl

@@ -2,8 +2,8 @@
 
 Random expressions of the language's operations and functions in x, y and time; random
 boxes. Every value at points sampled in the box (and at sampled times) must lie in the
-computed interval, and every central-difference derivative in the derivative's interval
-(smooth functions only: the difference quotient of a kink or a jump is not a derivative).
+computed interval, and every complex-step derivative in the derivative's interval (smooth, analytic functions
+only: a kink or a jump has no complex-step derivative).
 """
 
 from __future__ import annotations
@@ -78,17 +78,20 @@ def test_values_lie_in_the_interval(expr, box):
 @settings(max_examples=200, deadline=None)
 @given(expr=expressions(smooth=True), box=boxes)
 def test_derivatives_lie_in_the_interval(expr, box):
+    # The smooth functions are analytic, so the complex-step derivative Im f(p + ih) / h is
+    # exact to rounding: no difference of nearly equal values (a central difference of
+    # x + exp(y * y) loses its slope to cancellation where exp(y * y) is large).
     points, times = _sample(box, count=100)
     dual = iv.evaluate_with_gradient(expr, _coords(box))
-    h = 1e-6
+    h = 1e-20
     for axis in (0, 1):
-        step = np.zeros(2)
-        step[axis] = h
+        step = np.zeros(2, dtype=complex)
+        step[axis] = 1j * h
         with np.errstate(all="ignore"):
-            slope = np.array([(evaluate(expr, t, (p + step)[None, :]) - evaluate(expr, t, (p - step)[None, :])) / (2 * h)
-                              for p, t in zip(points, times)], dtype=np.float64).ravel()
-        finite = np.isfinite(slope) & (np.abs(slope) < 1e6)
-        slack = 1e-4 * (1 + np.abs(slope[finite]))
+            slope = np.array([np.imag(evaluate(expr, t, (p + step)[None, :])) / h for p, t in zip(points, times)],
+                             dtype=np.float64).ravel()
+        finite = np.isfinite(slope) & (np.abs(slope) < 1e12)
+        slack = 1e-9 * (1 + np.abs(slope[finite]))
         grad = dual.grad[axis]
         assert np.all(slope[finite] >= grad.lo[0] - slack) and np.all(slope[finite] <= grad.hi[0] + slack), (
             f"d/d{'xy'[axis]} {expr}: slopes {slope[finite].min()}..{slope[finite].max()} outside "

@@ -39,11 +39,12 @@ API for the shader and other callers::
     result = analysis.analyse(scene)          # SceneAnalysis
     result.exactness                          # "exact" | "bound" | "overestimate" (as written)
     result.lipschitz                          # float, inf (unbounded) ; L of the scene as written
-    result.corrections("auto")                # {id(node): factor} for emit_scene_functions and
-                                              # reference.distance: an Expr (1/L, maybe on time)
-                                              # or a GuardedCorrection (deforms, see below)
+    result.corrections("auto")                # {id(node): Correction} for emit_scene_functions and
+                                              # reference.distance (sdflang.corrections): a
+                                              # ScaledCorrection (1/L, maybe on time) or a
+                                              # GuardedCorrection (deforms, see below)
     result.corrections("global")              # {} (and for a number: {})
-    result.step_factor("auto")                # StepFactor(value=1.0, glsl="1.0", warning=None)
+    result.step_factor("auto")                # StepFactor(value=1.0, warning=None)
     result.step_factor("global")              # 1/L for every step (GLSL on iTime if L is)
     result.step_factor(0.9)                   # the number, with a warning when > 1/L
     result.sdf_exactness("auto")              # "exact" | "bound" | "corrected" | "overestimate"
@@ -58,17 +59,17 @@ local correction; one factor 1/L for every step: the thesis's k, computed), or a
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from typing import Optional, Union
-
-import numpy as np
+from dataclasses import dataclass, replace
+from types import MappingProxyType
+from typing import Mapping, Optional, Union
 
 from . import deform_search, float32_range
 from .boxes import Box, sup, vector, widen
 from .rules import Rules
 from .deform_search import Budget, DeformRegion
+from .corrections import Correction, GuardedCorrection, ScaledCorrection
 from .diagnostics import Diagnostic
-from .expr import Const, Expr, apply, evaluate, glsl_float, to_glsl
+from .expr import Const, Expr, apply
 from .rules import BOUND, EXACT, ONE, OVER, ROUNDING, worst
 from .scene import Material, Scene, SceneNode, ShapeNode, walk
 
@@ -76,7 +77,6 @@ from .scene import Material, Scene, SceneNode, ShapeNode, walk
 # the guard applies): the larger of an absolute and a relative size.
 GUARD_MARGIN = 0.05
 GUARD_MARGIN_RELATIVE = 0.25
-
 
 
 # --- results --------------------------------------------------------------------------------
@@ -121,84 +121,27 @@ class NodeAnalysis:
         return self.node.entry.name if isinstance(self.node, ShapeNode) else "@ id"
 
 
-
-
-
-@dataclass(frozen=True)
-class GuardedCorrection:
-    """A local correction with a guard box, for a deform whose Jacobian is bounded only near
-    its surface: inside the box [lo, hi] grown by ``margin`` the distance is multiplied by
-    ``factor`` (1/L, L bounded over that grown box, where every segment from a point to the
-    surface stays); outside it the distance to [lo, hi] with the field's sign, which never
-    exceeds the distance to the surface because the surface lies inside [lo, hi].
-
-    The GLSL generator and the reference evaluator apply it through :meth:`glsl_call` and
-    :meth:`apply` (the ``corrections`` hook accepts it besides plain factors).
-    """
-
-    factor: Expr
-    lo: tuple
-    hi: tuple
-    margin: float
-
-    def _centre_half(self):
-        centre = tuple((a + b) / 2 for a, b in zip(self.lo, self.hi))
-        # float32 rounding never shrinks the box: half-sizes grow by a relative 1e-6.
-        half = tuple((b - a) / 2 * (1 + 1e-6) + 1e-7 for a, b in zip(self.lo, self.hi))
-        return centre, half
-
-    def apply(self, distance, points, time: float):
-        centre, half = self._centre_half()
-        q = np.abs(points - np.asarray(centre)) - np.asarray(half)
-        outside = np.sqrt(np.sum(np.maximum(q, 0.0) ** 2, axis=-1))
-        factor = float(np.asarray(evaluate(self.factor, time)))
-        return np.where(np.max(q, axis=-1) > self.margin, np.sign(distance) * outside, distance * factor)
-
-    def helper(self, dim: int):
-        from .catalogue import GlslFunction
-
-        components = "max(q.x, q.y)" if dim == 2 else "max(max(q.x, q.y), q.z)"
-        return GlslFunction(f"dGuard{dim}", f"""// Local Lipschitz correction with a guard box (centre c, half-size h): within the box grown
-// by m, the distance d times f = 1/L (L bounded over that grown box); outside, the distance to
-// the box with d's sign, a bound because the surface lies inside the box.
-float dGuard{dim}(float d, vec{dim} p, float f, vec{dim} c, vec{dim} h, float m) {{
-    vec{dim} q = abs(p - c) - h;
-    return {components} > m ? sign(d) * length(max(q, 0.0)) : d * f;
-}}""")
-
-    def glsl_call(self, distance: str, point: str) -> str:
-        centre, half = self._centre_half()
-        dim = len(centre)
-        vec = lambda values: f"vec{dim}({', '.join(glsl_float(v) for v in values)})"  # noqa: E731
-        factor = glsl_float(self.factor.value) if isinstance(self.factor, Const) else f"({to_glsl(self.factor)})"
-        return f"dGuard{dim}({distance}, {point}, {factor}, {vec(centre)}, {vec(half)}, {glsl_float(self.margin)})"
-
-    @property
-    def value(self) -> float:
-        return sup(self.factor)
-
-
-
 @dataclass(frozen=True)
 class StepFactor:
-    """The factor on every marching step: a number when one exists, and its GLSL."""
+    """The factor on every marching step (None: no constant one exists), and why it is unsafe."""
 
     value: Optional[float]
-    glsl: str
     warning: Optional[str] = None
 
 
 Policy = Union[str, float, int]
 
 
-@dataclass
+@dataclass(frozen=True)
 class SceneAnalysis:
+    """The analysis stage's product, computed once per compile and read by every target."""
+
     scene: Scene
-    nodes: list[NodeAnalysis]
-    by_id: dict
-    # Local corrections (policy auto): id(node) -> factor expression (1 / L).
-    local: dict
-    diagnostics: list[Diagnostic]
+    nodes: tuple[NodeAnalysis, ...]
+    by_id: Mapping[int, NodeAnalysis]
+    # Local corrections (policy auto): id(node) -> Correction (sdflang.corrections).
+    local: Mapping[int, Correction]
+    diagnostics: tuple[Diagnostic, ...]
 
     @property
     def root(self) -> NodeAnalysis:
@@ -222,22 +165,19 @@ class SceneAnalysis:
     def corrections(self, policy: Policy = "auto") -> dict:
         return dict(self.local) if policy == "auto" else {}
 
-    def _global_factor(self) -> tuple[Optional[float], str]:
+    def _global_factor(self) -> Optional[float]:
         expr = self.root.lipschitz_expr
-        if expr is None:
-            return None, "1.0"
         if isinstance(expr, Const):
-            value = 1.0 / max(expr.value, 1.0)
-            return value, glsl_float(value)
-        return None, f"(1.0 / max({to_glsl(expr)}, 1.0))"
+            return 1.0 / max(expr.value, 1.0)
+        return None
 
     def step_factor(self, policy: Policy = "auto") -> StepFactor:
         if policy == "auto":
             unbounded = any(a.lipschitz_expr is None for a in self.nodes)
             warning = ("the scene's Lipschitz bound is unbounded (see the warnings); no step factor makes it safe"
                        if unbounded else None)
-            return StepFactor(1.0, "1.0", warning)
-        value, glsl = self._global_factor()
+            return StepFactor(1.0, warning)
+        value = self._global_factor()
         if policy == "global":
             warning = None
             if self.root.lipschitz_expr is None:
@@ -245,7 +185,7 @@ class SceneAnalysis:
             elif value is None:
                 warning = ("the scene's Lipschitz bound grows without limit over time, so no constant global "
                            "factor exists; the shader uses the local correction instead")
-            return StepFactor(value, glsl, warning)
+            return StepFactor(value, warning)
         number = float(policy)
         if not number > 0.0:
             raise ValueError(f"a step factor must be a positive number, got {policy!r}")
@@ -255,7 +195,7 @@ class SceneAnalysis:
             shown = f"{safe:.3g}" if value is not None else "none (unbounded or time-dependent L)"
             warning = (f"step factor {number:g} is larger than the safe one ({shown}): "
                        "expect artefacts (rays through thin parts, landing inside)")
-        return StepFactor(number, glsl_float(number), warning)
+        return StepFactor(number, warning)
 
     def sdf_exactness(self, policy: Policy = "auto") -> str:
         """What the generated sceneSDF is: exact, bound, corrected (a bound by local
@@ -266,19 +206,6 @@ class SceneAnalysis:
         if policy == "auto" and all(a.lipschitz_expr is not None for a in self.nodes):
             return "corrected"
         return OVER
-
-    def banner(self, policy: Policy = "auto") -> str:
-        """One line for the generated file's banner."""
-        kind = self.sdf_exactness(policy)
-        if kind == EXACT:
-            return "Analysis: sceneSDF is the exact signed distance."
-        if kind == BOUND:
-            return "Analysis: sceneSDF is a bound of the distance (never larger): safe at full step."
-        if kind == "corrected":
-            shown = f"{self.lipschitz:.3g}" if math.isfinite(self.lipschitz) else "a time-dependent bound"
-            return (f"Analysis: sceneSDF is corrected to a bound: the parts that overestimate (L up to {shown})\n"
-                    "// are divided by their Lipschitz bound L (the lines marked 'Lipschitz correction').")
-        return "Analysis: sceneSDF overestimates distances (no local correction): march with a step factor."
 
     def to_json(self) -> dict:
         step = self.step_factor("auto")
@@ -298,15 +225,11 @@ class SceneAnalysis:
                     "exactness": {"inside": a.inside, "outside": a.outside},
                     "lipschitz": _json_number(a.lipschitz),
                     "bbox": a.bbox.to_json(),
-                    "correction": _json_number(_factor_value(self.local[id(a.node)])) if id(a.node) in self.local else None,
+                    "correction": _json_number(self.local[id(a.node)].value) if id(a.node) in self.local else None,
                 }
                 for a in self.nodes
             ],
         }
-
-
-def _factor_value(factor) -> float:
-    return factor.value if isinstance(factor, GuardedCorrection) else sup(factor)
 
 
 def _json_number(value: float):
@@ -398,8 +321,9 @@ class _Analyser:
             factor = _reciprocal(corrected_in)
             if id(node) in self.guards:
                 box, margin = self.guards[id(node)]
-                factor = GuardedCorrection(factor, box.lo, box.hi, margin)
-            self.local[id(node)] = factor
+                self.local[id(node)] = GuardedCorrection(factor, sup(factor), box.lo, box.hi, margin)
+            else:
+                self.local[id(node)] = ScaledCorrection(factor, sup(factor))
             self.corrected_l[id(node)] = ONE
         elif id(node) in self.guards and not scalable:
             # No guard where an operator above reads the values: the bound holds near the surface.
@@ -547,21 +471,21 @@ def analyse(scene: Scene) -> SceneAnalysis:
         if result.explanation:
             analyser.warn(result.explanation + _correction_words(analyser, scene, node), node)
     analyser.diagnostics.extend(float32_range.check(scene))
-    result = SceneAnalysis(scene, nodes, analyser.results, analyser.local, analyser.diagnostics)
-    _marcher_warning(result)
-    return result
+    result = SceneAnalysis(scene, tuple(nodes), MappingProxyType(analyser.results), MappingProxyType(analyser.local),
+                           tuple(analyser.diagnostics))
+    return replace(result, diagnostics=result.diagnostics + _marcher_warnings(result))
 
 
-def _marcher_warning(result: SceneAnalysis) -> None:
+def _marcher_warnings(result: SceneAnalysis) -> tuple[Diagnostic, ...]:
     """A warning at ``marcher(step_factor: ...)`` when the policy it names is not safe."""
     marcher = result.scene.settings.marcher
     policy = marcher.step_factor
     if policy == "auto" or result.scene.dim == 2:
-        return
+        return ()
     warning = result.step_factor(policy).warning
-    if warning:
-        span = marcher.span or result.scene.root.span
-        result.diagnostics.append(Diagnostic("warning", warning, span))
+    if not warning:
+        return ()
+    return (Diagnostic("warning", warning, marcher.span or result.scene.root.span),)
 
 
 def _correction_words(analyser: _Analyser, scene: Scene, node: ShapeNode) -> str:
@@ -586,7 +510,7 @@ def _correction_words(analyser: _Analyser, scene: Scene, node: ShapeNode) -> str
             if isinstance(factor, GuardedCorrection):
                 amount = f"{factor.value:.2g} within its guard box"
             else:
-                amount = f"{factor.value:.2g}" if isinstance(factor, Const) else "1/L at run time"
+                amount = f"{factor.value:.2g}" if isinstance(factor.factor, Const) else "1/L at run time"
             where = " in sceneSDF (--target sdf); the field view draws the raw field" if scene.dim == 2 else ""
             if candidate is node:
                 return f"; its distances are scaled by {amount}{where}"

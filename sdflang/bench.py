@@ -13,9 +13,11 @@ Every figure says which clock it comes from; nothing here is estimated.
 from __future__ import annotations
 
 import dataclasses
+import io
 import itertools
 import json
 import math
+import os
 import statistics
 import sys
 import time
@@ -27,6 +29,7 @@ import numpy as np
 from . import gl
 from .options import CONSTRUCTORS, POINT, Option, swept_options, value_of, with_values
 from .output_name import output_name
+from .output_files import write_file
 from .views import ViewPixels
 
 SCHEMA = "sdflang-bench/1"
@@ -692,8 +695,10 @@ def plot(result: BenchResult, path: str, error: str = "color_rmse") -> None:
     axes.grid(True, which="both", alpha=0.3)
     axes.legend(fontsize=7)
     figure.tight_layout()
-    figure.savefig(path)
+    buffer = io.BytesIO()
+    figure.savefig(buffer, format=os.path.splitext(path)[1][1:].lower() or "png")
     plt.close(figure)
+    write_file(path, buffer.getvalue())
 
 
 def _plot_floor(values: Sequence[float]) -> float:
@@ -702,11 +707,10 @@ def _plot_floor(values: Sequence[float]) -> float:
     return min(positive) / 10 if positive else 1e-6
 
 
-def write_json(document: dict, path: str) -> None:
-    text = json.dumps(document, indent=2) + "\n"
-    if path == "-":
-        sys.stdout.write(text)
-    else:
-        from .cli import write_atomically
+def json_text(document: dict) -> str:
+    return json.dumps(document, indent=2) + "\n"
 
-        write_atomically(path, text)
+
+def write_json(document: dict, path: str) -> None:
+    """The results as JSON in ``path`` (by the rule of :mod:`sdflang.output_files`)."""
+    write_file(path, json_text(document))

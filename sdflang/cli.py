@@ -1,6 +1,9 @@
 """The command line: ``sdflang compile``, ``sdflang check``, ``sdflang bench``, ``sdflang render``,
 ``sdflang --version``.
 
+A thin layer over the library seam (:mod:`sdflang.library`): it reads the files, prints
+the diagnostics, writes the outputs (:mod:`sdflang.output_files`) and chooses the exit status.
+
 Exit status: 0 on success, 1 for bad input (diagnostics on stderr), 2 for bad usage,
 3 for sdflang's own bugs: it generated invalid GLSL (``compile --validate`` finds it, or
 the GL driver of ``render`` rejects it), or an internal error (reported in one line;
@@ -14,15 +17,16 @@ import argparse
 import json
 import os
 import sys
-import tempfile
 from typing import Optional, Sequence
 
-from . import __version__, analysis, gl
-from .compiler import DEFAULT_TARGET, TARGETS, analyse, compile_source
+from . import gl, library, validate
+from .compiler import DEFAULT_TARGET, TARGETS
 from .diagnostics import CompileError, Diagnostic
+from .output_files import write_file
 from .quality import PRESETS
-from .views import VIEWS
 from .source import SourceFile
+from .version import __version__
+from .views import VIEWS
 
 EXAMPLES = """examples:
   sdflang compile scene.sdf                 print the shader for the scene
@@ -159,80 +163,58 @@ def _mouse(text: str) -> tuple[float, float, float, float]:
     return (x, y, x, y)
 
 
-def read_source(path: str) -> SourceFile:
-    """The scene file's text; unreadable or non-UTF-8 files raise :class:`_UsageError` or decode loosely."""
+def _scene_text(path: str) -> library.SceneText:
+    """The scene at ``path`` (``-``: standard input); unreadable files are bad usage (exit 2)."""
     if path == "-":
-        data = sys.stdin.buffer.read()
-        name = "<stdin>"
-    else:
-        try:
-            with open(path, "rb") as handle:
-                data = handle.read()
-        except OSError as error:
-            raise _UsageError(f"cannot read {path}: {error.strerror}") from None
-        name = path
+        return library.SceneText.from_bytes(sys.stdin.buffer.read(), "<stdin>")
     try:
-        text = data.decode("utf-8")
-    except UnicodeDecodeError as error:
-        line = data.count(b"\n", 0, error.start) + 1
-        column = error.start - (data.rfind(b"\n", 0, error.start) + 1) + 1
-        from .source import Span
-
-        text = data.decode("utf-8", errors="replace")
-        message = f"the file is not valid UTF-8 text (byte 0x{data[error.start]:02x}); save it as UTF-8"
-        raise CompileError([Diagnostic("error", message, Span.point(line, column))]) from _Decoded(text, name)
-    if text.startswith("\ufeff"):
-        text = text[1:]
-    return SourceFile(text, name)
-
-
-class _Decoded(Exception):
-    def __init__(self, text: str, name: str):
-        self.source = SourceFile(text, name)
+        return library.read_scene(path)
+    except OSError as error:
+        raise _UsageError(f"cannot read {path}: {error.strerror or error}") from None
 
 
 def print_diagnostics(diagnostics: Sequence[Diagnostic], source: SourceFile, stream=None) -> None:
     stream = stream or sys.stderr
-    for diagnostic in in_order(diagnostics):
+    for diagnostic in library.in_order(diagnostics):
         print(diagnostic.format(source), file=stream)
 
 
-def in_order(diagnostics: Sequence[Diagnostic]) -> list[Diagnostic]:
-    """Diagnostics in file order (errors before warnings at the same position)."""
-    return sorted(diagnostics, key=lambda d: (d.span.line, d.span.column, d.severity != "error"))
+class _OutputError(Exception):
+    """Writing an output failed (exit 2); ``quiet`` when the reader of standard output left."""
+
+    def __init__(self, message: str, quiet: bool = False):
+        super().__init__(message)
+        self.quiet = quiet
 
 
-def write_atomically(path: str, text: str) -> None:
-    """Write ``text`` to ``path`` through a temporary file in the same folder, then rename.
-
-    Readers see the old file or the new one, never a half-written one. The new file gets
-    the old one's permissions, or those of a newly created file (0666 less the umask)
-    rather than the temporary file's 0600.
-    """
-    folder = os.path.dirname(os.path.abspath(path))
+def _write_stdout(text: str) -> None:
+    """Write to standard output and flush, so that a failure (a full disk, a closed pipe) is
+    reported here, as bad usage, and not when Python exits."""
     try:
-        mode = os.stat(path).st_mode & 0o7777
-    except OSError:
-        umask = os.umask(0)
-        os.umask(umask)
-        mode = 0o666 & ~umask
-    handle, temporary = tempfile.mkstemp(prefix=".sdflang-", dir=folder)
+        sys.stdout.write(text)
+        sys.stdout.flush()
+    except OSError as error:
+        _silence_stdout()
+        if isinstance(error, BrokenPipeError):
+            raise _OutputError("standard output was closed by its reader", quiet=True) from None
+        raise _OutputError(f"cannot write to standard output: {error.strerror or error}") from None
+
+
+def _silence_stdout() -> None:
+    """Point standard output at /dev/null, so that Python's flush at exit has nothing to fail on."""
     try:
-        with os.fdopen(handle, "w", encoding="utf-8") as out:
-            out.write(text)
-        os.chmod(temporary, mode)
-        os.replace(temporary, path)
-    except BaseException:
-        if os.path.exists(temporary):
-            os.unlink(temporary)
-        raise
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError):
+        pass
 
 
-def _source_of(error: CompileError, fallback: Optional[SourceFile]) -> SourceFile:
-    cause = error.__cause__
-    if isinstance(cause, _Decoded):
-        return cause.source
-    return fallback or SourceFile("", "<input>")
+def _write_output(path: str, data) -> None:
+    """Write an output file by the rule of :mod:`sdflang.output_files`; failures exit 2."""
+    try:
+        write_file(path, data)
+    except OSError as error:
+        raise _OutputError(f"cannot write {path}: {error.strerror or error}") from None
 
 
 def _same_file(a: str, b: str) -> bool:
@@ -243,73 +225,36 @@ def _same_file(a: str, b: str) -> bool:
 
 
 def _command_compile(args) -> int:
-    source = None
     if args.output and args.scene != "-" and _same_file(args.scene, args.output):
         raise _UsageError(f"-o {args.output} would overwrite the scene file itself")
+    scene_text = _scene_text(args.scene)
     try:
-        source = read_source(args.scene)
-        if args.view is not None and args.target != "shadertoy":
-            raise _UsageError("--view needs the shadertoy target")
-        result = compile_source(source, target=args.target, view=args.view, quality=args.quality)
-    except CompileError as error:
-        print_diagnostics(error.diagnostics, _source_of(error, source))
+        result = library.compile_scene_text(scene_text, target=args.target, quality=args.quality, view=args.view,
+                                            validate=args.validate)
+    except validate.ValidatorMissing as error:
+        raise _UsageError(f"--validate: {error}") from None
+    for line in result.formatted():
+        print(line, file=sys.stderr)
+    if not result.ok:
         return 1
-    print_diagnostics(result.diagnostics, source)
-    if args.validate:
-        status = _validate(result, source)
-        if status:
-            return status
+    if result.internal_errors:
+        print_diagnostics(result.internal_errors, result.source)
+        return 3
     if args.output:
-        try:
-            write_atomically(args.output, result.glsl)
-        except OSError as error:
-            raise _UsageError(f"cannot write {args.output}: {error.strerror}") from None
+        _write_output(args.output, result.glsl)
     else:
-        sys.stdout.write(result.glsl)
+        _write_stdout(result.glsl)
     return 0
 
 
-def _validate(result, source: SourceFile) -> int:
-    from . import validate
-
-    try:
-        validation = validate.validate_result(result)
-    except validate.ValidatorMissing as error:
-        raise _UsageError(f"--validate: {error}") from None
-    if validation.ok:
-        return 0
-    print_diagnostics(validate.internal_diagnostics(validation.problems), source)
-    return 3
-
-
 def _command_check(args) -> int:
-    source = None
-    try:
-        source = read_source(args.scene)
-        scene = analyse(source)
-        scene_analysis = analysis.analyse(scene)
-        diagnostics = list(scene.diagnostics) + list(scene_analysis.diagnostics)
-        status = 0
-    except CompileError as error:
-        source = _source_of(error, source)
-        diagnostics = error.diagnostics
-        scene = None
-        scene_analysis = None
-        status = 1
+    report = library.check_scene_text(_scene_text(args.scene))
     if args.json:
-        report = {
-            "file": source.filename,
-            "ok": status == 0,
-            "dimension": scene.dim if scene else None,
-            "diagnostics": [d.as_json() for d in in_order(diagnostics)],
-        }
-        # The exactness/Lipschitz analysis: exactness, lipschitz, step_factor, bbox, nodes.
-        report.update(scene_analysis.to_json() if scene_analysis else
-                      {"exactness": None, "lipschitz": None, "step_factor": None, "bbox": None, "nodes": []})
-        print(json.dumps(report, indent=2))
+        _write_stdout(json.dumps(report.to_json(), indent=2) + "\n")
     else:
-        print_diagnostics(diagnostics, source)
-    return status
+        for line in report.formatted():
+            print(line, file=sys.stderr)
+    return 0 if report.ok else 1
 
 
 def _check_writable_folder(option: str, path: str) -> None:
@@ -348,37 +293,43 @@ def _command_bench(args) -> int:
         if path and path != "-":
             _check_writable_folder(option, path)
     document = {}
-    source = None
+    source = SourceFile("", "<input>")
     try:
         if args.scene is not None:
-            source = read_source(args.scene)
-            analyse(source)
+            report = library.check_scene_text(_scene_text(args.scene))
+            if not report.ok:
+                for line in report.formatted():
+                    print(line, file=sys.stderr)
+                return 1
+            source = report.source
             settings = (bench.grid(backend.default_setting(source), sweep) if sweep
                         else bench.default_sweep(backend, source))
             result = bench.run_bench(source, settings, size=args.size, frames=args.frames, warmup=args.warmup,
                                      backend=backend, budget=budget, clock=args.clock, progress=not args.quiet)
-            print(bench.format_table(result), end="" if not counts else "\n")
+            _write_stdout(bench.format_table(result) + ("\n" if counts else ""))
             document = result.as_json()
             if args.plot:
-                bench.plot(result, args.plot)
+                try:
+                    bench.plot(result, args.plot)
+                except OSError as error:
+                    raise _OutputError(f"cannot write {args.plot}: {error.strerror or error}") from None
         if counts:
             rows = bench.scene_size_bench(counts, size=args.size, frames=args.frames, warmup=args.warmup,
                                           backend=backend, clock=args.clock, progress=not args.quiet)
-            print(bench.format_size_table(rows, renderer_name()), end="")
+            _write_stdout(bench.format_size_table(rows, renderer_name()))
             document.setdefault("schema", bench.SCHEMA)
             document.setdefault("device", renderer_name())
             document["scene_size"] = [row.as_json() for row in rows]
     except CompileError as error:
-        print_diagnostics(error.diagnostics, _source_of(error, source))
+        print_diagnostics(error.diagnostics, source)
         return 1
     except (GLError, ValueError) as error:
         print(f"sdflang: error: {error}", file=sys.stderr)
         return 1
-    if args.json:
-        try:
-            bench.write_json(document, args.json)
-        except OSError as error:
-            raise _UsageError(f"cannot write {args.json}: {error.strerror}") from None
+    if args.json == "-":
+        _write_stdout(bench.json_text(document))
+    elif args.json:
+        _write_output(args.json, bench.json_text(document))
     return 0
 
 
@@ -395,38 +346,41 @@ def _command_render(args) -> int:
             channels.append(render.load_image(path))
         except (OSError, ValueError) as error:
             raise _UsageError(f"cannot read the image {path} for iChannel{channel}: {error}") from None
-    source = None
-    try:
-        source = read_source(args.scene)
-        if args.output is None and args.raw is None:
-            raise _UsageError("render needs -o OUT.png, --raw OUT.npy or both")
-        view = None if args.view == "color" and args.raw is None else args.view
-        result = compile_source(source, target="shadertoy", view=view, quality=args.quality)
-    except CompileError as error:
-        print_diagnostics(error.diagnostics, _source_of(error, source))
+    scene_text = _scene_text(args.scene)
+    if args.output is None and args.raw is None:
+        raise _UsageError("render needs -o OUT.png, --raw OUT.npy or both")
+    view = None if args.view == "color" and args.raw is None else args.view
+    result = library.compile_scene_text(scene_text, target="shadertoy", quality=args.quality, view=view)
+    for line in result.formatted():
+        print(line, file=sys.stderr)
+    if not result.ok:
         return 1
-    print_diagnostics(result.diagnostics, source)
+    compiled = result.compiled
     inputs = dict(size=args.size, time=args.time, channels=channels, mouse=args.mouse or (0.0, 0.0, 0.0, 0.0))
     try:
-        pixels = render.render_result(result, **inputs) if args.output else None
-        raw = render.render_result(result, raw=True, **inputs) if args.raw else None
+        pixels = render.render_result(compiled, **inputs) if args.output else None
+        raw = render.render_result(compiled, raw=True, **inputs) if args.raw else None
     except render.InternalCompilerError as error:
-        print_diagnostics(error.diagnostics, source)
+        print_diagnostics(error.diagnostics, result.source)
         return 3
     except gl.GLError as error:
         raise _UsageError(str(error)) from None
-    try:
-        if pixels is not None:
-            if args.view == "steps":
-                from .views import add_steps_labels
+    if pixels is not None:
+        if args.view == "steps":
+            from .views import add_steps_labels
 
-                pixels = add_steps_labels(pixels, result.scene.settings.marcher.steps)
-            render.write_png(args.output, pixels)
-        if raw is not None:
-            render.write_npy(args.raw, raw)
-    except OSError as error:
-        raise _UsageError(f"cannot write {args.output if raw is None else args.raw}: {error.strerror}") from None
+            pixels = add_steps_labels(pixels, compiled.scene.settings.marcher.steps)
+        _write_render(render.write_png, args.output, pixels)
+    if raw is not None:
+        _write_render(render.write_npy, args.raw, raw)
     return 0
+
+
+def _write_render(writer, path: str, values) -> None:
+    try:
+        writer(path, values)
+    except OSError as error:
+        raise _OutputError(f"cannot write {path}: {error.strerror or error}") from None
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
@@ -440,16 +394,17 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                 "render": _command_render}
     try:
         return handlers[args.command](args)
-    except (_UsageError, gl.GLUnavailable) as error:  # bad usage, or a system piece missing
+    except (_UsageError, library.UsageError, gl.GLUnavailable) as error:  # bad usage, or a system piece missing
         print(f"sdflang: error: {error}", file=sys.stderr)
+        return 2
+    except _OutputError as error:
+        # An output that cannot be written is the file's or the device's problem: exit 2. A
+        # reader that went away (`sdflang compile s.sdf | head`) needs no message.
+        if not error.quiet:
+            print(f"sdflang: error: {error}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         return 130
-    except BrokenPipeError:
-        # The reader went away (`sdflang compile s.sdf | head`): not an error of ours.
-        devnull = os.open(os.devnull, os.O_WRONLY)
-        os.dup2(devnull, sys.stdout.fileno())
-        return 1
     except Exception as error:  # a bug in sdflang: say so in one line, not with a traceback
         if os.environ.get("SDFLANG_TRACEBACK"):
             raise

@@ -1,8 +1,19 @@
-"""The pipeline: text -> parse -> check -> generate GLSL, as one call.
+"""The pipeline: text -> parse -> check -> analyse -> plan -> emit, one stage after another.
 
-Stages are separate and data flows one way: :func:`sdflang.parse.parse_source`
-gives a syntax tree, :func:`sdflang.check.check` the scene IR, and a target's
-generator the GLSL. Targets are registered in :data:`TARGETS`.
+Each stage consumes the previous stage's immutable product and nothing else:
+
+1. :func:`sdflang.parse.parse_source`: the syntax tree (:mod:`sdflang.syntax`);
+2. :func:`sdflang.check.check`: the checked scene (:class:`sdflang.scene.Scene`), or a
+   :class:`~sdflang.diagnostics.CompileError` with every error;
+3. :func:`sdflang.analysis.analyse`: exactness, Lipschitz bounds, boxes and local
+   corrections (:class:`sdflang.analysis.SceneAnalysis`), computed once per compile;
+4. the target's planner (:mod:`sdflang.march_plan`): what the target applies of the
+   analysis (step factor, typed corrections);
+5. the target's emitter (:mod:`sdflang.emit_sdf`, :mod:`sdflang.emit_shader`): the GLSL
+   and its source map, recorded line by line while it is written (:mod:`sdflang.source_map`).
+
+Only the emitters write GLSL. Targets are registered in :data:`TARGETS`. Tools that want
+diagnostics rather than exceptions use :mod:`sdflang.library`.
 """
 
 from __future__ import annotations
@@ -12,18 +23,32 @@ from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Callable, Iterator, Optional
 
-from . import __version__
 from . import analysis as _analysis
 from .check import check, with_checker_errors
 from .diagnostics import CompileError, Diagnostic
-from .emit_sdf import emit_scene_functions
-from .emit_shader import Generated, generate_shadertoy
-from .output_name import output_name
+from .emit_sdf import generate_sdf_target
+from .emit_shader import generate_shadertoy
+from .march_plan import MarchPlan, plan_sdf, plan_shadertoy
 from .parse import SyntaxErrors, parse_source
 from .scene import Scene
-from .source import SourceFile
-from .source_map import SourceMap
-from .template_loader import comment_safe, render
+from .source import SourceFile, Span
+from .source_map import Generated, SourceMap
+
+
+@dataclass(frozen=True)
+class Target:
+    """One kind of output: its planner (analysis -> plan) and its emitter (scene, plan, view -> GLSL)."""
+
+    plan: Callable[[_analysis.SceneAnalysis], MarchPlan]
+    emit: Callable[..., Generated]
+    views: bool = False  # whether it takes the debug views (sdflang.views)
+
+
+TARGETS: dict[str, Target] = {
+    "sdf": Target(plan_sdf, lambda scene, plan, view: generate_sdf_target(scene, plan)),
+    "shadertoy": Target(plan_shadertoy, lambda scene, plan, view: generate_shadertoy(scene, plan, view), views=True),
+}
+DEFAULT_TARGET = "shadertoy"
 
 
 @dataclass(frozen=True)
@@ -34,6 +59,8 @@ class CompileResult:
     source_map: SourceMap
     # The exactness/Lipschitz analysis of the scene (sdflang.analysis.SceneAnalysis).
     analysis: Optional[_analysis.SceneAnalysis] = field(default=None, compare=False)
+    target: str = DEFAULT_TARGET
+    plan: Optional[MarchPlan] = field(default=None, compare=False)
 
 
 # The checker admits scenes a few hundred levels deep (check.MAX_NESTING and
@@ -52,7 +79,7 @@ def deep_recursion() -> Iterator[None]:
         sys.setrecursionlimit(previous)
 
 
-def analyse(source: SourceFile) -> Scene:
+def front_end(source: SourceFile) -> Scene:
     """Parse and check; raise :class:`CompileError` with every diagnostic on bad input."""
     try:
         with deep_recursion():
@@ -63,40 +90,27 @@ def analyse(source: SourceFile) -> Scene:
             return check(module)
     except RecursionError:
         raise CompileError(
-            [Diagnostic("error", "the scene is nested too deeply to compile", _first_span(source))]
+            [Diagnostic("error", "the scene is nested too deeply to compile", Span(1, 1, 1, 2))]
         ) from None
 
 
-def _first_span(source: SourceFile):
-    from .source import Span
+# The front end's earlier name (parse and check; the analysis proper is sdflang.analysis.analyse).
+analyse = front_end
 
-    return Span(1, 1, 1, 2)
+
+def analyse_scene(scene: Scene) -> _analysis.SceneAnalysis:
+    """The analysis stage, with the recursion limit deep scenes need."""
+    with deep_recursion():
+        return _analysis.analyse(scene)
 
 
 def generate_sdf(scene: Scene, analysis: Optional[_analysis.SceneAnalysis] = None, policy="auto") -> str:
-    """The ``sdf`` target: ``sceneSDF`` and the helpers it needs, nothing else.
-
-    With the step-factor policy ``auto`` (the default) ``sceneSDF`` carries the
-    analysis's local corrections: it is a bound wherever the analysis finds one. With
-    ``global`` or a number it is the field as written. The banner says which.
-    """
-    analysis = analysis or _analysis.analyse(scene)
-    helpers, functions = emit_scene_functions(scene, corrections=analysis.corrections(policy))
-    return render(
-        "sdf.glsl.j2",
-        version=__version__,
-        filename=comment_safe(output_name(scene.source.filename)),
-        dim=scene.dim,
-        exactness=analysis.banner(policy),
-        uses_time=scene.uses_time,
-        helpers=helpers.sources(),
-        functions=[f.text() for f in functions],
-    )
-
-
-# A target returns the GLSL, or a Generated (GLSL + the .sdf span of each template line).
-TARGETS: dict[str, Callable[[Scene], "str | Generated"]] = {"sdf": generate_sdf, "shadertoy": generate_shadertoy}
-DEFAULT_TARGET = "shadertoy"
+    """The ``sdf`` target's GLSL under a step-factor policy (``auto``: with the local
+    corrections, a bound wherever the analysis finds one; ``global`` or a number: the field
+    as written). ``analysis`` is the scene's, when the caller has it already."""
+    analysis = analysis or analyse_scene(scene)
+    with deep_recursion():
+        return generate_sdf_target(scene, plan_sdf(analysis, policy)).glsl
 
 
 def compile_source(source: SourceFile, target: str = DEFAULT_TARGET, view: Optional[str] = None,
@@ -105,7 +119,7 @@ def compile_source(source: SourceFile, target: str = DEFAULT_TARGET, view: Optio
     steps and epsilon; ``view`` adds the debug views to the shadertoy target (:mod:`sdflang.views`)."""
     if target not in TARGETS:
         raise ValueError(f"unknown target {target!r}; targets: {', '.join(sorted(TARGETS))}")
-    scene = analyse(source)
+    scene = front_end(source)
     if quality is not None:
         from .quality import apply_quality
 
@@ -124,32 +138,21 @@ def require_3d(scene: Scene, reason: str) -> None:
         raise CompileError([Diagnostic("error", message, scene.root.span)])
 
 
-def compile_scene(scene: Scene, target: str = DEFAULT_TARGET, view: Optional[str] = None) -> CompileResult:
-    """Generate a target from a checked scene (for tools that change its settings first, like bench)."""
-    if view is not None and target != "shadertoy":
+def compile_scene(scene: Scene, target: str = DEFAULT_TARGET, view: Optional[str] = None,
+                  analysis: Optional[_analysis.SceneAnalysis] = None) -> CompileResult:
+    """Analyse, plan and emit a checked scene (for tools that change its settings first, like
+    bench). ``analysis`` is the scene's own, when the caller has computed it already."""
+    chosen = TARGETS[target]
+    if view is not None and not chosen.views:
         raise ValueError("debug views are part of the shadertoy target")
     if view is not None:
         require_3d(scene, "the debug views (--view, --raw) show what the marcher did: they need a 3D scene")
     with deep_recursion():
-        result = _analysis.analyse(scene)
-        generator = TARGETS[target]
-        options = {} if view is None else {"view": view}
-        if _takes_analysis(generator):
-            options["analysis"] = result
-        output = generator(scene, **options)
-    if isinstance(output, Generated):
-        glsl, regions = output.glsl, output.line_spans
-    else:
-        glsl, regions = output, {}
-    diagnostics = tuple(scene.diagnostics) + tuple(result.diagnostics)
-    return CompileResult(glsl, diagnostics, scene, SourceMap.from_glsl(glsl, regions=regions), result)
-
-
-def _takes_analysis(generator: Callable) -> bool:
-    """Whether a target's generator takes the analysis (keyword ``analysis``)."""
-    import inspect
-
-    return "analysis" in inspect.signature(generator).parameters
+        scene_analysis = analysis if analysis is not None else _analysis.analyse(scene)
+        plan = chosen.plan(scene_analysis)
+        generated = chosen.emit(scene, plan, view)
+    diagnostics = tuple(scene.diagnostics) + tuple(scene_analysis.diagnostics)
+    return CompileResult(generated.glsl, diagnostics, scene, generated.source_map, scene_analysis, target, plan)
 
 
 def compile(text: str, target: str = DEFAULT_TARGET, filename: str = "<input>", view: Optional[str] = None,

@@ -9,15 +9,22 @@ uses are emitted, dependencies first, in order of first use.
 
 from __future__ import annotations
 
+import math
 import re
 
 from dataclasses import dataclass, field
 from typing import Optional
 
+from .version import __version__
 from .catalogue import GlslFunction, Mapping, expression_helpers
+from .corrections import Correction, GuardedCorrection, ScaledCorrection
 from .expr import Const, Vec, glsl_float, to_glsl, vec_glsl
+from .march_plan import MarchPlan
+from .output_name import output_name
 from .scene import Material, Scene, SceneNode, ShapeNode
 from .source import Span
+from .source_map import Chunk, Generated, assemble
+from .template_loader import comment_safe, render
 
 COMMENT_COLUMN = 52
 
@@ -62,6 +69,16 @@ class EmittedFunction:
             out.append(f"{line.text.ljust(COMMENT_COLUMN - 1)} {tag}")
         return "\n".join(out)
 
+    @property
+    def first_span(self) -> Optional[Span]:
+        return next((line.span for line in self.lines if line.span is not None), None)
+
+    def chunk(self) -> Chunk:
+        """The function after a blank line, each line with the span of the node that wrote it
+        (the signature, ``return`` and braces: the function's first node's)."""
+        first = self.first_span
+        return Chunk("\n" + self.text(), first, (first,) + tuple(line.span or first for line in self.lines))
+
 
 _DEFINITION = re.compile(r"^\s*\w+\s+(\w+)\s*=\s*(.*)$")
 _LOCAL = re.compile(r"\b[pdm]\d+\b")
@@ -88,10 +105,9 @@ def _live_lines(lines: list[_Line], result: str) -> list[_Line]:
 class SdfEmitter:
     """Writes ``float NAME(vecN p)`` for a scene: its distance, or its material id.
 
-    ``corrections`` maps ``id(node)`` to a factor by which that node's distance is
-    multiplied (the analysis's local Lipschitz correction, 1/L): a float or an
-    expression (:mod:`sdflang.expr`, possibly on ``time``); nodes absent from it are
-    emitted as they are.
+    ``corrections`` maps ``id(node)`` to the analysis's local Lipschitz correction of that
+    node's distance (:data:`sdflang.corrections.Correction`: a factor 1/L, constant or on
+    ``time``, or a factor within a guard box); nodes absent from it are emitted as they are.
     """
 
     def __init__(self, scene: Scene, helpers: Optional[HelperSet] = None, corrections: Optional[dict] = None):
@@ -152,22 +168,27 @@ class SdfEmitter:
             distance, material = self._combinator(node, point, with_ids)
         else:
             distance, material = self._operator(node, point, with_ids)
-        factor = self.corrections.get(id(node))
-        if hasattr(factor, "glsl_call"):
-            # A correction with a guard box (sdflang.analysis.GuardedCorrection).
-            self.helpers.add(factor.helper(node.dim), node.span)
-            corrected = self._fresh("d")
-            self._emit(f"float {corrected} = {factor.glsl_call(distance, point)};", node,
-                       "(Lipschitz correction: 1/L within a guard box)")
-            return corrected, material
-        if isinstance(factor, Const):
-            factor = factor.value
-        if factor is not None and factor != 1.0:
-            corrected = self._fresh("d")
-            text = glsl_float(factor) if isinstance(factor, float) else f"({to_glsl(factor)})"
-            self._emit(f"float {corrected} = {distance} * {text};", node, "(Lipschitz correction: 1/L)")
-            distance = corrected
+        correction = self.corrections.get(id(node))
+        if correction is not None:
+            distance = self._correct(correction, node, distance, point)
         return distance, material
+
+    def _correct(self, correction: Correction, node: SceneNode, distance: str, point: str) -> str:
+        """The line that applies the analysis's correction to a node's distance (its variable)."""
+        if isinstance(correction, GuardedCorrection):
+            self.helpers.add(guard_helper(correction.dim), node.span)
+            corrected = self._fresh("d")
+            self._emit(f"float {corrected} = {guard_call(correction, distance, point)};", node,
+                       "(Lipschitz correction: 1/L within a guard box)")
+            return corrected
+        if not isinstance(correction, ScaledCorrection):
+            raise TypeError(f"not a correction (sdflang.corrections): {correction!r}")
+        if isinstance(correction.factor, Const) and correction.factor.value == 1.0:
+            return distance
+        corrected = self._fresh("d")
+        self._emit(f"float {corrected} = {distance} * {_factor_glsl(correction.factor)};", node,
+                   "(Lipschitz correction: 1/L)")
+        return corrected
 
     def _material(self, node: Material, point: str, with_ids: bool) -> tuple[str, str]:
         distance, _ = self._node(node.shape, point, False)
@@ -222,6 +243,30 @@ class SdfEmitter:
         return variable
 
 
+def _factor_glsl(factor) -> str:
+    return glsl_float(factor.value) if isinstance(factor, Const) else f"({to_glsl(factor)})"
+
+
+def guard_helper(dim: int) -> GlslFunction:
+    """``dGuard2``/``dGuard3``: the GLSL of :class:`sdflang.corrections.GuardedCorrection`."""
+    components = "max(q.x, q.y)" if dim == 2 else "max(max(q.x, q.y), q.z)"
+    return GlslFunction(f"dGuard{dim}", f"""// Local Lipschitz correction with a guard box (centre c, half-size h): within the box grown
+// by m, the distance d times f = 1/L (L bounded over that grown box); outside, the distance to
+// the box with d's sign, a bound because the surface lies inside the box.
+float dGuard{dim}(float d, vec{dim} p, float f, vec{dim} c, vec{dim} h, float m) {{
+    vec{dim} q = abs(p - c) - h;
+    return {components} > m ? sign(d) * length(max(q, 0.0)) : d * f;
+}}""")
+
+
+def guard_call(correction: GuardedCorrection, distance: str, point: str) -> str:
+    centre, half = correction.centre_half()
+    dim = correction.dim
+    vec = lambda values: f"vec{dim}({', '.join(glsl_float(v) for v in values)})"  # noqa: E731
+    return (f"dGuard{dim}({distance}, {point}, {_factor_glsl(correction.factor)}, {vec(centre)}, {vec(half)}, "
+            f"{glsl_float(correction.margin)})")
+
+
 def emit_scene_functions(scene: Scene, with_material: bool = False, corrections: Optional[dict] = None):
     """The helpers and the scene functions: ``sceneSDF`` and, if asked, ``sceneMaterial``.
 
@@ -233,3 +278,35 @@ def emit_scene_functions(scene: Scene, with_material: bool = False, corrections:
     if with_material:
         functions.append(emitter.function("sceneMaterial", with_ids=True))
     return helpers, functions
+
+
+def scene_chunks(helpers: HelperSet, functions: list[EmittedFunction]) -> list[Chunk]:
+    """The helpers (each at the node that first needed it) and the scene functions, as chunks."""
+    chunks = [Chunk("\n" + source, helpers.first_use[name]) for name, source in zip(helpers.functions, helpers.sources())]
+    return chunks + [function.chunk() for function in functions]
+
+
+def sdf_banner(plan: MarchPlan) -> str:
+    """What the generated ``sceneSDF`` is, for the banner of the ``sdf`` target (comment lines)."""
+    if plan.exactness == "exact":
+        return "Analysis: sceneSDF is the exact signed distance."
+    if plan.exactness == "bound":
+        return "Analysis: sceneSDF is a bound of the distance (never larger): safe at full step."
+    if plan.exactness == "corrected":
+        shown = f"{plan.lipschitz:.3g}" if math.isfinite(plan.lipschitz) else "a time-dependent bound"
+        return (f"Analysis: sceneSDF is corrected to a bound: the parts that overestimate (L up to {shown})\n"
+                "// are divided by their Lipschitz bound L (the lines marked 'Lipschitz correction').")
+    return "Analysis: sceneSDF overestimates distances (no local correction): march with a step factor."
+
+
+def generate_sdf_target(scene: Scene, plan: MarchPlan) -> Generated:
+    """The ``sdf`` target: the banner, then ``sceneSDF`` and the helpers it needs, nothing else.
+
+    ``plan`` (:func:`sdflang.march_plan.plan_sdf`) carries the corrections: under the
+    policy ``auto`` ``sceneSDF`` is a bound wherever the analysis finds one; under
+    ``global`` or a number it is the field as written. The banner says which.
+    """
+    helpers, functions = emit_scene_functions(scene, corrections=plan.corrections)
+    banner = render("sdf.glsl.j2", version=__version__, filename=comment_safe(output_name(scene.source.filename)), dim=scene.dim,
+                    exactness=sdf_banner(plan), uses_time=scene.uses_time)
+    return assemble([Chunk(banner, None)] + scene_chunks(helpers, functions))

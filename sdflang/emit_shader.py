@@ -10,82 +10,37 @@ and one template each); this module writes the frame around them: constants, the
 scene's functions, the material lookup, ``shade()`` with one block per light, and
 ``mainImage`` with the camera.
 
-Each part is a :class:`Chunk` that remembers the statement that asked for it (the
-``light`` for its lighting lines, ``marcher(...)`` for the march; the scene
-expression where the part comes from a default), so that a GL compiler's error in
-any output line maps back to a line of the .sdf file (:mod:`sdflang.source_map`).
+Each part is a :class:`~sdflang.source_map.Chunk` that remembers the statement that
+asked for it (the ``light`` for its lighting lines, ``marcher(...)`` for the march; the
+scene expression where the part comes from a default), so that a GL compiler's error in
+any output line maps back to a line of the .sdf file (:mod:`sdflang.source_map`). What
+the analysis asks of the shader (step factor, local corrections) comes in a
+:class:`~sdflang.march_plan.MarchPlan`, computed once per compile.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import replace
 from typing import Optional
 
-from . import __version__
 from .check_settings import scene_material_ids
-from .emit_sdf import emit_scene_functions
+from .emit_sdf import emit_scene_functions, scene_chunks
 from .expr import glsl_float
 from . import effects as shader_effects
-from .effects import Chunk, Frame, Surfaces, vec3_literal
+from .effects import Frame, Surfaces, vec3_literal
 from .effects import texture as texture_effect
+from .march_plan import MarchPlan
 from .output_name import output_name
 from .scene import Scene
 from .settings import POINT, Camera, Light, MaterialSpec, Settings
 from .source import Span
+from .source_map import Chunk, Generated, SpanMarks, assemble
 from .template_loader import comment_safe, render
+from .version import __version__
 
 COMMENT_COLUMN = 52
 COEFFICIENTS = ("ambient", "diffuse", "specular", "exponent")
-
-
-@dataclass(frozen=True)
-class Generated:
-    """A target's output: the GLSL and, per output line (1-based), the .sdf span that asked for it."""
-
-    glsl: str
-    line_spans: dict = field(default_factory=dict)
-
-
-def assemble(chunks: list[Chunk]) -> Generated:
-    lines: list[str] = []
-    spans: dict[int, Span] = {}
-    for chunk in chunks:
-        for text in chunk.text.splitlines():
-            lines.append(text)
-            if chunk.span is not None:
-                spans[len(lines)] = chunk.span
-    return Generated("\n".join(lines) + "\n", spans)
-
-
-# --- stepping: the analysis issue's step factor plugs in here ---------------------------
-
-
-@dataclass(frozen=True)
-class StepPlan:
-    """How the marcher steps: t += factor * d, with per-node distance corrections (id(node) -> 1/L)."""
-
-    factor: float = 1.0
-    corrections: dict = field(default_factory=dict)
-
-
-def step_plan(scene: Scene) -> StepPlan:
-    """The marcher's step for ``marcher(step_factor: ...)``, from the Lipschitz analysis.
-
-    ``auto``: local corrections (overestimating parts divided by their L), factor 1;
-    ``global``: no corrections, one factor 1/L for the whole scene; a number: no
-    corrections, that factor (the analysis warns when it is larger than 1/L).
-    """
-    from .analysis import analyse
-
-    result = analyse(scene)
-    setting = scene.settings.marcher.step_factor
-    step = result.step_factor(setting)
-    if step.value is None:
-        # No constant global factor (L unbounded or time-dependent): the local corrections
-        # are the sound choice that exists.
-        return StepPlan(1.0, result.corrections("auto"))
-    return StepPlan(step.value, result.corrections(setting))
 
 
 # --- GLSL literals ------------------------------------------------------------------------
@@ -140,17 +95,18 @@ def _surface_value(material: MaterialSpec, surfaces: Surfaces) -> str:
 
 
 def _materials_chunk(surfaces: Surfaces, default_span: Span) -> Chunk:
+    marks = SpanMarks()  # each stated material's case line maps to its statement
     cases = []
     for material in surfaces.materials:
         label = f"material '{material.name}'" if material.name else f"material {material.material_id}"
         if material.span is None:
             label = f"palette colour of id {material.material_id}"
-        cases.append(dict(id=material.material_id, value=_surface_value(material, surfaces),
-                          tag=_tag(material.span, label) if material.span else f"  // {label}"))
+        tag = _tag(material.span, label) + marks(material.span) if material.span else f"  // {label}"
+        cases.append(dict(id=material.material_id, value=_surface_value(material, surfaces), tag=tag))
     text = render("materials.glsl.j2", fields=surfaces.fields, cases=cases,
                   type="Surface" if surfaces.fields else "vec3")
     stated = [m.span for m in surfaces.materials if m.span is not None]
-    return Chunk(text, stated[0] if stated else default_span)
+    return Chunk.marked(text, stated[0] if stated else default_span, marks)
 
 
 # --- lights -----------------------------------------------------------------------------------
@@ -259,28 +215,28 @@ def _camera_lines(camera: Camera) -> list[str]:
 # --- the whole shader -------------------------------------------------------------------------
 
 
-def _constants(scene: Scene, plan: StepPlan) -> list[str]:
+def _constants(scene: Scene, plan: MarchPlan) -> list[str]:
     marcher = scene.settings.marcher
     rows = [
         (f"const int STEPS = {marcher.steps};", "the marcher's step limit"),
         (f"const float EPSILON = {glsl_float(marcher.epsilon)};", "hit tolerance at distance 1; it grows with distance"),
         (f"const float FAR = {glsl_float(marcher.far)};", "the far plane"),
     ]
-    if plan.factor != 1.0:
-        rows.append((f"const float STEP_FACTOR = {glsl_float(plan.factor)};", "t += STEP_FACTOR * d (thesis 6)"))
+    if plan.step_factor != 1.0:
+        rows.append((f"const float STEP_FACTOR = {glsl_float(plan.step_factor)};", "t += STEP_FACTOR * d (thesis 6)"))
     width = max(len(code) for code, _ in rows) + 1
     return [f"{code.ljust(width)}// {comment}" for code, comment in rows]
 
 
-def generate_shadertoy(scene: Scene, view: Optional[str] = None) -> Generated:
-    """The ``shadertoy`` target (see the module's docstring).
+def generate_shadertoy(scene: Scene, plan: MarchPlan, view: Optional[str] = None) -> Generated:
+    """The ``shadertoy`` target (see the module's docstring); ``plan`` from
+    :func:`sdflang.march_plan.plan_shadertoy`.
 
     ``view`` (a name of :data:`sdflang.views.VIEWS`) adds the debug views, selected by
     ``#define SDF_VIEW n`` with ``view`` as the default, so that they work on Shadertoy too.
     """
     settings = scene.settings
     default_span = scene.root.span
-    plan = step_plan(scene)
     chunks: list[Chunk] = []
     banner_name = comment_safe(output_name(scene.source.filename))  # no absolute path (output_name)
     if scene.dim == 2:
@@ -288,15 +244,15 @@ def generate_shadertoy(scene: Scene, view: Optional[str] = None) -> Generated:
             raise ValueError("the debug views are for 3D scenes; a 2D scene is drawn as its field view")
         # The field view draws the field itself, uncorrected: nothing is marched, and the
         # thesis's figures (5.15) show an inexact field as it is.
-        helpers, functions = emit_scene_functions(scene)
+        helpers, functions = emit_scene_functions(scene, corrections=plan.corrections)
         chunks.append(Chunk(render("shadertoy.glsl.j2", version=__version__, filename=banner_name,
                                    summary="the 2D distance field view", uses_time=scene.uses_time, channels=""), None))
-        chunks.extend(_scene_chunks(helpers, functions))
+        chunks.extend(scene_chunks(helpers, functions))
         chunks.append(Chunk(render("field2d.glsl.j2"), default_span))
         return assemble(chunks)
 
     surfaces = _surfaces(scene)
-    step = "d" if plan.factor == 1.0 else "STEP_FACTOR * d"
+    step = "d" if plan.step_factor == 1.0 else "STEP_FACTOR * d"
     frame = Frame(scene, surfaces, step, view, default_span)
     effects = [effect for effect in shader_effects.EFFECTS if effect.used(frame)]
     frame = replace(frame, used=frozenset(effect.name for effect in effects))
@@ -310,7 +266,7 @@ def generate_shadertoy(scene: Scene, view: Optional[str] = None) -> Generated:
                                channels=", ".join(f"iChannel{c}" for c in channels)), None))
     chunks.append(Chunk(render("constants.glsl.j2", lines=_constants(scene, plan)), marcher_span))
     helpers, functions = emit_scene_functions(scene, with_material=surfaces.lookup, corrections=plan.corrections)
-    chunks.extend(_scene_chunks(helpers, functions))
+    chunks.extend(scene_chunks(helpers, functions))
     for effect in effects:
         chunks.extend(effect.functions(frame))
     if surfaces.lookup:
@@ -339,11 +295,3 @@ def generate_shadertoy(scene: Scene, view: Optional[str] = None) -> Generated:
                         settings.camera.span or default_span))
     return assemble(chunks)
 
-
-def _scene_chunks(helpers, functions) -> list[Chunk]:
-    chunks = []
-    for (name, source) in zip(helpers.functions, helpers.sources()):
-        chunks.append(Chunk("\n" + source, helpers.first_use[name]))
-    for function in functions:
-        chunks.append(Chunk("\n" + function.text(), None))
-    return chunks

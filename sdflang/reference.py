@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .corrections import GuardedCorrection, ScaledCorrection
 from .expr import Vec, evaluate
 from .scene import Material, Scene, SceneNode, ShapeNode
 
@@ -29,13 +30,23 @@ def _argument_values(node: ShapeNode, names, time: float) -> dict:
 def _evaluate(node: SceneNode, points: np.ndarray, time: float, with_ids: bool, corrections=None):
     """(distance, material id or None) at ``points`` of shape (N, dim)."""
     distance, ids = _evaluate_node(node, points, time, with_ids, corrections or {})
-    factor = (corrections or {}).get(id(node))
-    if hasattr(factor, "apply"):
-        # A correction with a guard box (sdflang.analysis.GuardedCorrection).
-        distance = factor.apply(distance, points, time)
-    elif factor is not None:
-        distance = distance * (float(evaluate(factor, time)) if not isinstance(factor, (int, float)) else factor)
+    correction = (corrections or {}).get(id(node))
+    if isinstance(correction, ScaledCorrection):
+        distance = distance * float(evaluate(correction.factor, time))
+    elif isinstance(correction, GuardedCorrection):
+        distance = _guarded(correction, distance, points, time)
+    elif correction is not None:
+        raise TypeError(f"not a correction (sdflang.corrections): {correction!r}")
     return distance, ids
+
+
+def _guarded(correction: GuardedCorrection, distance: np.ndarray, points: np.ndarray, time: float) -> np.ndarray:
+    """Within the grown guard box the distance times the factor; outside, the distance to the box."""
+    centre, half = correction.centre_half()
+    q = np.abs(points - np.asarray(centre)) - np.asarray(half)
+    outside = np.sqrt(np.sum(np.maximum(q, 0.0) ** 2, axis=-1))
+    factor = float(np.asarray(evaluate(correction.factor, time)))
+    return np.where(np.max(q, axis=-1) > correction.margin, np.sign(distance) * outside, distance * factor)
 
 
 def _evaluate_node(node: SceneNode, points: np.ndarray, time: float, with_ids: bool, corrections: dict):
@@ -71,8 +82,9 @@ def _evaluate_node(node: SceneNode, points: np.ndarray, time: float, with_ids: b
 def distance(scene: Scene | SceneNode, points, time: float = 0.0, corrections: dict | None = None) -> np.ndarray:
     """The float64 signed distance of the scene at ``points`` (an (N, dim) array).
 
-    ``corrections`` (``id(node)`` -> factor, as for the GLSL generator) multiplies those
-    nodes' distances: the analysis's local correction (:mod:`sdflang.analysis`).
+    ``corrections`` (``id(node)`` -> :data:`sdflang.corrections.Correction`, as for the GLSL
+    generator) corrects those nodes' distances: the analysis's local correction
+    (:meth:`sdflang.analysis.SceneAnalysis.corrections`).
     """
     root = scene.root if isinstance(scene, Scene) else scene
     points = np.atleast_2d(np.asarray(points, dtype=np.float64))

@@ -121,39 +121,24 @@ def load_image(path: str) -> np.ndarray:
 
 
 def write_npy(path: str, values: np.ndarray) -> None:
-    """Write an array as .npy, atomically (a temporary file, then a rename)."""
-    import os
-    import tempfile
+    """Write an array as .npy (by the rule of :mod:`sdflang.output_files`: atomically where it can)."""
+    import io
 
-    folder = os.path.dirname(os.path.abspath(path))
-    handle, temporary = tempfile.mkstemp(prefix=".sdflang-", suffix=".npy", dir=folder)
-    try:
-        with os.fdopen(handle, "wb") as out:
-            np.save(out, np.ascontiguousarray(values))
-        os.replace(temporary, path)
-    except BaseException:
-        if os.path.exists(temporary):
-            os.unlink(temporary)
-        raise
+    from .output_files import write_file
+
+    buffer = io.BytesIO()
+    np.save(buffer, np.ascontiguousarray(values))
+    write_file(path, buffer.getvalue())
 
 
 def write_png(path: str, pixels: np.ndarray) -> None:
-    """Write RGBA pixels (top row first) as a PNG, atomically: a temporary file, then a rename."""
-    import os
-    import tempfile
+    """Write RGBA pixels (top row first) as a PNG (by the rule of :mod:`sdflang.output_files`)."""
+    import io
 
     from PIL import Image
 
-    folder = os.path.dirname(os.path.abspath(path))
-    handle, temporary = tempfile.mkstemp(prefix=".sdflang-", suffix=".png", dir=folder)
-    try:
-        with os.fdopen(handle, "wb") as out:
-            Image.fromarray(np.ascontiguousarray(pixels), "RGBA").save(out, format="PNG")
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(temporary, 0o666 & ~umask)  # mkstemp makes it private; a PNG is an ordinary file
-        os.replace(temporary, path)
-    except BaseException:
-        if os.path.exists(temporary):
-            os.unlink(temporary)
-        raise
+    from .output_files import write_file
+
+    buffer = io.BytesIO()
+    Image.fromarray(np.ascontiguousarray(pixels), "RGBA").save(buffer, format="PNG")
+    write_file(path, buffer.getvalue())

@@ -14,7 +14,8 @@ A GLSL compiler's message (glslang's and a WebGL driver's ``ERROR: FILE:LINE: ..
 or Mesa's ``0:LINE(COLUMN): error: ...`` that moderngl passes on) is parsed by
 :func:`parse_log`; its line, less the wrapper's
 lines, is a line of the generated text, which the compile result's
-:class:`~sdflang.source_map.SourceMap` maps to the .sdf position that produced it.
+:class:`~sdflang.source_map.SourceMap` (recorded by the emitter as it wrote each line)
+maps to the .sdf position that produced it.
 Such an error is sdflang's bug, never the user's: :func:`internal_diagnostics` words it so.
 """
 
@@ -228,14 +229,10 @@ def validate_sdf(sdf_glsl: str, source_map: Optional[SourceMap] = None) -> Valid
     return validate_shader(wrap_sdf(sdf_glsl), sdf_host_header_line_count(), source_map)
 
 
-def is_shadertoy(glsl: str) -> bool:
-    """Whether generated text is a Shadertoy Image-tab shader (it defines ``mainImage``)."""
-    return re.search(r"^void mainImage\s*\(", glsl, re.MULTILINE) is not None
-
-
 def validate_result(result) -> Validation:
-    """Validate a :class:`~sdflang.compiler.CompileResult` of either target, using its source map."""
-    if is_shadertoy(result.glsl):
+    """Validate a :class:`~sdflang.compiler.CompileResult` inside the wrapper of its target,
+    errors located through the source map its emitter recorded."""
+    if result.target == "shadertoy":
         return validate_shadertoy(result.glsl, result.source_map)
     return validate_sdf(result.glsl, result.source_map)
 

@@ -7,6 +7,7 @@ the .sdf file is tested on real compile results with one generated line corrupte
 purpose; the expected .sdf position is read off the scene text, not off the tags.
 """
 
+import dataclasses
 import re
 import shutil
 from pathlib import Path
@@ -16,7 +17,6 @@ import pytest
 import sdflang
 from sdflang import cli, gl, validate
 from sdflang.compiler import TARGETS, CompileResult
-from sdflang.source_map import SourceMap
 
 ROOT = Path(__file__).parent.parent
 EXAMPLES = sorted((ROOT / "examples").rglob("*.sdf"))
@@ -44,7 +44,7 @@ def corrupted(result: CompileResult, pattern: str, replacement: str) -> CompileR
     for index, text in enumerate(lines):
         if re.search(pattern, text):
             lines[index] = re.sub(pattern, replacement, text, count=1)
-            return CompileResult("\n".join(lines), result.diagnostics, result.scene, result.source_map)
+            return dataclasses.replace(result, glsl="\n".join(lines))
     raise AssertionError(f"no generated line matches {pattern!r}")
 
 
@@ -66,8 +66,7 @@ def test_example_passes_glslang(path, target):
 @pytest.mark.parametrize("path", GOLDEN, ids=lambda p: str(p.relative_to(ROOT / "tests" / "golden")))
 def test_golden_output_passes_glslang(path):
     text = path.read_text()
-    validation = (validate.validate_shadertoy if validate.is_shadertoy(text) else validate.validate_sdf)(
-        text, SourceMap.from_glsl(text))
+    validation = validate.validate_sdf(text)  # the golden files are --target sdf outputs
     assert validation.ok, validation.log
 
 
@@ -107,7 +106,7 @@ def test_missing_body_is_caught_by_linking(target):
     start = next(i for i, text in enumerate(lines) if text.startswith("vec2 pExtrude("))
     end = lines.index("}", start)
     lines[start:end + 1] = ["vec2 pExtrude(vec3 p);"] + [""] * (end - start)
-    broken = CompileResult("\n".join(lines), result.diagnostics, result.scene, result.source_map)
+    broken = dataclasses.replace(result, glsl="\n".join(lines))
     error = only_error(validate.validate_result(broken))
     assert "No function definition (body) found" in error.message and "pExtrude" in error.message
     assert (error.span.line, error.span.column) == (3, column_of(3, "extrude("))
@@ -142,12 +141,14 @@ def test_cli_validate_accepts_examples(capsys):
 
 def test_cli_validate_reports_a_compiler_bug(tmp_path, capsys, monkeypatch):
     """A target whose output is corrupted on its way out: exit 3, the .sdf line, no output file."""
-    generate = TARGETS["sdf"]
+    sdf = TARGETS["sdf"]
 
-    def broken_sdf(scene):
-        return re.sub(r"= sdCircle\((\w+),", r"= sdCircle(\1_broken,", generate(scene), count=1)
+    def broken_emit(scene, plan, view):
+        generated = sdf.emit(scene, plan, view)
+        return dataclasses.replace(generated, glsl=re.sub(r"= sdCircle\((\w+),", r"= sdCircle(\1_broken,",
+                                                          generated.glsl, count=1))
 
-    monkeypatch.setitem(TARGETS, "broken", broken_sdf)
+    monkeypatch.setitem(TARGETS, "broken", dataclasses.replace(sdf, emit=broken_emit))
     scene = tmp_path / "scene.sdf"
     scene.write_text(SCENE)
     output = tmp_path / "scene.glsl"

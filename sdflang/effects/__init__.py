@@ -27,6 +27,7 @@ from ..expr import glsl_float
 from ..scene import Scene
 from ..settings import Light, MaterialSpec
 from ..source import Span
+from ..source_map import Chunk
 from ..template_loader import environment
 
 
@@ -35,14 +36,6 @@ def vec3_literal(values) -> str:
     if len(set(items)) == 1:
         return f"vec3({items[0]})"
     return f"vec3({', '.join(items)})"
-
-
-@dataclass(frozen=True)
-class Chunk:
-    """Lines of the shader and the .sdf span that asked for them (None: no line of the .sdf)."""
-
-    text: str
-    span: Optional[Span]
 
 
 @dataclass(frozen=True)

@@ -20,7 +20,7 @@ from . import syntax as sx
 from .catalogue import Entry, Param
 from .diagnostics import ERROR, CompileError, Diagnostic, DiagnosticSink, did_you_mean
 from .expr import FUNCTIONS, Const, Coord, Expr, FoldError, Op, Time, Vec, apply, uses_time_value
-from .hints import function_hint, name_hint, parameter_meant
+from .hints import OTHER_DIMENSION, function_hint, name_hint, parameter_meant
 from .parse import SyntaxErrors
 from .scene import Material, Scene, SceneNode, ShapeNode, walk
 from .source import Span
@@ -465,6 +465,11 @@ class Checker:
         # Report the variant that came closest: fewest errors, preferring one whose arity fits.
         signatures = sorted({entry.signature for entry in entries})
         if len(signatures) > 1 and all(rank == 1 for _, errors in attempts for _, _, rank in errors):
+            unknown = self._unknown_argument_names(node, entries, signatures)
+            for message, span in unknown:
+                self.sink.error(message, span)
+            if unknown:
+                return INVALID
             given = len(node.arguments)
             self.sink.error(
                 f"{node.callee}() takes {' or '.join(signatures)}; got {given} argument{'s' if given != 1 else ''}",
@@ -527,6 +532,18 @@ class Checker:
                 _, start, count = groups[0]
                 return message, positional[start][1].span.to(positional[start + count - 1][1].span)
         return None
+
+    def _unknown_argument_names(self, node: sx.Call, entries, signatures) -> list[tuple[str, Span]]:
+        """Arguments named after no parameter of any variant, each with the parameter most likely meant."""
+        names = list(dict.fromkeys(p.name for entry in entries for p in entry.params))
+        found = []
+        for argument in node.arguments:
+            if argument.name is not None and argument.name not in names:
+                meant = parameter_meant(argument.name, names)
+                hint = f"; did you mean '{meant}'?" if meant else ""
+                found.append((f"{node.callee}() has no parameter '{argument.name}'{hint} (it takes {' or '.join(signatures)})",
+                              argument.span))
+        return found
 
     def _source_text(self, span: Span) -> Optional[str]:
         """The text of a one-line span of the file, or None for a span over several lines."""
@@ -636,7 +653,9 @@ class Checker:
             if not _is_shape(value):
                 return [(f"{what} must be a {dim}D shape, not a {type_name(value)}", span)]
             if value.dim != dim:
-                return [(f"{what} must be a {dim}D shape, but {_shape_label(value)} is {value.dim}D", span)]
+                other = OTHER_DIMENSION.get((entry.name, value.dim))
+                hint = f"; {other}" if other else ""
+                return [(f"{what} must be a {dim}D shape, but {_shape_label(value)} is {value.dim}D{hint}", span)]
             return []
         if kind == cat.NUMBER:
             if not _is_number(value):

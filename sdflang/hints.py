@@ -119,6 +119,21 @@ PARAMETER_SYNONYMS: dict[str, tuple[str, ...]] = {
     "shapes": ("children", "objects"),
 }
 
+# Operators for one dimension only, and what does the same for shapes of the other:
+# (operator, the dimension of the shape given) -> what to write.
+OTHER_DIMENSION: dict[tuple[str, int], str] = {
+    ("rotate", 3): "a 3D shape turns with rotXY, rotXZ or rotYZ, named by the plane they turn",
+    ("rotXY", 2): "a 2D shape turns with rotate(s, angle)",
+    ("rotXZ", 2): "a 2D shape turns with rotate(s, angle)",
+    ("rotYZ", 2): "a 2D shape turns with rotate(s, angle)",
+    ("twist", 2): "twist turns a 3D shape; extrude(s, half_height) makes one of a 2D shape",
+    ("revolve", 3): "revolve makes a 3D shape of a 2D one, e.g. revolve(circle(0.1), 0.3)",
+    ("extrude", 3): "extrude makes a 3D shape of a 2D one, e.g. extrude(rect(0.2), 0.1)",
+}
+
+# Words that other languages put where this one writes ``let`` (GLSL types, JavaScript, Kotlin, Lua).
+BINDING_WORDS = ("var", "const", "val", "auto", "local", "float", "int", "double", "vec2", "vec3", "def")
+
 _PREFIX = re.compile(r"^(sd|ud|op|f|p)(?=[A-Z])")
 
 

@@ -23,7 +23,7 @@ from . import catalogue as cat
 from . import syntax as sx
 from .data_files import data_folder
 from .diagnostics import CompileError, Diagnostic, ERROR
-from .hints import parameter_meant
+from .hints import BINDING_WORDS, parameter_meant
 from .source import SourceFile, Span
 
 MAX_SYNTAX_ERRORS = 20
@@ -275,7 +275,7 @@ def _apply(text: str, patch: _Patch) -> str:
     return "\n".join(lines)
 
 
-def _habit_character(error: UnexpectedCharacters, text: str) -> Optional[tuple[Diagnostic, _Patch]]:
+def _habit_character(error: UnexpectedCharacters, text: str) -> Optional[tuple[Diagnostic, Optional[_Patch]]]:
     """A character other tools use where this language has something else: ``#`` and ``;``."""
     offset = error.pos_in_stream
     char = text[offset] if offset < len(text) else ""
@@ -299,7 +299,7 @@ def _value_stack(error: UnexpectedInput) -> list:
     return list(interactive.parser_state.value_stack) if interactive is not None else []
 
 
-def _habit_equals(error: UnexpectedToken, text: str) -> Optional[tuple[Diagnostic, _Patch]]:
+def _habit_equals(error: UnexpectedToken, text: str) -> Optional[tuple[Diagnostic, Optional[_Patch]]]:
     """``name=value`` for an argument (Python, OpenSCAD, Shader Park): this language writes ``name: value``."""
     if error.token.type != "EQUAL" or "COLON" not in set(error.accepts or error.expected):
         return None
@@ -378,15 +378,38 @@ def _named_argument_rewrite(text: str, callee: Optional[Token], opening: Optiona
 _NAMED_WITH_EQUALS = re.compile(r"([A-Za-z_][A-Za-z0-9_]*)\s*(?:=(?!=)|:)(.*)", re.S)
 
 
-def _habit(error: UnexpectedInput, text: str) -> Optional[tuple[Diagnostic, _Patch]]:
-    """The message and recovery for a habit from another tool, or None for any other error."""
+def _habit_binding(error: UnexpectedToken, text: str) -> Optional[tuple[Diagnostic, Optional[_Patch]]]:
+    """A binding written as other languages do: ``var a = ...`` (patched to ``let``), or ``a = ...``."""
+    if error.token.type != "EQUAL":
+        return None
+    stack = _value_stack(error)
+    if not stack or not isinstance(stack[-1], Token) or stack[-1].type != "NAME":
+        return None
+    name = stack[-1]
+    before = stack[-2] if len(stack) > 1 else []
+    last = before[-1] if isinstance(before, list) and before else None
+    if (isinstance(last, sx.SceneStatement) and isinstance(last.expression, sx.Name)
+            and last.expression.name in BINDING_WORDS and last.span.end_line == name.line):
+        word = last.expression
+        message = f"bindings are written 'let {name} = ...', not '{word.name} {name} = ...'; write let instead of '{word.name}'"
+        patch = _Patch(word.span.line, word.span.column, "let".ljust(len(word.name)))
+        return Diagnostic(ERROR, message, word.span), patch
+    if len(stack) == 1 or isinstance(before, list):
+        message = f"a binding is written with let: write let {name} = ..."
+        return Diagnostic(ERROR, message, _token_span(name)), None
+    return None
+
+
+def _habit(error: UnexpectedInput, text: str) -> Optional[tuple[Diagnostic, Optional[_Patch]]]:
+    """The message for a habit from another tool and the patch that reads past it (None where
+    the parser must start again at a later statement instead), or None for any other error."""
     comment = _unterminated_comment(text)
     if comment is not None:
         return None
     if isinstance(error, UnexpectedCharacters):
         return _habit_character(error, text)
     if isinstance(error, UnexpectedToken) and not isinstance(error, UnexpectedEOF):
-        return _habit_equals(error, text)
+        return _habit_equals(error, text) or _habit_binding(error, text)
     return None
 
 
@@ -506,7 +529,10 @@ def _recovered(error: UnexpectedInput, where: Span) -> list:
     span = _span_of(rest[0]).to(where)
     first, second = rest[0], rest[1] if len(rest) > 1 else None
     named = isinstance(second, Token) and second.type == "NAME"
-    if isinstance(first, Token) and first.type == "LET":
+    token = getattr(error, "token", None)
+    if len(rest) == 1 and isinstance(first, Token) and first.type == "NAME" and token is not None and token.type == "EQUAL":
+        statements.append(sx.Let(str(first), _token_span(first), sx.Broken(span), span))  # 'a = ...': let left out
+    elif isinstance(first, Token) and first.type == "LET":
         if named:
             statements.append(sx.Let(str(second), _token_span(second), sx.Broken(span), span))
     elif isinstance(first, Token) and first.type == "MATERIAL":
@@ -563,16 +589,18 @@ def parse_source(source: SourceFile) -> sx.Module:
             parsed = _parser().parse(text)
         except UnexpectedInput as error:
             habit = _habit(error, text)
-            if habit is not None:
+            if habit is not None and habit[1] is not None:
                 diagnostic, patch = habit
                 diagnostics.append(diagnostic)
                 patched.append(diagnostic.span)
                 source = SourceFile(_apply(source.text, patch), source.filename)
                 continue
-            diagnostic = _syntax_error(error, text)
+            diagnostic = habit[0] if habit is not None else _syntax_error(error, text)
             diagnostics.append(diagnostic)
+            token = getattr(error, "token", None)  # where the parser stopped, which a habit's message may not name
+            where = _token_span(token) if isinstance(token, Token) and token.line is not None else diagnostic.span
             statements.extend(_recovered(error, diagnostic.span))
-            first_line = _resync_line(source, diagnostic.span, first_line)
+            first_line = _resync_line(source, where, first_line)
             lines = source.lines()
             skipped = lines[diagnostic.span.line:len(lines) if first_line is None else first_line - 1]
             lost_text = lost_text or bool(_COMMENTS.sub("", "\n".join(skipped)).strip())

@@ -15,7 +15,7 @@ import sdflang
 from sdflang import catalogue as cat
 from sdflang.check import CONSTANTS
 from sdflang.expr import FUNCTIONS
-from sdflang.hints import FUNCTION_SYNONYMS, NAME_SYNONYMS, PARAMETER_SYNONYMS
+from sdflang.hints import BINDING_WORDS, FUNCTION_SYNONYMS, NAME_SYNONYMS, OTHER_DIMENSION, PARAMETER_SYNONYMS
 from test_errors import expectations
 
 # Components for the n-th vector argument: positive, distinct points, not collinear in 2D or 3D.
@@ -165,6 +165,26 @@ def test_parameter_names_from_other_tools(call, meant):
 def test_min_and_max_of_shapes(function, combinator):
     [message] = _error_messages(f"{function}(sphere(0.1), box(0.1))")
     assert message.endswith(f"combine shapes with {combinator}(a, b)")
+
+
+@pytest.mark.parametrize("word", BINDING_WORDS)
+def test_bindings_written_as_elsewhere(word):
+    """``var a = ...`` and the like: one error at the word, and the binding still counts (no
+    "unknown name" where it is used)."""
+    with pytest.raises(sdflang.CompileError) as caught:
+        sdflang.compile(f"{word} a = 0.2\nsphere(a)", target="sdf")
+    [error] = caught.value.diagnostics
+    assert (error.span.line, error.span.column) == (1, 1)
+    assert error.message == f"bindings are written 'let a = ...', not '{word} a = ...'; write let instead of '{word}'"
+
+
+@pytest.mark.parametrize("name, dim", sorted(OTHER_DIMENSION))
+def test_operators_given_a_shape_of_the_other_dimension(name, dim):
+    entry = cat.variants(name)[0]
+    arguments = ["circle(0.2)" if dim == 2 else "box(0.2)"]
+    arguments += [_value_text(p, 0, entry.dim) for p in entry.params[1:] if p.required]
+    [message] = _error_messages(f"{name}({', '.join(arguments)})")
+    assert message.endswith(f"is {dim}D; {OTHER_DIMENSION[(name, dim)]}"), message
 
 
 # --- recovery after an unclosed parenthesis ------------------------------------------------------

@@ -17,7 +17,10 @@ For each scene the analysis's claims are checked against brute force on the floa
 d(p) is bounded from above by the distance to surface points found by brute force (sign changes
 of the field on a grid, bisected: every such point is on the surface), so a violation is a real
 refutation. Scenes the analysis disclaims (a warning that a bound is not guaranteed somewhere)
-are skipped for the claims that warning covers. Sized to run in CI in well under a minute; set
+are skipped for the claims that warning covers. Besides plain draws, motifs put the rules'
+corner cases in (a repeat of a thin shape turned by a huge angle, a deform of a shape moved far
+away): on the main before issue 19's fixes, scenes 185, 189, 209, 215 and 233 of the default
+draw are refuted. Sized to run in CI in well under a minute (240 scenes); set
 ``SDFLANG_GRAMMAR_SCENES`` to draw more.
 """
 
@@ -37,7 +40,7 @@ from sdflang.diagnostics import CompileError
 
 from analysis_truth import surface
 
-SCENES = int(os.environ.get("SDFLANG_GRAMMAR_SCENES", "64"))
+SCENES = int(os.environ.get("SDFLANG_GRAMMAR_SCENES", "240"))
 MAX_DEPTH = 3
 WINDOW = 1.0
 LIMIT = 10.0
@@ -97,8 +100,22 @@ def _argument(rng: random.Random, entry: cat.Entry, param: cat.Param, depth: int
     return value
 
 
+def _motif(rng: random.Random, dim: int, depth: int) -> str:
+    """Compositions where the analysis's rules meet their corner cases: a repeat of a thin shape
+    turned by a huge angle (quarter turn or not), a deform of a shape moved far away."""
+    if rng.random() < 0.5:
+        thin = "rect((0.3, 0.02))" if dim == 2 else "box((0.3, 0.02, 0.02))"
+        turn = "rotate" if dim == 2 else rng.choice(["rotXY", "rotXZ", "rotYZ"])
+        return f"repeat({turn}({thin}, {rng.choice(ANGLES)}), {_number(rng, 0.8, 1.2)})"
+    offset = [rng.uniform(3.0, 7.0)] + [0.0] * (dim - 1)
+    moved = f"translate({scene(rng, dim, min(depth - 2, 0))}, ({', '.join(f'{v:.3f}' for v in offset)}))"
+    return f"deform({moved}, {rng.choice(MAPS[dim][:3])})"
+
+
 def scene(rng: random.Random, dim: int, depth: int) -> str:
     """A random scene of the given dimension, at most ``depth`` operators deep."""
+    if depth >= 2 and rng.random() < 0.15:
+        return _motif(rng, dim, depth)
     choices = [e for e in cat.ENTRIES if e.dim == dim and (depth > 0 or e.kind == "primitive")]
     if depth > 0 and rng.random() < 0.3:
         choices = [e for e in choices if e.kind == "primitive"] or choices
@@ -112,6 +129,20 @@ def scene(rng: random.Random, dim: int, depth: int) -> str:
         text = _argument(rng, entry, param, depth)
         parts.append(f"{param.name}: {text}" if param.named_only else text)
     return f"{entry.name}({', '.join(parts)})"
+
+
+def _window(lo: float, hi: float) -> tuple[float, float]:
+    """One axis of the sampled window: the box's extent plus a margin, 2 * WINDOW long on a side
+    that is infinite, never beyond LIMIT from the origin."""
+    if not math.isfinite(lo) and not math.isfinite(hi):
+        return -WINDOW, WINDOW
+    if not math.isfinite(hi):
+        lo = max(lo - 0.4, -LIMIT)
+        return lo, min(lo + 2 * WINDOW, LIMIT)
+    if not math.isfinite(lo):
+        hi = min(hi + 0.4, LIMIT)
+        return max(hi - 2 * WINDOW, -LIMIT), hi
+    return max(lo - 0.4, -LIMIT), min(hi + 0.4, LIMIT)
 
 
 def _disclaimed(analysis) -> bool:
@@ -135,14 +166,16 @@ def _check(text: str, seed: int) -> str | None:
     time = float(rng.uniform(0.0, 3.0))
     # The window: around the scene's bounding box (where finite; at most 10 from the origin).
     box = analysis.bbox
+    cells = 160 if dim == 2 else 44
     if box.is_empty:
-        lo, hi = np.full(dim, -WINDOW), np.full(dim, WINDOW)
+        # Claimed to have no surface: look for one wherever the generator can put it.
+        lo, hi = np.full(dim, -LIMIT), np.full(dim, LIMIT)
+        cells = 500 if dim == 2 else 100
     else:
-        lo = np.array([max(v - 0.4, -LIMIT) if math.isfinite(v) else -WINDOW for v in box.lo])
-        hi = np.array([min(v + 0.4, LIMIT) if math.isfinite(v) else WINDOW for v in box.hi])
+        lo, hi = np.array([_window(a, b) for a, b in zip(box.lo, box.hi)]).T
         if np.any(hi - lo < 0.5):
             return None
-    truth = surface(root, lo, hi, cells=160 if dim == 2 else 44, time=time)
+    truth = surface(root, lo, hi, cells=cells, time=time)
     if len(truth.cloud) == 0:
         return None  # no sign change in the window (an unsigned field, or nothing there)
     # The bounding box claims where the surface can be.

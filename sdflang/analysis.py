@@ -65,12 +65,11 @@ from typing import Mapping, Optional, Union
 
 from . import deform_search, float32_range
 from .boxes import Box, sup, vector, widen
-from .rules import Rules
-from .deform_search import Budget, DeformRegion
 from .corrections import Correction, GuardedCorrection, ScaledCorrection
+from .deform_search import Budget, DeformRegion
 from .diagnostics import Diagnostic
 from .expr import Const, Expr, apply
-from .rules import BOUND, EXACT, ONE, OVER, ROUNDING, worst
+from .rules import BOUND, EXACT, ONE, OVER, ROUNDING, Rules, worst
 from .scene import Material, Scene, SceneNode, ShapeNode, walk
 
 # The margin around a deform's surface box over which its Jacobian is bounded (outside it

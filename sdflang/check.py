@@ -26,7 +26,10 @@ from .scene import Material, Scene, SceneNode, ShapeNode, walk
 from .source import Span
 from .values import INVALID, Value, is_number as _is_number, type_name
 
-MAX_NESTING = 200  # levels of calls, operators and parentheses in one expression
+# Levels of calls and operators in one expression. Parentheses that only group are not
+# counted: they leave no node in the syntax tree, so they cost no stage any recursion.
+MAX_NESTING = 200
+NESTING_COUNTS = "calls and operators; parentheses that only group are not counted"
 # Limits on the scene after let bindings are expanded (a let used twice is copied twice):
 # deeper or larger scenes would exhaust the stack or the memory of the later stages.
 MAX_EXPANDED_DEPTH = 400
@@ -156,8 +159,7 @@ class Checker:
     def expression(self, node: sx.Expression, depth: int) -> Value:
         if depth > MAX_NESTING:
             self.sink.error(
-                f"the expression is nested too deeply (more than {MAX_NESTING} levels of calls, "
-                "operators or parentheses)",
+                f"the expression is nested too deeply (more than {MAX_NESTING} levels of {NESTING_COUNTS})",
                 node.span,
             )
             raise CompileError(self.sink.items)

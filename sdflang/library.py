@@ -63,9 +63,7 @@ class SceneText:
             message = f"the file is not valid UTF-8 text (byte 0x{data[error.start]:02x}); save it as UTF-8"
             loose = SourceFile(data.decode("utf-8", errors="replace"), filename)
             return SceneText(loose, Diagnostic(ERROR, message, Span.point(line, column)))
-        if text.startswith("\ufeff"):
-            text = text[1:]
-        return SceneText(SourceFile(text, filename))
+        return SceneText(SourceFile(text, filename))  # SourceFile drops one byte order mark
 
 
 def read_scene(path: str) -> SceneText:

@@ -1,11 +1,14 @@
 """Parsing: scene text -> :class:`sdflang.syntax.Module`.
 
-The grammar lives in ``grammar/sdflang.lark`` (shipped as ``sdflang.grammar``). The
-LALR parser runs the :class:`_ToSyntax` transformer inline, so the tree is built
-bottom-up without recursion (thousands of nested calls parse fine) and no lark tree
-ever leaves this module. Syntax errors become diagnostics; the parser recovers
-from an unexpected token where it can, so one run reports several independent
-errors.
+The grammar lives in ``grammar/sdflang.lark`` (shipped as ``sdflang.grammar``). lark
+builds its LALR tables, and :mod:`sdflang.table_parser` runs them with the tuple-token
+builders of :data:`_BUILDERS`: the fast path, for a text without syntax errors. A text
+with an error is parsed again by lark itself, running the :class:`_ToSyntax` transformer
+inline, whose exceptions and value stack give the diagnostics and the recovered
+statements. Either way the tree is built bottom-up without recursion (thousands of
+nested calls parse fine) and no lark object ever leaves this module; the two builders
+give equal trees (tests/test_table_parser.py). The parser recovers from an unexpected
+token where it can, so one run reports several independent errors.
 """
 
 from __future__ import annotations
@@ -25,6 +28,7 @@ from .data_files import data_folder
 from .diagnostics import CompileError, Diagnostic, ERROR
 from .hints import BINDING_WORDS, parameter_meant
 from .source import SourceFile, Span
+from .table_parser import TableParser
 
 MAX_SYNTAX_ERRORS = 20
 
@@ -67,10 +71,13 @@ def _whole(children) -> Span:
 
 
 def _extend(children) -> list:
-    """One step of a left-recursive list rule: ``item`` or ``list SEP? item``."""
+    """One step of a left-recursive list rule: ``item`` or ``list SEP? item``; the list grows
+    in place (a list of n items costs n appends, not n copies)."""
     if len(children) == 1:
         return [children[0]]
-    return [*children[0], children[-1]]
+    items = children[0]
+    items.append(children[-1])
+    return items
 
 
 class _ToSyntax(Transformer):
@@ -172,6 +179,122 @@ class _ToSyntax(Transformer):
     def paren(self, children):
         # "(" expr ")": the parentheses only group; the node keeps the inner expression's span.
         return children[1]
+
+
+@functools.lru_cache(maxsize=None)
+def _table_parser() -> TableParser:
+    return TableParser(_parser(), _BUILDERS)
+
+
+# --- building the syntax tree ----------------------------------------------------------------
+#
+# The fast path's builders: one per rule or alias of the grammar, called by the table parser
+# with the rule's children: tokens as tuples (type, text, line, column, end_line, end_column),
+# syntax nodes, and the lists of the left-recursive list rules, which grow in place. A node's
+# span runs from its first child to its last. They build what _ToSyntax builds from lark's
+# tokens (tested), without a lark Token object per token.
+
+
+def _fast_span(token: tuple) -> Span:
+    return Span(token[2], token[3], token[4], token[5])
+
+
+def _fast_start_of(item) -> Span:
+    if isinstance(item, tuple):
+        return _fast_span(item)
+    if isinstance(item, list):
+        return _fast_start_of(item[0])
+    return item.span
+
+
+def _fast_end_of(item) -> Span:
+    if isinstance(item, tuple):
+        return _fast_span(item)
+    if isinstance(item, list):
+        return _fast_end_of(item[-1])
+    return item.span
+
+
+def _fast_whole(children) -> Span:
+    return _fast_start_of(children[0]).to(_fast_end_of(children[-1]))
+
+
+def _fast_append_last(children) -> list:
+    """``list SEP item`` (or ``list item``): the item appended to the list, in place."""
+    items = children[0]
+    items.append(children[-1])
+    return items
+
+
+def _fast_argument(value) -> sx.Argument:
+    return value if isinstance(value, sx.Argument) else sx.Argument(None, value, value.span)
+
+
+def _fast_arguments(children) -> list:
+    if len(children) == 1:
+        return [_fast_argument(children[0])]
+    items = children[0]
+    items.append(_fast_argument(children[-1]))
+    return items
+
+
+def _fast_number(token: tuple) -> sx.Number:
+    try:
+        value = float(token[1])
+    except OverflowError:
+        value = math.inf
+    return sx.Number(value, token[1], _fast_span(token))
+
+
+def _fast_material_stmt(children):
+    _, label, _, value = children
+    node = _fast_number(label) if label[0] == "NUMBER" else sx.Name(label[1], _fast_span(label))
+    return sx.MaterialStatement(node, value, _fast_whole(children))
+
+
+def _fast_setting_stmt(children):
+    keyword = children[0]
+    arguments = children[2] if len(children) > 3 else ()
+    return sx.SettingStatement(keyword[1], _fast_span(keyword), tuple(arguments), _fast_whole(children))
+
+
+def _fast_call(children):
+    callee = children[0]
+    arguments = children[2] if len(children) > 3 else ()
+    return sx.Call(callee[1], _fast_span(callee), tuple(arguments), _fast_whole(children))
+
+
+def _fast_binary(op):
+    return lambda children: sx.Binary(op, children[0], children[2], children[0].span.to(children[2].span))
+
+
+_BUILDERS = {
+    "start": lambda children: tuple(children[0]) if children else (),
+    "statements": lambda children: [children[0]] if len(children) == 1 else _fast_append_last(children),
+    "vector_items": lambda children: [children[0]] if len(children) == 1 else _fast_append_last(children),
+    "arguments": _fast_arguments,
+    "let_stmt": lambda c: sx.Let(c[1][1], _fast_span(c[1]), c[3], _fast_span(c[0]).to(c[3].span)),
+    "scene_stmt": lambda c: sx.SceneStatement(c[0], c[0].span),
+    "material_stmt": _fast_material_stmt,
+    "light_stmt": lambda c: sx.LightStatement(c[1], _fast_span(c[0]).to(c[1].span)),
+    "setting_keyword": lambda c: c[0],
+    "setting_stmt": _fast_setting_stmt,
+    "tag_id": lambda c: sx.TagId(c[0], c[3], c[0].span.to(c[3].span)),
+    "tag_material": lambda c: sx.TagMaterial(c[0], c[2][1], _fast_span(c[2]), c[0].span.to(_fast_span(c[2]))),
+    "add": _fast_binary("+"),
+    "sub": _fast_binary("-"),
+    "mul": _fast_binary("*"),
+    "div": _fast_binary("/"),
+    "neg": lambda c: sx.Unary("-", c[1], _fast_span(c[0]).to(c[1].span)),
+    "pos": lambda c: sx.Unary("+", c[1], _fast_span(c[0]).to(c[1].span)),
+    "number": lambda c: _fast_number(c[0]),
+    "name": lambda c: sx.Name(c[0][1], _fast_span(c[0])),
+    "call": _fast_call,
+    # "(" expr ")": the parentheses only group; the node keeps the inner expression's span.
+    "paren": lambda c: c[1],
+    "vector": lambda c: sx.VectorLiteral((c[1], *c[3]), _fast_whole(c)),
+    "named_argument": lambda c: sx.Argument(c[0][1], c[2], _fast_span(c[0]).to(c[2].span)),
+}
 
 
 # Tokens that may follow any complete expression; listing them in "expected ..." only adds noise.
@@ -427,7 +550,9 @@ def _syntax_error(error: UnexpectedInput, text: str) -> Diagnostic:
         return Diagnostic(ERROR, "unterminated block comment: this '/*' is never closed", Span(line, column, line, column + 2))
     if isinstance(error, UnexpectedCharacters):
         char = text[error.pos_in_stream] if error.pos_in_stream < len(text) else ""
-        if char.isalpha() and not char.isascii():
+        if char.isdigit() and not char.isascii():
+            message = f"unexpected character '{char}' (numbers use only the ASCII digits 0-9)"
+        elif char.isalpha() and not char.isascii():
             message = f"unexpected character '{char}' (names use only ASCII letters, digits and '_')"
         elif char.isprintable() and not char.isspace():
             message = f"unexpected character '{char}'"
@@ -567,13 +692,14 @@ def _text_from(source: SourceFile, first_line: int) -> str:
 
 def parse_source(source: SourceFile) -> sx.Module:
     """Parse a file; raise :class:`CompileError` with every syntax error found."""
-    if source.text.startswith("\ufeff"):  # a byte order mark is not part of the text
-        source = SourceFile(source.text[1:], source.filename)
     if "\x00" in source.text:
         index = source.text.index("\x00")
         line = source.text.count("\n", 0, index) + 1
         column = index - (source.text.rfind("\n", 0, index) + 1) + 1
         raise CompileError([Diagnostic(ERROR, "the file contains a NUL byte (is it a text file?)", Span.point(line, column))])
+    fast = _table_parser().parse(source.text)
+    if fast is not None:
+        return sx.Module(fast, source)
 
     diagnostics: list[Diagnostic] = []
     statements: list = []
@@ -605,6 +731,8 @@ def parse_source(source: SourceFile) -> sx.Module:
             skipped = lines[diagnostic.span.line:len(lines) if first_line is None else first_line - 1]
             lost_text = lost_text or bool(_COMMENTS.sub("", "\n".join(skipped)).strip())
             continue
+        if first_line == 1 and not diagnostics:
+            raise AssertionError("lark parses a text that the table parser rejects")
         statements.extend(parsed)
         break
     if diagnostics:

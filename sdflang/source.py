@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 
@@ -33,16 +34,28 @@ class SourceFile:
     text: str
     filename: str = "<input>"
 
-    def lines(self) -> list[str]:
+    def __post_init__(self):
+        # A byte order mark at the start says the file is UTF-8; it is not part of the text.
+        # It is dropped here, where text becomes a source file, and nowhere else: one BOM at
+        # the start is accepted, a second one is an unexpected character like any other.
+        if self.text.startswith("\ufeff"):
+            object.__setattr__(self, "text", self.text[1:])
+
+    def lines(self) -> tuple[str, ...]:
         """The lines as the parser counts them: split at "\n" only (a "\r" before it dropped).
 
         ``str.splitlines`` also splits at form feeds, "\x1c", "\u2028" and more, which
-        would put diagnostics on the wrong line.
+        would put diagnostics on the wrong line. Split once per file: a file with tens of
+        thousands of diagnostics formats each in constant time.
         """
-        return [line[:-1] if line.endswith("\r") else line for line in self.text.split("\n")]
+        return self._lines
+
+    @functools.cached_property
+    def _lines(self) -> tuple[str, ...]:
+        return tuple(line[:-1] if line.endswith("\r") else line for line in self.text.split("\n"))
 
     def line_text(self, line: int) -> str:
-        lines = self.lines()
+        lines = self._lines
         if 1 <= line <= len(lines):
             return lines[line - 1]
         return ""

@@ -158,7 +158,7 @@ FUNCTIONS: dict[str, Function] = {
     ]
 }
 
-_OPERATORS: dict[str, Function] = {
+OPERATORS: dict[str, Function] = {
     "+": Function("+", (2,), np.add, "+"),
     "-": Function("-", (2,), np.subtract, "-"),
     "*": Function("*", (2,), np.multiply, "*"),
@@ -168,7 +168,7 @@ _OPERATORS: dict[str, Function] = {
 
 
 def _function(name: str) -> Function:
-    return _OPERATORS.get(name) or FUNCTIONS[name]
+    return OPERATORS.get(name) or FUNCTIONS[name]
 
 
 def apply(name: str, *args: Expr) -> Expr:

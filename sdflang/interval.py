@@ -20,8 +20,10 @@ cells and bounded cell by cell.
 * :func:`evaluate_with_gradient` is forward-mode differentiation in interval
   arithmetic: each node carries its value's interval and its partial derivatives'
   intervals with respect to the point's coordinates. It is the chain rule applied
-  symbolically, node by node, and evaluated over the boxes; where a function has no
-  derivative (``floor``, ``fract``: jumps) the derivative is unbounded.
+  symbolically, node by node, and evaluated over the boxes; on a box where a function
+  may jump (``floor`` and ``fract`` at integers, ``atan(y, x)`` across its branch cut and
+  at the origin, ``pow`` at a base of 0 as the exponent crosses 0) the derivative is
+  unbounded, unless the argument does not change with the point.
 * :func:`spectral_bound` bounds the largest singular value of every matrix inside
   an interval matrix (the Jacobian of a map over a cell).
 """
@@ -369,6 +371,9 @@ class Dual:
 
     value: Interval
     grad: tuple[Interval, ...]
+    # Whether the expression may change with the point (it reads a coordinate): a function
+    # that jumps only as time goes on has no jump in space.
+    varies: bool = True
 
 
 def _scale_grad(grad, factor: Interval):
@@ -410,13 +415,10 @@ def _d_unary(name: str, x: Dual, shape) -> Dual:
         return Dual(_log(v), _scale_grad(x.grad, Interval(np.maximum(v.lo, 0.0), np.maximum(v.hi, 0.0)).reciprocal()))
     if name in ("floor", "fract"):
         # Piecewise constant/linear with jumps: no derivative bound across a jump.
-        jumps = np.floor(v.lo) != np.floor(v.hi)
+        jumps = (np.floor(v.lo) != np.floor(v.hi)) & _varies([x], shape)
         value = _FUNCTIONS[name](v)
-        if name == "floor":
-            grad = tuple(Interval(np.where(jumps, -INF, 0.0), np.where(jumps, INF, 0.0)) for _ in x.grad)
-        else:
-            grad = tuple(Interval(np.where(jumps, -INF, g.lo), np.where(jumps, INF, g.hi)) for g in x.grad)
-        return Dual(value, grad)
+        zero = point(0.0, shape)
+        return Dual(value, _unbounded_where(tuple(zero for _ in x.grad) if name == "floor" else x.grad, jumps))
     raise AssertionError(name)
 
 
@@ -464,14 +466,32 @@ def _d_call(name: str, args: list[Dual], shape) -> Dual:
     if name == "pow":
         x, y = args
         # pow(x, y) = exp(y * log(x)) for x > 0, the only place GLSL defines it.
-        return _d_call("exp", [_d_call("*", [y, _d_call("log", [x], shape)], shape)], shape)
+        result = _d_call("exp", [_d_call("*", [y, _d_call("log", [x], shape)], shape)], shape)
+        # At a base of 0 (the language clamps the base to >= 0) pow jumps as the exponent
+        # crosses 0: 0 for y > 0, 1 at y = 0, infinite below. Where the base may be 0 and the
+        # exponent varies with the point, no derivative bound holds.
+        jumps = (x.value.lo <= FLOAT32_TINY) & _varies([y], shape)
+        return Dual(_pow(x.value, y.value), _unbounded_where(result.grad, jumps))
     if name == "atan":
         y, x = args
-        # d atan2(y, x) = (x dy - y dx) / (x^2 + y^2)
+        # d atan2(y, x) = (x dy - y dx) / (x^2 + y^2) off the branch cut; atan2 jumps by 2 pi
+        # across the cut (x < 0, y = 0) and has no limit at the origin: no bound there.
         denominator = (x.value.square() + y.value.square()).reciprocal()
         grad = tuple((x.value * gy - y.value * gx) * denominator for gx, gy in zip(x.grad, y.grad))
-        return Dual(_atan2(y.value, x.value), grad)
+        jumps = (x.value.lo <= 0.0) & y.value.contains_zero() & _varies([x, y], shape)
+        return Dual(_atan2(y.value, x.value), _unbounded_where(grad, jumps))
     raise AssertionError(name)
+
+
+def _varies(args: list[Dual], shape) -> bool:
+    """Whether some argument may change with the point (a jump in time alone is no jump in
+    space: the Lipschitz bound is over points, at each time)."""
+    return any(arg.varies for arg in args)
+
+
+def _unbounded_where(grad, jumps: np.ndarray) -> tuple[Interval, ...]:
+    """The derivative intervals, made (-inf, inf) in the cells where the function jumps."""
+    return tuple(Interval(np.where(jumps, -INF, g.lo), np.where(jumps, INF, g.hi)) for g in grad)
 
 
 def evaluate_with_gradient(expr: Expr, coords: Sequence[Interval], time: tuple[float, float] = ALL_TIME) -> Dual:
@@ -488,13 +508,16 @@ def evaluate_with_gradient(expr: Expr, coords: Sequence[Interval], time: tuple[f
         if key in memo:
             return memo[key]
         if isinstance(node, Const):
-            result = Dual(point(node.value, shape), (zero,) * dim)
+            result = Dual(point(node.value, shape), (zero,) * dim, False)
         elif isinstance(node, Time):
-            result = Dual(time_interval, (zero,) * dim)
+            result = Dual(time_interval, (zero,) * dim, False)
         elif isinstance(node, Coord):
             result = Dual(coords[node.axis], tuple(one if i == node.axis else zero for i in range(dim)))
         else:
-            result = _d_call(node.name, [walk(a) for a in node.args], shape)
+            args = [walk(a) for a in node.args]
+            result = _d_call(node.name, args, shape)
+            if not any(a.varies for a in args):
+                result = Dual(result.value, result.grad, False)
         memo[key] = result
         return result
 

@@ -10,6 +10,7 @@ follow from it.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import Optional
@@ -42,6 +43,7 @@ COORDINATES = ("x", "y", "z")
 KEYWORDS = ("let", "id", "material", "light", "camera", "marcher")
 # GLSL habits: the minimum of two distances is their union, the maximum their intersection.
 SHAPE_COMBINATIONS = {"min": "union(a, b)", "max": "intersect(a, b)"}
+_LEAVES = (Const, Time, Coord)  # values without parts: depth 1, size 1
 
 
 def _is_shape(value) -> bool:
@@ -173,6 +175,8 @@ class Checker:
         the checker builds is measured as it is built, so the recursion only goes down to
         the operands measured before.
         """
+        if type(value) in _LEAVES:
+            return 1, 1
         known = self._measures.get(id(value))
         if known is not None:
             return known[1], known[2]
@@ -427,8 +431,7 @@ class Checker:
         return self._fold(lambda: apply(node.callee, *values), node.span)
 
     def _catalogue_call(self, node: sx.Call, entries: tuple[Entry, ...], depth: int) -> Value:
-        map_names = {p.name for e in entries for p in e.params if p.type in cat.MAP_TYPES}
-        map_positions = {i for e in entries for i, p in enumerate(e.params) if p.type in cat.MAP_TYPES}
+        map_names, map_positions = _map_parameters(node.callee)
 
         def is_map(index: int, argument: sx.Argument) -> bool:
             return argument.name in map_names if argument.name else index in map_positions
@@ -455,10 +458,23 @@ class Checker:
                     return INVALID
                 seen_names[argument.name] = argument.span
 
-        attempts = [self._bind(entry, node, values) for entry in entries]
-        for bound, errors in attempts:
+        # The first variant that binds without errors. A variant whose shape parameters take
+        # another dimension than a shape given cannot bind: it is bound (and its messages, one
+        # per shape, written) only when no variant binds, to report the closest in order.
+        given_dims = set(shape_dims)
+        hopeless = [given_dims and _takes_other_dimension(entry, given_dims) for entry in entries]
+        attempts_at: dict[int, tuple] = {}
+        for index, entry in enumerate(entries):
+            if hopeless[index]:
+                continue
+            bound, errors = self._bind(entry, node, values)
             if not errors:
                 return self._build(bound, node)
+            attempts_at[index] = (bound, errors)
+        for index, entry in enumerate(entries):
+            if hopeless[index]:
+                attempts_at[index] = self._bind(entry, node, values)
+        attempts = [attempts_at[index] for index in range(len(entries))]
         first_dim = next((v.dim for v in values if _is_shape(v)), None)
         grouping = self._grouping_hint(node, entries, values, first_dim)
         if grouping is not None:
@@ -683,16 +699,17 @@ class Checker:
         if not all(isinstance(c, Const) for c in components):
             return []
         numbers = [c.value for c in components]
+        constraint = param.constraint
+        if constraint == cat.NONNEG and any(n < 0 for n in numbers):
+            problem = ">= 0"
+        elif constraint == cat.POSITIVE and any(n <= 0 for n in numbers):
+            problem = "> 0"
+        elif constraint == cat.NONZERO and all(n == 0 for n in numbers):
+            problem = "to be " + ("a nonzero vector" if isinstance(value, Vec) else "a nonzero number")
+        else:
+            return []
         shown = f"({', '.join(f'{n:g}' for n in numbers)})" if isinstance(value, Vec) else f"{numbers[0]:g}"
-        what = f"{entry.name}() needs {param.name}"
-        if param.constraint == cat.NONNEG and any(n < 0 for n in numbers):
-            return [(f"{what} >= 0 ({_short(param.doc)}), got {shown}", span)]
-        if param.constraint == cat.POSITIVE and any(n <= 0 for n in numbers):
-            return [(f"{what} > 0 ({_short(param.doc)}), got {shown}", span)]
-        if param.constraint == cat.NONZERO and all(n == 0 for n in numbers):
-            kind = "a nonzero vector" if isinstance(value, Vec) else "a nonzero number"
-            return [(f"{what} to be {kind} ({_short(param.doc)}), got {shown}", span)]
-        return []
+        return [(f"{entry.name}() needs {param.name} {problem} ({_short(param.doc)}), got {shown}", span)]
 
     def _build(self, bound: _Bound, node: sx.Call) -> Value:
         entry = bound.entry
@@ -719,6 +736,21 @@ class Checker:
             self.sink.error(f"invalid arguments to {entry.name}(): {error}", node.span)
             return INVALID
         return ShapeNode(entry, tuple(arguments.items()), tuple(prepared.items()), tuple(children), node.span)
+
+
+def _takes_other_dimension(entry: Entry, given_dims: set[int]) -> bool:
+    """Whether every shape parameter of the entry takes one dimension, and a shape given has another."""
+    dims = {cat.SHAPE_TYPES[p.type] for p in entry.params if p.is_shape}
+    return len(dims) == 1 and not given_dims <= dims
+
+
+@functools.lru_cache(maxsize=None)
+def _map_parameters(callee: str) -> tuple[frozenset, frozenset]:
+    """(names, positions) of the parameters of the callee's variants that take a map (deform's)."""
+    entries = cat.variants(callee)
+    names = frozenset(p.name for e in entries for p in e.params if p.type in cat.MAP_TYPES)
+    positions = frozenset(i for e in entries for i, p in enumerate(e.params) if p.type in cat.MAP_TYPES)
+    return names, positions
 
 
 def _short(doc: str) -> str:

@@ -167,6 +167,18 @@ OPERATORS: dict[str, Function] = {
 }
 
 
+# Folding + - * / and negation on Python floats: the same IEEE double operations as numpy's
+# float64 (overflow gives inf, which folding rejects; division by zero never gets here), at a
+# fraction of the cost of a numpy call per constant.
+_FLOAT_ARITHMETIC: dict[str, Callable[..., float]] = {
+    "+": lambda a, b: a + b,
+    "-": lambda a, b: a - b,
+    "*": lambda a, b: a * b,
+    "/": lambda a, b: a / b,
+    "neg": lambda a: -a,
+}
+
+
 def _function(name: str) -> Function:
     return OPERATORS.get(name) or FUNCTIONS[name]
 
@@ -182,8 +194,12 @@ def apply(name: str, *args: Expr) -> Expr:
         problem = function.domain(*values)
         if problem:
             raise FoldError(problem)
-        with np.errstate(all="ignore"):
-            result = float(function.numpy(*[np.float64(v) for v in values]))
+        arithmetic = _FLOAT_ARITHMETIC.get(name)
+        if arithmetic is not None:
+            result = arithmetic(*values)
+        else:
+            with np.errstate(all="ignore"):
+                result = float(function.numpy(*[np.float64(v) for v in values]))
         if not math.isfinite(result):
             raise FoldError("the result is not a finite number")
         return Const(result)

@@ -100,9 +100,23 @@ def command_run(args) -> int:
     chosen = [case for case in CASES if not args.only or case.name in args.only]
     # Every case runs even if one fails (its output is kept in NAME.txt), so one run brings back all it can.
     failed = [case.name for case in chosen if not _bench(case, out, args.size, args.frames, args.warmup, args.budget)]
+    if not args.only or "compiler" in args.only:
+        if not _compiler_bench(out):
+            failed.append("compiler")
     if failed:
         sys.stderr.write(f"failed: {', '.join(failed)}\n")
     return 1 if failed else 0
+
+
+def _compiler_bench(out: Path) -> bool:
+    """The compiler's own time (no GL): `sdflang bench --compile-time --check-time`, into compiler.json."""
+    command = [sys.executable, "-m", "sdflang", "bench", "--compile-time", "--check-time",
+               "--json", str(out / "compiler.json")]
+    started = time.perf_counter()
+    completed = subprocess.run(command, capture_output=True, text=True, cwd=ROOT)
+    sys.stderr.write(f"compiler: {time.perf_counter() - started:.1f} s, exit {completed.returncode}\n")
+    (out / "compiler.txt").write_text(completed.stdout + completed.stderr)
+    return completed.returncode == 0
 
 
 # --- the report ---------------------------------------------------------------------------------
@@ -388,6 +402,64 @@ def _summary(device: str, runs: dict[str, dict]) -> list[str]:
     return out
 
 
+# Issue 10's goals for the compiler's time in-process, read against the measured rows.
+COMPILE_GOALS = ((10_000, 0.5), (1_000, 0.05))
+
+
+def _seconds(timed: dict) -> str:
+    return f"{timed['wall_s']:.4f} ({timed['cpu_s']:.4f})"
+
+
+def _compiler_section(folders: dict[str, Optional[str]]) -> list[str]:
+    """The section on the compiler's own time, from each device folder's compiler.json."""
+    found = {device: json.loads((Path(folder) / "compiler.json").read_text())
+             for device, folder in folders.items() if folder and (Path(folder) / "compiler.json").exists()}
+    lines = ["## The compiler's own time against scene size", ""]
+    if not found:
+        return lines + ["**Figures missing**: no `compiler.json` run was available when this report was generated.", ""]
+    lines += [
+        "From `sdflang bench --compile-time --check-time --json compiler.json` (kept beside the other runs). "
+        "The scenes are unions of translated primitives over a plane (`sdflang.compile_bench.scene_of_nodes`); "
+        "each figure is the best of three runs, in seconds of the wall clock with the process's CPU time in "
+        "brackets (on a shared machine the wall clock also counts other processes' turns). *total* is "
+        "`sdflang.compile(text)` to the shadertoy target; the stages are timed on their own: *parse* (text to "
+        "syntax tree), *check* (to the scene IR), *analysis* (exactness, Lipschitz bounds, boxes) and *GLSL* (the "
+        "target's generator from the checked scene, which runs the analysis itself).",
+        "",
+    ]
+    for device, document in found.items():
+        machine = document.get("machine", {})
+        lines += [f"**{device} folder** ({machine.get('cpus', '?')} CPUs, Python {machine.get('python', '?')}):", ""]
+        rows = document.get("compile_time", [])
+        if rows:
+            lines += ["| nodes | total | parse | check | analysis | GLSL (+ analysis) | µs per node |",
+                      "|---:|---:|---:|---:|---:|---:|---:|"]
+            for row in rows:
+                lines.append(f"| {row['nodes']} | {_seconds(row['total'])} | {_seconds(row['parse'])} | "
+                             f"{_seconds(row['check'])} | {_seconds(row['analysis'])} | {_seconds(row['generate'])} | "
+                             f"{row['total']['wall_s'] / row['nodes'] * 1e6:.1f} |")
+            lines.append("")
+            by_nodes = {row["nodes"]: row for row in rows}
+            for nodes, goal in COMPILE_GOALS:
+                if nodes in by_nodes:
+                    took = by_nodes[nodes]["total"]["wall_s"]
+                    verdict = "met" if took < goal else "**not met**"
+                    lines.append(f"- Goal {nodes:,} nodes in under {goal} s: {took:.3f} s, {verdict}.")
+            lines.append("")
+        checks = document.get("check_time", [])
+        if checks:
+            lines += ["What `sdflang check` does (parse, check, analysis) on files of let bindings:", "",
+                      "| bytes | lets | seconds | µs per KB |", "|---:|---:|---:|---:|"]
+            for row in checks:
+                lines.append(f"| {row['text_bytes']:,} | {row['lets']:,} | {_seconds(row['check'])} | "
+                             f"{row['check']['wall_s'] / row['text_bytes'] * 1e9:.1f} |")
+            lines.append("")
+        for name, timed in document.get("limits", {}).items():
+            lines.append(f"- {name}: answered in {_seconds(timed)} s.")
+        lines.append("")
+    return lines
+
+
 def command_report(args) -> int:
     docs = Path(args.docs)
     figures = docs / "accuracy"
@@ -468,6 +540,7 @@ def command_report(args) -> int:
                 lines += _size_table(run) + [""]
         if case.name == "many_primitives" and _size_plot(runs, figures / "scene_size.png"):
             lines += ["![cost against scene size](accuracy/scene_size.png)", ""]
+    lines += _compiler_section({"CPU": args.cpu, "GPU": args.gpu})
     (docs / "accuracy.md").write_text("\n".join(lines))
     return 0
 

@@ -113,6 +113,14 @@ def _build_parser() -> argparse.ArgumentParser:
     bench_parser.add_argument("--scene-size", metavar="N1,N2,...",
                               help="also measure generated scenes of N primitives (e.g. 1,10,100,1000)")
     bench_parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    bench_parser.add_argument("--compile-time", nargs="?", const="10,100,1000,10000,20000", metavar="N1,N2,...",
+                              help="measure the compiler alone on generated scenes of N nodes, per stage "
+                                   "(default 10,100,1000,10000,20000; no GL)")
+    bench_parser.add_argument("--check-time", nargs="?", const="0.05,0.5,1,2,5", metavar="MB1,MB2,...",
+                              help="measure `check` on files of let bindings of these sizes in MB, and the "
+                                   "time to answer inputs at the size limits (default 0.05,0.5,1,2,5; no GL)")
+    bench_parser.add_argument("--repeat", type=_positive, default=3, metavar="N",
+                              help="runs of each --compile-time measurement, the best one kept (default 3)")
 
     render_parser = commands.add_parser("render", help="render a scene to a PNG headlessly (moderngl, EGL)",
                                         description="Render the shadertoy target as Shadertoy would draw it. "
@@ -270,11 +278,16 @@ def _command_bench(args) -> int:
     # Measure the driver's compiler, not its cache (set before the GL context exists).
     os.environ.setdefault("MESA_SHADER_CACHE_DISABLE", "true")
     os.environ.setdefault("__GL_SHADER_DISK_CACHE", "0")
+    compiler_document = _compiler_bench(args) if args.compile_time or args.check_time else {}
+    if compiler_document and args.scene is None and not args.scene_size:
+        if args.json:
+            _write_bench_json(compiler_document, args.json)
+        return 0
     from . import bench
     from .gl import GLError, renderer_name
 
     if args.scene is None and not args.scene_size:
-        raise _UsageError("bench needs a scene file, or --scene-size")
+        raise _UsageError("bench needs a scene file, --scene-size, --compile-time or --check-time")
     backend = bench.default_backend()
     try:
         sweep = bench.parse_sweep(args.sweep, backend)
@@ -292,7 +305,7 @@ def _command_bench(args) -> int:
     for option, path in (("--json", args.json), ("--plot", args.plot)):
         if path and path != "-":
             _check_writable_folder(option, path)
-    document = {}
+    document = dict(compiler_document)
     source = SourceFile("", "<input>")
     try:
         if args.scene is not None:
@@ -307,7 +320,7 @@ def _command_bench(args) -> int:
             result = bench.run_bench(source, settings, size=args.size, frames=args.frames, warmup=args.warmup,
                                      backend=backend, budget=budget, clock=args.clock, progress=not args.quiet)
             _write_stdout(bench.format_table(result) + ("\n" if counts else ""))
-            document = result.as_json()
+            document = {**document, **result.as_json()}
             if args.plot:
                 try:
                     bench.plot(result, args.plot)
@@ -326,11 +339,47 @@ def _command_bench(args) -> int:
     except (GLError, ValueError) as error:
         print(f"sdflang: error: {error}", file=sys.stderr)
         return 1
-    if args.json == "-":
-        _write_stdout(bench.json_text(document))
-    elif args.json:
-        _write_output(args.json, bench.json_text(document))
+    if args.json:
+        _write_bench_json(document, args.json)
     return 0
+
+
+def _compiler_bench(args) -> dict:
+    """--compile-time and --check-time: the compiler's own time (sdflang.compile_bench), printed;
+    the JSON document of the results."""
+    from . import compile_bench
+
+    try:
+        counts = [int(n) for n in args.compile_time.split(",")] if args.compile_time else []
+        sizes = [float(n) for n in args.check_time.split(",")] if args.check_time else []
+    except ValueError:
+        raise _UsageError("--compile-time takes counts of nodes, --check-time sizes in MB (N1,N2,...)") from None
+    if any(n < 4 for n in counts) or any(not 0 < mb <= 100 for mb in sizes):
+        raise _UsageError("--compile-time takes node counts >= 4, --check-time sizes in (0, 100] MB")
+    import platform
+
+    document: dict = {"schema": "sdflang-compile-bench/1",
+                      "machine": {"cpus": os.cpu_count(), "python": platform.python_version()}}
+    if counts:
+        rows = compile_bench.compile_time_bench(counts, repeat=args.repeat)
+        _write_stdout(compile_bench.format_compile_table(rows, "shadertoy"))
+        document["compile_time"] = [row.as_json() for row in rows]
+    if sizes:
+        rows = compile_bench.check_time_bench(sizes)
+        limits = compile_bench.limit_times()
+        _write_stdout(compile_bench.format_check_table(rows, limits))
+        document["check_time"] = [row.as_json() for row in rows]
+        document["limits"] = {name: timed.as_json() for name, timed in limits.items()}
+    return document
+
+
+def _write_bench_json(document: dict, path: str) -> None:
+    from . import bench
+
+    if path == "-":
+        _write_stdout(bench.json_text(document))
+    else:
+        _write_output(path, bench.json_text(document))
 
 
 def _command_render(args) -> int:

@@ -64,11 +64,16 @@ class Timed:
 
 
 def _best(run: Callable[[], object], repeat: int) -> tuple[Timed, object]:
+    """The best wall and CPU time of ``repeat`` runs, each with the cycle collector paused as
+    ``sdflang.compile`` pauses it (:mod:`sdflang.gc_pause`), so that the stages add up."""
+    from .gc_pause import collector_paused
+
     wall = cpu = math.inf
     result = None
     for _ in range(repeat):
         start_wall, start_cpu = time.perf_counter(), time.process_time()
-        result = run()
+        with collector_paused():
+            result = run()
         wall = min(wall, time.perf_counter() - start_wall)
         cpu = min(cpu, time.process_time() - start_cpu)
     return Timed(wall, cpu), result
@@ -136,7 +141,7 @@ def check_time_bench(sizes_mb: Iterable[float] = CHECK_SIZES_MB, repeat: int = 1
     for size in sizes_mb:
         text = lets_of_size(int(size * 1_000_000))
         source = SourceFile(text, f"<{size:g} MB>")
-        timed, _ = _best(lambda: analysis.analyse(compiler.analyse(source)), repeat)
+        timed, _ = _best(lambda: analysis.analyse(compiler.front_end(source)), repeat)
         rows.append(CheckTimeRow(len(text.encode()), text.count("\nlet ") + 1, timed))
     return rows
 

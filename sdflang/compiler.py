@@ -27,6 +27,7 @@ from . import analysis as _analysis
 from .check import check, with_checker_errors
 from .diagnostics import CompileError, Diagnostic
 from .emit_sdf import generate_sdf_target
+from .gc_pause import collector_paused
 from .emit_shader import generate_shadertoy
 from .march_plan import MarchPlan, plan_sdf, plan_shadertoy
 from .parse import SyntaxErrors, parse_source
@@ -119,12 +120,13 @@ def compile_source(source: SourceFile, target: str = DEFAULT_TARGET, view: Optio
     steps and epsilon; ``view`` adds the debug views to the shadertoy target (:mod:`sdflang.views`)."""
     if target not in TARGETS:
         raise ValueError(f"unknown target {target!r}; targets: {', '.join(sorted(TARGETS))}")
-    scene = front_end(source)
-    if quality is not None:
-        from .quality import apply_quality
+    with collector_paused():
+        scene = front_end(source)
+        if quality is not None:
+            from .quality import apply_quality
 
-        scene = apply_quality(scene, quality)
-    return compile_scene(scene, target, view)
+            scene = apply_quality(scene, quality)
+        return compile_scene(scene, target, view)
 
 
 def require_3d(scene: Scene, reason: str) -> None:
@@ -147,7 +149,7 @@ def compile_scene(scene: Scene, target: str = DEFAULT_TARGET, view: Optional[str
         raise ValueError("debug views are part of the shadertoy target")
     if view is not None:
         require_3d(scene, "the debug views (--view, --raw) show what the marcher did: they need a 3D scene")
-    with deep_recursion():
+    with deep_recursion(), collector_paused():
         scene_analysis = analysis if analysis is not None else _analysis.analyse(scene)
         plan = chosen.plan(scene_analysis)
         generated = chosen.emit(scene, plan, view)

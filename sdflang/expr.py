@@ -9,6 +9,7 @@ Vectors are :class:`Vec` tuples of expressions.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import Callable, Union
@@ -167,15 +168,19 @@ OPERATORS: dict[str, Function] = {
 }
 
 
-# Folding + - * / and negation on Python floats: the same IEEE double operations as numpy's
-# float64 (overflow gives inf, which folding rejects; division by zero never gets here), at a
-# fraction of the cost of a numpy call per constant.
+# Folding + - * /, negation, min, max and abs on Python floats: the same IEEE double
+# operations as numpy's float64 (overflow gives inf, which folding rejects; division by zero
+# never gets here; min and max give the second operand when both are equal, as numpy does,
+# which decides the sign of a zero), at a fraction of the cost of a numpy call per constant.
 _FLOAT_ARITHMETIC: dict[str, Callable[..., float]] = {
     "+": lambda a, b: a + b,
     "-": lambda a, b: a - b,
     "*": lambda a, b: a * b,
     "/": lambda a, b: a / b,
     "neg": lambda a: -a,
+    "min": lambda a, b: a if a < b else b,
+    "max": lambda a, b: a if a > b else b,
+    "abs": abs,
 }
 
 
@@ -268,10 +273,13 @@ def evaluate(expr: Expr, time: float = 0.0, point: np.ndarray | None = None):
 _PRECEDENCE = {"+": 1, "-": 1, "*": 2, "/": 2, "neg": 3}
 
 
+@functools.lru_cache(maxsize=1 << 16)
 def glsl_float(value: float) -> str:
     """A GLSL float literal: the shortest text that gives the same float32, always with a '.'.
 
-    Non-finite values never reach GLSL (folding rejects them), and ``-0.0`` prints as ``0.0``.
+    Non-finite values never reach GLSL (folding rejects them), and ``-0.0`` prints as ``0.0``
+    (so ``0.0`` and ``-0.0`` may share the cache). A scene repeats its numbers (sizes,
+    offsets, the constants of its helpers): each is formatted once.
     """
     if not math.isfinite(value):
         raise ValueError(f"non-finite value {value!r} cannot be written as GLSL")

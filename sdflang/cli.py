@@ -232,9 +232,27 @@ def _same_file(a: str, b: str) -> bool:
         return False
 
 
+def _one_file(a: str, b: str) -> bool:
+    """Whether two paths name one file: the same file where both exist, else the same resolved path."""
+    return _same_file(a, b) or os.path.realpath(a) == os.path.realpath(b)
+
+
+def _refuse_clashing_outputs(scene: Optional[str], outputs: Sequence[tuple[str, Optional[str]]]) -> None:
+    """Bad usage, before any work: an output that is the scene file, or two outputs that are one file
+    (the second would replace the first). "-" (standard input or output) is no file."""
+    given = [(option, path) for option, path in outputs if path and path != "-"]
+    for option, path in given:
+        if scene and scene != "-" and _same_file(scene, path):
+            raise _UsageError(f"{option} {path} would overwrite the scene file itself")
+    for i, (option, path) in enumerate(given):
+        for other_option, other in given[i + 1:]:
+            if _one_file(path, other):
+                raise _UsageError(f"{option} {path} and {other_option} {other} are the same file: "
+                                  "give each output its own name")
+
+
 def _command_compile(args) -> int:
-    if args.output and args.scene != "-" and _same_file(args.scene, args.output):
-        raise _UsageError(f"-o {args.output} would overwrite the scene file itself")
+    _refuse_clashing_outputs(args.scene, [("-o", args.output)])
     scene_text = _scene_text(args.scene)
     try:
         result = library.compile_scene_text(scene_text, target=args.target, quality=args.quality, view=args.view,
@@ -275,6 +293,7 @@ def _check_writable_folder(option: str, path: str) -> None:
 
 
 def _command_bench(args) -> int:
+    _refuse_clashing_outputs(args.scene, [("--json", args.json), ("--plot", args.plot)])
     # Measure the driver's compiler, not its cache (set before the GL context exists).
     os.environ.setdefault("MESA_SHADER_CACHE_DISABLE", "true")
     os.environ.setdefault("__GL_SHADER_DISK_CACHE", "0")
@@ -383,6 +402,7 @@ def _write_bench_json(document: dict, path: str) -> None:
 
 
 def _command_render(args) -> int:
+    _refuse_clashing_outputs(args.scene, [("-o", args.output), ("--raw", args.raw)])
     from . import render
 
     channels = []

@@ -23,9 +23,9 @@ NODE_COUNTS = (10, 100, 1000, 10000, 20000)
 CHECK_SIZES_MB = (0.05, 0.5, 1.0, 2.0, 5.0)
 
 
-def scene_of_nodes(nodes: int) -> str:
-    """A union of (nodes - 2) / 2 translated primitives (spheres, boxes, tori) over a plane."""
-    count = max(1, (nodes - 2) // 2)
+def grid_primitives(count: int) -> list[str]:
+    """``count`` small translated primitives (spheres, boxes, tori in turn) on a grid facing the
+    camera, one ``translate(...)`` call per line (also the scenes of ``bench --scene-size``)."""
     side = max(1, math.ceil(math.sqrt(count)))
     spacing = 0.8 / side
     radius = 0.35 * spacing
@@ -37,6 +37,12 @@ def scene_of_nodes(nodes: int) -> str:
         shape = (f"sphere({radius:.5f})" if kind == 0 else f"box({radius * 0.8:.5f})" if kind == 1
                  else f"torus({radius * 0.7:.5f}, {radius * 0.3:.5f})")
         shapes.append(f"    translate({shape}, ({x:.5f}, {y:.5f}, 0.5))")
+    return shapes
+
+
+def scene_of_nodes(nodes: int) -> str:
+    """A union of (nodes - 2) / 2 translated primitives (spheres, boxes, tori) over a plane."""
+    shapes = grid_primitives(max(1, (nodes - 2) // 2))
     return "union(\n    plane((0, 1, 0), 0.5),\n" + ",\n".join(shapes) + "\n)\n"
 
 

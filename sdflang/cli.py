@@ -238,8 +238,12 @@ def _one_file(a: str, b: str) -> bool:
 
 
 def _refuse_clashing_outputs(scene: Optional[str], outputs: Sequence[tuple[str, Optional[str]]]) -> None:
-    """Bad usage, before any work: an output that is the scene file, or two outputs that are one file
-    (the second would replace the first). "-" (standard input or output) is no file."""
+    """Bad usage, before any work: an empty output name (`-o "$OUT"` with OUT unset), an output that is
+    the scene file, or two outputs that are one file (the second would replace the first). "-"
+    (standard input or output) is no file."""
+    for option, path in outputs:
+        if path == "":
+            raise _UsageError(f"{option} needs a file name, not an empty one")
     given = [(option, path) for option, path in outputs if path and path != "-"]
     for option, path in given:
         if scene and scene != "-" and _same_file(scene, path):

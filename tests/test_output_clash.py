@@ -63,3 +63,21 @@ def test_outputs_that_do_not_exist_yet_are_compared_by_name(tmp_path):
     assert "the same file" in done.stderr
     assert not (tmp_path / "new").exists()
 
+
+
+@pytest.mark.parametrize("args", [
+    ("compile", "scene.sdf", "-o", ""),
+    ("render", "scene.sdf", "-o", ""),
+    ("render", "scene.sdf", "-o", "out.png", "--raw", ""),
+    ("bench", "scene.sdf", "--json", ""),
+    ("bench", "scene.sdf", "--plot", ""),
+])
+def test_an_empty_output_name_is_bad_usage(tmp_path, args):
+    """`-o "$OUT"` with OUT unset: an error, not a run that writes nothing (render, bench) or that
+    prints to standard output instead (compile)."""
+    (tmp_path / "scene.sdf").write_text(SCENE_TEXT)
+    done = run(*args, cwd=tmp_path)
+    assert done.returncode == 2, done.stderr
+    assert "needs a file name, not an empty one" in done.stderr
+    assert done.stdout == ""
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["scene.sdf"]

@@ -2,7 +2,6 @@
 
 import json
 import math
-import sys
 
 import numpy as np
 import pytest
@@ -10,6 +9,8 @@ import pytest
 from sdflang import bench, cli, gl, scene
 from sdflang.compiler import analyse
 from sdflang.source import SourceFile
+
+from project_scripts import load_script
 
 SIZE = (48, 32)
 SPHERE = SourceFile("sphere(0.3)\n", "sphere.sdf")
@@ -188,14 +189,10 @@ def test_cli_bad_input(tmp_path, capsys):
 
 def test_accuracy_report_from_real_bench_json(tmp_path):
     """scripts/accuracy_report.py turns bench JSON into the report; a missing GPU run is said, not filled in."""
-    import importlib.util
     from pathlib import Path
 
     root = Path(__file__).parent.parent
-    spec = importlib.util.spec_from_file_location("accuracy_report", root / "scripts" / "accuracy_report.py")
-    report = importlib.util.module_from_spec(spec)
-    sys.modules["accuracy_report"] = report  # dataclasses look their module up there
-    spec.loader.exec_module(report)
+    report = load_script("accuracy_report")
     cpu = tmp_path / "cpu"
     cpu.mkdir()
     case = next(c for c in report.CASES if c.name == "fig6_3_step_factors")

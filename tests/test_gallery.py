@@ -9,7 +9,6 @@ show something besides the background. The committed gallery must be up to date.
 
 from __future__ import annotations
 
-import importlib.util
 import subprocess
 import sys
 from pathlib import Path
@@ -20,20 +19,14 @@ import pytest
 import sdflang
 from sdflang import gl, render, validate
 
+from project_scripts import load_script
+
 ROOT = Path(__file__).parent.parent
 EXAMPLES = sorted((ROOT / "examples").rglob("*.sdf"))
 SIZE = (80, 60)
 
 
-def _load_gallery_script():
-    spec = importlib.util.spec_from_file_location("render_gallery", ROOT / "scripts" / "render_gallery.py")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules.setdefault("render_gallery", module)  # dataclasses look their module up
-    spec.loader.exec_module(module)
-    return module
-
-
-gallery = _load_gallery_script()
+gallery = load_script("render_gallery")
 
 
 def _name(path: Path) -> str:

@@ -9,9 +9,7 @@
 
 from __future__ import annotations
 
-import importlib.util
 import re
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -21,20 +19,14 @@ import sdflang
 from sdflang import cli
 from sdflang.render import render_result
 
+from project_scripts import load_script
+
 ROOT = Path(__file__).resolve().parent.parent
 README = ROOT / "README.md"
 DESIGN_CARD = ROOT / "examples" / "design_card.sdf"
 
 
-def _load_script():
-    spec = importlib.util.spec_from_file_location("render_docs", ROOT / "scripts" / "render_docs.py")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules.setdefault("render_docs", module)
-    spec.loader.exec_module(module)
-    return module
-
-
-render_docs = _load_script()
+render_docs = load_script("render_docs")
 
 
 def test_the_readmes_first_picture_is_the_hero():

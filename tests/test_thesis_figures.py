@@ -23,6 +23,8 @@ import sdflang
 from sdflang import gl
 from sdflang.compiler import generate_sdf
 
+from project_scripts import load_script
+
 THESIS = Path(__file__).parent.parent / "examples" / "thesis"
 SIZE = (96, 72)
 MARGIN = 0.02
@@ -315,16 +317,7 @@ def depth_view(name: str, size=(W3, H3), text: str | None = None):
 
 def _gallery_script():
     """scripts/render_gallery.py, whose render_pixels is the gallery's (and sdflang render's) path."""
-    import importlib.util
-    import sys
-
-    path = Path(__file__).parent.parent / "scripts" / "render_gallery.py"
-    spec = importlib.util.spec_from_file_location("render_gallery", path)
-    module = importlib.util.module_from_spec(spec)
-    module = sys.modules.setdefault("render_gallery", module)
-    if not hasattr(module, "render_pixels"):
-        spec.loader.exec_module(module)
-    return module
+    return load_script("render_gallery")
 
 
 def colour(name: str, size=(W3, H3)) -> np.ndarray:

@@ -8,8 +8,6 @@ checked: the mean difference under 1 of 255, GPU rounding aside).
 
 from __future__ import annotations
 
-import importlib.util
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -19,19 +17,13 @@ from PIL import Image
 import sdflang
 from sdflang.diagnostics import CompileError
 
+from project_scripts import load_script
+
 ROOT = Path(__file__).resolve().parent.parent
 TUTORIAL = ROOT / "docs" / "tutorial.md"
 
 
-def _load_script():
-    spec = importlib.util.spec_from_file_location("render_docs", ROOT / "scripts" / "render_docs.py")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules.setdefault("render_docs", module)  # dataclasses look their module up
-    spec.loader.exec_module(module)
-    return module
-
-
-render_docs = _load_script()
+render_docs = load_script("render_docs")
 STEPS = render_docs.tutorial_steps()
 TOPICS = ("sphere", "combining", "transforms", "smooth", "materials", "lights", "soft shadows", "texture", "moving")
 

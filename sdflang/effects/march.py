@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from . import Effect, Frame
+from .base import Effect, Frame
 
 
 @dataclass(frozen=True)

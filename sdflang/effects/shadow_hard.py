@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 from ..expr import glsl_float
 from ..settings import POINT, Light
-from . import Effect, Frame, LightLine, vec3_literal
+from .base import Effect, Frame, LightLine, vec3_literal
 
 SHADOW_ORIGIN = "vec3 origin = p + n * (10.0 * eps);  // pushed off the surface, in proportion to the hit distance"
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from ..settings import Light
-from . import Effect, Frame, LightLine
+from .base import Effect, Frame, LightLine
 
 
 @dataclass(frozen=True)

@@ -6,7 +6,8 @@ from dataclasses import dataclass
 
 from ..expr import glsl_float
 from ..settings import MaterialSpec
-from . import Chunk, Effect, Frame
+from ..source_map import Chunk
+from .base import Effect, Frame
 
 _PLANES = {"planar": "xy", "planar_xz": "xz", "planar_yz": "yz"}
 _DESCRIPTIONS = {

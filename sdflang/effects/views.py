@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from ..views import VIEW_IDS, heat_glsl
-from . import Effect, Frame
+from .base import Effect, Frame
 
 
 @dataclass(frozen=True)

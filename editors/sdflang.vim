@@ -7,7 +7,7 @@ if exists("b:current_syntax")
   finish
 endif
 
-syntax keyword sdflangKeyword camera id let light marcher material
+syntax keyword sdflangKeyword camera id let light marcher material param
 syntax keyword sdflangShape box capsule circle cylinder deform extrude inflate intersect
 syntax keyword sdflangShape invert line mirror onion plane rect repeat revolve
 syntax keyword sdflangShape rotXY rotXZ rotYZ rotate scale segment smooth_intersect smooth_subtract

@@ -116,16 +116,18 @@ class ShaderBackend:
                       _choice("scene", "off", *_SHADOW_KINDS), "scene", "scene", ("scene", "off", *_SHADOW_KINDS)),
         )
 
-    def __init__(self):
+    def __init__(self, params: Optional[dict] = None):
         self._scenes: dict = {}
+        self.params = dict(params or {})  # values for the scene's params (--param NAME=VALUE)
 
     def scene(self, source):
         """The checked scene; :class:`CompileError` for bad input or a 2D scene (nothing to march)."""
         from .compiler import analyse, require_3d
+        from .params import ParamMode
 
         key = (source.filename, source.text)
         if key not in self._scenes:
-            scene = analyse(source)
+            scene = analyse(source, ParamMode(values=self.params))
             require_3d(scene, "bench measures the marcher: it needs a 3D scene")
             self._scenes[key] = scene
         return self._scenes[key]
@@ -165,8 +167,8 @@ class ShaderBackend:
         return ("#define SDF_RAW\n" if raw else "") + compile_scene(scene, view=view).glsl
 
 
-def default_backend() -> ShaderBackend:
-    return ShaderBackend()
+def default_backend(params: Optional[dict] = None) -> ShaderBackend:
+    return ShaderBackend(params)
 
 
 # --- sweeps -------------------------------------------------------------------------------

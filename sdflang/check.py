@@ -17,10 +17,11 @@ from typing import Optional
 
 from . import catalogue as cat
 from . import check_settings
+from . import params as scene_params
 from . import syntax as sx
 from .catalogue import Entry, Param
 from .diagnostics import ERROR, CompileError, Diagnostic, DiagnosticSink, did_you_mean
-from .expr import FUNCTIONS, Const, Coord, Expr, FoldError, Op, Time, Vec, apply, uses_time_value
+from .expr import FUNCTIONS, Const, Coord, Expr, FoldError, Op, RangeParam, Time, Vec, apply, uses_time_value
 from .hints import OTHER_DIMENSION, function_hint, name_hint, parameter_meant
 from .parse import SyntaxErrors
 from .scene import Material, Scene, SceneNode, ShapeNode, walk
@@ -40,10 +41,10 @@ MAX_MATERIAL_ID = 1 << 24  # ids travel as GLSL floats; larger integers are not 
 
 CONSTANTS = {"pi": Const(math.pi), "tau": Const(2 * math.pi), "time": Time()}
 COORDINATES = ("x", "y", "z")
-KEYWORDS = ("let", "id", "material", "light", "camera", "marcher")
+KEYWORDS = ("let", "param", "id", "material", "light", "camera", "marcher")
 # GLSL habits: the minimum of two distances is their union, the maximum their intersection.
 SHAPE_COMBINATIONS = {"min": "union(a, b)", "max": "intersect(a, b)"}
-_LEAVES = (Const, Time, Coord)  # values without parts: depth 1, size 1
+_LEAVES = (Const, Time, Coord, RangeParam)  # values without parts: depth 1, size 1
 
 
 def _is_shape(value) -> bool:
@@ -72,9 +73,12 @@ class _Bound:
 
 
 class Checker:
-    def __init__(self, module: sx.Module, sink: Optional[DiagnosticSink] = None):
+    def __init__(self, module: sx.Module, sink: Optional[DiagnosticSink] = None,
+                 params: scene_params.ParamMode = scene_params.CONSTANT):
         self.module = module
         self.sink = sink or DiagnosticSink()
+        self.param_mode = params
+        self.params: list[scene_params.ParamDeclaration] = []
         self.bindings: dict[str, _Binding] = {}
         self.coordinates: dict[str, Coord] = {}
         # Named materials (``shape @ NAME``): the material statements' names and their ids.
@@ -85,7 +89,7 @@ class Checker:
         # id(value) -> (value, depth, size) of every checked value; see _measure.
         self._measures: dict[int, tuple[object, int, int]] = {}
         for statement in module.statements:
-            if isinstance(statement, sx.Let):
+            if isinstance(statement, (sx.Let, sx.ParamStatement)):
                 self.later_lets.setdefault(statement.name, statement)
 
     # --- statements -------------------------------------------------------------------
@@ -98,7 +102,8 @@ class Checker:
             isinstance(node, ShapeNode) and any(uses_time_value(v) for _, v in node.prepared)
             for node in walk(root)
         )
-        return Scene(root, self.module.source, tuple(self.sink.items), uses_time, settings)
+        return Scene(root, self.module.source, tuple(self.sink.items), uses_time, settings,
+                     tuple(self.params), self.param_mode.vary)
 
     def check_statements(self):
         """Check every statement, collecting diagnostics; (the scene's root or None, the settings)."""
@@ -106,6 +111,8 @@ class Checker:
         for statement in self.module.statements:
             if isinstance(statement, sx.Let):
                 self._let(statement)
+            elif isinstance(statement, sx.ParamStatement):
+                self._param(statement)
             elif isinstance(statement, sx.SceneStatement):
                 scenes.append((self.expression(statement.expression, 0), statement))
             else:
@@ -119,19 +126,72 @@ class Checker:
         return root, settings
 
     def _let(self, statement: sx.Let) -> None:
-        name = statement.name
-        value = self.expression(statement.value, 0)
+        self._bind_name(statement.name, statement.name_span, self.expression(statement.value, 0))
+
+    def _bind_name(self, name: str, span: Span, value: Value) -> bool:
+        """Bind a name (a let's or a param's); False, with the error, where it cannot be bound."""
         if name in KEYWORDS:
-            self.sink.error(f"'{name}' is a keyword and cannot be bound", statement.name_span)
+            self.sink.error(f"'{name}' is a keyword and cannot be bound", span)
         elif name in CONSTANTS or name in COORDINATES:
-            self.sink.error(f"'{name}' is a built-in name and cannot be rebound", statement.name_span)
+            self.sink.error(f"'{name}' is a built-in name and cannot be rebound", span)
         elif name in cat.CATALOGUE or name in FUNCTIONS:
-            self.sink.error(f"'{name}' names a built-in function and cannot be rebound", statement.name_span)
+            self.sink.error(f"'{name}' names a built-in function and cannot be rebound", span)
         elif name in self.bindings:
             first = self.bindings[name].span
-            self.sink.error(f"'{name}' is already bound (at line {first.line}); names cannot be rebound", statement.name_span)
+            self.sink.error(f"'{name}' is already bound (at line {first.line}); names cannot be rebound", span)
         else:
-            self.bindings[name] = _Binding(value, statement.name_span)
+            self.bindings[name] = _Binding(value, span)
+            return True
+        return False
+
+    def _param(self, statement: sx.ParamStatement) -> None:
+        """``param NAME = VALUE in [LOW, HIGH] step S``: bound like a let, to its value as a
+        constant or to a :class:`RangeParam` over its range (:mod:`sdflang.params`)."""
+        name = statement.name
+        parts = {"value": statement.value, "low end": statement.low, "high end": statement.high}
+        if statement.step is not None:
+            parts["step"] = statement.step
+        numbers: dict[str, Optional[float]] = {}
+        declared = {p.name for p in self.params}
+        for what, node in parts.items():
+            value = self.expression(node, 0)
+            read = sorted(scene_params.names_read(node) & declared)
+            numbers[what] = None
+            if value is INVALID:
+                continue
+            if read:
+                self.sink.error(f"the {what} of param '{name}' must be a constant, but it reads param '{read[0]}'", node.span)
+            elif not isinstance(value, Const):
+                kind = "an expression of time" if _is_number(value) else f"a {type_name(value)}"
+                self.sink.error(f"the {what} of param '{name}' must be a constant number, not {kind}", node.span)
+            else:
+                numbers[what] = value.value
+        value, low, high, step = (numbers.get(k) for k in ("value", "low end", "high end", "step"))
+        ok = None not in (value, low, high) and (statement.step is None or step is not None)
+        if low is not None and high is not None and low > high:
+            self.sink.error(f"the range [{low:g}, {high:g}] of param '{name}' is empty: its low end is above its high end",
+                            statement.low.span.to(statement.high.span))
+            ok = False
+        elif ok and not low <= value <= high:
+            self.sink.error(f"param '{name}' = {value:g} is outside its range [{low:g}, {high:g}]", statement.value.span)
+            ok = False
+        if step is not None and step <= 0:
+            self.sink.error(f"the step of param '{name}' must be > 0, got {step:g}", statement.step.span)
+            ok = False
+        if ok and name in self.param_mode.values:
+            value = self.param_mode.values[name]
+            if not low <= value <= high:
+                self.sink.error(f"--param {name}={value:g} is outside the range [{low:g}, {high:g}] of param '{name}'",
+                                statement.value.span)
+                ok = False
+        if not ok:
+            self._bind_name(name, statement.name_span, INVALID)
+            return
+        declaration = scene_params.ParamDeclaration(name, value, low, high, step, scene_params.uniform_name(len(self.params)),
+                                                    statement.span, statement.name_span)
+        bound = RangeParam(name, declaration.uniform, value, low, high) if self.param_mode.vary else Const(value)
+        if self._bind_name(name, statement.name_span, bound):
+            self.params.append(declaration)
 
     def _scene_root(self, scenes) -> Optional[SceneNode]:
         if not scenes:
@@ -696,20 +756,28 @@ class Checker:
 
     def _value_errors(self, entry: Entry, param: Param, value, span) -> list[tuple[str, Span]]:
         components = value.items if isinstance(value, Vec) else (value,)
-        if not all(isinstance(c, Const) for c in components):
-            return []
-        numbers = [c.value for c in components]
-        constraint = param.constraint
-        if constraint == cat.NONNEG and any(n < 0 for n in numbers):
-            problem = ">= 0"
-        elif constraint == cat.POSITIVE and any(n <= 0 for n in numbers):
-            problem = "> 0"
-        elif constraint == cat.NONZERO and all(n == 0 for n in numbers):
-            problem = "to be " + ("a nonzero vector" if isinstance(value, Vec) else "a nonzero number")
+        if all(isinstance(c, Const) for c in components):
+            ranges = [(c.value, c.value) for c in components]
+        elif all(isinstance(c, Const) or scene_params.reads_only_params(c) for c in components):
+            ranges = [scene_params.value_range(c) for c in components]  # every slider position must be valid
         else:
             return []
+        constraint = param.constraint
+        if constraint == cat.NONNEG and any(lo < 0 for lo, _ in ranges):
+            problem, low = ">= 0", min(lo for lo, _ in ranges)
+        elif constraint == cat.POSITIVE and any(lo <= 0 for lo, _ in ranges):
+            problem, low = "> 0", min(lo for lo, _ in ranges)
+        elif constraint == cat.NONZERO and all(lo <= 0 <= hi for lo, hi in ranges):
+            problem, low = "to be " + ("a nonzero vector" if isinstance(value, Vec) else "a nonzero number"), None
+        else:
+            return []
+        needs = f"{entry.name}() needs {param.name} {problem} ({_short(param.doc)})"
+        if any(lo != hi for lo, hi in ranges):
+            reaches = "can be 0" if low is None else f"goes down to {low:g}"
+            return [(f"{needs}, but over the ranges of its params it {reaches}", span)]
+        numbers = [lo for lo, _ in ranges]
         shown = f"({', '.join(f'{n:g}' for n in numbers)})" if isinstance(value, Vec) else f"{numbers[0]:g}"
-        return [(f"{entry.name}() needs {param.name} {problem} ({_short(param.doc)}), got {shown}", span)]
+        return [(f"{needs}, got {shown}", span)]
 
     def _build(self, bound: _Bound, node: sx.Call) -> Value:
         entry = bound.entry
@@ -793,9 +861,11 @@ def entry_span(span) -> Span:
     return span
 
 
-def check(module: sx.Module, sink: Optional[DiagnosticSink] = None) -> Scene:
-    """Check a parsed module; raise :class:`CompileError` listing every error found."""
-    return Checker(module, sink).check()
+def check(module: sx.Module, sink: Optional[DiagnosticSink] = None,
+          params: scene_params.ParamMode = scene_params.CONSTANT) -> Scene:
+    """Check a parsed module; raise :class:`CompileError` listing every error found.
+    ``params``: the params as constants (their values, or those given) or over their ranges."""
+    return Checker(module, sink, params).check()
 
 
 def with_checker_errors(failure: SyntaxErrors) -> list[Diagnostic]:

@@ -21,6 +21,7 @@ from typing import Optional, Sequence
 
 from . import gl, library, validate
 from .compiler import DEFAULT_TARGET, TARGETS
+from .params import unknown_names
 from .diagnostics import CompileError, Diagnostic
 from .output_files import write_file
 from .quality import PRESETS
@@ -113,6 +114,8 @@ def _build_parser() -> argparse.ArgumentParser:
     bench_parser.add_argument("--scene-size", metavar="N1,N2,...",
                               help="also measure generated scenes of N primitives (e.g. 1,10,100,1000)")
     bench_parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    bench_parser.add_argument("--param", action="append", default=[], type=_param, metavar="NAME=VALUE",
+                              help="a value in its range for the scene's param NAME (repeatable)")
     bench_parser.add_argument("--compile-time", nargs="?", const="10,100,1000,10000,20000", metavar="N1,N2,...",
                               help="measure the compiler alone on generated scenes of N nodes, per stage "
                                    "(default 10,100,1000,10000,20000; no GL)")
@@ -137,6 +140,8 @@ def _build_parser() -> argparse.ArgumentParser:
     render_parser.add_argument("--size", default="640x360", type=_size, help="WIDTHxHEIGHT in pixels (default 640x360)")
     render_parser.add_argument("--time", default=0.0, type=float, help="iTime in seconds (default 0)")
     render_parser.add_argument("--mouse", default=None, type=_mouse, help="iMouse.xy in pixels, X,Y (orbit cameras)")
+    render_parser.add_argument("--param", action="append", default=[], type=_param, metavar="NAME=VALUE",
+                               help="a value in its range for the scene's param NAME (repeatable)")
     for channel in range(4):
         render_parser.add_argument(f"--channel{channel}", metavar="IMAGE", help=f"the image bound to iChannel{channel}")
     return parser
@@ -161,6 +166,25 @@ def _positive(text: str) -> int:
     if value < 1:
         raise argparse.ArgumentTypeError(f"expected a positive whole number, not {text!r}")
     return value
+
+
+def _param(text: str) -> tuple[str, float]:
+    from .params import parse_assignment
+
+    try:
+        return parse_assignment(text)
+    except ValueError as error:
+        raise argparse.ArgumentTypeError(str(error)) from None
+
+
+def _param_values(pairs) -> dict:
+    """``--param`` options as name -> value; a name given twice is bad usage."""
+    values: dict = {}
+    for name, value in pairs:
+        if name in values:
+            raise _UsageError(f"--param {name} is given twice")
+        values[name] = value
+    return values
 
 
 def _mouse(text: str) -> tuple[float, float, float, float]:
@@ -311,7 +335,10 @@ def _command_bench(args) -> int:
 
     if args.scene is None and not args.scene_size:
         raise _UsageError("bench needs a scene file, --scene-size, --compile-time or --check-time")
-    backend = bench.default_backend()
+    params = _param_values(args.param)
+    if params and args.scene is None:
+        raise _UsageError("--param gives values to a scene file's params: bench needs a scene file with it")
+    backend = bench.default_backend(params)
     try:
         sweep = bench.parse_sweep(args.sweep, backend)
         budget = bench.parse_budget(args.budget) if args.budget else None
@@ -337,6 +364,9 @@ def _command_bench(args) -> int:
                 for line in report.formatted():
                     print(line, file=sys.stderr)
                 return 1
+            unknown = unknown_names(params, report.scene.params)
+            if unknown is not None:
+                raise _UsageError(unknown)
             source = report.source
             settings = (bench.grid(backend.default_setting(source), sweep) if sweep
                         else bench.default_sweep(backend, source))
@@ -423,7 +453,8 @@ def _command_render(args) -> int:
     if args.output is None and args.raw is None:
         raise _UsageError("render needs -o OUT.png, --raw OUT.npy or both")
     view = None if args.view == "color" and args.raw is None else args.view
-    result = library.compile_scene_text(scene_text, target="shadertoy", quality=args.quality, view=view)
+    result = library.compile_scene_text(scene_text, target="shadertoy", quality=args.quality, view=view,
+                                        params=_param_values(args.param))
     for line in result.formatted():
         print(line, file=sys.stderr)
     if not result.ok:

@@ -30,6 +30,7 @@ from .emit_sdf import generate_sdf_target
 from .gc_pause import collector_paused
 from .emit_shader import generate_shadertoy
 from .march_plan import MarchPlan, plan_sdf, plan_shadertoy
+from .params import CONSTANT, ParamMode, declares_params
 from .parse import SyntaxErrors, parse_source
 from .scene import Scene
 from .source import SourceFile, Span
@@ -80,15 +81,22 @@ def deep_recursion() -> Iterator[None]:
         sys.setrecursionlimit(previous)
 
 
-def front_end(source: SourceFile) -> Scene:
-    """Parse and check; raise :class:`CompileError` with every diagnostic on bad input."""
+def front_end(source: SourceFile, params: ParamMode = CONSTANT) -> Scene:
+    """Parse and check; raise :class:`CompileError` with every diagnostic on bad input.
+
+    ``params``: the file's params as constants (the default) or over their ranges
+    (:mod:`sdflang.params`). A file with params is checked over their ranges first, so that
+    what cannot vary is an error whichever way it is compiled.
+    """
     try:
         with deep_recursion():
             try:
                 module = parse_source(source)
             except SyntaxErrors as failure:
                 raise CompileError(with_checker_errors(failure)) from None
-            return check(module)
+            if not params.vary and declares_params(module):
+                check(module, params=ParamMode(vary=True, values=params.values))
+            return check(module, params=params)
     except RecursionError:
         raise CompileError(
             [Diagnostic("error", "the scene is nested too deeply to compile", Span(1, 1, 1, 2))]
@@ -115,13 +123,14 @@ def generate_sdf(scene: Scene, analysis: Optional[_analysis.SceneAnalysis] = Non
 
 
 def compile_source(source: SourceFile, target: str = DEFAULT_TARGET, view: Optional[str] = None,
-                   quality: Optional[str] = None) -> CompileResult:
+                   quality: Optional[str] = None, params: ParamMode = CONSTANT) -> CompileResult:
     """Compile a source file. ``quality`` (a preset of :mod:`sdflang.quality`) sets the marcher's
-    steps and epsilon; ``view`` adds the debug views to the shadertoy target (:mod:`sdflang.views`)."""
+    steps and epsilon; ``view`` adds the debug views to the shadertoy target (:mod:`sdflang.views`);
+    ``params`` makes the params constants (the default) or uniforms (:mod:`sdflang.params`)."""
     if target not in TARGETS:
         raise ValueError(f"unknown target {target!r}; targets: {', '.join(sorted(TARGETS))}")
     with collector_paused():
-        scene = front_end(source)
+        scene = front_end(source, params)
         if quality is not None:
             from .quality import apply_quality
 

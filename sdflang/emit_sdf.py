@@ -23,6 +23,7 @@ from .march_plan import MarchPlan
 from .output_name import output_name
 from .scene import Material, Scene, SceneNode, ShapeNode
 from .source import Span
+from .params import uniform_chunks
 from .source_map import Chunk, Generated, assemble
 from .template_loader import comment_safe, render
 
@@ -309,4 +310,5 @@ def generate_sdf_target(scene: Scene, plan: MarchPlan) -> Generated:
     helpers, functions = emit_scene_functions(scene, corrections=plan.corrections)
     banner = render("sdf.glsl.j2", version=__version__, filename=comment_safe(output_name(scene.source.filename)), dim=scene.dim,
                     exactness=sdf_banner(plan), uses_time=scene.uses_time)
-    return assemble([Chunk(banner, None)] + scene_chunks(helpers, functions))
+    uniforms = uniform_chunks(scene.params, scene.params_vary)
+    return assemble([Chunk(banner, None), *uniforms] + scene_chunks(helpers, functions))

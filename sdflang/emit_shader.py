@@ -32,6 +32,7 @@ from .effects import Frame, Surfaces, vec3_literal
 from .effects import texture as texture_effect
 from .march_plan import MarchPlan
 from .output_name import output_name
+from .params import uniform_chunks
 from .scene import Scene
 from .settings import POINT, Camera, Light, MaterialSpec, Settings
 from .source import Span
@@ -247,6 +248,7 @@ def generate_shadertoy(scene: Scene, plan: MarchPlan, view: Optional[str] = None
         helpers, functions = emit_scene_functions(scene, corrections=plan.corrections)
         chunks.append(Chunk(render("shadertoy.glsl.j2", version=__version__, filename=banner_name,
                                    summary="the 2D distance field view", uses_time=scene.uses_time, channels=""), None))
+        chunks.extend(uniform_chunks(scene.params, scene.params_vary))
         chunks.extend(scene_chunks(helpers, functions))
         chunks.append(Chunk(render("field2d.glsl.j2"), default_span))
         return assemble(chunks)
@@ -264,6 +266,7 @@ def generate_shadertoy(scene: Scene, plan: MarchPlan, view: Optional[str] = None
     chunks.append(Chunk(render("shadertoy.glsl.j2", version=__version__, filename=banner_name,
                                summary=summary, uses_time=scene.uses_time,
                                channels=", ".join(f"iChannel{c}" for c in channels)), None))
+    chunks.extend(uniform_chunks(scene.params, scene.params_vary))
     chunks.append(Chunk(render("constants.glsl.j2", lines=_constants(scene, plan)), marcher_span))
     helpers, functions = emit_scene_functions(scene, with_material=surfaces.lookup, corrections=plan.corrections)
     chunks.extend(scene_chunks(helpers, functions))

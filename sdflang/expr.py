@@ -1,4 +1,4 @@
-"""Numeric expressions of the scene IR: constants, ``time``, point coordinates and operations.
+"""Numeric expressions of the scene IR: constants, ``time``, params, point coordinates and operations.
 
 An :class:`Expr` is what a numeric argument becomes after checking. Building one
 through :func:`apply` folds it at once when every operand is constant, so a value
@@ -9,6 +9,8 @@ Vectors are :class:`Vec` tuples of expressions.
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import functools
 import math
 from dataclasses import dataclass
@@ -39,12 +41,41 @@ class Coord:
 
 
 @dataclass(frozen=True)
+class RangeParam:
+    """A ``param`` where it varies (a live preview's slider, :mod:`sdflang.params`).
+
+    The analysis takes it over [low, high] (interval arithmetic), GLSL reads the uniform
+    ``uniform``, and float64 evaluation its ``value`` or the one :func:`param_values` sets.
+    Where a param is a constant (the shadertoy and sdf targets) it is a :class:`Const`.
+    """
+
+    name: str
+    uniform: str
+    value: float
+    low: float
+    high: float
+
+
+@dataclass(frozen=True)
 class Op:
     name: str
     args: tuple["Expr", ...]
 
 
-Expr = Union[Const, Time, Coord, Op]
+Expr = Union[Const, Time, Coord, RangeParam, Op]
+
+# name -> value of the params that float64 evaluation reads instead of their declared values.
+_PARAM_VALUES: contextvars.ContextVar[dict] = contextvars.ContextVar("param_values", default={})
+
+
+@contextlib.contextmanager
+def param_values(values: dict):
+    """Evaluate :class:`RangeParam` leaves at ``values`` (name -> number) inside the block."""
+    token = _PARAM_VALUES.set(dict(values))
+    try:
+        yield
+    finally:
+        _PARAM_VALUES.reset(token)
 
 _AXES = "xyz"
 
@@ -260,6 +291,8 @@ def evaluate(expr: Expr, time: float = 0.0, point: np.ndarray | None = None):
         return expr.value
     if isinstance(expr, Time):
         return float(time)
+    if isinstance(expr, RangeParam):
+        return float(_PARAM_VALUES.get().get(expr.name, expr.value))
     if isinstance(expr, Coord):
         assert point is not None, "coordinates outside a deform"
         return point[..., expr.axis]
@@ -422,6 +455,8 @@ class _Printer:
             return f"({text})" if text.startswith("-") and parent else text
         if isinstance(expr, Time):
             return self.time
+        if isinstance(expr, RangeParam):
+            return expr.uniform
         if isinstance(expr, Coord):
             return f"{self.point}.{_AXES[expr.axis]}"
         name = expr.name

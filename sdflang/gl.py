@@ -242,11 +242,13 @@ void main() {{
 """
 
 
-def evaluate_points(functions: str, call: str, points: np.ndarray, time: float = 0.0) -> np.ndarray:
+def evaluate_points(functions: str, call: str, points: np.ndarray, time: float = 0.0,
+                    uniforms: Optional[dict] = None) -> np.ndarray:
     """Evaluate a GLSL expression at each point on the GPU, in float32.
 
     ``functions`` is GLSL defining what ``call`` uses; ``call`` reads the point as
     ``q.xy`` or ``q.xyz`` (e.g. ``"sceneSDF(q.xyz)"``). ``points`` is (N, 2|3).
+    ``uniforms`` (name -> float) sets uniforms that ``functions`` declares (a scene's params).
     """
     points = np.asarray(points, dtype=np.float32)
     count, dim = points.shape
@@ -267,6 +269,8 @@ def evaluate_points(functions: str, call: str, points: np.ndarray, time: float =
         if "points" in program:
             program["points"].value = 0
         _set_uniform(program, "iTime", float(time))
+        for name, value in (uniforms or {}).items():
+            _set_uniform(program, name, float(value))
         framebuffer.use()
         ctx.viewport = (0, 0, width, height)
         vao.render()

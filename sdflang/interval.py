@@ -36,7 +36,7 @@ from typing import Sequence
 
 import numpy as np
 
-from .expr import FLOAT32_TINY, Const, Coord, Expr, Time
+from .expr import FLOAT32_TINY, Const, Coord, Expr, RangeParam, Time
 
 INF = math.inf
 _ULP = 4.0 * np.finfo(np.float64).eps
@@ -355,6 +355,8 @@ def _evaluate(expr: Expr, coords, time: Interval, shape, scalar: bool) -> Interv
         return point(expr.value, shape)
     if isinstance(expr, Time):
         return time
+    if isinstance(expr, RangeParam):
+        return Interval(expr.low, expr.high) if scalar else Interval.of(np.full(shape, expr.low), np.full(shape, expr.high))
     if isinstance(expr, Coord):
         return coords[expr.axis]
     args = [_evaluate(a, coords, time, shape, scalar) for a in expr.args]
@@ -511,6 +513,8 @@ def evaluate_with_gradient(expr: Expr, coords: Sequence[Interval], time: tuple[f
             result = Dual(point(node.value, shape), (zero,) * dim, False)
         elif isinstance(node, Time):
             result = Dual(time_interval, (zero,) * dim, False)
+        elif isinstance(node, RangeParam):
+            result = Dual(Interval.of(np.full(shape, node.low), np.full(shape, node.high)), (zero,) * dim, False)
         elif isinstance(node, Coord):
             result = Dual(coords[node.axis], tuple(one if i == node.axis else zero for i in range(dim)))
         else:

@@ -23,12 +23,13 @@ glslangValidator. Anything else raised is a bug in sdflang.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Optional
+from typing import Mapping, Optional
 
 from . import compiler
 from .analysis import SceneAnalysis
 from .compiler import DEFAULT_TARGET, TARGETS, CompileResult
 from .diagnostics import ERROR, CompileError, Diagnostic
+from .params import OVER_RANGES, ParamMode, unknown_names
 from .quality import PRESETS, apply_quality
 from .scene import Scene
 from .source import SourceFile, Span
@@ -108,16 +109,19 @@ class Report:
         }
         report.update(self.analysis.to_json() if self.analysis else
                       {"exactness": None, "lipschitz": None, "step_factor": None, "bbox": None, "nodes": []})
+        # The ranges the analysis assumed: it holds for every value of every param in its range.
+        report["params"] = [p.as_json() for p in self.scene.params] if self.scene else []
         return report
 
 
 def check_scene_text(scene_text: SceneText) -> Report:
-    """Parse, check and analyse a scene (see :func:`check_source`)."""
+    """Parse, check and analyse a scene (see :func:`check_source`); its params over their
+    ranges, so that the analysis holds for every value of each (:mod:`sdflang.params`)."""
     source = scene_text.source
     if scene_text.problem is not None:
         return Report(source, (scene_text.problem,))
     try:
-        scene = compiler.front_end(source)
+        scene = compiler.front_end(source, OVER_RANGES)
     except CompileError as error:
         return Report(source, in_order(error.diagnostics))
     analysis = compiler.analyse_scene(scene)
@@ -180,16 +184,21 @@ def _check_request(target: str, quality: Optional[str], view: Optional[str]) -> 
 
 
 def compile_scene_text(scene_text: SceneText, target: str = DEFAULT_TARGET, quality: Optional[str] = None,
-                       view: Optional[str] = None, validate: bool = False) -> Result:
+                       view: Optional[str] = None, validate: bool = False,
+                       params: Optional[Mapping[str, float]] = None, vary_params: bool = False) -> Result:
     """Compile a scene (see :func:`compile_file`)."""
     _check_request(target, quality, view)
     source = scene_text.source
     if scene_text.problem is not None:
         return Result(source, (scene_text.problem,))
+    values = dict(params or {})
     try:
-        scene = compiler.front_end(source)
+        scene = compiler.front_end(source, ParamMode(vary=vary_params, values=values))
     except CompileError as error:
         return Result(source, in_order(error.diagnostics))
+    unknown = unknown_names(values, scene.params)
+    if unknown is not None:
+        raise UsageError(unknown)
     if quality is not None:
         scene = apply_quality(scene, quality)
     try:
@@ -206,19 +215,27 @@ def compile_scene_text(scene_text: SceneText, target: str = DEFAULT_TARGET, qual
 
 
 def compile_text(text: str, filename: str = "<input>", target: str = DEFAULT_TARGET, quality: Optional[str] = None,
-                 view: Optional[str] = None, validate: bool = False) -> Result:
+                 view: Optional[str] = None, validate: bool = False,
+                 params: Optional[Mapping[str, float]] = None, vary_params: bool = False) -> Result:
     """Compile scene text: diagnostics and, without errors, the GLSL and its source map."""
-    return compile_scene_text(SceneText(SourceFile(text, filename)), target, quality, view, validate)
+    return compile_scene_text(SceneText(SourceFile(text, filename)), target, quality, view, validate, params, vary_params)
 
 
 def compile_file(path: str, target: str = DEFAULT_TARGET, quality: Optional[str] = None,
-                 view: Optional[str] = None, validate: bool = False) -> Result:
+                 view: Optional[str] = None, validate: bool = False,
+                 params: Optional[Mapping[str, float]] = None, vary_params: bool = False) -> Result:
     """Compile the scene file at ``path`` for ``target`` (``shadertoy`` or ``sdf``), with a
     ``quality`` preset (:mod:`sdflang.quality`) and a debug ``view`` (:mod:`sdflang.views`,
     shadertoy target only); ``validate`` also runs glslangValidator on the GLSL.
 
+    ``params`` (name -> number) gives the file's ``param`` statements other values of their
+    ranges; ``vary_params`` makes them GLSL uniforms instead (``sdfParam0``, ... in the order
+    they are declared, :mod:`sdflang.params`), with the analysis over their whole ranges:
+    what ``sdflang watch`` draws with sliders.
+
     Raises :class:`OSError` when the file cannot be read, :class:`UsageError` for an
-    impossible request; the scene's own errors come back in ``diagnostics``.
+    impossible request (a ``params`` name the scene does not declare); the scene's own
+    errors come back in ``diagnostics``.
     """
     _check_request(target, quality, view)
-    return compile_scene_text(read_scene(path), target, quality, view, validate)
+    return compile_scene_text(read_scene(path), target, quality, view, validate, params, vary_params)

@@ -36,6 +36,7 @@ _TOKEN_DESCRIPTIONS = {
     "LPAR": "'('", "RPAR": "')'", "COMMA": "','", "COLON": "':'", "EQUAL": "'='",
     "PLUS": "'+'", "MINUS": "'-'", "STAR": "'*'", "SLASH": "'/'", "AT": "'@'",
     "NAME": "a name", "NUMBER": "a number", "LET": "'let'", "ID": "'id'",
+    "PARAM": "'param'", "IN": "'in'", "STEP": "'step'", "LSQB": "'['", "RSQB": "']'",
     "MATERIAL": "'material'", "LIGHT": "'light'", "CAMERA": "'camera'", "MARCHER": "'marcher'",
     "$END": "the end of the file",
 }
@@ -99,6 +100,11 @@ class _ToSyntax(Transformer):
     def let_stmt(self, children):
         _, name, _, value = children
         return sx.Let(str(name), _token_span(name), value, _whole(children))
+
+    def param_stmt(self, children):
+        name, value, low, high = children[1], children[3], children[6], children[8]
+        step = children[11] if len(children) > 10 else None
+        return sx.ParamStatement(str(name), _token_span(name), value, low, high, step, _whole(children))
 
     def material_stmt(self, children):
         _, label, _, value = children
@@ -252,6 +258,13 @@ def _fast_material_stmt(children):
     return sx.MaterialStatement(node, value, _fast_whole(children))
 
 
+def _fast_param_stmt(children):
+    name = children[1]
+    step = children[11] if len(children) > 10 else None
+    return sx.ParamStatement(name[1], _fast_span(name), children[3], children[6], children[8], step,
+                             _fast_whole(children))
+
+
 def _fast_setting_stmt(children):
     keyword = children[0]
     arguments = children[2] if len(children) > 3 else ()
@@ -274,6 +287,7 @@ _BUILDERS = {
     "vector_items": lambda children: [children[0]] if len(children) == 1 else _fast_append_last(children),
     "arguments": _fast_arguments,
     "let_stmt": lambda c: sx.Let(c[1][1], _fast_span(c[1]), c[3], _fast_span(c[0]).to(c[3].span)),
+    "param_stmt": _fast_param_stmt,
     "scene_stmt": lambda c: sx.SceneStatement(c[0], c[0].span),
     "material_stmt": _fast_material_stmt,
     "light_stmt": lambda c: sx.LightStatement(c[1], _fast_span(c[0]).to(c[1].span)),
@@ -586,9 +600,9 @@ def _syntax_error(error: UnexpectedInput, text: str) -> Diagnostic:
 
 
 _COMMENTS = re.compile(r"/\*.*?\*/|//[^\n]*", re.S)
-_STATEMENT_KEYWORDS = ("let", "material", "light", "camera", "marcher")
+_STATEMENT_KEYWORDS = ("let", "param", "material", "light", "camera", "marcher")
 _WORD = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
-_STATEMENT_TYPES = (sx.Let, sx.SceneStatement, sx.MaterialStatement, sx.LightStatement, sx.SettingStatement)
+_STATEMENT_TYPES = (sx.Let, sx.ParamStatement, sx.SceneStatement, sx.MaterialStatement, sx.LightStatement, sx.SettingStatement)
 
 
 def _starts_statement(line: str) -> bool:
@@ -657,7 +671,7 @@ def _recovered(error: UnexpectedInput, where: Span) -> list:
     token = getattr(error, "token", None)
     if len(rest) == 1 and isinstance(first, Token) and first.type == "NAME" and token is not None and token.type == "EQUAL":
         statements.append(sx.Let(str(first), _token_span(first), sx.Broken(span), span))  # 'a = ...': let left out
-    elif isinstance(first, Token) and first.type == "LET":
+    elif isinstance(first, Token) and first.type in ("LET", "PARAM"):
         if named:
             statements.append(sx.Let(str(second), _token_span(second), sx.Broken(span), span))
     elif isinstance(first, Token) and first.type == "MATERIAL":

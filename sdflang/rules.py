@@ -32,7 +32,7 @@ import numpy as np
 from . import interval as iv
 from .boxes import (INF, Box, constant, constant_vector, hi, intersect_all, mag, number, reflect, rotate, sup,
                     union_all, vector)
-from .expr import Const, Expr, apply, to_glsl
+from .expr import Const, Expr, apply, to_glsl, uses_time
 
 EXACT = "exact"
 BOUND = "bound"
@@ -615,7 +615,8 @@ def _lipschitz_twist(ctx, node, children, anchor, args):
                                                  "so no Lipschitz bound exists")
     if math.isfinite(k):
         value = sigma_shear(k * radius)
-        shown = f"k={k:g}" if isinstance(k_expr, Const) else f"k up to {k:g} over time"
+        over = "over time" if uses_time(k_expr) else "over the ranges of its params"
+        shown = f"k={k:g}" if isinstance(k_expr, Const) else f"k up to {k:g} {over}"
         return _with_factor(ctx, children, Const(value),
                             f"twist({shown}) can overestimate distances by up to {value:.3g}x "
                             f"(Lipschitz bound over its radius {radius:.2g})")

@@ -66,6 +66,10 @@ class Scene:
     uses_time: bool = False
     # Materials, lights, camera and marcher (the thesis's defaults where the file states none).
     settings: Settings = field(default_factory=Settings)
+    # The file's params (sdflang.params.ParamDeclaration), and whether they vary over their
+    # ranges in this scene (RangeParam leaves, GLSL uniforms) or are constants at their values.
+    params: tuple = ()
+    params_vary: bool = False
 
     @property
     def dim(self) -> int:

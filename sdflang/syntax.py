@@ -103,6 +103,20 @@ class Let:
 
 
 @dataclass(frozen=True)
+class ParamStatement:
+    """``param NAME = VALUE in [LOW, HIGH]`` with an optional ``step STEP``: a named number
+    that the scene uses like a let, and a live preview as a slider over the range."""
+
+    name: str
+    name_span: Span
+    value: Expression
+    low: Expression
+    high: Expression
+    step: Optional[Expression]
+    span: Span
+
+
+@dataclass(frozen=True)
 class SceneStatement:
     expression: Expression
     span: Span
@@ -135,7 +149,7 @@ class SettingStatement:
     span: Span
 
 
-Statement = Union[Let, SceneStatement, MaterialStatement, LightStatement, SettingStatement]
+Statement = Union[Let, ParamStatement, SceneStatement, MaterialStatement, LightStatement, SettingStatement]
 
 
 @dataclass(frozen=True)

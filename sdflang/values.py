@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from typing import Union
 
-from .expr import Const, Coord, Expr, Op, Time, Vec
+from .expr import Const, Coord, Expr, Op, RangeParam, Time, Vec
 from .scene import Material, ShapeNode
 
 
@@ -25,7 +25,7 @@ Value = Union[Expr, Vec, ShapeNode, Material, _Invalid]
 
 
 def type_name(value) -> str:
-    if isinstance(value, (Const, Time, Coord, Op)):
+    if isinstance(value, (Const, Time, Coord, RangeParam, Op)):
         return "number"
     if isinstance(value, Vec):
         return f"vec{value.dim}"
@@ -35,4 +35,4 @@ def type_name(value) -> str:
 
 
 def is_number(value) -> bool:
-    return isinstance(value, (Const, Time, Coord, Op))
+    return isinstance(value, (Const, Time, Coord, RangeParam, Op))

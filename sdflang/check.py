@@ -879,7 +879,9 @@ def with_checker_errors(failure: SyntaxErrors) -> list[Diagnostic]:
         return list(failure.diagnostics)
     sink = DiagnosticSink()
     try:
-        Checker(failure.recovered, sink).check_statements()
+        # Over the params' ranges, as a file with params is checked first (sdflang.compiler.front_end).
+        mode = scene_params.OVER_RANGES if scene_params.declares_params(failure.recovered) else scene_params.CONSTANT
+        Checker(failure.recovered, sink, mode).check_statements()
     except CompileError:  # an expression nested too deeply stops the checker
         pass
     errors = [

@@ -255,7 +255,7 @@ def generate_shadertoy(scene: Scene, plan: MarchPlan, view: Optional[str] = None
 
     surfaces = _surfaces(scene)
     step = "d" if plan.step_factor == 1.0 else "STEP_FACTOR * d"
-    frame = Frame(scene, surfaces, step, view, default_span)
+    frame = Frame(scene, surfaces, step, view, default_span, bounds=plan.bounds)
     effects = [effect for effect in shader_effects.EFFECTS if effect.used(frame)]
     frame = replace(frame, used=frozenset(effect.name for effect in effects))
     textured = texture_effect.textured(frame)

@@ -19,12 +19,13 @@ write it.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from types import MappingProxyType
-from typing import Mapping
+from typing import Mapping, Optional
 
 from .analysis import Policy, SceneAnalysis
 from .corrections import Correction
+from .ray_bounds import Region, scene_bounds
 
 
 @dataclass(frozen=True)
@@ -42,6 +43,9 @@ class MarchPlan:
     corrections: Mapping[int, Correction]
     exactness: str
     lipschitz: float
+    # The regions that hold the scene's solid, which rays are clipped to (sdflang.ray_bounds);
+    # None where nothing bounds it (and for targets that march nothing).
+    bounds: Optional[tuple[Region, ...]] = None
 
     @property
     def lipschitz_is_finite(self) -> bool:
@@ -65,9 +69,10 @@ def plan_shadertoy(analysis: SceneAnalysis) -> MarchPlan:
         return _plan(analysis, "global", 1.0, {})
     setting = scene.settings.marcher.step_factor
     step = analysis.step_factor(setting)
+    bounds = scene_bounds(analysis)
     if step.value is None:
-        return _plan(analysis, "auto", 1.0, analysis.corrections("auto"))
-    return _plan(analysis, setting, step.value, analysis.corrections(setting))
+        return replace(_plan(analysis, "auto", 1.0, analysis.corrections("auto")), bounds=bounds)
+    return replace(_plan(analysis, setting, step.value, analysis.corrections(setting)), bounds=bounds)
 
 
 PLANNERS = {"sdf": plan_sdf, "shadertoy": plan_shadertoy}

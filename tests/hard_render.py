@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 import sdflang
-from sdflang import gl, reference, views
+from sdflang import gl, ray_bounds, reference, views
 
 _WRITE = "fragColor = vec4(color, 1.0);"
 _RAYS = {"ray": "fragColor = vec4(rd, 1.0);", "origin": "fragColor = vec4(ro, 1.0);"}
@@ -73,9 +73,10 @@ def render_frame(text: str, size=(64, 48), time: float = 0.0, filename: str = "<
     return Frame(**arrays)
 
 
-def reference_march(scene, origins, directions, epsilon, far, time=0.0, steps=20000, factor=1.0):
-    """Float64 sphere tracing of each ray with the shader's rule: a hit where |d| < epsilon * max(t, 1),
-    t += factor * d, a miss beyond the far plane.
+def reference_march(scene, origins, directions, epsilon, far, time=0.0, steps=20000, factor=1.0, bounds=None):
+    """Float64 sphere tracing of each ray with the shader's rule: a hit where |d| < epsilon * max(t, 1)
+    inside the scene's bounds (``bounds``: the regions rays are clipped to, sdflang.ray_bounds; None
+    where nothing bounds the scene), t += factor * d, a miss beyond the far plane.
 
     Returns (t, hit, steps taken). A ray that starts inside a solid walks backwards (t < 0), as in
     the shader; callers count a hit at t < 0 as the shader draws it, as background.
@@ -93,7 +94,9 @@ def reference_march(scene, origins, directions, epsilon, far, time=0.0, steps=20
             break
         d = reference.distance(scene, origins[index] + directions[index] * t[index, None], time)
         taken[index] += 1
-        close = np.abs(d) < epsilon * np.maximum(t[index], 1.0)
+        points = origins[index] + directions[index] * t[index, None]
+        tolerance = epsilon * np.maximum(t[index], 1.0)
+        close = (np.abs(d) < tolerance) & ray_bounds.inside(bounds, points, epsilon * (1.0 + np.abs(t[index])))
         hit[index[close]] = True
         moving = index[~close]
         t[moving] += factor * d[~close]

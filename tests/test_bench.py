@@ -67,7 +67,8 @@ def test_more_steps_never_increase_the_miss_count_on_an_exact_scene(steps_result
 def test_numbers_are_sane(steps_result):
     for row in steps_result.rows:
         steps = row.setting["steps"]
-        assert 1.0 <= row.iterations_mean <= row.iterations_max <= steps
+        assert 0.0 <= row.iterations_mean <= row.iterations_max <= steps  # a ray that misses the bounds takes none
+        assert row.iterations_max >= 1.0
         assert 0.0 <= row.capped_share <= 1.0 and 0.0 <= row.hit_share <= 1.0
         for name, value in row.errors.as_json().items():
             assert math.isfinite(value) and value >= 0.0, name

@@ -28,7 +28,7 @@ import sdflang
 from hard_case import CASES, HARD, HardCase, load_case
 from hard_render import Frame, reference_march, reference_normals, render_frame
 from render_truth import segment_blocked_by_sphere, sphere_hit
-from sdflang import gl
+from sdflang import gl, ray_bounds
 
 RENDERED = [path for path in CASES if load_case(path).render is not None]
 SIZE = (64, 48)
@@ -51,7 +51,8 @@ def render_case(case: HardCase, text: str | None = None) -> Rendered:
     marcher = result.scene.settings.marcher
     factor = marcher.step_factor if isinstance(marcher.step_factor, float) else 1.0
     t, hit, steps = reference_march(result.scene, frame.origin[..., :3], frame.ray[..., :3], marcher.epsilon,
-                                    marcher.far, time=float(np.float32(time)), factor=factor)
+                                    marcher.far, time=float(np.float32(time)), factor=factor,
+                                    bounds=ray_bounds.scene_bounds(result.analysis))
     shape = frame.hit.shape
     return Rendered(case, result, frame, (hit & (t >= 0)).reshape(shape), steps.reshape(shape))
 
@@ -125,12 +126,21 @@ def test_normals_where_the_gradient_vanishes():
 
 
 def test_more_steps_cure_the_underestimation():
-    """Thesis 6.2.1: grazing rays run out of steps; only more steps help (figure 6.4)."""
+    """Thesis 6.2.1: grazing rays run out of steps; more steps help (figure 6.4). Clipping the rays
+    to the slab's box cures it at 128 steps: the rays above the slab leave the box at once. The
+    same slab in an unbounded scene (beside an inverted sphere, which nothing bounds) is marched
+    along its whole length and shows the thesis's under-estimation again."""
     case = load_case(HARD / "fig6_4_underestimation.sdf")
-    default = render_case(case)
-    starved = (default.frame.hit != default.replay_hit) & (default.replay_steps > 128)
-    assert starved.sum() > 0, "the case no longer shows the under-estimation at 128 steps"
-    more = render_case(case, "marcher(steps: 1024)\n" + case.text)
+    clipped = render_case(case)
+    assert np.array_equal(clipped.frame.hit, clipped.replay_hit)
+    assert not clipped.frame.capped.any()
+    unbounded_text = case.text.replace("box((2, 0.1, 4))", "union(box((2, 0.1, 4)), invert(sphere(100)))")
+    assert unbounded_text != case.text
+    unbounded = render_case(case, unbounded_text)
+    starved = (unbounded.frame.hit != unbounded.replay_hit) & (unbounded.replay_steps > 128)
+    assert starved.sum() > 0, "the unbounded slab no longer shows the under-estimation at 128 steps"
+    assert np.all(unbounded.frame.capped[starved])
+    more = render_case(case, "marcher(steps: 1024)\n" + unbounded_text)
     assert np.array_equal(more.frame.hit, more.replay_hit)
 
 

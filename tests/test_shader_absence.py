@@ -32,7 +32,7 @@ def test_bare_design_card_is_short_and_plain():
     code = glsl(DESIGN_CARD)
     for absent in ("shadow", "specular", "iChannel", "texture", "iTime", "iMouse", "STEP_FACTOR", "Surface s"):
         assert absent not in code, absent
-    assert len(code.splitlines()) < 130
+    assert len(code.splitlines()) < 170  # the march with its clipping to the scene's bounds (about 40 lines) included
 
 
 def test_no_shadow_march_without_shadow_casting_lights():

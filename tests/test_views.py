@@ -85,9 +85,11 @@ def test_depth_and_normal_views_match_the_analytic_sphere():
 def test_steps_view_counts_the_march():
     steps = raw(SPHERE, "steps")
     middle = steps[SIZE[1] // 2, SIZE[0] // 2]
-    # straight at the centre: d = 1 - r at the eye, then 0 at the surface: two evaluations
-    assert middle[0] == 2 and middle[1] == 1.0
-    assert steps[..., 0].max() <= 128 and steps[..., 0].min() >= 1
+    # straight at the centre: the march starts where the ray enters the sphere's box, which the
+    # sphere touches there: one evaluation; rays that miss the box take none
+    assert middle[0] == 1 and middle[1] == 1.0
+    assert steps[..., 0].max() <= 128 and steps[..., 0][steps[..., 1] > 0.5].min() >= 1
+    assert steps[0, 0, 0] == 0 and steps[0, 0, 1] == 0.0
     limited = raw("marcher(steps: 3)\n" + SPHERE, "steps")
     assert limited[..., 0].max() == 3
     capped = limited[..., 2] > 0.5

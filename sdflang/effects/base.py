@@ -52,6 +52,8 @@ class Frame:
     view: Optional[str]  # the debug view asked for (sdflang.views), None without
     default_span: Span  # the scene expression's, for parts no statement asked for
     used: frozenset = field(default_factory=frozenset)  # the names of the effects in use
+    # The regions that hold the scene's solid (sdflang.ray_bounds), None where nothing bounds it.
+    bounds: Optional[tuple] = None
 
     @property
     def lights(self) -> tuple[Light, ...]:

@@ -1,0 +1,158 @@
+"""Ray clipping (sdflang.ray_bounds, ``sceneSpan`` in the shader) never cuts the scene.
+
+Truth is the float64 reference field (sdflang.reference), never the regions' own formulas:
+
+* every point where the reference distance is <= 0 (the solid, its surface included) lies
+  in the regions the analysis gives, for the examples, the hard cases and scenes made to be
+  awkward (planes at angles, translated, intersected, inverted, empty, on time);
+* the generated ``sceneSpan`` of the shader, run on real GL in float32 and chained as the
+  march chains it, covers every sample of random rays that lies in the solid, and a ray
+  whose samples miss every region... is simply not asked about: covering more is allowed;
+* a ray that meets no region takes no step (the steps view counts 0 evaluations).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import sdflang
+from hard_case import CASES, load_case
+from sdflang import gl, ray_bounds, reference, views
+
+ROOT = Path(__file__).parent.parent
+EXAMPLES = sorted((ROOT / "examples").rglob("*.sdf"))
+
+AWKWARD = {
+    "tilted_plane": "union(plane((1, 2, -0.5), -0.2), sphere(0.2))",
+    "translated_plane": "union(translate(plane((0.3, 1, 0.1)), (0.1, -0.3, 0.2)), box(0.1))",
+    "intersected_planes": "intersect(sphere(0.4), plane((1, 1, 0), 0.1), plane((0, -1, 1), 0.05))",
+    "subtract": "subtract(box(0.3), translate(sphere(0.25), (0.1, 0.1, 0)))",
+    "invert": "union(sphere(0.2), invert(sphere(3)))",
+    "empty_intersection": "union(intersect(translate(sphere(0.1), (1, 0, 0)), sphere(0.1)), translate(box(0.1), (0, 0.5, 0)))",
+    "moving": "union(translate(sphere(0.2), (sin(time), 0, 0)), plane((0, 1, 0), -0.3))",
+    "twist_over_plane": "union(twist(box(0.2), 6), translate(plane((0, 1, 0)), (0, -0.25, 0)))",
+    "repeat": "intersect(repeat(sphere(0.1), (0.3, 0.3, 0.3)), box((0.6, 0.2, 0.6)))",
+}
+
+
+def _compiled(text: str, filename: str = "scene.sdf"):
+    return sdflang.compile(text, target="shadertoy", filename=filename)
+
+
+def _scenes():
+    for path in EXAMPLES:
+        yield path.stem, path.read_text(encoding="utf-8")
+    for path in CASES:
+        yield f"hard_{path.stem}", load_case(path).text
+    yield from AWKWARD.items()
+
+
+def _three_d(items):
+    out = []
+    for name, text in items:
+        try:
+            result = _compiled(text)
+        except sdflang.CompileError:
+            continue
+        if result.scene.dim == 3:
+            out.append((name, text))
+    return out
+
+
+SCENES = _three_d(_scenes())
+
+
+def _solid_samples(scene, rng, time=0.0, count=60000):
+    """Points of the solid (reference distance <= 0) in the cube the camera sees, and near the origin."""
+    eye = np.asarray(scene.settings.camera.eye, dtype=np.float64)
+    extent = 1.0 + float(np.abs(eye).max())
+    points = np.concatenate([rng.uniform(-extent, extent, (count, 3)), rng.uniform(-0.6, 0.6, (count, 3))])
+    d = reference.distance(scene, points, time)
+    return points[d <= 0.0]
+
+
+@pytest.mark.parametrize("name,text", SCENES, ids=[name for name, _ in SCENES])
+def test_the_solid_lies_in_the_regions(name, text):
+    result = _compiled(text)
+    regions = ray_bounds.scene_bounds(result.analysis)
+    rng = np.random.default_rng(12)
+    for time in (0.0, 1.3, 4.0):
+        solid = _solid_samples(result.scene, rng, time)
+        outside = ~ray_bounds.inside(regions, solid)
+        assert not outside.any(), f"{name}: solid points outside the regions, e.g. {solid[outside][:3].tolist()}"
+
+
+def test_awkward_scenes_are_bounded_where_they_can_be():
+    bounded = {name: ray_bounds.scene_bounds(_compiled(text).analysis) for name, text in AWKWARD.items()}
+    assert bounded["invert"] is None
+    for name in ("tilted_plane", "translated_plane", "intersected_planes", "subtract", "moving", "repeat"):
+        assert bounded[name] is not None, name
+    # The tilted plane is its own half-space: a ground plane at an angle is an analytic floor.
+    assert any(len(region.halfspaces) == 1 and region.halfspaces[0].axis is None for region in bounded["tilted_plane"])
+
+
+# The chain of spans as the march walks it, written again for the test: 1.0 where t lies in a
+# span, 0.0 where the chain passes it by.
+_COVERS = """
+float spanCovers(vec3 ro, vec3 rd, float t, float far) {
+    vec2 span = sceneSpan(ro, rd, 0.0, far, 0.0, vec2(0.0));
+    for (int i = 0; i < 64; i++) {
+        if (span.x > span.y) return 0.0;
+        if (t >= span.x && t <= span.y) return 1.0;
+        if (t < span.x) return 0.0;
+        span = sceneSpan(ro, rd, span.y, far, 0.0, vec2(0.0));
+    }
+    return 0.0;
+}
+"""
+_UNIFORMS = ("uniform vec3 iResolution;\nuniform int iFrame;\nuniform vec4 iMouse;\n"
+             + "".join(f"uniform sampler2D iChannel{i};\n" for i in range(4)))
+
+
+@pytest.mark.parametrize("name", ["fig4_5_shadows", "fig5_27_twisted_cube", "hero", "tilted_plane", "translated_plane",
+                                  "intersected_planes", "subtract", "empty_intersection", "twist_over_plane", "repeat",
+                                  "hard_far_from_origin", "hard_camera_inside"])
+def test_the_shader_spans_cover_the_solid_along_rays(name):
+    text = dict(SCENES)[name]
+    result = _compiled(text)
+    far = result.scene.settings.marcher.far
+    functions = _UNIFORMS + result.glsl + _COVERS
+    rng = np.random.default_rng(3)
+    eye = np.asarray(result.scene.settings.camera.eye, dtype=np.float64)
+    origins = [eye, np.zeros(3), rng.uniform(-0.5, 0.5, 3), eye * 1.7 + 0.1]
+    checked = 0
+    for origin in origins:
+        directions = rng.normal(size=(300, 3))
+        directions /= np.linalg.norm(directions, axis=-1, keepdims=True)
+        t = np.linspace(0.0, far, 700)
+        rays = np.repeat(directions, len(t), axis=0)
+        ts = np.tile(t, len(directions))
+        samples = origin + rays * ts[:, None]
+        solid = reference.distance(result.scene, samples) <= 0.0
+        if not solid.any():
+            continue
+        queries = np.concatenate([rays[solid], ts[solid, None]], axis=-1).astype(np.float32)
+        # The origin goes in as GLSL literals (float32, as a camera's eye would be).
+        ro = "vec3(" + ", ".join(repr(float(np.float32(v))) for v in origin) + ")"
+        covered = gl.evaluate_points(functions, f"spanCovers({ro}, normalize(q.xyz), q.w, {far!r})", queries)
+        missed = covered < 0.5
+        checked += len(queries)
+        assert not missed.any(), (f"{name}: {missed.sum()} solid samples outside every span, e.g. origin "
+                                  f"{origin.tolist()} ray {queries[missed][0].tolist()}")
+    assert checked > 20, f"{name}: too few solid samples to check"
+
+
+def test_rays_that_miss_the_bounds_take_no_step():
+    text = (ROOT / "examples" / "fig4_5_shadows.sdf").read_text(encoding="utf-8")
+    viewed = sdflang.compile(text, target="shadertoy", filename="fig4_5_shadows.sdf", view="color").glsl
+    steps = gl.render_shadertoy(views.view_defines("steps", raw=True) + viewed, (96, 54), gl.ShadertoyInputs(),
+                                float_output=True)
+    # The thesis's camera looks along +z from (0, 0, -1): the upper rows see the sky above the
+    # sphere's box (y > 0.2 for every t), which no ray there enters.
+    top = steps[:8]
+    assert np.all(top[..., 0] == 0.0) and np.all(top[..., 1] < 0.5)
+    floor = steps[-8:]
+    assert np.all(floor[..., 1] > 0.5) and floor[..., 0].max() <= 2.0  # the floor is analytic: a step or two

@@ -1,5 +1,5 @@
 """The command line: ``sdflang compile``, ``sdflang check``, ``sdflang bench``, ``sdflang render``,
-``sdflang --version``.
+``sdflang fmt``, ``sdflang --version``.
 
 A thin layer over the library seam (:mod:`sdflang.library`): it reads the files, prints
 the diagnostics, writes the outputs (:mod:`sdflang.output_files`) and chooses the exit status.
@@ -39,6 +39,8 @@ EXAMPLES = """examples:
   sdflang bench scene.sdf --plot cost.png   time against error over marcher settings
   sdflang bench scene.sdf --sweep steps=32,64,128 --sweep epsilon=1e-3,1e-4 --json out.json
   sdflang render scene.sdf -o scene.png --size 320x180 --time 1.5
+  sdflang fmt scenes/*.sdf                  rewrite the files in the canonical layout
+  sdflang fmt --check scenes/*.sdf          name the files fmt would change (exit 1 if any)
 """
 
 EXIT_STATUS = """exit status:
@@ -124,6 +126,16 @@ def _build_parser() -> argparse.ArgumentParser:
                                    "time to answer inputs at the size limits (default 0.05,0.5,1,2,5; no GL)")
     bench_parser.add_argument("--repeat", type=_positive, default=3, metavar="N",
                               help="runs of each --compile-time measurement, the best one kept (default 3)")
+
+    fmt_parser = commands.add_parser(
+        "fmt", help="rewrite scene files in the canonical layout (comments kept)",
+        description="Rewrite each file in the canonical layout of sdflang.fmt: a statement per line, one "
+                    "space around operators, calls longer than 100 columns one argument per line, comments "
+                    "kept. A file with syntax errors is reported and no file is written. - reads standard "
+                    "input and writes the result to standard output.")
+    fmt_parser.add_argument("scene", nargs="+", metavar="SCENE", help="the .sdf files, or - for standard input")
+    fmt_parser.add_argument("--check", action="store_true",
+                            help="write nothing; print the names of the files that fmt would change, exit 1 if any")
 
     render_parser = commands.add_parser("render", help="render a scene to a PNG headlessly (moderngl, EGL)",
                                         description="Render the shadertoy target as Shadertoy would draw it. "
@@ -311,6 +323,33 @@ def _command_check(args) -> int:
     return 0 if report.ok else 1
 
 
+def _command_fmt(args) -> int:
+    results = []
+    seen = set()
+    for path in args.scene:
+        key = path if path == "-" else os.path.realpath(path)
+        if key in seen:
+            continue
+        seen.add(key)
+        results.append((path, library.format_scene_text(_scene_text(path))))
+    failed = [(path, result) for path, result in results if not result.ok]
+    for _, result in failed:
+        print_diagnostics(result.diagnostics, result.source)
+    if failed:
+        return 1  # no file is written when one has errors
+    changed = [path for path, result in results if result.changed]
+    if args.check:
+        if changed:
+            _write_stdout("".join(f"{'<stdin>' if path == '-' else path}\n" for path in changed))
+        return 1 if changed else 0
+    for path, result in results:
+        if path == "-":
+            _write_stdout(result.text)
+        elif result.changed:
+            _write_output(path, result.text)
+    return 0
+
+
 def _check_writable_folder(option: str, path: str) -> None:
     """A usage error now if ``path`` cannot be written later (its folder is missing or read-only)."""
     folder = os.path.dirname(os.path.abspath(path))
@@ -495,7 +534,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         parser.print_help(sys.stderr)
         return 2
     handlers = {"compile": _command_compile, "check": _command_check, "bench": _command_bench,
-                "render": _command_render}
+                "render": _command_render, "fmt": _command_fmt}
     try:
         return handlers[args.command](args)
     except (_UsageError, library.UsageError, gl.GLUnavailable) as error:  # bad usage, or a system piece missing

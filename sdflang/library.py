@@ -30,6 +30,7 @@ from .analysis import SceneAnalysis
 from .compiler import DEFAULT_TARGET, TARGETS, CompileResult
 from .diagnostics import ERROR, CompileError, Diagnostic
 from .params import OVER_RANGES, ParamMode, unknown_names
+from .fmt import Formatted, format_source
 from .quality import PRESETS, apply_quality
 from .scene import Scene
 from .source import SourceFile, Span
@@ -137,6 +138,21 @@ def check_source(text: str, filename: str = "<input>") -> Report:
 def check_file(path: str) -> Report:
     """:func:`check_source` on a file (raises :class:`OSError` when it cannot be read)."""
     return check_scene_text(read_scene(path))
+
+
+# --- format ----------------------------------------------------------------------------------
+
+
+def format_scene_text(scene_text: SceneText) -> Formatted:
+    """The canonical layout of a scene (:mod:`sdflang.fmt`), or its syntax errors."""
+    if scene_text.problem is not None:
+        return Formatted(scene_text.source, None, (scene_text.problem,))
+    return format_source(scene_text.source)
+
+
+def format_text(text: str, filename: str = "<input>") -> Formatted:
+    """:func:`format_scene_text` on scene text: ``.text`` is the formatted text, None with syntax errors."""
+    return format_scene_text(SceneText(SourceFile(text, filename)))
 
 
 # --- compile ---------------------------------------------------------------------------------

@@ -777,3 +777,22 @@ def _recovered_module(statements: list, source: SourceFile, lost_text: bool) -> 
 def parse(text: str, filename: str = "<input>") -> sx.Module:
     """Parse scene text into a syntax tree (see :mod:`sdflang.syntax`)."""
     return parse_source(SourceFile(text, filename))
+
+
+@dataclass(frozen=True)
+class Comment:
+    """A comment of the source: its text as written (``// ...`` or ``/* ... */``) and its span."""
+
+    text: str
+    span: Span
+
+
+_COMMENT_TERMINALS = frozenset({"LINE_COMMENT", "BLOCK_COMMENT"})
+
+
+def comments(source: SourceFile) -> tuple[Comment, ...]:
+    """The comments of a file in order, split by the grammar's own terminals (a ``//``
+    inside a block comment is part of it, and the other way round). The parser drops
+    them; the formatter (sdflang.fmt) and the editor tools keep them."""
+    return tuple(Comment(token[1], Span(token[2], token[3], token[4], token[5]))
+                 for token in _table_parser().comments(source.text, _COMMENT_TERMINALS))

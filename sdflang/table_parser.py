@@ -118,6 +118,26 @@ class TableParser:
             append((kind, value, line, column, line, column + len(value)))
         return out
 
+    def comments(self, text: str, kinds: frozenset[str]) -> list[Token]:
+        """The tokens of the ignored terminals named in ``kinds`` (the comments), split as
+        :meth:`tokens` splits the text; a token's end is where its last line ends."""
+        out = []
+        line, line_start = 1, 0
+        for match in self._pattern.finditer(text):
+            kind, value = match.lastgroup, match.group()
+            if kind in kinds:
+                column = match.start() - line_start + 1
+                if "\n" in value:
+                    end_line = line + value.count("\n")
+                    end_column = len(value) - value.rindex("\n")
+                else:
+                    end_line, end_column = line, column + len(value)
+                out.append((kind, value, line, column, end_line, end_column))
+            if "\n" in value:
+                line += value.count("\n")
+                line_start = match.start() + value.rindex("\n") + 1
+        return out
+
     def parse(self, text: str):
         """The value the start rule builds, or None when the text has a syntax error."""
         tokens = self.tokens(text)

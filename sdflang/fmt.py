@@ -369,6 +369,13 @@ class _Layout:
         gap = self.placement.gap
         if isinstance(node, sx.Let):
             return ("let ", node.name, " = ", gap(node, 0), self.expression(node.value))
+        if isinstance(node, sx.ParamStatement):
+            head = ("param ", node.name, " = ", gap(node, 0), self.expression(node.value),
+                    " in [", gap(node, 1), self.expression(node.low), ", ", gap(node, 2), self.expression(node.high))
+            if node.step is not None:
+                return (*head, "] step ", gap(node, 3), self.expression(node.step))
+            after_high = gap(node, 3)
+            return (*head, " ", after_high, "]") if after_high else (*head, "]")
         if isinstance(node, sx.SceneStatement):
             return self.expression(node.expression)
         if isinstance(node, sx.MaterialStatement):

@@ -142,6 +142,10 @@ def numeric_expressions(draw, names: list[str], depth: int = 0):
 def scenes(draw):
     """A valid scene file (one space between tokens): lets, settings, the scene, maybe tagged."""
     lines, names = [], []
+    if draw(st.booleans()):
+        step = draw(st.sampled_from(["", " step 0.05", " step (0.1)"]))
+        lines.append(f"param p0 = 0.2 in [{draw(st.sampled_from(['0.1', '-0.5', '0']))}, 0.5]{step}")
+        names.append("p0")
     for index in range(draw(st.integers(0, 3))):
         lines.append(f"let n{index} = {draw(numeric_expressions(names))}")
         names.append(f"n{index}")
@@ -212,6 +216,8 @@ def test_random_layouts_format_to_the_same_glsl(data):
     ("marcher( )\ncamera(fov:50,)\nsphere(1)", "marcher()\ncamera(fov: 50)\nsphere(1)\n"),
     ("material 1 = material(color:(1,0,0))\nsphere(1)@id 1", "material 1 = material(color: (1, 0, 0))\nsphere(1) @ id 1\n"),
     ("let a = 1\n\n\n\nsphere(a)\r\n", "let a = 1\n\nsphere(a)\n"),
+    ("param r=0.2 in[0.1,0.5]step 0.01\nparam k = 1 in [ 0 , 2 ]\nsphere(r*k)",
+     "param r = 0.2 in [0.1, 0.5] step 0.01\nparam k = 1 in [0, 2]\nsphere(r * k)\n"),
     ("", ""),
     ("// only a comment", "// only a comment\n"),
 ])

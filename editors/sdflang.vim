@@ -8,10 +8,12 @@ if exists("b:current_syntax")
 endif
 
 syntax keyword sdflangKeyword camera id let light marcher material param
-syntax keyword sdflangShape box capsule circle cylinder deform extrude inflate intersect
-syntax keyword sdflangShape invert line mirror onion plane rect repeat revolve
-syntax keyword sdflangShape rotXY rotXZ rotYZ rotate scale segment smooth_intersect smooth_subtract
-syntax keyword sdflangShape smooth_union sphere subtract torus translate triangle twist union
+syntax keyword sdflangShape arc bezier box capsule circle cylinder deform ellipse
+syntax keyword sdflangShape equilateral_triangle extrude inflate intersect invert isosceles_triangle line mirror
+syntax keyword sdflangShape onion pie plane rect regular_polygon repeat revolve rhombus
+syntax keyword sdflangShape rotXY rotXZ rotYZ rotate rounded_rect scale segment smooth_intersect
+syntax keyword sdflangShape smooth_subtract smooth_union sphere star subtract torus translate trapezoid
+syntax keyword sdflangShape triangle twist union vesica
 syntax keyword sdflangFunction abs acos asin atan clamp cos exp floor
 syntax keyword sdflangFunction fract log max min mix pow sin sqrt
 syntax keyword sdflangFunction tan

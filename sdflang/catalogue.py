@@ -37,6 +37,7 @@ from typing import Callable, Iterator, Optional
 
 import numpy as np
 
+from . import formulas as F
 from . import rules as R
 from .expr import EXPRESSION_HELPERS, Const, Vec, apply
 
@@ -61,6 +62,9 @@ MAP_TYPES = {MAP2: 2, MAP3: 3}
 NONNEG = "nonneg"  # >= 0 (every component of a vector)
 POSITIVE = "positive"  # > 0 (every component)
 NONZERO = "nonzero"  # a number != 0, or a vector of nonzero length
+WHOLE = "whole"  # a constant whole number >= 1 (every component): a count
+WHOLE3 = "whole3"  # a constant whole number >= 3: the sides of a polygon
+WHOLE_CONSTRAINTS = {WHOLE: 1, WHOLE3: 3}  # the constraint -> the least whole number it allows
 
 REQUIRED = object()
 
@@ -1123,6 +1127,341 @@ def _deforms() -> list[Entry]:
 
 
 _add(*_deforms())
+
+
+# --- Quilez-style 2D primitives (issue 17; float64 references in sdflang.formulas) -------------
+
+_GLSL_SEGMENT_DISTANCE = GlslFunction(
+    "segmentDistance2",
+    """// Distance from p to the segment a-b (a point when a == b). Exact.
+float segmentDistance2(vec2 p, vec2 a, vec2 b) {
+    vec2 pa = p - a, ba = b - a;
+    return length(pa - ba * segmentParameter(pa, ba));
+}""",
+    (_GLSL_SEGMENT_H,),
+)
+
+_GLSL_REGULAR_POLYGON = GlslFunction("sdRegularPolygon", """// Regular n-gon of circumradius r, a vertex on +Y. Exact: folded into the chamber between a
+// vertex ray and the next edge's midpoint ray (angle phi from the midpoint ray), the half edge
+// is u = r cos(pi/n), 0 <= v <= r sin(pi/n) in (u, v) = |p| (cos phi, sin phi).
+float sdRegularPolygon(vec2 p, float r, float n) {
+    float sector = 6.283185307 / n;
+    float theta = atan(p.x, p.y);
+    float phi = 3.141592654 / n - abs(theta - sector * round(theta / sector));
+    float len = length(p);
+    float du = len * cos(phi) - r * cos(3.141592654 / n);
+    float dv = max(len * sin(phi) - r * sin(3.141592654 / n), 0.0);
+    return length(vec2(du, dv)) * sign(du);
+}""")
+
+_GLSL_TRAPEZOID = GlslFunction("sdTrapezoid", """// Trapezoid with half-width r1 at y = -h and r2 at y = h. Exact: for x >= 0 the nearest of the
+// bottom half edge, the slanted side and the top half edge; inside below the top, above the
+// bottom and on the axis side of the slanted side.
+float sdTrapezoid(vec2 p, float r1, float r2, float h) {
+    vec2 q = vec2(abs(p.x), p.y);
+    float d = min(min(segmentDistance2(q, vec2(0.0, -h), vec2(r1, -h)),
+                      segmentDistance2(q, vec2(r1, -h), vec2(r2, h))),
+                  segmentDistance2(q, vec2(r2, h), vec2(0.0, h)));
+    float cross = (r2 - r1) * (q.y + h) - 2.0 * h * (q.x - r1);
+    return (abs(q.y) < h && cross > 0.0) ? -d : d;
+}""", (_GLSL_SEGMENT_DISTANCE,))
+
+_GLSL_ARC_CURVE = GlslFunction("arcCurveDistance", """// Unsigned distance to the arc of radius r within angle a of +Y (a clamped to [0, pi]). Exact:
+// within the arc's angle the nearest point is radial, beyond it the nearer end.
+float arcCurveDistance(vec2 p, float r, float a) {
+    a = clamp(a, 0.0, 3.141592654);
+    p.x = abs(p.x);
+    vec2 end = r * vec2(sin(a), cos(a));
+    return atan(p.x, p.y) < a ? abs(length(p) - r) : length(p - end);
+}""")
+
+
+def _pointed_symmetry_reason(what: str) -> str:
+    return f"{what}: symmetric in X (a function of |x|)"
+
+
+_add(
+    Entry(
+        "ellipse", 2, "primitive",
+        (Param("radii", SIZE2, "the semi-axes along X and Y (a number for a circle)", constraint=POSITIVE),),
+        "An axis-aligned ellipse centred at the origin.",
+        "ellipse((0.4, 0.2))",
+        rules=_primitive_rules(
+            R.FORMULA_BOX("the rectangle of the semi-axes", ("radii",), lambda c, r: ((-r[0] - c, -r[1] - c), (r[0] + c, r[1] + c))),
+            R.SYMMETRIC_AXES(_EVERY_AXIS),
+            "the distance to the closest point of the curve, found by bisection on its angle parameter"),
+        primitive=Mapping(
+            GlslFunction("sdEllipse", """// Ellipse with semi-axes r. Exact (to float precision): in the first quadrant the closest
+// point e(t) = (r.x cos t, r.y sin t) is where g(t) = (p - e) . e'(t) changes from + to - on
+// [0, pi/2] (g(0) = r.y y >= 0, g(pi/2) = -r.x x <= 0), found by bisection.
+float sdEllipse(vec2 p, vec2 r) {
+    p = abs(p);
+    float lo = 0.0, hi = 1.570796327;
+    for (int i = 0; i < 24; i++) {
+        float t = 0.5 * (lo + hi);
+        float c = cos(t), s = sin(t);
+        float g = (r.x * r.x - r.y * r.y) * s * c - r.x * p.x * s + r.y * p.y * c;
+        if (g > 0.0) lo = t; else hi = t;
+    }
+    float t = 0.5 * (lo + hi);
+    float d = length(p - r * vec2(cos(t), sin(t)));
+    vec2 w = p * r.yx;
+    return dot(w, w) < r.x * r.x * r.y * r.y ? -d : d;
+}"""),
+            lambda p, radii: F.ellipse(p, radii),
+            ("radii",),
+        ),
+    ),
+    Entry(
+        "rounded_rect", 2, "primitive",
+        (Param("half_size", SIZE2, "half the side lengths (a number for a square)", constraint=NONNEG),
+         Param("r", NUMBER, "the corner radius (at most the smaller half side)", constraint=NONNEG)),
+        "An axis-aligned rectangle with rounded corners, centred at the origin.",
+        "rounded_rect((0.4, 0.2), 0.08)",
+        rules=_primitive_rules(R.BOX_BOX("the rectangle itself"), R.SYMMETRIC_AXES("abs(p) makes it symmetric in both axes"),
+                               "the rectangle of half-size b - r inflated by r: a convex shape, exact on both sides"),
+        primitive=Mapping(
+            GlslFunction("sdRoundedRect", """// Rectangle of half-size b with corners rounded by r (clamped to the smaller half side).
+// Exact: the rectangle of half-size b - r inflated by r.
+float sdRoundedRect(vec2 p, vec2 b, float r) {
+    r = min(max(r, 0.0), min(b.x, b.y));
+    vec2 q = abs(p) - b + r;
+    return length(max(q, 0.0)) + min(max(q.x, q.y), 0.0) - r;
+}"""),
+            lambda p, half_size, r: F.rounded_rect(p, half_size, r),
+            ("half_size", "r"),
+        ),
+    ),
+    Entry(
+        "regular_polygon", 2, "primitive",
+        (Param("r", NUMBER, "circumradius (centre to a vertex)", constraint=NONNEG),
+         Param("n", NUMBER, "the number of sides, a whole number >= 3", constraint=WHOLE3)),
+        "A regular polygon with n sides and circumradius r, a vertex pointing along +Y.",
+        "regular_polygon(0.3, 5)",
+        rules=_primitive_rules(R.BALL_BOX("the disc of the circumradius"), R.SYMMETRIC_AXES(_pointed_symmetry_reason("mirror-symmetric about the Y axis through a vertex"), 0),
+                               "the distance to the half edge of its chamber of the dihedral fold"),
+        primitive=Mapping(_GLSL_REGULAR_POLYGON, lambda p, r, n: F.regular_polygon(p, r, n), ("r", "n")),
+    ),
+    Entry(
+        "equilateral_triangle", 2, "primitive",
+        (Param("r", NUMBER, "circumradius (centre to a vertex)", constraint=NONNEG),),
+        "An equilateral triangle centred at the origin with circumradius r, a vertex pointing along +Y.",
+        "equilateral_triangle(0.3)",
+        rules=_primitive_rules(R.BALL_BOX("the disc of the circumradius"), R.SYMMETRIC_AXES(_pointed_symmetry_reason("mirror-symmetric about the Y axis through a vertex"), 0),
+                               "the regular polygon with 3 sides"),
+        primitive=Mapping(
+            GlslFunction("sdEquilateralTriangle", """// Equilateral triangle of circumradius r, a vertex on +Y: the regular 3-gon. Exact.
+float sdEquilateralTriangle(vec2 p, float r) {
+    return sdRegularPolygon(p, r, 3.0);
+}""", (_GLSL_REGULAR_POLYGON,)),
+            lambda p, r: F.regular_polygon(p, r, 3.0),
+            ("r",),
+        ),
+    ),
+    Entry(
+        "isosceles_triangle", 2, "primitive",
+        (Param("half_base", NUMBER, "half the base's length", constraint=NONNEG),
+         Param("height", NUMBER, "the height of the apex above the base", constraint=NONNEG)),
+        "An isosceles triangle with its base from (-half_base, 0) to (half_base, 0) and its apex at (0, height).",
+        "isosceles_triangle(0.2, 0.5)",
+        rules=_primitive_rules(
+            R.FORMULA_BOX("the base's width, from the base up to the apex", ("half_base", "height"), lambda c, w, h: ((-w - c, -c), (w + c, h + c))),
+            R.SYMMETRIC_AXES(_pointed_symmetry_reason("mirror-symmetric about the Y axis"), 0),
+            "a trapezoid with a top of width 0: the nearest of its edges, signed by the inside test"),
+        primitive=Mapping(
+            GlslFunction("sdIsoscelesTriangle", """// Isosceles triangle, base (-w, 0)-(w, 0), apex (0, h): the trapezoid (w, 0) of half-height
+// h/2 moved up by h/2. Exact.
+float sdIsoscelesTriangle(vec2 p, float w, float h) {
+    return sdTrapezoid(p - vec2(0.0, 0.5 * h), w, 0.0, 0.5 * h);
+}""", (_GLSL_TRAPEZOID,)),
+            lambda p, half_base, height: F.isosceles_triangle(p, half_base, height),
+            ("half_base", "height"),
+        ),
+    ),
+    Entry(
+        "trapezoid", 2, "primitive",
+        (Param("r1", NUMBER, "half the width at the bottom (y = -half_height)", constraint=NONNEG),
+         Param("r2", NUMBER, "half the width at the top (y = half_height)", constraint=NONNEG),
+         Param("half_height", NUMBER, "half the height", constraint=NONNEG)),
+        "An isosceles trapezoid centred at the origin, with horizontal bottom and top edges.",
+        "trapezoid(0.3, 0.15, 0.2)",
+        rules=_primitive_rules(
+            R.FORMULA_BOX("the wider edge's width, the height", ("r1", "r2", "half_height"),
+                          lambda c, r1, r2, h: ((-max(r1, r2) - c, -h - c), (max(r1, r2) + c, h + c))),
+            R.SYMMETRIC_AXES(_pointed_symmetry_reason("mirror-symmetric about the Y axis"), 0),
+            "the nearest of its edges, signed by the inside test"),
+        primitive=Mapping(_GLSL_TRAPEZOID, lambda p, r1, r2, half_height: F.trapezoid(p, r1, r2, half_height), ("r1", "r2", "half_height")),
+    ),
+    Entry(
+        "rhombus", 2, "primitive",
+        (Param("half_diagonals", SIZE2, "half the diagonals along X and Y", constraint=NONNEG),),
+        "A rhombus centred at the origin with its vertices on the axes.",
+        "rhombus((0.4, 0.2))",
+        rules=_primitive_rules(R.FORMULA_BOX("the rectangle of the half diagonals", ("half_diagonals",),
+                                             lambda c, b: ((-b[0] - c, -b[1] - c), (b[0] + c, b[1] + c))),
+                               R.SYMMETRIC_AXES("abs(p) makes it symmetric in both axes"),
+                               "in the first quadrant the distance to its one edge, signed by the side of that edge"),
+        primitive=Mapping(
+            GlslFunction("sdRhombus", """// Rhombus with vertices (+-b.x, 0), (0, +-b.y). Exact: in the first quadrant the distance to
+// the edge (b.x, 0)-(0, b.y), inside where b.y x + b.x y < b.x b.y.
+float sdRhombus(vec2 p, vec2 b) {
+    vec2 q = abs(p);
+    float d = segmentDistance2(q, vec2(b.x, 0.0), vec2(0.0, b.y));
+    return b.y * q.x + b.x * q.y < b.x * b.y ? -d : d;
+}""", (_GLSL_SEGMENT_DISTANCE,)),
+            lambda p, half_diagonals: F.rhombus(p, half_diagonals),
+            ("half_diagonals",),
+        ),
+    ),
+    Entry(
+        "star", 2, "primitive",
+        (Param("r", NUMBER, "the radius of the points", constraint=POSITIVE),
+         Param("n", NUMBER, "the number of points, a whole number >= 3", constraint=WHOLE3),
+         Param("inner", NUMBER, "the radius of the notches between the points", constraint=POSITIVE)),
+        "A star with n points at radius r and notches at radius inner, a point along +Y.",
+        "star(0.4, 5, 0.18)",
+        rules=_primitive_rules(R.FORMULA_BOX("the disc of the larger radius", ("r", "inner"), lambda c, r, ri: ((-max(r, ri) - c,) * 2, (max(r, ri) + c,) * 2)),
+                               R.SYMMETRIC_AXES(_pointed_symmetry_reason("mirror-symmetric about the Y axis through a point"), 0),
+                               "the distance to the edge of its chamber of the dihedral fold, signed by that edge's side"),
+        primitive=Mapping(
+            GlslFunction("sdStar", """// Star with n points at radius r, notches at radius ri. Exact: folded into the chamber [0, pi/n]
+// from a point's ray, the boundary is the segment from (0, r) to ri (sin(pi/n), cos(pi/n)),
+// the origin's side of it inside.
+float sdStar(vec2 p, float r, float n, float ri) {
+    float sector = 6.283185307 / n;
+    float theta = atan(p.x, p.y);
+    float folded = abs(theta - sector * round(theta / sector));
+    vec2 q = length(p) * vec2(sin(folded), cos(folded));
+    vec2 a = vec2(0.0, r);
+    vec2 b = ri * vec2(sin(3.141592654 / n), cos(3.141592654 / n));
+    float d = segmentDistance2(q, a, b);
+    vec2 ab = b - a, qa = q - a;
+    return ab.x * qa.y - ab.y * qa.x < 0.0 ? -d : d;
+}""", (_GLSL_SEGMENT_DISTANCE,)),
+            lambda p, r, n, inner: F.star(p, r, n, inner),
+            ("r", "n", "inner"),
+        ),
+    ),
+    Entry(
+        "pie", 2, "primitive",
+        (Param("r", NUMBER, "radius", constraint=NONNEG),
+         Param("angle", NUMBER, "half the opening angle about +Y, in radians (0 to pi)")),
+        "A sector of the disc of radius r: the part within angle of +Y.",
+        "pie(0.4, 0.8)",
+        rules=_primitive_rules(R.BALL_BOX("the disc of radius r"), R.SYMMETRIC_AXES(_pointed_symmetry_reason("mirror-symmetric about the Y axis"), 0),
+                               "the nearest of its two radii and its arc, signed by the inside test"),
+        primitive=Mapping(
+            GlslFunction("sdPie", """// Sector of the disc of radius r within angle a of +Y. Exact: for x >= 0 the nearest of the
+// radius to the end r (sin a, cos a) and the arc; inside where |p| < r and the angle is below a.
+float sdPie(vec2 p, float r, float a) {
+    a = clamp(a, 0.0, 3.141592654);
+    p.x = abs(p.x);
+    float d = min(segmentDistance2(p, vec2(0.0), r * vec2(sin(a), cos(a))), arcCurveDistance(p, r, a));
+    return (length(p) < r && atan(p.x, p.y) < a) ? -d : d;
+}""", (_GLSL_SEGMENT_DISTANCE, _GLSL_ARC_CURVE)),
+            lambda p, r, angle: F.pie(p, r, angle),
+            ("r", "angle"),
+        ),
+    ),
+    Entry(
+        "arc", 2, "primitive",
+        (Param("r", NUMBER, "radius of the arc's centre line", constraint=NONNEG),
+         Param("angle", NUMBER, "half the arc's angle about +Y, in radians (0 to pi)"),
+         Param("thickness", NUMBER, "half the arc's width", constraint=NONNEG)),
+        "An arc of the circle of radius r within angle of +Y, of half-width thickness, with round ends.",
+        "arc(0.3, 2.0, 0.04)",
+        rules=_primitive_rules(R.FORMULA_BOX("the disc of radius r + thickness", ("r", "thickness"), lambda c, r, t: ((-r - t - c,) * 2, (r + t + c,) * 2)),
+                               R.SYMMETRIC_AXES(_pointed_symmetry_reason("mirror-symmetric about the Y axis"), 0),
+                               "the distance to the arc minus the thickness: exact outside; inside while the thickness is at most the arc's reach (r, or r sin(angle) past a half turn), else a bound",
+                               lambda why: R.ARC_CLASS(why, "r", "angle", "thickness")),
+        primitive=Mapping(
+            GlslFunction("sdArc", """// Arc of radius r within angle a of +Y, half-width t, round ends: the distance to the arc minus t.
+// Exact outside; inside exact while t <= the arc's reach (r, r sin a for pi/2 < a < pi), else a bound.
+float sdArc(vec2 p, float r, float a, float t) {
+    return arcCurveDistance(p, r, a) - t;
+}""", (_GLSL_ARC_CURVE,)),
+            lambda p, r, angle, thickness: F.arc(p, r, angle, thickness),
+            ("r", "angle", "thickness"),
+        ),
+    ),
+    Entry(
+        "vesica", 2, "primitive",
+        (Param("r", NUMBER, "radius of the two discs", constraint=NONNEG),
+         Param("d", NUMBER, "distance of each disc's centre from the origin along X", constraint=NONNEG)),
+        "The lens where the discs of radius r centred at (-d, 0) and (d, 0) overlap (tips on the Y axis).",
+        "vesica(0.4, 0.25)",
+        rules=_primitive_rules(R.FORMULA_BOX("the lens's width and its tips", ("r", "d"),
+                                             lambda c, r, d: ((-max(r - d, 0.0) - c, -r - c), (max(r - d, 0.0) + c, r + c))),
+                               R.SYMMETRIC_AXES(_EVERY_AXIS),
+                               "in the first quadrant the distance to one circle's arc, or to the tip beyond it"),
+        primitive=Mapping(
+            GlslFunction("sdVesica", """// Lens of the discs of radius r centred at (+-d, 0). Exact: in the first quadrant the boundary
+// is the arc of the disc centred at c = (-d, 0) up to the tip (0, h), h = sqrt(r^2 - d^2);
+// points beyond the ray c -> tip are nearest to the tip. d >= r: only the origin is left.
+float sdVesica(vec2 p, float r, float d) {
+    p = abs(p);
+    float h2 = r * r - d * d;
+    if (h2 <= 0.0) return length(p);
+    float h = sqrt(h2);
+    return d * p.y - h * (p.x + d) > 0.0 ? length(p - vec2(0.0, h)) : length(p + vec2(d, 0.0)) - r;
+}"""),
+            lambda p, r, d: F.vesica(p, r, d),
+            ("r", "d"),
+        ),
+    ),
+    Entry(
+        "bezier", 2, "primitive",
+        (Param("a", VEC2, "the start"), Param("b", VEC2, "the control point"), Param("c", VEC2, "the end")),
+        "The quadratic Bezier curve from a to c pulled towards b; its distance is unsigned.",
+        "bezier((-0.4, -0.2), (0, 0.5), (0.4, -0.2))",
+        rules=_primitive_rules(R.HULL_BOX("the box around the control points (the curve lies in their convex hull)", "a", "b", "c"),
+                               R.SYMMETRIC_CURVE("symmetric in an axis where mirroring keeps b and swaps or keeps the ends"),
+                               "the nearest of the cubic's roots (closed form, polished by Newton steps) and the ends"),
+        squared_params=("a", "b", "c"),
+        primitive=Mapping(
+            GlslFunction("sdBezier", """// Quadratic Bezier curve from a via b to c (unsigned). Exact (to float precision): with u = b - a,
+// w = a - 2b + c, e = a - p, the closest t solves t^3 w.w + 3t^2 u.w + t (2u.u + e.w) + e.u = 0:
+// Cardano's one real root or the cosine formula's three, each polished by two Newton steps,
+// and the ends. A straight curve (w = 0) is the segment a-c.
+float bezierDistanceAt(float t, vec2 e, vec2 u, vec2 w) {
+    t = clamp(t, 0.0, 1.0);
+    for (int i = 0; i < 2; i++) {
+        vec2 point = e + 2.0 * t * u + t * t * w;
+        vec2 slope = u + t * w;
+        float derivative = 2.0 * dot(slope, slope) + dot(point, w);
+        if (derivative > 0.0) t = clamp(t - dot(point, slope) / derivative, 0.0, 1.0);
+    }
+    return length(e + 2.0 * t * u + t * t * w);
+}
+float sdBezier(vec2 p, vec2 a, vec2 b, vec2 c) {
+    vec2 u = b - a, w = a - 2.0 * b + c, e = a - p;
+    float ww = dot(w, w);
+    if (ww <= 1e-10 * max(dot(u, u), 1e-30)) return segmentDistance2(p, a, c);
+    float kx = dot(u, w) / ww;
+    float ky = (2.0 * dot(u, u) + dot(e, w)) / (3.0 * ww);
+    float kz = dot(e, u) / ww;
+    float p3 = ky - kx * kx;
+    float q2 = 0.5 * (kx * (2.0 * kx * kx - 3.0 * ky) + kz);
+    float disc = q2 * q2 + p3 * p3 * p3;
+    float best = min(bezierDistanceAt(0.0, e, u, w), bezierDistanceAt(1.0, e, u, w));
+    if (disc >= 0.0) {
+        float x = -q2 - (q2 >= 0.0 ? sqrt(disc) : -sqrt(disc));
+        float s = sign(x) * pow(abs(x), 1.0 / 3.0);
+        float t = (s != 0.0 ? s - p3 / s : 0.0) - kx;
+        return min(best, bezierDistanceAt(t, e, u, w));
+    }
+    float m = sqrt(max(-p3, 0.0));
+    float phi = acos(clamp(-q2 / max(m * m * m, 1e-30), -1.0, 1.0)) / 3.0;
+    for (int k = 0; k < 3; k++) {
+        best = min(best, bezierDistanceAt(2.0 * m * cos(phi - float(k) * 2.094395102) - kx, e, u, w));
+    }
+    return best;
+}""", (_GLSL_SEGMENT_DISTANCE,)),
+            lambda p, a, b, c: F.bezier(p, a, b, c),
+            ("a", "b", "c"),
+        ),
+    ),
+)
 
 
 # --- lookups -------------------------------------------------------------------------------------

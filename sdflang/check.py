@@ -756,13 +756,23 @@ class Checker:
 
     def _value_errors(self, entry: Entry, param: Param, value, span) -> list[tuple[str, Span]]:
         components = value.items if isinstance(value, Vec) else (value,)
+        constraint = param.constraint
+        if constraint in cat.WHOLE_CONSTRAINTS:
+            least = cat.WHOLE_CONSTRAINTS[constraint]
+            if not all(isinstance(c, Const) for c in components):
+                return [(f"{entry.name}() needs {param.name} to be a constant whole number >= {least} "
+                         f"({_short(param.doc)}), not a value that changes (with time or a param)", span)]
+            numbers = [c.value for c in components]
+            if all(n == math.floor(n) and n >= least for n in numbers):
+                return []
+            shown = f"({', '.join(f'{n:g}' for n in numbers)})" if isinstance(value, Vec) else f"{numbers[0]:g}"
+            return [(f"{entry.name}() needs {param.name} to be a whole number >= {least} ({_short(param.doc)}), got {shown}", span)]
         if all(isinstance(c, Const) for c in components):
             ranges = [(c.value, c.value) for c in components]
         elif all(isinstance(c, Const) or scene_params.reads_only_params(c) for c in components):
             ranges = [scene_params.value_range(c) for c in components]  # every slider position must be valid
         else:
             return []
-        constraint = param.constraint
         if constraint == cat.NONNEG and any(lo < 0 for lo, _ in ranges):
             problem, low = ">= 0", min(lo for lo, _ in ranges)
         elif constraint == cat.POSITIVE and any(lo <= 0 for lo, _ in ranges):

@@ -49,7 +49,8 @@ _TYPE_NAMES = {
     cat.MAP3: "vec3 expression in x, y, z",
 }
 
-_CONSTRAINTS = {cat.NONNEG: ">= 0", cat.POSITIVE: "> 0", cat.NONZERO: "nonzero"}
+_CONSTRAINTS = {cat.NONNEG: ">= 0", cat.POSITIVE: "> 0", cat.NONZERO: "nonzero", cat.WHOLE: "whole number >= 1",
+                cat.WHOLE3: "whole number >= 3"}
 
 _CONSTANT_DOCS = {
     "pi": "π, 3.14159...",

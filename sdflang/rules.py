@@ -370,6 +370,30 @@ def _box_onion(ctx, node, c, solid, args):
     return ctx.band(node.children[0], c + hi(number(node, "thickness")))
 
 
+def _magnitudes(node, name: str):
+    """The largest magnitude over time of a number parameter, or of each component of a vector."""
+    value = node.prepared_argument(name)
+    if hasattr(value, "items"):
+        return tuple(mag(i) for i in vector(node, name))
+    return mag(number(node, name))
+
+
+def _box_formula(ctx, node, c, solid, args):
+    """A primitive's box from its parameters' largest magnitudes: args are (names, function of c
+    and those magnitudes giving (lo, hi)); for an exact field it is the shape's box grown by c."""
+    names, function = args
+    lo, top = function(c, *(_magnitudes(node, name) for name in names))
+    return Box(tuple(float(v) for v in lo), tuple(float(v) for v in top))
+
+
+def _formula_box_args(entry, args: tuple) -> Optional[str]:
+    if len(args) != 2 or not isinstance(args[0], tuple) or not callable(args[1]):
+        return f"needs (parameter names, function), got {args!r}"
+    names = {p.name for p in entry.params} | set(getattr(entry, "prepared_names", ()))
+    missing = [n for n in args[0] if n not in names]
+    return f"reads the parameter(s) {', '.join(missing)}, which the entry does not have" if missing else None
+
+
 # ==== anchors: f(ctx, node, anchor, args) -> the operands' anchor box ============================
 
 
@@ -464,6 +488,39 @@ def _exact_torus(ctx, node, children, args):
     # the tube does not reach past the Y axis (minor <= major): a bound otherwise (at the origin of
     # torus(0.1, 0.3) it is 0.2 against a depth of 0.283).
     if hi(number(node, "minor")) <= float(number(node, "major").lo):
+        return EXACT, EXACT
+    return BOUND, EXACT
+
+
+def _bound_by_formula(ctx, node, children, args):
+    return BOUND, BOUND
+
+
+def _exact_outside(ctx, node, children, args):
+    return BOUND, EXACT
+
+
+def reach_of_arc(radius: float, angle_lo: float, angle_hi: float) -> float:
+    """The smallest reach (distance from the curve to the points with two nearest curve points)
+    of a circular arc of the given radius whose half-angle a lies in [angle_lo, angle_hi] (within
+    [0, pi]): r for a <= pi/2 (the centre) or a = pi (a full circle); r sin(a) between (the points
+    of the ray opposite the arc's middle are nearest to both ends, the closest at r sin(a))."""
+    if angle_lo >= math.pi or angle_hi <= math.pi / 2:
+        return radius
+    if angle_hi >= math.pi:
+        return 0.0
+    return radius * math.sin(angle_hi)
+
+
+def _exact_arc(ctx, node, children, args):
+    # The distance to a curve minus t is exact outside the tube for any curve; inside it is the depth
+    # only while t is at most the curve's reach (beyond, the tube overlaps itself: a bound).
+    radius, angle, thickness = args
+    r = number(node, radius)
+    a = number(node, angle)
+    a_lo, a_hi = min(max(float(a.lo), 0.0), math.pi), min(max(float(a.hi), 0.0), math.pi)
+    reach = reach_of_arc(float(r.lo), a_lo, a_hi) if math.isfinite(float(r.lo)) else 0.0
+    if hi(number(node, thickness)) <= reach:
         return EXACT, EXACT
     return BOUND, EXACT
 
@@ -663,6 +720,19 @@ def _symmetric_points(ctx, node, children, args):
     return frozenset(out)
 
 
+def _symmetric_curve(ctx, node, children, args):
+    """Axes in which mirroring a Bezier curve's control point keeps it and keeps or swaps its ends."""
+    a, b, c = (constant_vector(node, name) for name in ("a", "b", "c"))
+    if a is None or b is None or c is None:
+        return frozenset()
+
+    def mirrored(p, i):
+        return tuple(-v if k == i else v for k, v in enumerate(p))
+
+    return frozenset(i for i in range(node.dim)
+                     if mirrored(b, i) == b and sorted([mirrored(a, i), mirrored(c, i)]) == sorted([a, c]))
+
+
 def _on_line(point, a, b) -> bool:
     p, a, b = (np.asarray(v, dtype=np.float64) for v in (point, a, b))
     d = b - a
@@ -763,6 +833,9 @@ K = RuleKind
 EXACT_BY_FORMULA = K("exact", "exactness", _exact, NO_OPERAND)
 EXACT_TORUS = K("torus", "exactness", _exact_torus, NO_OPERAND, ("major", "minor"))
 KEEP_CLASS = K("keep", "exactness", _keep, ONE_OPERAND)
+BOUND_BY_FORMULA = K("bound", "exactness", _bound_by_formula, NO_OPERAND)
+EXACT_OUTSIDE = K("exact_outside", "exactness", _exact_outside, NO_OPERAND)
+ARC_CLASS = K("arc", "exactness", _exact_arc, NO_OPERAND, args_are_params=True)
 UNION_CLASS = K("union", "exactness", _exact_union, SOME_OPERANDS)
 INTERSECT_CLASS = K("intersect", "exactness", _exact_intersect, SOME_OPERANDS)
 SUBTRACT_CLASS = K("subtract", "exactness", _exact_subtract, SOME_OPERANDS)
@@ -792,6 +865,7 @@ PLANE_BOX = K("plane", "bbox", _box_plane, NO_OPERAND, ("normal", "offset"))
 TORUS_BOX = K("torus", "bbox", _box_torus, NO_OPERAND, ("major", "minor"))
 CYLINDER_BOX = K("cylinder", "bbox", _box_cylinder, NO_OPERAND, ("r",))
 CAPPED_CYLINDER_BOX = K("capped_cylinder", "bbox", _box_capped_cylinder, NO_OPERAND, ("r", "half_height"))
+FORMULA_BOX = K("formula", "bbox", _box_formula, NO_OPERAND, check_args=_formula_box_args)
 TRANSLATE_BOX = K("translate", "bbox", _box_translate, ONE_OPERAND, ("v",))
 MIRROR_BOX = K("mirror", "bbox", _box_mirror, ONE_OPERAND, ("normal",))
 MIRROR_LINE_BOX = K("mirror_line", "bbox", _box_mirror_line, ONE_OPERAND, ("normal", "a"))
@@ -831,6 +905,7 @@ SYMMETRIC_AXES = K("axes", "symmetry", _symmetric_axes, NO_OPERAND, check_args=_
 NO_SYMMETRY = K("none", "symmetry", _no_symmetry)
 SYMMETRIC_POINTS = K("points", "symmetry", _symmetric_points, NO_OPERAND, args_are_params=True)
 SYMMETRIC_LINE = K("line", "symmetry", _symmetric_line, NO_OPERAND, ("a", "b"))
+SYMMETRIC_CURVE = K("curve", "symmetry", _symmetric_curve, NO_OPERAND, ("a", "b", "c"))
 SYMMETRIC_PLANE = K("plane", "symmetry", _symmetric_plane, NO_OPERAND, ("normal",))
 COMMON_SYMMETRY = K("common", "symmetry", _symmetry_common, SOME_OPERANDS)
 KEEP_SYMMETRY = K("keep", "symmetry", _symmetry_keep, ONE_OPERAND)

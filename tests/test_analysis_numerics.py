@@ -42,6 +42,13 @@ def truth_for(info, cells: int, window=None) -> Truth:
         cloud = analytic_segment(a, b, 200000)
         cloud = cloud[np.all((cloud >= lo) & (cloud <= hi), axis=1)]
         return Truth(cloud, cKDTree(cloud), lo, hi, float(np.linalg.norm(b - a)) / 200000 * 2)
+    if isinstance(node, ShapeNode) and node.entry.name == "bezier":
+        a, b, c = (np.array(node.prepared_argument(name).values()) for name in ("a", "b", "c"))
+        t = np.linspace(0.0, 1.0, 200001)[:, None]
+        cloud = (1 - t) ** 2 * a + 2 * t * (1 - t) * b + t ** 2 * c
+        gap = 2 * max(np.linalg.norm(b - a), np.linalg.norm(c - b)) / 200000
+        cloud = cloud[np.all((cloud >= lo) & (cloud <= hi), axis=1)]
+        return Truth(cloud, cKDTree(cloud), lo, hi, gap)
     extent = np.array([b - a if math.isfinite(b - a) else np.inf for a, b in zip(info.bbox.lo, info.bbox.hi)])
     return surface(node, lo, hi, cells, finest=np.maximum(extent / 3, 1e-3))
 
@@ -65,7 +72,7 @@ def run_checks(text: str, label: str, cells=None, count: int = 3000, window=None
             if node is result.scene.root or not isinstance(node, ShapeNode):
                 continue
             info = analysis.node(node)
-            if info.node.entry.name in ("segment", "line") or not info.bbox.is_bounded:
+            if info.node.entry.name in ("segment", "line", "bezier") or not info.bbox.is_bounded:
                 continue
             sub = truth_for(info, cells // 2 if dim == 3 else cells // 2)
             if len(sub.cloud) > 20:
@@ -80,7 +87,7 @@ def _unsigned(node) -> bool:
     """An isometry of an unsigned primitive (segment, line): its field never changes sign."""
     while isinstance(node, ShapeNode) and node.entry.rules.exactness.kind == "keep" and node.children:
         node = node.children[0]
-    return isinstance(node, ShapeNode) and node.entry.name in ("segment", "line")
+    return isinstance(node, ShapeNode) and node.entry.name in ("segment", "line", "bezier")
 
 
 def _entry_id(entry) -> str:

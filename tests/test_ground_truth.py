@@ -866,10 +866,12 @@ def _key(entry) -> str:
 def test_every_entry_is_checked_against_truth_or_declared_inexact():
     """A new catalogue entry must get a ground-truth case here (as the outermost shape of a
     scene) or be declared inexact in NOT_EXACT."""
+    import test_catalogue_shapes
     from sdflang.catalogue import ENTRIES
 
     texts = [t for _, t, _ in EXACT_CASES] + [t for _, t, _, _ in _one_sided_cases()]
     texts += [t for _, t, _, _ in _combinator_cases()] + [t for _, t, _, _ in SMOOTH_CASES]
+    texts += [t for _, t, _, _ in test_catalogue_shapes.TRUTH_CASES]
     covered = {_key(sdflang.compile(text, target="sdf").scene.root.entry) for text in texts}
     keys = {_key(entry) for entry in ENTRIES}
     assert not sorted(keys - covered - set(NOT_EXACT)), "entries with neither a truth case nor a NOT_EXACT reason"

@@ -32,6 +32,8 @@ def _value_text(param: cat.Param, vector_index: int, dim: int) -> str:
         return _shape(cat.SHAPE_TYPES[param.type])
     if param.type in cat.MAP_TYPES:
         return "(x, y, z)" if cat.MAP_TYPES[param.type] == 3 else "(x, y)"
+    if param.constraint in cat.WHOLE_CONSTRAINTS:
+        return str(cat.WHOLE_CONSTRAINTS[param.constraint] + 1)
     if param.type in VECTOR_DIMS:
         components = POINTS[vector_index][:VECTOR_DIMS[param.type]]
         return "(" + ", ".join(f"{c:g}" for c in components) + ")"

@@ -43,6 +43,8 @@ def numbers(draw, constraint=None, animated=True):
         return _number(draw(st.floats(0.05, 0.5)))
     if constraint == cat.NONZERO:
         return _number(draw(st.floats(0.3, 2.0)) * draw(st.sampled_from([1.0, -1.0])))
+    if constraint in cat.WHOLE_CONSTRAINTS:
+        return str(draw(st.integers(cat.WHOLE_CONSTRAINTS[constraint], 7)))
     value = draw(st.floats(-0.5, 0.5))
     if animated and draw(st.integers(0, 4)) == 0:
         k = draw(st.sampled_from([1.0, 2.5, -3.0]))

@@ -75,6 +75,11 @@ def _argument(rng: random.Random, entry: cat.Entry, param: cat.Param, depth: int
         return rng.choice(MAPS[cat.MAP_TYPES[kind]])
     if param.angle:
         return rng.choice(ANGLES)
+    if param.constraint in cat.WHOLE_CONSTRAINTS:
+        least = cat.WHOLE_CONSTRAINTS[param.constraint]
+        if kind in (cat.SIZE2, cat.SIZE3) and rng.random() < 0.5:
+            return "(" + ", ".join(str(rng.randint(least, 4)) for _ in range(2 if kind == cat.SIZE2 else 3)) + ")"
+        return str(rng.randint(least, 7))
     if kind in (cat.VEC2, cat.VEC3):
         dim = 2 if kind == cat.VEC2 else 3
         if param.constraint == cat.NONZERO:

@@ -1,0 +1,237 @@
+"""float64 reference implementations of the catalogue's Quilez-style shapes (issue 17).
+
+Each function takes points ``p`` of shape (..., dim) and the prepared arguments, and returns
+the signed distance the matching GLSL helper of :mod:`sdflang.catalogue` computes, step for
+step, in float64: the tests compare the two on real GL, and compare these with ground truth
+sampled from each shape's geometry (tests/test_catalogue_shapes.py), never with a second copy
+of the same formula.
+
+Conventions (derivations in the docstrings): 2D shapes lie in the XY plane, centred at the
+origin unless said otherwise; a shape with a "pointing" direction points along +Y; folds by a
+shape's mirror symmetries map the point into one chamber of its symmetry group, where the
+nearest boundary point of a point of the chamber lies (for a reflection group, the orbit of
+any boundary point has its nearest member to the chamber's points in the chamber itself).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+# Bisection steps of the ellipse's closest-point search: the GLSL's 24 reach float32's angle
+# resolution near pi/2; the reference goes on to float64's.
+ELLIPSE_STEPS = 56
+
+
+def _length(v: np.ndarray) -> np.ndarray:
+    return np.sqrt(np.sum(v * v, axis=-1))
+
+
+def _arr(v) -> np.ndarray:
+    return np.asarray(v, dtype=np.float64)
+
+
+def segment_distance(p: np.ndarray, a, b) -> np.ndarray:
+    """Distance from p to the segment a-b (a point when a == b), broadcasting a and b."""
+    a, b = _arr(a), _arr(b)
+    pa, ba = p - a, b - a
+    h = np.clip(np.sum(pa * ba, axis=-1) / np.maximum(np.sum(ba * ba, axis=-1), 1e-30), 0.0, 1.0)
+    return _length(pa - ba * h[..., None])
+
+
+def _cross(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    return u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
+
+
+def _xy(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    return np.stack([x, y], axis=-1)
+
+
+# --- 2D -----------------------------------------------------------------------------------------
+
+
+def ellipse(p: np.ndarray, radii) -> np.ndarray:
+    """Ellipse with semi-axes (a, b). In the first quadrant (a mirror-symmetric shape) the
+    closest point is e(t) = (a cos t, b sin t), t in [0, pi/2], where g(t) = (p - e) . e'(t) =
+    (a^2 - b^2) sin t cos t - a x sin t + b y cos t vanishes; g(0) = b y >= 0 and
+    g(pi/2) = -a x <= 0, and the root in between where g goes from + to - is the minimum of the
+    distance (one such root for a point of the open quadrant): found by bisection."""
+    a, b = float(radii[0]), float(radii[1])
+    x, y = np.abs(p[..., 0]), np.abs(p[..., 1])
+    lo, hi = np.zeros_like(x), np.full_like(x, math.pi / 2)
+    for _ in range(ELLIPSE_STEPS):
+        t = 0.5 * (lo + hi)
+        c, s = np.cos(t), np.sin(t)
+        g = (a * a - b * b) * s * c - a * x * s + b * y * c
+        lo, hi = np.where(g > 0.0, t, lo), np.where(g > 0.0, hi, t)
+    t = 0.5 * (lo + hi)
+    d = np.hypot(x - a * np.cos(t), y - b * np.sin(t))
+    inside = (x * b) ** 2 + (y * a) ** 2 < (a * b) ** 2
+    return np.where(inside, -d, d)
+
+
+def rounded_rect(p: np.ndarray, half_size, r: float) -> np.ndarray:
+    """The rectangle of half-size b - r inflated by r (r clamped to the smaller half side):
+    a convex shape inflated, exact on both sides."""
+    b = _arr(half_size)
+    r = min(max(r, 0.0), float(np.min(b)))
+    q = np.abs(p) - b + r
+    return _length(np.maximum(q, 0.0)) + np.minimum(np.max(q, axis=-1), 0.0) - r
+
+
+def regular_polygon(p: np.ndarray, r: float, n: float) -> np.ndarray:
+    """Regular n-gon of circumradius r with a vertex on +Y. Folded into the chamber between a
+    vertex ray and the next edge's midpoint ray, at angle phi from the midpoint ray the point is
+    (u, v) = |p| (cos phi, sin phi); the half edge there is u = r cos(pi/n), 0 <= v <= r sin(pi/n),
+    and points of the chamber with v beyond the vertex have u beyond the edge (outside)."""
+    sector = 2.0 * math.pi / n
+    theta = np.arctan2(p[..., 0], p[..., 1])
+    folded = np.abs(theta - sector * np.round(theta / sector))
+    phi = math.pi / n - folded
+    length = _length(p)
+    u, v = length * np.cos(phi), length * np.sin(phi)
+    du = u - r * math.cos(math.pi / n)
+    dv = np.maximum(v - r * math.sin(math.pi / n), 0.0)
+    return np.hypot(du, dv) * np.sign(du)
+
+
+def trapezoid(p: np.ndarray, r1: float, r2: float, half_height: float) -> np.ndarray:
+    """Trapezoid with half-width r1 at y = -h and r2 at y = h. For x >= 0 (mirror fold) the
+    boundary is the bottom half edge, the slanted side and the top half edge; inside below the
+    top, above the bottom and left of the side (a positive cross product with the side)."""
+    h = half_height
+    q = _xy(np.abs(p[..., 0]), p[..., 1])
+    bottom = segment_distance(q, (0.0, -h), (r1, -h))
+    side = segment_distance(q, (r1, -h), (r2, h))
+    top = segment_distance(q, (r2, h), (0.0, h))
+    d = np.minimum(np.minimum(bottom, side), top)
+    cross = (r2 - r1) * (q[..., 1] + h) - 2.0 * h * (q[..., 0] - r1)
+    inside = (np.abs(q[..., 1]) < h) & (cross > 0.0)
+    return np.where(inside, -d, d)
+
+
+def isosceles_triangle(p: np.ndarray, half_base: float, height: float) -> np.ndarray:
+    """Base from (-w, 0) to (w, 0), apex (0, h): the trapezoid (w, 0) of half-height h/2 moved up."""
+    return trapezoid(p - np.array([0.0, 0.5 * height]), half_base, 0.0, 0.5 * height)
+
+
+def rhombus(p: np.ndarray, half_diagonals) -> np.ndarray:
+    """Rhombus with vertices (+-a, 0), (0, +-b): in the first quadrant the edge (a, 0)-(0, b);
+    inside where b x + a y < a b."""
+    a, b = float(half_diagonals[0]), float(half_diagonals[1])
+    q = np.abs(p)
+    d = segment_distance(q, (a, 0.0), (0.0, b))
+    inside = b * q[..., 0] + a * q[..., 1] < a * b
+    return np.where(inside, -d, d)
+
+
+def star(p: np.ndarray, r: float, n: float, inner: float) -> np.ndarray:
+    """n-pointed star: the polygon through the points r at angles 2 pi k / n from +Y and inner
+    radius points halfway between. Folded into the chamber [0, pi/n] from a point's ray, the
+    boundary is the segment A = (0, r) to B = inner (sin(pi/n), cos(pi/n)); the origin's side of
+    line AB (a negative cross product) is inside."""
+    sector = 2.0 * math.pi / n
+    theta = np.arctan2(p[..., 0], p[..., 1])
+    folded = np.abs(theta - sector * np.round(theta / sector))
+    length = _length(p)
+    q = _xy(length * np.sin(folded), length * np.cos(folded))
+    a = np.array([0.0, r])
+    b = inner * np.array([math.sin(math.pi / n), math.cos(math.pi / n)])
+    d = segment_distance(q, a, b)
+    inside = _cross(b - a, q - a) < 0.0
+    return np.where(inside, -d, d)
+
+
+def _arc_curve_distance(p: np.ndarray, r: float, angle: float) -> np.ndarray:
+    """Unsigned distance to the arc of radius r within angle a of +Y (a clamped to [0, pi]):
+    within the arc's angle the nearest point is radial, beyond it the nearer end (x >= 0 fold)."""
+    a = min(max(angle, 0.0), math.pi)
+    x, y = np.abs(p[..., 0]), p[..., 1]
+    theta = np.arctan2(x, y)
+    end = r * np.array([math.sin(a), math.cos(a)])
+    radial = np.abs(np.hypot(x, y) - r)
+    to_end = np.hypot(x - end[0], y - end[1])
+    return np.where(theta < a, radial, to_end)
+
+
+def arc(p: np.ndarray, r: float, angle: float, thickness: float) -> np.ndarray:
+    """The arc of radius r within angle a of +Y, thickened by half-width t (round ends)."""
+    return _arc_curve_distance(p, r, angle) - thickness
+
+
+def pie(p: np.ndarray, r: float, angle: float) -> np.ndarray:
+    """The sector of the disc of radius r within angle a of +Y: for x >= 0 its boundary is the
+    radius from the origin to the end E and the arc from (0, r) to E; inside where |p| < r and
+    the angle from +Y is below a."""
+    a = min(max(angle, 0.0), math.pi)
+    x, y = np.abs(p[..., 0]), p[..., 1]
+    end = r * np.array([math.sin(a), math.cos(a)])
+    q = _xy(x, y)
+    d = np.minimum(segment_distance(q, (0.0, 0.0), end), _arc_curve_distance(q, r, a))
+    inside = (np.hypot(x, y) < r) & (np.arctan2(x, y) < a)
+    return np.where(inside, -d, d)
+
+
+def vesica(p: np.ndarray, r: float, d: float) -> np.ndarray:
+    """The lens where the discs of radius r centred at (-d, 0) and (d, 0) overlap (tips at
+    (0, +-h), h = sqrt(r^2 - d^2)). In the first quadrant the boundary is the arc of the disc
+    centred at C = (-d, 0) from (r - d, 0) to the tip T = (0, h); points beyond the ray C->T are
+    nearest to T (outside), the others to the circle. d >= r: the lens is the origin alone."""
+    h2 = r * r - d * d
+    q = np.abs(p)
+    if h2 <= 0.0:
+        return _length(q)
+    h = math.sqrt(h2)
+    beyond = d * q[..., 1] - h * (q[..., 0] + d) > 0.0
+    to_tip = np.hypot(q[..., 0], q[..., 1] - h)
+    to_circle = np.hypot(q[..., 0] + d, q[..., 1]) - r
+    return np.where(beyond, to_tip, to_circle)
+
+
+def bezier(p: np.ndarray, a, b, c) -> np.ndarray:
+    """Unsigned distance to the quadratic Bezier curve B(t) = (1-t)^2 a + 2t(1-t) b + t^2 c,
+    t in [0, 1]. With u = b - a, w = a - 2b + c, e = a - p: B(t) - p = e + 2t u + t^2 w, and
+    (B - p) . B'/2 = 0 is the cubic t^3 (w.w) + 3 t^2 (u.w) + t (2 u.u + e.w) + e.u = 0, solved
+    in closed form (Cardano: one real root, or three by the cosine formula) and polished by two
+    Newton steps on the geometric form; the ends t = 0 and t = 1 are candidates too. A straight
+    curve (w = 0) is the segment a-c."""
+    a, b, c = _arr(a), _arr(b), _arr(c)
+    u, w = b - a, a - 2.0 * b + c
+    ww = float(w @ w)
+    if ww <= 1e-10 * max(float(u @ u), 1e-30):
+        return segment_distance(p, a, c)
+    e = a - p
+    kx = float(u @ w) / ww
+    ky = (2.0 * float(u @ u) + e @ w) / (3.0 * ww)
+    kz = (e @ u) / ww
+    p3 = ky - kx * kx
+    q2 = 0.5 * (kx * (2.0 * kx * kx - 3.0 * ky) + kz)
+    disc = q2 * q2 + p3 * p3 * p3
+    # one real root (disc >= 0), stable form: u = s - p3 / s with s = cbrt(-q2 - sign(q2) sqrt(disc))
+    root = np.sqrt(np.maximum(disc, 0.0))
+    s = np.cbrt(-q2 - np.where(q2 >= 0.0, root, -root))
+    one = np.where(s != 0.0, s - p3 / np.where(s != 0.0, s, 1.0), 0.0) - kx
+    # three real roots (disc < 0, so p3 < 0)
+    m = np.sqrt(np.maximum(-p3, 0.0))
+    cos3 = np.clip(-q2 / np.maximum(m * m * m, 1e-30), -1.0, 1.0)
+    phi = np.arccos(cos3) / 3.0
+    three = [2.0 * m * np.cos(phi - k * 2.0 * math.pi / 3.0) - kx for k in range(3)]
+    candidates = [np.where(disc >= 0.0, one, three[0]), np.where(disc >= 0.0, one, three[1]),
+                  np.where(disc >= 0.0, one, three[2])]
+
+    def distance_at(t):
+        t = np.clip(t, 0.0, 1.0)
+        for _ in range(2):
+            point = e + (2.0 * t)[..., None] * u + (t * t)[..., None] * w
+            slope = u + t[..., None] * w
+            value = np.sum(point * slope, axis=-1)
+            derivative = 2.0 * np.sum(slope * slope, axis=-1) + np.sum(point * w, axis=-1)
+            t = np.clip(t - np.where(derivative > 0.0, value / np.where(derivative > 0.0, derivative, 1.0), 0.0), 0.0, 1.0)
+        return _length(e + (2.0 * t)[..., None] * u + (t * t)[..., None] * w)
+
+    zero = np.zeros(p.shape[:-1])
+    out = np.minimum(distance_at(zero), distance_at(zero + 1.0))
+    for t in candidates:
+        out = np.minimum(out, distance_at(t))
+    return out

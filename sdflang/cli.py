@@ -1,5 +1,5 @@
 """The command line: ``sdflang compile``, ``sdflang check``, ``sdflang bench``, ``sdflang render``,
-``sdflang fmt``, ``sdflang --version``.
+``sdflang fmt``, ``sdflang watch``, ``sdflang --version``.
 
 A thin layer over the library seam (:mod:`sdflang.library`): it reads the files, prints
 the diagnostics, writes the outputs (:mod:`sdflang.output_files`) and chooses the exit status.
@@ -156,7 +156,27 @@ def _build_parser() -> argparse.ArgumentParser:
                                help="a value in its range for the scene's param NAME (repeatable)")
     for channel in range(4):
         render_parser.add_argument(f"--channel{channel}", metavar="IMAGE", help=f"the image bound to iChannel{channel}")
+
+    watch_parser = commands.add_parser("watch", help="a live preview in the browser, redrawn on every save",
+                                       description="Serve the scene to a browser page that draws it in WebGL2 as "
+                                       "Shadertoy does and redraws it on every save; errors show over the last "
+                                       "good picture, and params get sliders.")
+    watch_parser.add_argument("scene", help="the .sdf file")
+    watch_parser.add_argument("--port", type=_port, default=8765, help="the port (default 8765; 0: any free one)")
+    watch_parser.add_argument("--host", default="127.0.0.1",
+                              help="the address to listen on (default 127.0.0.1: this machine only)")
+    watch_parser.add_argument("--no-open", action="store_true", help="do not open a browser")
     return parser
+
+
+def _port(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"a port is a number from 0 to 65535, not {text!r}") from None
+    if not 0 <= value <= 65535:
+        raise argparse.ArgumentTypeError(f"a port is a number from 0 to 65535, not {value}")
+    return value
 
 
 def _size(text: str) -> tuple[int, int]:
@@ -526,6 +546,12 @@ def _write_render(writer, path: str, values) -> None:
         raise _OutputError(f"cannot write {path}: {error.strerror or error}") from None
 
 
+def _command_watch(args) -> int:
+    from .watch import serve
+
+    return serve(args.scene, host=args.host, port=args.port, open_browser=not args.no_open)
+
+
 def main(argv: Optional[Sequence[str]] = None) -> int:
     sys.setrecursionlimit(max(sys.getrecursionlimit(), 20000))
     parser = _build_parser()
@@ -534,7 +560,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         parser.print_help(sys.stderr)
         return 2
     handlers = {"compile": _command_compile, "check": _command_check, "bench": _command_bench,
-                "render": _command_render, "fmt": _command_fmt}
+                "render": _command_render, "fmt": _command_fmt, "watch": _command_watch}
     try:
         return handlers[args.command](args)
     except (_UsageError, library.UsageError, gl.GLUnavailable) as error:  # bad usage, or a system piece missing

@@ -204,6 +204,20 @@ def compile_scene_text(scene_text: SceneText, target: str = DEFAULT_TARGET, qual
                        params: Optional[Mapping[str, float]] = None, vary_params: bool = False) -> Result:
     """Compile a scene (see :func:`compile_file`)."""
     _check_request(target, quality, view)
+    return _compile(scene_text, target, quality, lambda scene: view, validate, params, vary_params)
+
+
+def compile_preview(scene_text: SceneText) -> Result:
+    """What a live preview draws (``sdflang watch``): the shadertoy target with the params as
+    uniforms over their ranges and, for a 3D scene, every debug view in the shader (its
+    ``#define SDF_VIEW n`` line picks one, :mod:`sdflang.views`)."""
+    return _compile(scene_text, DEFAULT_TARGET, None, lambda scene: "color" if scene.dim == 3 else None,
+                    False, None, True)
+
+
+def _compile(scene_text: SceneText, target: str, quality: Optional[str], view_of, validate: bool,
+             params: Optional[Mapping[str, float]], vary_params: bool) -> Result:
+    """Compile a scene; ``view_of`` picks the debug view from the checked scene."""
     source = scene_text.source
     if scene_text.problem is not None:
         return Result(source, (scene_text.problem,))
@@ -217,6 +231,7 @@ def compile_scene_text(scene_text: SceneText, target: str = DEFAULT_TARGET, qual
         raise UsageError(unknown)
     if quality is not None:
         scene = apply_quality(scene, quality)
+    view = view_of(scene)
     try:
         compiled = compiler.compile_scene(scene, target, view)
     except CompileError as error:  # a scene of the wrong kind for the request (a 2D scene's --view)

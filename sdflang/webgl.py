@@ -209,6 +209,16 @@ def _channel(image: Optional[np.ndarray]) -> Optional[dict]:
             "rgba": base64.b64encode(rows.tobytes()).decode("ascii")}
 
 
+def shadertoy_program(image_shader: str) -> dict:
+    """What a WebGL2 page draws a Shadertoy Image shader with: the vertex shader, the fragment
+    shader (``image_shader`` wrapped as Shadertoy wraps it) and the full-screen triangles."""
+    return {
+        "vertex": gl._VERTEX_SHADER,
+        "fragment": gl.wrap_shadertoy(image_shader),
+        "triangles": [float(v) for v in gl._FULLSCREEN_TRIANGLES],
+    }
+
+
 def page(image_shader: str, size: tuple[int, int], inputs: Optional[gl.ShadertoyInputs] = None) -> str:
     """The HTML page that draws one frame of ``image_shader`` and writes its pixels into the DOM."""
     inputs = inputs or gl.ShadertoyInputs()
@@ -216,15 +226,13 @@ def page(image_shader: str, size: tuple[int, int], inputs: Optional[gl.Shadertoy
     channels = list(inputs.channels)[:4]
     channels += [None] * (4 - len(channels))
     job = {
-        "vertex": gl._VERTEX_SHADER,
-        "fragment": gl.wrap_shadertoy(image_shader),
+        **shadertoy_program(image_shader),
         "width": int(width),
         "height": int(height),
         "time": float(inputs.time),
         "frame": int(inputs.frame),
         "mouse": [float(v) for v in inputs.mouse],
         "channels": [_channel(image) for image in channels],
-        "triangles": [float(v) for v in gl._FULLSCREEN_TRIANGLES],
     }
     # JSON inside <script>: only "</" could end the element early.
     text = json.dumps(job).replace("</", "<\\/")

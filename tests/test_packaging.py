@@ -120,6 +120,13 @@ def test_grammar_and_templates_ship_as_package_data(installed, tmp_path):
     assert sorted(p.name for p in (ROOT / "templates").glob("*.j2")) == shipped
 
 
+def test_the_watch_page_ships_as_package_data(installed, tmp_path):
+    code = ("from importlib import resources\n"
+            "print(sorted(p.name for p in resources.files('sdflang.watch').joinpath('assets').iterdir()))\n")
+    shipped = run([installed / "python", "-c", code], cwd=tmp_path).stdout.strip()
+    assert shipped == str(sorted(p.name for p in (ROOT / "sdflang" / "watch" / "assets").iterdir()))
+
+
 @pytest.mark.parametrize("target", ["sdf", "shadertoy"])
 def test_installed_command_compiles_an_example_outside_the_repo(installed, tmp_path, target):
     scene = tmp_path / "design_card.sdf"

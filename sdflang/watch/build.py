@@ -1,0 +1,97 @@
+"""One compile of the watched scene: what ``/scene.json`` and ``/events`` send to the page.
+
+A build goes through the library seam (:func:`sdflang.library.compile_preview`): the
+shadertoy target with the params as uniforms and the debug views in the shader. A build
+with errors carries its diagnostics, both as ``check --json`` writes them and as the
+command line prints them (``FILE:LINE:COL: error: ...``, the source line, the caret), for
+the page's overlay; the page keeps drawing the last good build meanwhile.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import Optional
+
+from .. import library
+from ..diagnostics import ERROR, Diagnostic
+from ..params import ParamDeclaration
+from ..source import SourceFile, Span
+from ..source_map import SourceMap
+from ..validate import internal_diagnostics, shadertoy_problems
+from ..views import VIEW_IDS, VIEWS
+from ..webgl import shadertoy_program
+
+
+@dataclass(frozen=True)
+class Build:
+    """The result of compiling the scene file once; ``version`` counts the builds from 1."""
+
+    version: int
+    source: SourceFile
+    diagnostics: tuple[Diagnostic, ...]
+    glsl: Optional[str]  # None when the scene has errors
+    source_map: Optional[SourceMap]
+    params: tuple[ParamDeclaration, ...]
+    dimension: Optional[int]
+    files: tuple[str, ...]  # the files the build read: the scene (and the files it imports)
+    seconds: float
+
+    @property
+    def ok(self) -> bool:
+        return self.glsl is not None
+
+    def formatted(self) -> list[str]:
+        return [d.format(self.source) for d in self.diagnostics]
+
+    def as_json(self) -> dict:
+        """``{version, ok, glsl, diagnostics}`` and what the page needs to draw and explain it."""
+        document = {
+            "version": self.version,
+            "ok": self.ok,
+            "glsl": self.glsl,
+            "diagnostics": [d.as_json() for d in self.diagnostics],
+            "formatted": self.formatted(),
+            "file": self.source.filename,
+            "dimension": self.dimension,
+            "params": [p.as_json() for p in self.params],
+            "views": list(VIEWS) if self.dimension == 3 else [],
+            "compile_ms": round(self.seconds * 1000.0, 1),
+        }
+        if self.glsl is not None:
+            document["program"] = shadertoy_program(self.glsl)
+            document["view_define"] = f"#define SDF_VIEW {VIEW_IDS['color']}"
+        return document
+
+    def glsl_errors(self, log: str, view: str = "color") -> list[str]:
+        """A browser's compile log of this build's shader (with ``view`` selected), as
+        diagnostics at the .sdf lines that produced the failing GLSL lines, formatted."""
+        if self.glsl is None:
+            return []
+        shader = self.glsl.replace(f"#define SDF_VIEW {VIEW_IDS['color']}", f"#define SDF_VIEW {VIEW_IDS.get(view, 0)}", 1)
+        problems = shadertoy_problems(log, shader, self.source_map)
+        diagnostics = internal_diagnostics(problems)
+        if not diagnostics and log.strip():
+            diagnostics = [Diagnostic(ERROR, f"the browser rejected the shader: {log.strip()}", _FIRST)]
+        return [d.format(self.source) for d in diagnostics]
+
+
+_FIRST = Span(1, 1, 1, 2)
+
+
+def build_scene(path: str, version: int) -> Build:
+    """Compile the scene file at ``path``; an unreadable file is a build with one error."""
+    start = time.perf_counter()
+    try:
+        scene_text = library.read_scene(path)
+    except OSError as error:
+        problem = Diagnostic(ERROR, f"cannot read {path}: {error.strerror or error}", _FIRST)
+        return Build(version, SourceFile("", path), (problem,), None, None, (), None, (path,),
+                     time.perf_counter() - start)
+    result = library.compile_preview(scene_text)
+    compiled = result.compiled
+    if compiled is None:
+        return Build(version, result.source, result.diagnostics, None, None, (), None, (path,),
+                     time.perf_counter() - start)
+    return Build(version, result.source, result.diagnostics, compiled.glsl, compiled.source_map,
+                 tuple(compiled.scene.params), compiled.scene.dim, (path,), time.perf_counter() - start)

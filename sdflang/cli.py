@@ -1,5 +1,5 @@
 """The command line: ``sdflang compile``, ``sdflang check``, ``sdflang bench``, ``sdflang render``,
-``sdflang fmt``, ``sdflang watch``, ``sdflang --version``.
+``sdflang fmt``, ``sdflang watch``, ``sdflang lsp``, ``sdflang --version``.
 
 A thin layer over the library seam (:mod:`sdflang.library`): it reads the files, prints
 the diagnostics, writes the outputs (:mod:`sdflang.output_files`) and chooses the exit status.
@@ -41,6 +41,7 @@ EXAMPLES = """examples:
   sdflang render scene.sdf -o scene.png --size 320x180 --time 1.5
   sdflang fmt scenes/*.sdf                  rewrite the files in the canonical layout
   sdflang fmt --check scenes/*.sdf          name the files fmt would change (exit 1 if any)
+  sdflang lsp                               the language server, on standard input and output
 """
 
 EXIT_STATUS = """exit status:
@@ -136,6 +137,12 @@ def _build_parser() -> argparse.ArgumentParser:
     fmt_parser.add_argument("scene", nargs="+", metavar="SCENE", help="the .sdf files, or - for standard input")
     fmt_parser.add_argument("--check", action="store_true",
                             help="write nothing; print the names of the files that fmt would change, exit 1 if any")
+
+    commands.add_parser(
+        "lsp", help="run the language server (Language Server Protocol, on standard input and output)",
+        description="The sdflang language server for editors: diagnostics, hover with exactness and Lipschitz "
+                    "bounds, completion, signature help, definitions, references, symbols and formatting. "
+                    "It speaks JSON-RPC on standard input and output; editors start it (see docs/editors.md).")
 
     render_parser = commands.add_parser("render", help="render a scene to a PNG headlessly (moderngl, EGL)",
                                         description="Render the shadertoy target as Shadertoy would draw it. "
@@ -370,6 +377,18 @@ def _command_fmt(args) -> int:
     return 0
 
 
+def _command_lsp(args) -> int:
+    try:
+        from . import lsp
+    except ModuleNotFoundError as error:
+        if (error.name or "").split(".")[0] not in ("pygls", "lsprotocol", "cattrs", "attrs"):
+            raise
+        raise _UsageError(f"sdflang lsp needs the pygls package (no module {error.name!r}): "
+                          "pip install pygls, or reinstall sdflang") from None
+    lsp.serve_stdio()
+    return 0
+
+
 def _check_writable_folder(option: str, path: str) -> None:
     """A usage error now if ``path`` cannot be written later (its folder is missing or read-only)."""
     folder = os.path.dirname(os.path.abspath(path))
@@ -560,7 +579,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         parser.print_help(sys.stderr)
         return 2
     handlers = {"compile": _command_compile, "check": _command_check, "bench": _command_bench,
-                "render": _command_render, "fmt": _command_fmt, "watch": _command_watch}
+                "render": _command_render, "fmt": _command_fmt, "watch": _command_watch,
+                "lsp": _command_lsp}
     try:
         return handlers[args.command](args)
     except (_UsageError, library.UsageError, gl.GLUnavailable) as error:  # bad usage, or a system piece missing

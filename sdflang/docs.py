@@ -52,7 +52,7 @@ _TYPE_NAMES = {
 _CONSTRAINTS = {cat.NONNEG: ">= 0", cat.POSITIVE: "> 0", cat.NONZERO: "nonzero", cat.WHOLE: "whole number >= 1",
                 cat.WHOLE3: "whole number >= 3"}
 
-_CONSTANT_DOCS = {
+CONSTANT_DOCS = {
     "pi": "π, 3.14159...",
     "tau": "2π",
     "time": "seconds since the shader started (Shadertoy's `iTime`); expressions with it are not folded",
@@ -190,7 +190,7 @@ def _entry_section(entry: cat.Entry) -> list[str]:
 
 def _math_section() -> list[str]:
     rows = [[f"`{f.name}`", " or ".join(str(n) for n in f.arities), f"`{f.glsl}`"] for f in FUNCTIONS.values()]
-    constants = [[f"`{name}`", _CONSTANT_DOCS.get(name, "")] for name in CONSTANTS]
+    constants = [[f"`{name}`", CONSTANT_DOCS.get(name, "")] for name in CONSTANTS]
     return [
         "## Math functions and constants", "",
         "They work on numbers. With constant arguments a call is folded at compile time (a call",

@@ -116,6 +116,9 @@ def test_the_synopsis_lists_each_options_choices(command):
 def test_the_synopsis_shows_whether_the_scene_is_optional(command):
     words = synopsis()[command].split()
     positional = [a for a in COMMANDS[command]._actions if not a.option_strings]
+    if not positional:  # a command of no file (lsp): nothing but options after its name
+        assert all(word.startswith("[") or word.startswith("-") for word in words[1:]), words
+        return
     assert [a.dest for a in positional] == ["scene"]
     scene = words[1]
     if positional[0].nargs == "?":

@@ -1,0 +1,752 @@
+"""What an editor asks about a scene file, answered from the compiler's own products.
+
+The language server (:mod:`sdflang.lsp`) is a thin protocol layer over this module, which
+knows nothing of the protocol: positions are the compiler's (lines and columns from 1,
+counted in characters, as in :class:`sdflang.source.Span`), and answers are small frozen
+dataclasses. Everything comes from the library seam and the tables that define the
+language:
+
+* diagnostics: :func:`sdflang.library.check_source`, the very list ``sdflang check --json``
+  prints (warnings included);
+* hover: a call's signature and the first sentence of its doc from the catalogue
+  (:mod:`sdflang.catalogue`, the settings of :mod:`sdflang.options`, the math functions),
+  and for a shape its exactness class inside and outside, its Lipschitz bound L and its
+  bounding box, read from the same report's analysis as ``check --json`` (the same
+  rounding);
+* completion, signature help: the catalogue's entries and parameters, the settings
+  statements and their options, and the names the file binds before the cursor;
+* definition, references, symbols: the syntax tree (:func:`sdflang.parse.parse_source`;
+  for a file with syntax errors, the statements the parser recovered);
+* formatting: :func:`sdflang.library.format_text`.
+
+A binding is any statement with ``name`` and ``name_span`` (``let``, and the language's
+other binding statements), so a new kind of binding is found without a change here.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import re
+from dataclasses import dataclass
+from typing import Optional
+
+from . import catalogue as cat
+from . import syntax as sx
+from .check import CONSTANTS, COORDINATES
+from .diagnostics import CompileError, Diagnostic
+from .docs import CONSTANT_DOCS, default_text, range_text, type_name
+from .expr import FUNCTIONS
+from .fmt import format_module
+from .library import Report, check_source, format_text
+from .options import CONSTRUCTORS, LIGHT_KINDS, Option
+from .parse import SyntaxErrors, parse_source
+from .source import SourceFile, Span
+
+SETTING_CALLS = ("camera", "marcher")
+
+
+# --- a checked document ----------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Document:
+    """One version of a file: its check report and its syntax tree (None if nothing parsed)."""
+
+    source: SourceFile
+    report: Report
+    module: Optional[sx.Module]
+
+    @property
+    def diagnostics(self) -> tuple[Diagnostic, ...]:
+        return self.report.diagnostics
+
+    def analysed_nodes(self) -> dict[tuple[int, int], list[dict]]:
+        """``check --json``'s analysed nodes by (line, column) of their call."""
+        found: dict[tuple[int, int], list[dict]] = {}
+        for node in self.report.to_json()["nodes"]:
+            found.setdefault((node["line"], node["column"]), []).append(node)
+        return found
+
+
+def open_document(text: str, filename: str = "<input>") -> Document:
+    report = check_source(text, filename)
+    source = report.source
+    try:
+        module: Optional[sx.Module] = parse_source(source)
+    except SyntaxErrors as failure:
+        module = failure.recovered
+    except CompileError:
+        module = None
+    return Document(source, report, module)
+
+
+# --- walking the tree ----------------------------------------------------------------------------
+
+
+def _is_node(value) -> bool:
+    return dataclasses.is_dataclass(value) and not isinstance(value, (Span, SourceFile))
+
+
+def _children(node) -> list:
+    out = []
+    for f in dataclasses.fields(node):
+        value = getattr(node, f.name)
+        if isinstance(value, tuple):
+            out.extend(v for v in value if _is_node(v))
+        elif _is_node(value):
+            out.append(value)
+    return out
+
+
+def walk(module: sx.Module):
+    """Every node of the module, parents before children (no recursion)."""
+    stack = list(reversed(module.statements))
+    while stack:
+        node = stack.pop()
+        yield node
+        stack.extend(reversed(_children(node)))
+
+
+def _inside(span: Span, line: int, column: int) -> bool:
+    """Whether the position is in the span or just after its end (where a cursor after a word is)."""
+    return (span.line, span.column) <= (line, column) <= (span.end_line, span.end_column)
+
+
+def path_at(module: sx.Module, line: int, column: int) -> list:
+    """The nodes around a position, outermost first."""
+    path: list = []
+    candidates = list(module.statements)
+    while True:
+        inner = next((n for n in candidates if hasattr(n, "span") and _inside(n.span, line, column)), None)
+        if inner is None:
+            return path
+        path.append(inner)
+        candidates = _children(inner)
+
+
+def bindings(module: sx.Module) -> list:
+    """The statements that bind a name (``let`` and the like), in file order."""
+    return [s for s in module.statements if isinstance(getattr(s, "name", None), str) and hasattr(s, "name_span")]
+
+
+def binding_keyword(statement) -> str:
+    """The keyword of a binding statement: ``Let`` -> let, ``ParamStatement`` -> param."""
+    return type(statement).__name__.removesuffix("Statement").lower()
+
+
+def materials(module: sx.Module) -> list[sx.MaterialStatement]:
+    return [s for s in module.statements if isinstance(s, sx.MaterialStatement) and isinstance(s.label, sx.Name)]
+
+
+# --- what is at a position -------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Symbol:
+    """A name under the cursor: what kind of name and where it is written."""
+
+    name: str
+    span: Span
+    kind: str  # "call", "name", "binding", "material", "argument"
+    node: object
+
+
+def symbol_at(module: sx.Module, line: int, column: int) -> Optional[Symbol]:
+    for node in reversed(path_at(module, line, column)):
+        if isinstance(node, sx.Call) and _inside(node.callee_span, line, column):
+            return Symbol(node.callee, node.callee_span, "call", node)
+        if isinstance(node, sx.SettingStatement) and _inside(node.keyword_span, line, column):
+            return Symbol(node.keyword, node.keyword_span, "call", node)
+        if isinstance(node, sx.Name):
+            return Symbol(node.name, node.span, "name", node)
+        if isinstance(node, sx.TagMaterial) and _inside(node.material_span, line, column):
+            return Symbol(node.material, node.material_span, "material", node)
+        if isinstance(node, sx.MaterialStatement) and isinstance(node.label, sx.Name) and _inside(node.label.span, line, column):
+            return Symbol(node.label.name, node.label.span, "material", node)
+        if hasattr(node, "name_span") and isinstance(getattr(node, "name", None), str) and _inside(node.name_span, line, column):
+            return Symbol(node.name, node.name_span, "binding", node)
+        if isinstance(node, sx.Argument) and node.name is not None:
+            name_end = Span(node.span.line, node.span.column, node.span.line, node.span.column + len(node.name))
+            if _inside(name_end, line, column):
+                return Symbol(node.name, name_end, "argument", node)
+    return None
+
+
+def _enclosing_call(module: sx.Module, argument: sx.Argument):
+    for node in walk(module):
+        if isinstance(node, (sx.Call, sx.SettingStatement)) and any(a is argument for a in node.arguments):
+            return node
+    return None
+
+
+def _callee_of(node) -> str:
+    return node.callee if isinstance(node, sx.Call) else node.keyword
+
+
+# --- definitions and references --------------------------------------------------------------------
+
+
+def definition(document: Document, line: int, column: int) -> Optional[Span]:
+    """Where the name at the position is bound: its ``let`` (or other binding) or its material."""
+    module = document.module
+    if module is None:
+        return None
+    symbol = symbol_at(module, line, column)
+    if symbol is None:
+        return None
+    if symbol.kind == "material":
+        found = [m.label.span for m in materials(module) if m.label.name == symbol.name]
+    elif symbol.kind in ("name", "binding"):
+        found = [b.name_span for b in bindings(module) if b.name == symbol.name]
+    else:
+        found = []
+    return found[0] if found else None
+
+
+def references(document: Document, line: int, column: int, include_declaration: bool = True) -> list[Span]:
+    """Every place the name at the position is written (its binding first, if asked)."""
+    module = document.module
+    if module is None:
+        return []
+    symbol = symbol_at(module, line, column)
+    if symbol is None or symbol.kind not in ("name", "binding", "material"):
+        return []
+    out: list[Span] = []
+    if symbol.kind == "material":
+        if include_declaration:
+            out += [m.label.span for m in materials(module) if m.label.name == symbol.name]
+        out += [n.material_span for n in walk(module) if isinstance(n, sx.TagMaterial) and n.material == symbol.name]
+        return out
+    if include_declaration:
+        out += [b.name_span for b in bindings(module) if b.name == symbol.name]
+    out += [n.span for n in walk(module) if isinstance(n, sx.Name) and n.name == symbol.name]
+    return out
+
+
+# --- document symbols ------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class OutlineItem:
+    name: str
+    detail: str
+    kind: str  # "binding", "material", "light", "setting", "scene"
+    span: Span
+    name_span: Span
+
+
+def outline(document: Document) -> list[OutlineItem]:
+    module = document.module
+    if module is None:
+        return []
+    items = []
+    for statement in module.statements:
+        if isinstance(statement, sx.MaterialStatement):
+            label = statement.label
+            name = label.name if isinstance(label, sx.Name) else f"material {label.text}"
+            items.append(OutlineItem(name, "material", "material", statement.span, label.span))
+        elif isinstance(statement, sx.LightStatement):
+            value = statement.value
+            kind = value.callee if isinstance(value, sx.Call) else "light"
+            where = value.callee_span if isinstance(value, sx.Call) else statement.span
+            items.append(OutlineItem(f"light {kind}", "light", "light", statement.span, where))
+        elif isinstance(statement, sx.SettingStatement):
+            items.append(OutlineItem(statement.keyword, "settings", "setting", statement.span, statement.keyword_span))
+        elif isinstance(statement, sx.SceneStatement):
+            expression = statement.expression
+            name = expression.callee if isinstance(expression, sx.Call) else "scene"
+            items.append(OutlineItem(name, "the scene", "scene", statement.span,
+                                     expression.callee_span if isinstance(expression, sx.Call) else statement.span))
+        elif isinstance(getattr(statement, "name", None), str) and hasattr(statement, "name_span"):
+            items.append(OutlineItem(statement.name, binding_keyword(statement), "binding", statement.span,
+                                     statement.name_span))
+    return items
+
+
+# --- hover -----------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class HoverText:
+    markdown: str
+    span: Span
+
+
+def first_sentence(text: str) -> str:
+    text = " ".join(text.split())
+    match = re.match(r"(.+?[.!?])(\s|$)", text)
+    return match[1] if match else text
+
+
+def _param_line(param: cat.Param) -> str:
+    parts = [f"`{param.name}`: {type_name(param)}"]
+    if not param.required:
+        parts.append(f"default {default_text(param)}")
+    limits = range_text(param)
+    if limits and limits != "any":
+        parts.append(limits)
+    return ", ".join(parts) + f": {param.doc}"
+
+
+def _option_line(option: Option) -> str:
+    text = f"`{option.name}`: {option.doc}"
+    if option.symbols:
+        text += f" ({' | '.join(option.symbols)})"
+    return text
+
+
+def _analysis_lines(nodes: list[dict]) -> list[str]:
+    """Exactness, L and box of an analysed node, as ``check --json`` reports them."""
+    lines = []
+    distinct = []
+    for node in nodes:
+        key = (node["exactness"]["inside"], node["exactness"]["outside"], node["lipschitz"], str(node["bbox"]))
+        if key not in distinct:
+            distinct.append(key)
+    for inside, outside, lipschitz, _ in distinct:
+        node = next(n for n in nodes if (n["exactness"]["inside"], n["exactness"]["outside"], n["lipschitz"]) ==
+                    (inside, outside, lipschitz))
+        lines.append(f"exactness: inside {inside}, outside {outside}")
+        lines.append(f"Lipschitz bound: L = {_json_number(lipschitz)}")
+        lines.append(f"box: {_box_text(node['bbox'])}")
+        if node.get("correction") is not None:
+            lines.append(f"distances scaled by {_json_number(node['correction'])} in sceneSDF")
+    if len(nodes) > 1 and len(distinct) > 1:
+        lines.insert(0, f"used {len(nodes)} times:")
+    return lines
+
+
+def _json_number(value) -> str:
+    """A number of ``check --json`` (rounded there to 6 decimals) as it reads there, without
+    trailing zeros; None is an unbounded L."""
+    if value is None:
+        return "unbounded"
+    return f"{value:.6f}".rstrip("0").rstrip(".")
+
+
+def _box_text(box) -> str:
+    """``check --json``'s box (None: empty; a None side: unbounded) in words."""
+    if box is None:
+        return "empty"
+    low, high = box
+    lows = ", ".join("-inf" if v is None else _number(v) for v in low)
+    highs = ", ".join("inf" if v is None else _number(v) for v in high)
+    return f"({lows}) to ({highs})"
+
+
+def _number(value) -> str:
+    return f"{value:g}" if abs(value) >= 1e-4 or value == 0 else f"{value:.6g}"
+
+
+def _entry_markdown(entries: tuple[cat.Entry, ...], analysed: list[dict]) -> list[str]:
+    lines = []
+    for entry in entries:
+        lines.append(f"```sdflang\n{entry.signature}\n```")
+        lines.append(f"{entry.dim}D {entry.kind}: {first_sentence(entry.doc)}")
+    entry = entries[-1]
+    if entry.params:
+        lines.append("\n".join(f"- {_param_line(p)}" for p in entry.params))
+    return lines
+
+
+def hover(document: Document, line: int, column: int) -> Optional[HoverText]:
+    module = document.module
+    if module is None:
+        return None
+    symbol = symbol_at(module, line, column)
+    if symbol is None:
+        return None
+    parts: list[str] = []
+    if symbol.kind == "call":
+        parts = _call_hover(document, symbol)
+    elif symbol.kind in ("name", "binding"):
+        parts = _name_hover(document, symbol)
+    elif symbol.kind == "material":
+        found = [m for m in materials(module) if m.label.name == symbol.name]
+        if found:
+            parts = [f"```sdflang\nmaterial {symbol.name} = {format_module_expression(found[0].value)}\n```"]
+    elif symbol.kind == "argument":
+        parts = _argument_hover(module, symbol)
+    return HoverText("\n\n".join(parts), symbol.span) if parts else None
+
+
+def _call_hover(document: Document, symbol: Symbol) -> list[str]:
+    node = symbol.node
+    name = symbol.name
+    entries = cat.variants(name)
+    if entries:
+        analysed = document.analysed_nodes().get((node.span.line, node.span.column), [])
+        analysed = [n for n in analysed if n["op"] == name]
+        dims = {document.report.scene.dim} if document.report.scene is not None else set()
+        chosen = tuple(e for e in entries if e.dim in dims) or entries
+        parts = _entry_markdown(chosen, analysed)
+        if analysed:
+            parts.append("\n".join(_analysis_lines(analysed)))
+        elif document.report.analysis is None:
+            parts.append("(no analysis while the file has errors)")
+        return parts
+    constructor = CONSTRUCTORS.get(name) if name in CONSTRUCTORS else None
+    if constructor is not None:
+        head = f"light {name}" if name in LIGHT_KINDS else name
+        return [f"```sdflang\n{head}({', '.join(o.name + ': ...' for o in constructor.options)})\n```",
+                "\n".join(f"- {_option_line(o)}" for o in constructor.options)]
+    function = FUNCTIONS.get(name)
+    if function is not None:
+        arities = " or ".join(str(n) for n in function.arities)
+        return [f"```sdflang\n{_function_signature(name)}\n```",
+                f"math function of {arities} number{'s' if function.arities != (1,) else ''} (GLSL `{function.glsl}`)"]
+    return []
+
+
+def _function_signature(name: str) -> str:
+    arity = max(FUNCTIONS[name].arities)
+    letters = ["x", "y", "z"][:arity] if arity > 1 else ["x"]
+    return f"{name}({', '.join(letters)})"
+
+
+def _name_hover(document: Document, symbol: Symbol) -> list[str]:
+    module = document.module
+    found = [b for b in bindings(module) if b.name == symbol.name]
+    if found:
+        binding = found[0]
+        value = getattr(binding, "value", None)
+        keyword = binding_keyword(binding)
+        text = f"{keyword} {binding.name} = {format_module_expression(value)}" if value is not None else f"{keyword} {binding.name}"
+        parts = [f"```sdflang\n{_shorten(text)}\n```", f"bound at line {binding.name_span.line}"]
+        if value is not None and isinstance(value, sx.Call):
+            analysed = document.analysed_nodes().get((value.span.line, value.span.column), [])
+            analysed = [n for n in analysed if n["op"] == value.callee]
+            if analysed:
+                parts.append("\n".join(_analysis_lines(analysed)))
+        return parts
+    if symbol.name in CONSTANTS:
+        return [f"`{symbol.name}`: {CONSTANT_DOCS.get(symbol.name, 'a constant')}"]
+    if symbol.name in COORDINATES:
+        return [f"`{symbol.name}`: the point's coordinate, inside the map of `deform(s, map)`"]
+    return []
+
+
+def _argument_hover(module: sx.Module, symbol: Symbol) -> list[str]:
+    call = _enclosing_call(module, symbol.node)
+    if call is None:
+        return []
+    callee = _callee_of(call)
+    for entry in cat.variants(callee):
+        for param in entry.params:
+            if param.name == symbol.name:
+                return [_param_line(param)]
+    constructor = CONSTRUCTORS.get(callee)
+    if constructor is not None:
+        for option in constructor.options:
+            if option.name == symbol.name:
+                return [_option_line(option)]
+    return []
+
+
+def format_module_expression(node) -> str:
+    """An expression in the canonical layout, on one line (for hovers)."""
+    source = SourceFile("", "<hover>")
+    text = format_module(sx.Module((sx.SceneStatement(node, node.span),), source))
+    return " ".join(text.split())
+
+
+def _shorten(text: str, width: int = 200) -> str:
+    return text if len(text) <= width else text[:width - 3] + "..."
+
+
+# --- where the cursor is, in the text ----------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class OpenCall:
+    """An unclosed '(' before the cursor, and what comes before it."""
+
+    callee: Optional[str]  # the name right before '(' (None: a vector or a grouping)
+    light: bool  # the callee follows 'light'
+    argument_index: int  # top-level commas since the '('
+    named: Optional[str]  # the name of the argument being written, 'NAME:' (None: positional)
+    names_given: tuple[str, ...]  # named arguments already written in this call
+
+
+_WORD_BEFORE = re.compile(r"([A-Za-z_][A-Za-z0-9_]*)\s*$")
+
+
+def _code_before(text: str) -> str:
+    """``text`` with comments blanked (same length), for scanning."""
+    out = []
+    index = 0
+    while index < len(text):
+        if text.startswith("//", index):
+            end = text.find("\n", index)
+            end = len(text) if end < 0 else end
+            out.append(" " * (end - index))
+            index = end
+        elif text.startswith("/*", index):
+            end = text.find("*/", index + 2)
+            end = len(text) if end < 0 else end + 2
+            out.append(re.sub(r"[^\n]", " ", text[index:end]))
+            index = end
+        else:
+            out.append(text[index])
+            index += 1
+    return "".join(out)
+
+
+def open_calls(text_before: str) -> list[OpenCall]:
+    """The calls still open at the end of ``text_before``, innermost last."""
+    code = _code_before(text_before)
+    stack: list[int] = []
+    for index, char in enumerate(code):
+        if char == "(":
+            stack.append(index)
+        elif char == ")" and stack:
+            stack.pop()
+    calls = []
+    for position, start in enumerate(stack):
+        end = stack[position + 1] if position + 1 < len(stack) else len(code)
+        word = _WORD_BEFORE.search(code[:start])
+        callee = word[1] if word else None
+        light = bool(word) and re.search(r"\blight\s*$", code[:word.start()]) is not None
+        inside = code[start + 1:end]
+        depth, commas, last_comma = 0, 0, -1
+        for index, char in enumerate(inside):
+            depth += (char == "(") - (char == ")")
+            if char == "," and depth == 0:
+                commas += 1
+                last_comma = index
+        current = inside[last_comma + 1:]
+        named = re.match(r"\s*([A-Za-z_][A-Za-z0-9_]*)\s*:", current)
+        given = tuple(re.findall(r"(?:^|,)\s*([A-Za-z_][A-Za-z0-9_]*)\s*:", _top_level(inside)))
+        calls.append(OpenCall(callee, light, commas, named[1] if named else None, given))
+    return calls
+
+
+def _top_level(inside: str) -> str:
+    """The text of a call's arguments with nested parentheses' contents dropped."""
+    out, depth = [], 0
+    for char in inside:
+        if char == "(":
+            depth += 1
+        elif char == ")":
+            depth -= 1
+        elif depth == 0:
+            out.append(char)
+    return "".join(out)
+
+
+def _offset(source: SourceFile, line: int, column: int) -> int:
+    lines = source.text.split("\n")
+    return sum(len(l) + 1 for l in lines[:line - 1]) + column - 1
+
+
+# --- completion --------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class CompletionItem:
+    label: str
+    kind: str  # "function", "keyword", "variable", "constant", "property", "value", "snippet"
+    detail: str
+    documentation: str = ""
+    snippet: Optional[str] = None  # LSP snippet syntax; None: insert the label
+
+
+def _call_snippet(name: str, params) -> str:
+    required = [p for p in params if getattr(p, "required", True) and not getattr(p, "named_only", False)]
+    if not required:
+        return f"{name}($1)"
+    placeholders = [f"${{{i}:{_placeholder(p)}}}" for i, p in enumerate(required, 1)]
+    return f"{name}({', '.join(placeholders)})"
+
+
+def _placeholder(param: cat.Param) -> str:
+    if param.type in cat.VARIADIC_TYPES:
+        return "shapes..."
+    return param.name
+
+
+def entry_items() -> list[CompletionItem]:
+    items = []
+    for name in cat.names():
+        entries = cat.variants(name)
+        entry = entries[-1]
+        detail = " / ".join(sorted({f"{e.signature} ({e.dim}D)" for e in entries}))
+        items.append(CompletionItem(name, "function", detail, first_sentence(entry.doc), _call_snippet(name, entry.params)))
+    for name, function in FUNCTIONS.items():
+        arity = max(function.arities)
+        placeholders = ", ".join(f"${{{i}:{'xyz'[i - 1]}}}" for i in range(1, arity + 1))
+        items.append(CompletionItem(name, "function", _function_signature(name), f"math function (GLSL `{function.glsl}`)",
+                                    f"{name}({placeholders})"))
+    for name in CONSTANTS:
+        items.append(CompletionItem(name, "constant", "constant", CONSTANT_DOCS.get(name, "")))
+    return items
+
+
+def statement_items() -> list[CompletionItem]:
+    """The statements, each a snippet with its required options."""
+    lights = []
+    for kind in LIGHT_KINDS:
+        required = ", ".join(f"{name}: (${{{3 * i + 1}:0}}, ${{{3 * i + 2}:1}}, ${{{3 * i + 3}:0}})"
+                             for i, name in enumerate(CONSTRUCTORS[kind].required))
+        lights.append(CompletionItem(f"light {kind}", "keyword", f"light {kind}(...)", f"a {kind} light",
+                                     f"light {kind}({required})"))
+    return [
+        CompletionItem("let", "keyword", "let NAME = VALUE", "bind a name to a value or a shape", "let ${1:name} = $0"),
+        CompletionItem("param", "keyword", "param NAME = VALUE in [LOW, HIGH] step STEP",
+                       "a named number that a live preview turns into a slider",
+                       "param ${1:name} = ${2:0.5} in [${3:0}, ${4:1}]"),
+        CompletionItem("material", "keyword", "material NAME = material(...)", "a named material for `shape @ NAME`",
+                       "material ${1:name} = material(color: (${2:1}, ${3:1}, ${4:1}))"),
+        *lights,
+        *[CompletionItem(name, "keyword", CONSTRUCTORS[name].signature, f"the scene's {name} settings", f"{name}($0)")
+          for name in SETTING_CALLS],
+    ]
+
+
+def option_items(constructor_name: str, given: tuple[str, ...]) -> list[CompletionItem]:
+    constructor = CONSTRUCTORS[constructor_name]
+    items = []
+    for option in constructor.options:
+        if option.name in given:
+            continue
+        items.append(CompletionItem(option.name, "property", f"{option.name}: {option.kind}", _option_line(option),
+                                    f"{option.name}: ${{1}}"))
+    return items
+
+
+def completion(document: Document, line: int, column: int) -> list[CompletionItem]:
+    """What may be written at the position, filtered by the word being typed there."""
+    source = document.source
+    text_before = source.text[:_offset(source, line, column)]
+    word = re.search(r"[A-Za-z_][A-Za-z0-9_]*$", text_before)
+    prefix = word[0] if word else ""
+    before_word = text_before[:len(text_before) - len(prefix)]
+    calls = open_calls(before_word)
+    innermost = calls[-1] if calls else None
+    items: list[CompletionItem] = []
+    if re.search(r"@\s*$", _code_before(before_word)):
+        module = document.module
+        names = [m.label.name for m in materials(module)] if module else []
+        items = [CompletionItem(n, "value", "material", "") for n in names] + [
+            CompletionItem("id", "keyword", "@ id N", "material id N", "id ${1:1}")]
+    elif innermost is not None and innermost.named is not None and _option_of(calls) is not None:
+        option = _option_of(calls)
+        items = [CompletionItem(s, "value", f"{option.name}: {s}", option.doc) for s in option.symbols]
+    elif innermost is not None and innermost.callee in CONSTRUCTORS and innermost.named is None:
+        items = option_items(innermost.callee, innermost.names_given)
+    else:
+        if innermost is None and not before_word.strip().endswith(("=", "+", "-", "*", "/", ",", ":")):
+            items += statement_items()
+        if innermost is not None and innermost.callee and innermost.named is None:
+            for entry in cat.variants(innermost.callee)[-1:]:
+                items += [CompletionItem(p.name, "property", f"{p.name}: {type_name(p)}", _param_line(p), f"{p.name}: ${{1}}")
+                          for p in entry.params if p.named_only and p.name not in innermost.names_given]
+        items += entry_items()
+        items += _binding_items(document, line, column)
+        if any(c.callee == "deform" for c in calls):
+            items += [CompletionItem(c, "variable", "coordinate", "the point's coordinate in deform's map")
+                      for c in COORDINATES]
+    return [item for item in items if item.label.startswith(prefix)] if prefix else items
+
+
+def _option_of(calls: list[OpenCall]) -> Optional[Option]:
+    """The option whose value is being written (``shadow: |``), when it takes symbols."""
+    innermost = calls[-1]
+    constructor = CONSTRUCTORS.get(innermost.callee) if innermost.callee else None
+    if constructor is None or innermost.named is None:
+        return None
+    for option in constructor.options:
+        if option.name == innermost.named and option.symbols:
+            return option
+    return None
+
+
+def _binding_items(document: Document, line: int, column: int) -> list[CompletionItem]:
+    """The names bound by statements that end before the position."""
+    module = document.module
+    if module is None:
+        return []
+    items = []
+    for binding in bindings(module):
+        if (binding.span.end_line, binding.span.end_column) < (line, column):
+            value = getattr(binding, "value", None)
+            detail = _shorten(format_module_expression(value), 80) if value is not None else ""
+            items.append(CompletionItem(binding.name, "variable", f"{binding_keyword(binding)} {binding.name}", detail))
+    return items
+
+
+# --- signature help ------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Signature:
+    label: str
+    documentation: str
+    parameters: tuple[str, ...]  # each a substring of the label
+
+
+@dataclass(frozen=True)
+class SignatureHelp:
+    signatures: tuple[Signature, ...]
+    active_signature: int
+    active_parameter: int
+
+
+def signature_help(document: Document, line: int, column: int) -> Optional[SignatureHelp]:
+    source = document.source
+    calls = open_calls(source.text[:_offset(source, line, column)])
+    call = next((c for c in reversed(calls) if c.callee and (cat.variants(c.callee) or c.callee in CONSTRUCTORS
+                                                              or c.callee in FUNCTIONS)), None)
+    if call is None:
+        return None
+    entries = cat.variants(call.callee)
+    if entries:
+        dims = {document.report.scene.dim} if document.report.scene is not None else set()
+        ordered = sorted(entries, key=lambda e: e.dim not in dims)
+        signatures: list[Signature] = []
+        for entry in ordered:
+            labels = []
+            for p in entry.params:
+                text = p.name + ("..." if p.type in cat.VARIADIC_TYPES else "")
+                labels.append(f"{p.name}: {type_name(p)}" if p.named_only else text)
+            label = f"{entry.name}({', '.join(labels)})"
+            same = next((i for i, s in enumerate(signatures) if s.label == label), None)
+            if same is not None:  # the 2D and 3D variants read alike: one signature
+                signatures[same] = Signature(label, f"2D and 3D {entry.kind}: {first_sentence(entry.doc)}", tuple(labels))
+                continue
+            signatures.append(Signature(label, f"{entry.dim}D {entry.kind}: {first_sentence(entry.doc)}", tuple(labels)))
+        params = ordered[0].params
+        return SignatureHelp(tuple(signatures), 0, _active(params, call))
+    if call.callee in CONSTRUCTORS:
+        constructor = CONSTRUCTORS[call.callee]
+        labels = tuple(f"{o.name}: {o.kind}" for o in constructor.options)
+        head = f"light {call.callee}" if call.callee in LIGHT_KINDS else call.callee
+        names = [o.name for o in constructor.options]
+        active = names.index(call.named) if call.named in names else 0
+        return SignatureHelp((Signature(f"{head}({', '.join(labels)})", f"the {head} settings", labels),), 0, active)
+    function = FUNCTIONS[call.callee]
+    label = _function_signature(call.callee)
+    labels = tuple(label[label.index("(") + 1:-1].split(", "))
+    return SignatureHelp((Signature(label, f"math function (GLSL `{function.glsl}`)", labels),), 0,
+                         min(call.argument_index, len(labels) - 1))
+
+
+def _active(params, call: OpenCall) -> int:
+    names = [p.name for p in params]
+    if call.named in names:
+        return names.index(call.named)
+    variadic = next((i for i, p in enumerate(params) if p.type in cat.VARIADIC_TYPES), None)
+    positional = [i for i, p in enumerate(params) if not p.named_only]
+    if variadic is not None and call.argument_index >= variadic:
+        return variadic
+    return positional[min(call.argument_index, len(positional) - 1)] if positional else 0
+
+
+# --- formatting ----------------------------------------------------------------------------------------
+
+
+def formatted(document: Document) -> Optional[str]:
+    """The file in the canonical layout (``sdflang fmt``), or None when it has syntax errors."""
+    result = format_text(document.source.text, document.source.filename)
+    return result.text
+

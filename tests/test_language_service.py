@@ -1,0 +1,49 @@
+"""The editor queries (sdflang.language_service) in-process: every query at every position of
+every example, and of the examples cut short (a file being typed), answers without raising;
+definitions point at bindings of the name asked about."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from sdflang import language_service as service
+
+ROOT = Path(__file__).resolve().parent.parent
+EXAMPLES = sorted((ROOT / "examples").rglob("*.sdf"))
+
+
+def every_query(document: service.Document) -> None:
+    lines = document.source.lines()
+    for number, line in enumerate(lines, 1):
+        for column in range(1, len(line) + 2, 3):
+            service.hover(document, number, column)
+            service.completion(document, number, column)
+            service.signature_help(document, number, column)
+            found = service.definition(document, number, column)
+            if found is not None:
+                symbol = service.symbol_at(document.module, number, column)
+                assert lines[found.line - 1][found.column - 1:found.end_column - 1] == symbol.name
+            service.references(document, number, column)
+    service.outline(document)
+
+
+@pytest.mark.parametrize("path", EXAMPLES[::4], ids=lambda p: p.name)
+def test_every_query_answers_on_an_example_and_on_its_beginnings(path):
+    text = path.read_text(encoding="utf-8")
+    every_query(service.open_document(text, path.name))
+    for cut in range(len(text) // 3, len(text), max(len(text) // 3, 1)):
+        every_query(service.open_document(text[:cut], path.name))
+
+
+def test_hover_on_a_let_bound_shape_shows_its_analysis():
+    document = service.open_document("let s = twist(box(0.2), 4)\nunion(s, sphere(0.1))\n")
+    text = service.hover(document, 2, 7).markdown
+    assert "let s = twist(box(0.2), 4)" in text and "Lipschitz bound: L =" in text
+
+
+def test_no_analysis_is_claimed_for_a_file_with_errors():
+    document = service.open_document("twist(box(0.2), 4)\nsphre(1)\n")
+    text = service.hover(document, 1, 2).markdown
+    assert "L =" not in text and "no analysis" in text

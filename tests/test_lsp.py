@@ -1,0 +1,190 @@
+"""``sdflang lsp`` as an editor runs it: a real process, JSON-RPC over its standard input and
+output (tests/lsp_client.py), compared with what ``sdflang check --json`` says of the same text."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from lsp_client import LspClient
+
+ROOT = Path(__file__).resolve().parent.parent
+
+TWO_ERRORS = "let r = 0.2\nunion(sphre(r), box(raduis))\n"
+TWISTED = "let r = 0.2\ntwist(box(r), 10)\n"
+
+
+def check_json(text: str, tmp_path: Path) -> dict:
+    path = tmp_path / "scene.sdf"
+    path.write_text(text)
+    result = subprocess.run([sys.executable, "-P", "-m", "sdflang", "check", "--json", str(path)],
+                            capture_output=True, text=True, timeout=120)
+    return json.loads(result.stdout)
+
+
+def as_check_json(diagnostic: dict) -> dict:
+    """An LSP diagnostic in check --json's terms (ASCII text: UTF-16 units are characters)."""
+    start, end = diagnostic["range"]["start"], diagnostic["range"]["end"]
+    severity = {1: "error", 2: "warning", 3: "note"}[diagnostic["severity"]]
+    return {"severity": severity, "line": start["line"] + 1, "column": start["character"] + 1,
+            "end_line": end["line"] + 1, "end_column": end["character"] + 1, "message": diagnostic["message"]}
+
+
+@pytest.fixture(scope="module")
+def client(tmp_path_factory):
+    """One server for the module's tests (each opens files of its own)."""
+    lsp = LspClient()
+    capabilities = lsp.initialize(tmp_path_factory.mktemp("workspace"))["capabilities"]
+    for provider in ("hoverProvider", "completionProvider", "signatureHelpProvider", "definitionProvider",
+                     "referencesProvider", "documentSymbolProvider", "documentFormattingProvider"):
+        assert capabilities.get(provider), provider
+    yield lsp
+    assert lsp.close() == 0
+
+
+def at(uri: str, line: int, character: int) -> dict:
+    return {"textDocument": {"uri": uri}, "position": {"line": line, "character": character}}
+
+
+def test_diagnostics_on_open_and_change_are_check_json_s(client, tmp_path):
+    uri = client.open(tmp_path / "scene.sdf", TWO_ERRORS)
+    published = client.diagnostics_for(uri, 1)
+    expected = check_json(TWO_ERRORS, tmp_path)["diagnostics"]
+    assert len(expected) == 2
+    assert [as_check_json(d) for d in published] == expected
+    client.change(uri, TWISTED, 2)
+    published = client.diagnostics_for(uri, 2)
+    expected = check_json(TWISTED, tmp_path)["diagnostics"]
+    assert [d["severity"] for d in expected] == ["warning"]
+    assert [as_check_json(d) for d in published] == expected
+    client.change(uri, "sphere(0.2)\n", 3)
+    assert client.diagnostics_for(uri, 3) == []
+
+
+def test_hover_on_twist_shows_check_json_s_lipschitz_bound(client, tmp_path):
+    uri = client.open(tmp_path / "scene.sdf", TWISTED)
+    client.diagnostics_for(uri, 1)
+    report = check_json(TWISTED, tmp_path)
+    twist = next(n for n in report["nodes"] if n["op"] == "twist")
+    hover = client.request("textDocument/hover", at(uri, 1, 2))
+    text = hover["contents"]["value"]
+    assert "twist(s, k)" in text
+    assert "The shape twisted about Y" in text
+    assert f"L = {twist['lipschitz']}" in text
+    assert f"inside {twist['exactness']['inside']}, outside {twist['exactness']['outside']}" in text
+    low, high = twist["bbox"]
+    assert f"box: ({', '.join(f'{v:g}' for v in low)}) to ({', '.join(f'{v:g}' for v in high)})" in text
+    assert hover["range"] == {"start": {"line": 1, "character": 0}, "end": {"line": 1, "character": 5}}
+    box = client.request("textDocument/hover", at(uri, 1, 7))["contents"]["value"]
+    assert "box(half_size)" in box and "L = 1\n" in box and "inside exact, outside exact" in box
+
+
+def test_hover_on_names_arguments_and_settings(client, tmp_path):
+    text = "let r = 0.2\nmarcher(steps: 64)\nsmooth_union(sphere(r), box(0.1), k: pi / 20)\n"
+    uri = client.open(tmp_path / "scene.sdf", text)
+    client.diagnostics_for(uri)
+    assert "let r = 0.2" in client.request("textDocument/hover", at(uri, 2, 20))["contents"]["value"]
+    assert "π" in client.request("textDocument/hover", at(uri, 2, 38))["contents"]["value"]
+    assert "fillet" in client.request("textDocument/hover", at(uri, 2, 3))["contents"]["value"]
+    assert "blend radius" in client.request("textDocument/hover", at(uri, 2, 34))["contents"]["value"]
+    assert "step limit" in client.request("textDocument/hover", at(uri, 1, 9))["contents"]["value"]
+    assert client.request("textDocument/hover", at(uri, 1, 16)) is None  # on a number
+
+
+def test_completion_after_sph_offers_sphere_with_its_parameters(client, tmp_path):
+    text = "let r = 0.2\nunion(sph"
+    uri = client.open(tmp_path / "scene.sdf", text)
+    client.diagnostics_for(uri)
+    items = client.request("textDocument/completion", at(uri, 1, 9))["items"]
+    sphere = next(i for i in items if i["label"] == "sphere")
+    assert sphere["insertText"] == "sphere(${1:r})" and sphere["insertTextFormat"] == 2
+    assert "sphere(r)" in sphere["detail"]
+    assert all(i["label"].startswith("sph") for i in items)
+
+
+def test_completion_of_names_in_scope_options_and_statements(client, tmp_path):
+    text = "let radius = 0.2\nparam k = 4 in [0, 8]\nlight point(position: (1, 2, 3), shadow: \ntwist(sphere(ra), \n"
+    uri = client.open(tmp_path / "scene.sdf", text)
+    client.diagnostics_for(uri)
+    labels = lambda line, character: {i["label"] for i in  # noqa: E731
+                                      client.request("textDocument/completion", at(uri, line, character))["items"]}
+    assert labels(3, 15) == {"radius"}
+    after_comma = labels(3, 18)
+    assert {"k", "radius", "sphere", "sin", "pi"} <= after_comma and "let" not in after_comma
+    assert labels(2, 41) == {"none", "hard", "soft"}
+    options = labels(2, 33)
+    assert {"intensity", "shadow", "color"} <= options and "position" not in options
+    statements = client.open(tmp_path / "other.sdf", "let a = 1\n\n")
+    client.diagnostics_for(statements)
+    items = client.request("textDocument/completion", at(statements, 1, 0))["items"]
+    assert {"let", "param", "material", "light point", "camera", "marcher", "a", "sphere"} <= {i["label"] for i in items}
+    light = next(i for i in items if i["label"] == "light point")
+    assert light["insertText"] == "light point(position: (${1:0}, ${2:1}, ${3:0}))"
+
+
+def test_signature_help_inside_calls(client, tmp_path):
+    text = "twist(box(0.1), 3)\n"
+    uri = client.open(tmp_path / "scene.sdf", text)
+    client.diagnostics_for(uri)
+    help_ = client.request("textDocument/signatureHelp", at(uri, 0, 16))
+    assert help_["signatures"][help_["activeSignature"]]["label"] == "twist(s, k)"
+    assert help_["activeParameter"] == 1
+    inner = client.request("textDocument/signatureHelp", at(uri, 0, 10))
+    assert inner["signatures"][0]["label"] == "box(half_size)"
+
+
+def test_definition_references_and_symbols(client, tmp_path):
+    text = ("// two spheres\nlet r = 0.2\nmaterial gold = material(color: (1, 0.8, 0.2))\n\n"
+            "union(sphere(r) @ gold, translate(sphere(r), (r, 0, 0)))\n")
+    uri = client.open(tmp_path / "scene.sdf", text)
+    client.diagnostics_for(uri)
+    definition = client.request("textDocument/definition", at(uri, 4, 13))
+    assert definition == {"uri": uri, "range": {"start": {"line": 1, "character": 4}, "end": {"line": 1, "character": 5}}}
+    gold = client.request("textDocument/definition", at(uri, 4, 19))
+    assert gold["range"]["start"] == {"line": 2, "character": 9}
+    found = client.request("textDocument/references", {**at(uri, 1, 4), "context": {"includeDeclaration": True}})
+    assert sorted((r["range"]["start"]["line"], r["range"]["start"]["character"]) for r in found) == \
+        [(1, 4), (4, 13), (4, 41), (4, 46)]
+    symbols = client.request("textDocument/documentSymbol", {"textDocument": {"uri": uri}})
+    assert [(s["name"], s["kind"]) for s in symbols] == [("r", 13), ("gold", 19), ("union", 2)]
+
+
+def test_formatting_is_fmt_s(client, tmp_path):
+    text = "let r=0.2 // radius\nunion( sphere(r),box(r) )\n"
+    uri = client.open(tmp_path / "scene.sdf", text)
+    client.diagnostics_for(uri)
+    edits = client.request("textDocument/formatting", {"textDocument": {"uri": uri},
+                                                       "options": {"tabSize": 4, "insertSpaces": True}})
+    fmt = subprocess.run([sys.executable, "-P", "-m", "sdflang", "fmt", "-"], input=text, capture_output=True,
+                         text=True, timeout=120)
+    assert [e["newText"] for e in edits] == [fmt.stdout] == ["let r = 0.2 // radius\nunion(sphere(r), box(r))\n"]
+    client.change(uri, "union(", 2)
+    client.diagnostics_for(uri, 2)
+    assert client.request("textDocument/formatting", {"textDocument": {"uri": uri},
+                                                      "options": {"tabSize": 4, "insertSpaces": True}}) is None
+
+
+def test_positions_count_utf16_units(client, tmp_path):
+    text = "/* é, 😀 */ sphere(raduis)\n"
+    uri = client.open(tmp_path / "scene.sdf", text)
+    (diagnostic,) = client.diagnostics_for(uri)
+    # 'raduis' starts at character 18 (code points); the emoji is two UTF-16 units.
+    assert diagnostic["range"]["start"] == {"line": 0, "character": 19}
+    hover = client.request("textDocument/hover", at(uri, 0, 14))
+    assert "sphere(r)" in hover["contents"]["value"]
+
+
+def test_without_pygls_lsp_says_what_to_install(tmp_path):
+    """A Python whose pygls cannot be imported: exit 2 and the package to install, no traceback."""
+    blocker = tmp_path / "pygls"
+    blocker.mkdir()
+    (blocker / "__init__.py").write_text("raise ModuleNotFoundError('No module named pygls', name='pygls')\n")
+    env = {"PYTHONPATH": str(tmp_path), "PATH": "/usr/bin:/bin"}
+    result = subprocess.run([sys.executable, "-m", "sdflang", "lsp"], capture_output=True, text=True, timeout=120,
+                            env=env, cwd=tmp_path, stdin=subprocess.DEVNULL)
+    assert result.returncode == 2
+    assert "pip install pygls" in result.stderr and "Traceback" not in result.stderr

@@ -1,5 +1,5 @@
 """The command line: ``sdflang compile``, ``sdflang check``, ``sdflang bench``, ``sdflang render``,
-``sdflang fmt``, ``sdflang watch``, ``sdflang lsp``, ``sdflang --version``.
+``sdflang fmt``, ``sdflang watch``, ``sdflang lsp``, ``sdflang mesh``, ``sdflang --version``.
 
 A thin layer over the library seam (:mod:`sdflang.library`): it reads the files, prints
 the diagnostics, writes the outputs (:mod:`sdflang.output_files`) and chooses the exit status.
@@ -42,6 +42,7 @@ EXAMPLES = """examples:
   sdflang fmt scenes/*.sdf                  rewrite the files in the canonical layout
   sdflang fmt --check scenes/*.sdf          name the files fmt would change (exit 1 if any)
   sdflang lsp                               the language server, on standard input and output
+  sdflang mesh scene.sdf -o scene.stl --resolution 256   a watertight mesh (also .obj, .ply; .svg in 2D)
 """
 
 EXIT_STATUS = """exit status:
@@ -143,6 +144,23 @@ def _build_parser() -> argparse.ArgumentParser:
         description="The sdflang language server for editors: diagnostics, hover with exactness and Lipschitz "
                     "bounds, completion, signature help, definitions, references, symbols and formatting. "
                     "It speaks JSON-RPC on standard input and output; editors start it (see docs/editors.md).")
+    mesh_parser = commands.add_parser(
+        "mesh", help="write a watertight mesh (STL, OBJ, PLY) of a 3D scene, or an SVG outline of a 2D one",
+        description="Sample the scene's float64 field on a grid, skipping the cells the analysis proves empty "
+                    "(its Lipschitz bound holds for twists and deforms too), and triangulate it by marching "
+                    "cubes (marching squares for a 2D scene's SVG outline). The format follows -o's extension.")
+    mesh_parser.add_argument("scene", help="the .sdf file, or - for standard input")
+    mesh_parser.add_argument("-o", "--output", required=True, help="OUT.stl, OUT.obj, OUT.ply (3D) or OUT.svg (2D)")
+    size = mesh_parser.add_mutually_exclusive_group()
+    size.add_argument("--resolution", type=_positive, metavar="N",
+                      help="voxels along the longest side of the bounds (default 128)")
+    size.add_argument("--voxel", type=float, metavar="SIZE", help="the voxel's side, in scene units")
+    mesh_parser.add_argument("--bounds", default="auto", metavar="auto|x0,y0,z0,x1,y1,z1",
+                             help="the region to mesh (default auto: the analysis's bounding box)")
+    mesh_parser.add_argument("--time", default=0.0, type=float, help="the time at which to mesh (default 0)")
+    mesh_parser.add_argument("--param", action="append", default=[], type=_param, metavar="NAME=VALUE",
+                             help="a value in its range for the scene's param NAME (repeatable)")
+    mesh_parser.add_argument("--quiet", action="store_true", help="no progress bar and no summary line")
 
     render_parser = commands.add_parser("render", help="render a scene to a PNG headlessly (moderngl, EGL)",
                                         description="Render the shadertoy target as Shadertoy would draw it. "
@@ -558,6 +576,63 @@ def _command_render(args) -> int:
     return 0
 
 
+def _command_mesh(args) -> int:
+    _refuse_clashing_outputs(args.scene, [("-o", args.output)])
+    from . import mesh, mesh_files
+
+    extension = os.path.splitext(args.output)[1].lower()
+    if extension not in mesh_files.WRITERS:
+        raise _UsageError(f"-o {args.output}: mesh writes .stl, .obj, .ply (3D scenes) or .svg (2D outlines)")
+    if args.output != "-":
+        _check_writable_folder("-o", args.output)
+    result = library.compile_scene_text(_scene_text(args.scene), target="sdf", params=_param_values(args.param))
+    for line in result.formatted():
+        print(line, file=sys.stderr)
+    if not result.ok:
+        return 1
+    scene, analysis = result.compiled.scene, result.compiled.analysis
+    wanted = mesh_files.MESH_FORMATS if scene.dim == 3 else mesh_files.OUTLINE_FORMATS
+    if extension not in wanted:
+        raise _UsageError(f"-o {args.output}: a {scene.dim}D scene meshes to "
+                          + ("an STL, OBJ or PLY file" if scene.dim == 3
+                             else "an SVG outline (extrude or revolve it for a 3D mesh)"))
+    try:
+        bounds = mesh.parse_bounds(args.bounds, scene.dim)
+    except mesh.MeshRequestError as error:
+        raise _UsageError(str(error)) from None
+    if bounds is None and not analysis.bbox.is_bounded:
+        part = mesh.unbounded_part(scene, analysis)
+        span = part.span if part is not None else scene.root.span
+        print_diagnostics([Diagnostic("error", mesh.unbounded_message(part or scene.root, scene.dim), span)],
+                          result.source)
+        return 1
+    progress = None
+    if not args.quiet and sys.stderr.isatty():
+        from tqdm import tqdm
+
+        progress = tqdm(desc="mesh", unit=" points", file=sys.stderr, leave=False)
+    try:
+        shape = mesh.mesh_scene(scene, analysis, bounds, args.resolution, args.voxel, args.time, progress)
+    except mesh.MeshRequestError as error:
+        raise _UsageError(str(error)) from None
+    finally:
+        if progress is not None:
+            progress.close()
+    _write_output(args.output, mesh_files.WRITERS[extension](shape))
+    if not (len(shape.faces) if scene.dim == 3 else len(shape.loops)):
+        print(f"sdflang: warning: the mesh is empty: no grid point fell inside the shape (parts thinner than "
+              f"the voxel, {shape.sampled.grid.voxel:.4g}, vanish); use a larger --resolution or a smaller "
+              "--voxel", file=sys.stderr)
+    if not args.quiet:
+        sampled = shape.sampled
+        made = (f"{len(shape.vertices)} vertices, {len(shape.faces)} triangles" if scene.dim == 3
+                else f"{len(shape.loops)} closed outlines")
+        print(f"sdflang: wrote {args.output}: {made}; grid {' x '.join(map(str, sampled.grid.shape))} points, "
+              f"voxel {sampled.grid.voxel:.4g}; {100 * sampled.skipped_fraction:.1f} % of cells skipped "
+              f"(field: {sampled.field}); {sampled.seconds:.2f} s sampling", file=sys.stderr)
+    return 0
+
+
 def _write_render(writer, path: str, values) -> None:
     try:
         writer(path, values)
@@ -580,7 +655,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         return 2
     handlers = {"compile": _command_compile, "check": _command_check, "bench": _command_bench,
                 "render": _command_render, "fmt": _command_fmt, "watch": _command_watch,
-                "lsp": _command_lsp}
+                "lsp": _command_lsp, "mesh": _command_mesh}
     try:
         return handlers[args.command](args)
     except (_UsageError, library.UsageError, gl.GLUnavailable) as error:  # bad usage, or a system piece missing

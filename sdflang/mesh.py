@@ -32,7 +32,7 @@ from .boxes import Box
 from .scene import Scene, ShapeNode, walk
 
 # Octree leaves are cubes of LEAF voxels a side; coarser cells are refined until they are.
-LEAF = 4
+LEAF = 2
 # Grid points outside the bounding box on each side, so that a shape touching its box is closed.
 PADDING = 2
 # Points per numpy batch of the reference evaluator (bounds its memory: ~100 bytes a point a node).
@@ -131,39 +131,32 @@ def sample(field: SoundField, grid: Grid, progress=None) -> Sampled:
     started = _time.perf_counter()
     dim = len(grid.shape)
     cells_per_axis = np.array(grid.shape) - 1
-    leaves_per_axis = -(-cells_per_axis // LEAF)
-    top = LEAF * (1 << max(0, math.ceil(math.log2(max(1, int(np.max(leaves_per_axis)))))))
-    # The sign of each leaf-sized cell once proved (+1 outside, -1 inside), 0 while undecided.
-    signs = np.zeros(tuple(leaves_per_axis), dtype=np.int8)
+    size = LEAF * (1 << max(0, math.ceil(math.log2(max(1, int(np.max(-(-cells_per_axis // LEAF))))))))
+    # The proved sign of each cell of the current level (+1 outside, -1 inside, 0 undecided).
+    signs = np.zeros(tuple(-(-cells_per_axis // size)), dtype=np.int8)
     corners = np.zeros((1, dim), dtype=np.int64)
-    size = top
     evaluations = 0
-    kept = corners
     while True:
-        inside = np.all(corners < cells_per_axis, axis=1)
-        corners = corners[inside]
-        if not field.skips:
-            if size == LEAF:
-                kept = corners
-                break
-            corners = _children(corners, size // 2, dim)
-            size //= 2
-            continue
-        centres = grid.points(corners + size / 2.0)
-        values = _evaluate(field, centres)
-        evaluations += len(centres)
-        radius = math.sqrt(dim) * size * grid.voxel / 2.0
-        empty = np.abs(values) > radius * (1.0 + 1e-9) + 1e-12
-        _prove_signs(signs, corners[empty] // LEAF, size // LEAF, np.where(values[empty] > 0, 1, -1))
-        if progress is not None:
-            progress.set_postfix_str(f"cells of {size} voxels: {int(np.sum(~empty))} kept of {len(corners)}")
+        if field.skips:
+            centres = grid.points(corners + size / 2.0)
+            values = _evaluate(field, centres)
+            evaluations += len(centres)
+            radius = math.sqrt(dim) * size * grid.voxel / 2.0
+            empty = np.abs(values) > radius * (1.0 + 1e-9) + 1e-12
+            signs[tuple((corners[empty] // size).T)] = np.where(values[empty] > 0, 1, -1)
+            corners = corners[~empty]
+            if progress is not None:
+                progress.set_postfix_str(f"cells of {size} voxels: {len(corners)} kept of {len(values)}")
         if size == LEAF:
-            kept = corners[~empty]
             break
-        corners = _children(corners[~empty], size // 2, dim)
         size //= 2
-    values = _fill(signs, grid, cells_per_axis)
-    points = _leaf_points(kept, grid.shape, dim)
+        signs = _refine(signs, -(-cells_per_axis // size))
+        corners = _children(corners, size, dim)
+        corners = corners[np.all(corners < cells_per_axis, axis=1)]
+    values = _upsample(signs, grid.shape).astype(np.float32) * np.float32(LEAF * grid.voxel)
+    kept = np.zeros(signs.shape, dtype=bool)
+    kept[tuple((corners // LEAF).T)] = True
+    points = np.argwhere(_closed_cells(_upsample(kept, grid.shape)))
     if progress is not None:
         progress.reset(total=len(points))
     true_values = _evaluate(field, grid.points(points.astype(np.float64)), progress)
@@ -172,40 +165,44 @@ def sample(field: SoundField, grid: Grid, progress=None) -> Sampled:
     values[tuple(points.T)] = true_values
     _outer_layer_outside(values, grid.voxel)
     cells = int(np.prod(cells_per_axis))
-    kept_cells = _kept_voxels(kept, cells_per_axis)
-    return Sampled(grid, values, field.how, cells, cells - kept_cells, evaluations,
+    return Sampled(grid, values, field.how, cells, cells - _kept_voxels(corners, cells_per_axis), evaluations,
                    _time.perf_counter() - started)
 
 
-def _prove_signs(signs: np.ndarray, lows: np.ndarray, leaves: int, sign: np.ndarray) -> None:
-    """Mark the leaf cells of each proved-empty cell (``leaves`` a side from ``lows``) with its sign."""
-    dim = signs.ndim
-    offsets = np.array(np.meshgrid(*[np.arange(leaves)] * dim, indexing="ij")).reshape(dim, -1).T
-    cells = (lows[:, None, :] + offsets[None, :, :]).reshape(-1, dim)
-    values = np.repeat(sign.astype(np.int8), len(offsets))
-    inside = np.all(cells < np.array(signs.shape), axis=1)
-    signs[tuple(cells[inside].T)] = values[inside]
+def _refine(cells: np.ndarray, shape) -> np.ndarray:
+    """A level's per-cell array at the next level's resolution (each cell split in 2 per axis)."""
+    for axis in range(cells.ndim):
+        cells = np.repeat(cells, 2, axis=axis)
+    return cells[tuple(slice(0, int(n)) for n in shape)]
+
+
+def _upsample(leaves: np.ndarray, shape) -> np.ndarray:
+    """Per grid point, the value of the leaf the point starts (the last leaf for the last points)."""
+    index = [np.minimum(np.arange(n) // LEAF, leaves.shape[axis] - 1) for axis, n in enumerate(shape)]
+    return leaves[np.ix_(*index)]
+
+
+def _closed_cells(starts: np.ndarray) -> np.ndarray:
+    """Points of kept leaves, from the points that start one: a point on a leaf boundary
+    (index a multiple of LEAF) also belongs to the leaf before it."""
+    needed = starts.copy()
+    for axis in range(needed.ndim):
+        boundary = [slice(None)] * needed.ndim
+        before = [slice(None)] * needed.ndim
+        boundary[axis] = slice(LEAF, None, LEAF)
+        before[axis] = slice(LEAF - 1, -1, LEAF)
+        target = needed[tuple(boundary)]
+        source = needed[tuple(before)]
+        count = min(target.shape[axis], source.shape[axis])
+        part = [slice(None)] * needed.ndim
+        part[axis] = slice(0, count)
+        target[tuple(part)] |= source[tuple(part)]
+    return needed
 
 
 def _children(corners: np.ndarray, half: int, dim: int) -> np.ndarray:
     offsets = np.array(np.meshgrid(*[[0, half]] * dim, indexing="ij")).reshape(dim, -1).T
     return (corners[:, None, :] + offsets[None, :, :]).reshape(-1, dim)
-
-
-def _fill(signs: np.ndarray, grid: Grid, cells_per_axis: np.ndarray) -> np.ndarray:
-    """Grid values from the proved signs: a point takes the sign of the leaf cell it starts."""
-    index = [np.minimum(np.arange(n) // LEAF, signs.shape[axis] - 1) for axis, n in enumerate(grid.shape)]
-    values = signs[np.ix_(*index)].astype(np.float32) * np.float32(LEAF * grid.voxel)
-    return values
-
-
-def _leaf_points(kept: np.ndarray, shape: Sequence[int], dim: int) -> np.ndarray:
-    """The grid points of the kept leaves (each leaf's closed cube of (LEAF+1)^dim points), once each."""
-    needed = np.zeros(tuple(shape), dtype=bool)
-    limit = np.array(shape) - 1
-    for offset in np.array(np.meshgrid(*[np.arange(LEAF + 1)] * dim, indexing="ij")).reshape(dim, -1).T:
-        needed[tuple(np.minimum(kept + offset, limit).T)] = True
-    return np.argwhere(needed)
 
 
 def _kept_voxels(kept: np.ndarray, cells_per_axis: np.ndarray) -> int:

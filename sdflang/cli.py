@@ -156,7 +156,8 @@ def _build_parser() -> argparse.ArgumentParser:
                       help="voxels along the longest side of the bounds (default 128)")
     size.add_argument("--voxel", type=float, metavar="SIZE", help="the voxel's side, in scene units")
     mesh_parser.add_argument("--bounds", default="auto", metavar="auto|x0,y0,z0,x1,y1,z1",
-                             help="the region to mesh (default auto: the analysis's bounding box)")
+                             help="the region to mesh (default auto: the analysis's bounding box); "
+                                  "write --bounds=-1,-1,-1,1,1,1 when a number starts with a minus")
     mesh_parser.add_argument("--time", default=0.0, type=float, help="the time at which to mesh (default 0)")
     mesh_parser.add_argument("--param", action="append", default=[], type=_param, metavar="NAME=VALUE",
                              help="a value in its range for the scene's param NAME (repeatable)")

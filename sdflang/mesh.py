@@ -335,7 +335,7 @@ def _corners(dim: int) -> str:
 
 def unbounded_message(node: ShapeNode, dim: int) -> str:
     return (f"the scene is unbounded ({node.entry.name} extends to infinity), so sdflang mesh cannot choose "
-            f"its bounds: give them with --bounds {_corners(dim)}")
+            f"its bounds: give them with --bounds={_corners(dim)}")
 
 
 def mesh_scene(scene: Scene, analysis: SceneAnalysis, bounds: Optional[Box] = None,

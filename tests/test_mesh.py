@@ -251,7 +251,7 @@ def test_unbounded_scene_is_a_located_error_and_writes_nothing(tmp_path):
     done = run_mesh(str(scene), "-o", str(out))
     assert done.returncode == 1
     assert f"{scene}:3:7: error: the scene is unbounded (plane extends to infinity)" in done.stderr
-    assert "--bounds x0,y0,z0,x1,y1,z1" in done.stderr and "^" in done.stderr
+    assert "--bounds=x0,y0,z0,x1,y1,z1" in done.stderr and "^" in done.stderr
     assert out.read_bytes() == b"keep me"
     done = run_mesh(str(scene), "-o", str(out), "--bounds=-1,-0.5,-1,1,0.5,1", "--resolution", "24")
     assert done.returncode == 0, done.stderr

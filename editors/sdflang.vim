@@ -7,16 +7,17 @@ if exists("b:current_syntax")
   finish
 endif
 
-syntax keyword sdflangKeyword camera id let light marcher material param
+syntax keyword sdflangKeyword as camera def id import let light marcher
+syntax keyword sdflangKeyword material param
 syntax keyword sdflangShape arc bezier box capsule circle cylinder deform ellipse
 syntax keyword sdflangShape equilateral_triangle extrude inflate intersect invert isosceles_triangle line mirror
 syntax keyword sdflangShape onion pie plane rect regular_polygon repeat revolve rhombus
 syntax keyword sdflangShape rotXY rotXZ rotYZ rotate rounded_rect scale segment smooth_intersect
 syntax keyword sdflangShape smooth_subtract smooth_union sphere star subtract torus translate trapezoid
 syntax keyword sdflangShape triangle twist union vesica
-syntax keyword sdflangFunction abs acos asin atan clamp cos exp floor
-syntax keyword sdflangFunction fract log max min mix pow sin sqrt
-syntax keyword sdflangFunction tan
+syntax keyword sdflangFunction abs acos asin atan clamp cos cross distance
+syntax keyword sdflangFunction dot exp floor fract length log max min
+syntax keyword sdflangFunction mix normalize pow sin sqrt tan
 syntax keyword sdflangConstant pi tau time
 syntax keyword sdflangCoordinate x y z
 syntax keyword sdflangSetting absolute ambient attenuation auto background blend central color

@@ -18,15 +18,19 @@ from typing import Optional
 from . import catalogue as cat
 from . import check_settings
 from . import params as scene_params
+from . import functions as fn
 from . import syntax as sx
+from . import vectors
 from .catalogue import Entry, Param
 from .diagnostics import ERROR, CompileError, Diagnostic, DiagnosticSink, did_you_mean
 from .expr import FUNCTIONS, Const, Coord, Expr, FoldError, Op, RangeParam, Time, Vec, apply, uses_time_value
 from .hints import OTHER_DIMENSION, function_hint, name_hint, parameter_meant
-from .parse import SyntaxErrors
+from .imports import Exports, Imports
+from .parse import SyntaxErrors, parse_source
 from .scene import Material, Scene, SceneNode, ShapeNode, walk
-from .source import Span
+from .source import SourceFile, Span
 from .values import INVALID, Value, is_number as _is_number, type_name
+from .vectors import VECTOR_FUNCTIONS
 
 # Levels of calls and operators in one expression. Parentheses that only group are not
 # counted: they leave no node in the syntax tree, so they cost no stage any recursion.
@@ -41,7 +45,7 @@ MAX_MATERIAL_ID = 1 << 24  # ids travel as GLSL floats; larger integers are not 
 
 CONSTANTS = {"pi": Const(math.pi), "tau": Const(2 * math.pi), "time": Time()}
 COORDINATES = ("x", "y", "z")
-KEYWORDS = ("let", "param", "id", "material", "light", "camera", "marcher")
+KEYWORDS = ("let", "param", "def", "import", "as", "id", "material", "light", "camera", "marcher")
 # GLSL habits: the minimum of two distances is their union, the maximum their intersection.
 SHAPE_COMBINATIONS = {"min": "union(a, b)", "max": "intersect(a, b)"}
 _LEAVES = (Const, Time, Coord, RangeParam)  # values without parts: depth 1, size 1
@@ -56,11 +60,103 @@ def _shape_label(node: SceneNode) -> str:
     return f"{name} at {node.span.line}:{node.span.column}"
 
 
+def _is_function_name(name: str) -> bool:
+    """Whether a built-in function has the name (the catalogue's, the math and vector functions)."""
+    return name in cat.CATALOGUE or name in FUNCTIONS or name in VECTOR_FUNCTIONS
+
+
 @dataclass
 class _Binding:
     value: Value
     span: Span
     used: bool = False
+    order: int = 0  # its place among the file's bindings: a def's body sees those bound before it
+    imported: bool = False  # bound by an import: neither exported again nor warned about when unused
+
+
+@dataclass(frozen=True)
+class _CallSite:
+    """A call of a def being checked: what the diagnostics inside its body note."""
+
+    function: fn.Function
+    shown: str  # the name as the call writes it: ball, or s.ball
+    span: Span
+    source: SourceFile  # the file of the call
+
+
+@dataclass
+class _Frame:
+    """The parameters of the def whose body a checker is checking."""
+
+    function: fn.Function
+    parameters: dict
+
+
+class _Session:
+    """What the checkers of one compile share: the one list of diagnostics, the imports, the
+    calls of defs being checked (innermost last), and the span that the shapes built in an
+    imported file get (the call or import in the scene's file that led there)."""
+
+    def __init__(self, root: SourceFile, sink: DiagnosticSink, param_mode: scene_params.ParamMode):
+        self.sink = sink
+        self.root = root
+        self.param_mode = param_mode
+        self.params: list[scene_params.ParamDeclaration] = []
+        self.calls: list[_CallSite] = []
+        self.span_override: Optional[Span] = None
+        self.reported: set = set()
+        self.imports = Imports(root, self._check_library)
+
+    def _check_library(self, source: SourceFile, imports: Imports) -> Exports:
+        try:
+            module = parse_source(source)
+        except SyntaxErrors as failure:
+            for diagnostic in failure.diagnostics:
+                self.sink.add(Diagnostic(diagnostic.severity, diagnostic.message, diagnostic.span, source))
+            if failure.recovered is None:
+                return Exports(source)
+            module = failure.recovered
+        except CompileError as error:  # a NUL byte
+            for diagnostic in error.diagnostics:
+                self.sink.add(Diagnostic(diagnostic.severity, diagnostic.message, diagnostic.span, source))
+            return Exports(source)
+        return Checker(module, params=self.param_mode, session=self, library=True).check_library()
+
+    def call_note(self, source: Optional[SourceFile]) -> str:
+        """' (in the call of ball at 3:5)' for a diagnostic in ``source`` (None: the scene's
+        file) inside the bodies of the calls being checked, innermost first."""
+        if not self.calls:
+            return ""
+        here = source or self.root
+        parts = []
+        for index, call in enumerate(reversed(self.calls)):
+            where = f"{call.span.line}:{call.span.column}"
+            if call.source is not here:
+                where = f"{call.source.filename}:{where}"
+            parts.append(f"{'in' if index == 0 else 'from'} the call of {call.shown} at {where}")
+        return " (" + ", ".join(parts) + ")"
+
+
+class _ScopedSink(DiagnosticSink):
+    """A checker's sink: its diagnostics go to the compile's one list, located in the checker's
+    file (``source``, None for the scene's own) and noting the calls of defs they arose in. An
+    error in a body reported for one call is not reported again for the next."""
+
+    def __init__(self, session: _Session, source: Optional[SourceFile]):
+        self.session = session
+        self.source = source
+        self.items = session.sink.items
+
+    def add(self, diagnostic: Diagnostic) -> None:
+        session = self.session
+        note = session.call_note(self.source)
+        if note:
+            key = (diagnostic.severity, diagnostic.message, diagnostic.span, self.source)
+            if key in session.reported:
+                return
+            session.reported.add(key)
+        self.items.append(Diagnostic(diagnostic.severity, diagnostic.message + note, diagnostic.span,
+                                     self.source or diagnostic.source))
 
 
 @dataclass
@@ -73,24 +169,44 @@ class _Bound:
 
 
 class Checker:
+    """Checks one file. The scene's file is checked by :meth:`check`; an imported file
+    (``library``) by :meth:`check_library`, for its exports, sharing the ``session``."""
+
     def __init__(self, module: sx.Module, sink: Optional[DiagnosticSink] = None,
-                 params: scene_params.ParamMode = scene_params.CONSTANT):
+                 params: scene_params.ParamMode = scene_params.CONSTANT,
+                 session: Optional[_Session] = None, library: bool = False):
         self.module = module
-        self.sink = sink or DiagnosticSink()
-        self.param_mode = params
-        self.params: list[scene_params.ParamDeclaration] = []
+        self.session = session or _Session(module.source, sink or DiagnosticSink(), params)
+        self.library = library
+        self.sink = _ScopedSink(self.session, module.source if library else None)
+        # The params of every file of the compile, in one list: their uniforms are numbered in it.
+        self.param_mode = self.session.param_mode
+        self.params: list[scene_params.ParamDeclaration] = self.session.params
         self.bindings: dict[str, _Binding] = {}
         self.coordinates: dict[str, Coord] = {}
         # Named materials (``shape @ NAME``): the material statements' names and their ids.
         self.settings = check_settings.SettingsChecker(self)
-        self.materials: dict[str, int] = self.settings.declare_materials(module)
+        self.materials: dict[str, int] = {} if library else self.settings.declare_materials(module)
         self.later_lets = {}
         self.used_before_binding: set[str] = set()  # no "never used" warning for these
         # id(value) -> (value, depth, size) of every checked value; see _measure.
         self._measures: dict[int, tuple[object, int, int]] = {}
+        # Functions: those bound so far (defs of the file and of plain imports), every def of
+        # the file (a body may call a def written below it), the parameters of the body being
+        # checked, and the names bound by 'import ... as NAME'.
+        self.functions: dict[str, fn.Function] = {}
+        self.definitions: dict[str, sx.Def] = {}
+        self.frame: Optional[_Frame] = None
+        self.aliases: dict[str, tuple[Optional[Exports], sx.Import]] = {}
         for statement in module.statements:
             if isinstance(statement, (sx.Let, sx.ParamStatement)):
                 self.later_lets.setdefault(statement.name, statement)
+            elif isinstance(statement, sx.Def):
+                self.definitions.setdefault(statement.name, statement)
+        self.recursive: set[str] = set()
+        for cycle in fn.recursion_cycles(self.definitions):
+            self.sink.error(f"recursion is not allowed: {fn.describe_cycle(cycle)}", self.definitions[cycle[0]].name_span)
+            self.recursive.update(cycle)
 
     # --- statements -------------------------------------------------------------------
 
@@ -103,7 +219,7 @@ class Checker:
             for node in walk(root)
         )
         return Scene(root, self.module.source, tuple(self.sink.items), uses_time, settings,
-                     tuple(self.params), self.param_mode.vary)
+                     tuple(self.params), self.param_mode.vary, tuple(self.session.imports.files))
 
     def check_statements(self):
         """Check every statement, collecting diagnostics; (the scene's root or None, the settings)."""
@@ -113,6 +229,10 @@ class Checker:
                 self._let(statement)
             elif isinstance(statement, sx.ParamStatement):
                 self._param(statement)
+            elif isinstance(statement, sx.Def):
+                self._def(statement)
+            elif isinstance(statement, sx.Import):
+                self._import(statement)
             elif isinstance(statement, sx.SceneStatement):
                 scenes.append((self.expression(statement.expression, 0), statement))
             else:
@@ -120,29 +240,219 @@ class Checker:
         root = self._scene_root(scenes)
         settings = self.settings.result(root)
         for name, binding in self.bindings.items():
-            if binding.used or binding.value is INVALID or name in self.used_before_binding:
+            if binding.used or binding.imported or binding.value is INVALID or name in self.used_before_binding:
                 continue  # an invalid value had its error already
             self.sink.warning(f"'{name}' is bound but never used", binding.span)
+        for name, function in self.functions.items():
+            if function.owner is self and not function.used and not function.broken:
+                self.sink.warning(f"'{name}' is defined but never used", function.definition.name_span)
         return root, settings
 
+    def check_library(self) -> Exports:
+        """Check an imported file's bindings, defs and imports: what it exports. Its scene and
+        settings statements are not used (a library may carry a scene that previews it)."""
+        for statement in self.module.statements:
+            if isinstance(statement, sx.Let):
+                self._let(statement)
+            elif isinstance(statement, sx.ParamStatement):
+                self._param(statement)
+            elif isinstance(statement, sx.Def):
+                self._def(statement)
+            elif isinstance(statement, sx.Import):
+                self._import(statement)
+        values = {name: b.value for name, b in self.bindings.items() if not b.imported}
+        functions = {name: f for name, f in self.functions.items() if f.owner is self}
+        return Exports(self.module.source, values, functions)
+
+    def _taken(self, name: str) -> Optional[str]:
+        """Why a name cannot be bound here (a keyword, a built-in, bound already), or None."""
+        if name in KEYWORDS:
+            return f"'{name}' is a keyword and cannot be bound"
+        if name in CONSTANTS or name in COORDINATES:
+            return f"'{name}' is a built-in name and cannot be rebound"
+        if _is_function_name(name):
+            return f"'{name}' names a built-in function and cannot be rebound"
+        if name in self.bindings:
+            first = self.bindings[name].span
+            how = "bound by an import" if self.bindings[name].imported else "already bound"
+            return f"'{name}' is {how} (at line {first.line}); names cannot be rebound"
+        if name in self.functions:
+            first = self.functions[name].definition.name_span
+            where = "" if self.functions[name].owner is self else f" in {self.functions[name].owner.module.source.filename}"
+            return f"'{name}' is already defined as a function (at line {first.line}{where}); names cannot be rebound"
+        if name in self.aliases:
+            return f"'{name}' already names an import (at line {self.aliases[name][1].span.line}); names cannot be rebound"
+        return None
+
+    # --- functions and imports -----------------------------------------------------------
+
+    def _def(self, statement: sx.Def) -> None:
+        name = statement.name
+        problem = self._taken(name)
+        if problem is None and self.definitions.get(name) is not statement:
+            first = self.definitions[name].name_span
+            problem = f"'{name}' is already defined (at line {first.line}); names cannot be rebound"
+        if problem is not None:
+            self.sink.error(problem, statement.name_span)
+            return
+        kinds: dict = {}
+        defaults: dict = {}
+        broken = name in self.recursive
+        seen: set[str] = set()
+        for parameter in statement.parameters:
+            broken |= not self._parameter(statement, parameter, seen, kinds, defaults)
+        function = fn.Function(statement, self, len(self.bindings), kinds, defaults, broken)
+        if not broken:
+            function.broken = not self._names_resolve(statement, seen)
+        self.functions[name] = function
+
+    def _parameter(self, statement: sx.Def, parameter: sx.Parameter, seen: set, kinds: dict, defaults: dict) -> bool:
+        """Check one parameter of a def, recording its type and default; False after an error."""
+        name = parameter.name
+        ok = True
+        if name in KEYWORDS:
+            self.sink.error(f"'{name}' is a keyword and cannot name a parameter", parameter.name_span)
+            ok = False
+        elif name in CONSTANTS or name in COORDINATES or _is_function_name(name):
+            self.sink.error(f"'{name}' is a built-in name and cannot name a parameter", parameter.name_span)
+            ok = False
+        elif name in seen:
+            self.sink.error(f"{statement.name}() has two parameters named '{name}'", parameter.name_span)
+            ok = False
+        seen.add(name)
+        kind = parameter.type_name
+        if kind is not None and kind not in fn.PARAMETER_TYPES:
+            self.sink.error(f"unknown type '{kind}'" + did_you_mean(kind, fn.PARAMETER_TYPES)
+                            + f" (a parameter's type is one of {', '.join(fn.PARAMETER_TYPES)})", parameter.type_span)
+            return False
+        if parameter.default is not None:
+            default = self.expression(parameter.default, 0)
+            if default is INVALID:
+                return False
+            if kind is not None and not fn.fits(kind, default):
+                self.sink.error(f"the default of '{name}' must be {fn.PARAMETER_TYPES[kind]}, not a {type_name(default)}",
+                                parameter.default.span)
+                return False
+            defaults[name] = default
+            kind = kind or fn.type_of(default)
+        kinds[name] = kind
+        return ok
+
+    def _names_resolve(self, statement: sx.Def, parameters: set[str]) -> bool:
+        """Whether every name the body reads or calls exists where the def is written; each one
+        that does not is reported here, at the definition, whether or not the def is called."""
+        ok = True
+        for node in fn.walk(statement.body):
+            if isinstance(node, sx.Name):
+                name = node.name
+                if (name in parameters or name in self.bindings or name in CONSTANTS or name in COORDINATES
+                        or name in KEYWORDS or name in self.definitions or name in self.functions
+                        or name in self.aliases or _is_function_name(name)):
+                    continue
+                if name in self.later_lets:
+                    later = self.later_lets[name].name_span.line
+                    self.used_before_binding.add(name)
+                    self.sink.error(f"'{name}' is bound at line {later}, below the def of {statement.name}: "
+                                    "a def sees the bindings above it", node.span)
+                else:
+                    _, hint = name_hint(name, [*parameters, *self.bindings, *CONSTANTS])
+                    self.sink.error(f"unknown name '{name}'" + hint, node.span)
+                ok = False
+            elif isinstance(node, sx.Call):
+                name = node.callee
+                if (_is_function_name(name) or name in self.definitions or name in self.functions
+                        or name in parameters or name in self.bindings or name in CONSTANTS):
+                    continue
+                self.sink.error(f"unknown function '{name}'" + function_hint(name, self._function_names()), node.callee_span)
+                ok = False
+        return ok
+
+    def _function_names(self) -> list[str]:
+        return [*cat.CATALOGUE, *FUNCTIONS, *VECTOR_FUNCTIONS, *self.definitions, *self.functions]
+
+    def _import(self, statement: sx.Import) -> None:
+        session = self.session
+        saved = session.span_override
+        if saved is None:
+            session.span_override = statement.span  # shapes built while the file is checked
+        try:
+            exports = session.imports.load(self.module.source, statement, self.sink.error, session.sink.add)
+        finally:
+            session.span_override = saved
+        if statement.alias is not None:
+            problem = self._taken(statement.alias)
+            if problem is not None:
+                self.sink.error(problem, statement.alias_span)
+                return
+            self.aliases[statement.alias] = (exports, statement)
+            return
+        if exports is None:
+            return
+        for name, value in exports.values.items():
+            problem = self._taken(name)
+            if problem is not None:
+                self.sink.error(f'import "{statement.path}" binds \'{name}\', but {problem}', statement.path_span)
+                continue
+            self.bindings[name] = _Binding(value, statement.span, order=len(self.bindings), imported=True)
+        for name, function in exports.functions.items():
+            problem = self._taken(name)
+            if problem is not None:
+                self.sink.error(f'import "{statement.path}" binds \'{name}\', but {problem}', statement.path_span)
+                continue
+            self.functions[name] = function
+
+    def _call_function(self, function: fn.Function, node, depth: int, shown: str) -> Value:
+        values = [self.expression(a.value, depth) for a in node.arguments]
+        function.used = True
+        if function.broken or any(v is INVALID for v in values):
+            return INVALID
+        bound, errors = fn.bind(function, node, values, shown)
+        for message, span in errors:
+            self.sink.error(message, span)
+        if errors or any(v is INVALID for v in bound.values()):
+            return INVALID
+        call = _CallSite(function, shown, node.span, self.module.source)
+        return function.owner.instantiate(function, bound, call, depth)
+
+    def instantiate(self, function: fn.Function, bound: dict, call: _CallSite, depth: int) -> Value:
+        """The value of a def's body with its parameters bound: the body checked once per
+        distinct tuple of arguments (by identity), like a let bound to each of them."""
+        session = self.session
+        override = session.span_override
+        if override is None and self.library:
+            override = call.span  # a call in the scene's file of a def of an imported file
+        key = (override, tuple(id(v) for v in bound.values()))
+        known = function.calls.get(key)
+        if known is not None:
+            return known[0]
+        saved = self.coordinates, self.frame, session.span_override
+        self.coordinates = {}  # x, y and z exist in the deform maps the body itself writes
+        self.frame = _Frame(function, bound)
+        session.span_override = override
+        session.calls.append(call)
+        try:
+            value = self.expression(function.definition.body, depth)
+        finally:
+            session.calls.pop()
+            self.coordinates, self.frame, session.span_override = saved
+        function.calls[key] = (value, tuple(bound.values()))
+        return value
+
     def _let(self, statement: sx.Let) -> None:
-        self._bind_name(statement.name, statement.name_span, self.expression(statement.value, 0))
+        name = statement.name
+        self._bind_name(name, statement.name_span, self.expression(statement.value, 0))
 
     def _bind_name(self, name: str, span: Span, value: Value) -> bool:
         """Bind a name (a let's or a param's); False, with the error, where it cannot be bound."""
-        if name in KEYWORDS:
-            self.sink.error(f"'{name}' is a keyword and cannot be bound", span)
-        elif name in CONSTANTS or name in COORDINATES:
-            self.sink.error(f"'{name}' is a built-in name and cannot be rebound", span)
-        elif name in cat.CATALOGUE or name in FUNCTIONS:
-            self.sink.error(f"'{name}' names a built-in function and cannot be rebound", span)
-        elif name in self.bindings:
-            first = self.bindings[name].span
-            self.sink.error(f"'{name}' is already bound (at line {first.line}); names cannot be rebound", span)
-        else:
-            self.bindings[name] = _Binding(value, span)
-            return True
-        return False
+        problem = self._taken(name)
+        if problem is None and name in self.definitions:
+            line = self.definitions[name].name_span.line
+            problem = f"'{name}' is defined as a function (at line {line}); names cannot be rebound"
+        if problem is not None:
+            self.sink.error(problem, span)
+            return False
+        self.bindings[name] = _Binding(value, span, order=len(self.bindings))
+        return True
 
     def _param(self, statement: sx.ParamStatement) -> None:
         """``param NAME = VALUE in [LOW, HIGH] step S``: bound like a let, to its value as a
@@ -293,9 +603,12 @@ class Checker:
             return INVALID
         if name in self.coordinates:
             return self.coordinates[name]
+        frame = self.frame
+        if frame is not None and name in frame.parameters:
+            return frame.parameters[name]
         if name in CONSTANTS:
             return CONSTANTS[name]
-        if name in self.bindings:
+        if name in self.bindings and (frame is None or self.bindings[name].order < frame.function.visible):
             binding = self.bindings[name]
             binding.used = True
             return binding.value
@@ -314,10 +627,14 @@ class Checker:
             else:
                 self.sink.error(f"the coordinate '{name}' exists only inside the map of deform(s, map)", node.span)
             return INVALID
-        if name in cat.CATALOGUE or name in FUNCTIONS:
+        if _is_function_name(name) or name in self.functions or name in self.definitions:
             self.sink.error(f"'{name}' is a function; call it, e.g. {name}(...)", node.span)
             return INVALID
-        candidates = [*self.bindings, *CONSTANTS, *self.coordinates]
+        if name in self.aliases:
+            line = self.aliases[name][1].span.line
+            self.sink.error(f"'{name}' names the file imported at line {line}; use its names as {name}.NAME", node.span)
+            return INVALID
+        candidates = [*self.bindings, *CONSTANTS, *self.coordinates, *(frame.parameters if frame else ())]
         meant, hint = name_hint(name, candidates)
         if meant in self.bindings:
             self.bindings[meant].used = True  # the misspelt use is its use: no "never used" warning too
@@ -384,9 +701,10 @@ class Checker:
                 self.sink.error(f"cannot combine a vec{left.dim} and a vec{right.dim} with '{op}'", node.span)
                 return INVALID
             return self._fold(lambda: Vec(tuple(apply(op, a, b) for a, b in zip(left.items, right.items))), node.span)
-        if isinstance(left, Vec) and op in "*/":
+        # A number with a vector stands for that number in every component, as in GLSL.
+        if isinstance(left, Vec) and _is_number(right):
             return self._fold(lambda: Vec(tuple(apply(op, a, right) for a in left.items)), node.span)
-        if isinstance(right, Vec) and op == "*":
+        if isinstance(right, Vec) and _is_number(left):
             return self._fold(lambda: Vec(tuple(apply(op, left, b) for b in right.items)), node.span)
         self.sink.error(f"cannot apply '{op}' to a {type_name(left)} and a {type_name(right)}", node.span)
         return INVALID
@@ -413,7 +731,7 @@ class Checker:
         if not _is_shape(shape):
             self.sink.error(f"'@ id' tags a shape, not a {type_name(shape)}", node.shape.span)
             return INVALID
-        return Material(shape, material_id, None, node.span)
+        return Material(shape, material_id, None, self._node_span(node.span))
 
     def material_id(self, value: Value, span: Span) -> Optional[int]:
         if value is INVALID:
@@ -444,15 +762,23 @@ class Checker:
         if not _is_shape(shape):
             self.sink.error(f"'@ {node.material}' tags a shape, not a {type_name(shape)}", node.shape.span)
             return INVALID
-        return Material(shape, self.materials[node.material], node.material, node.span)
+        return Material(shape, self.materials[node.material], node.material, self._node_span(node.span))
 
     # --- calls -------------------------------------------------------------------------
 
     def _Call(self, node: sx.Call, depth: int) -> Value:
         name = node.callee
-        if name in FUNCTIONS:
+        if name in FUNCTIONS or name in VECTOR_FUNCTIONS:
             return self._math_call(node, depth)
         entries = cat.variants(name)
+        if not entries and name in self.functions:
+            return self._call_function(self.functions[name], node, depth, name)
+        if not entries and name in self.definitions:
+            line = self.definitions[name].name_span.line
+            self.sink.error(f"'{name}' is called before its definition (at line {line}) is checked", node.callee_span)
+            for argument in node.arguments:
+                self.expression(argument.value, depth)
+            return INVALID
         if not entries:
             if name in self.bindings or name in CONSTANTS:
                 value = CONSTANTS[name] if name in CONSTANTS else self.bindings[name].value
@@ -460,35 +786,118 @@ class Checker:
                     self.bindings[name].used = True
                 self.sink.error(f"'{name}' is a {type_name(value)}, not a function", node.callee_span)
             else:
-                self.sink.error(
-                    f"unknown function '{name}'" + function_hint(name, [*cat.CATALOGUE, *FUNCTIONS]), node.callee_span
-                )
+                self.sink.error(f"unknown function '{name}'" + function_hint(name, self._function_names()), node.callee_span)
             for argument in node.arguments:
                 self.expression(argument.value, depth)
             return INVALID
         return self._catalogue_call(node, entries, depth)
 
     def _math_call(self, node: sx.Call, depth: int) -> Value:
-        function = FUNCTIONS[node.callee]
+        vector_function = VECTOR_FUNCTIONS.get(node.callee)
+        arities = (vector_function.arity,) if vector_function else FUNCTIONS[node.callee].arities
         values = [self.expression(a.value, depth) for a in node.arguments]
         named = [a for a in node.arguments if a.name is not None]
         if named:
             self.sink.error(f"{node.callee}() takes positional arguments only", named[0].span)
             return INVALID
-        if len(values) not in function.arities:
-            counts = " or ".join(str(n) for n in function.arities)
-            self.sink.error(f"{node.callee}() takes {counts} argument{'s' if function.arities != (1,) else ''}, got {len(values)}", node.span)
+        if len(values) not in arities:
+            counts = " or ".join(str(n) for n in arities)
+            self.sink.error(f"{node.callee}() takes {counts} argument{'s' if arities != (1,) else ''}, got {len(values)}", node.span)
             return INVALID
         if any(v is INVALID for v in values):
             return INVALID
         for value, argument in zip(values, node.arguments):
-            if not _is_number(value):
+            if not _is_number(value) and not isinstance(value, Vec):
                 hint = ""
                 if _is_shape(value) and node.callee in SHAPE_COMBINATIONS:
                     hint = f"; combine shapes with {SHAPE_COMBINATIONS[node.callee]}"
-                self.sink.error(f"{node.callee}() works on numbers, not on a {type_name(value)}{hint}", argument.span)
+                self.sink.error(f"{node.callee}() works on numbers and vectors, not on a {type_name(value)}{hint}", argument.span)
                 return INVALID
+        if vector_function is not None:
+            return self._vector_call(vector_function, node, values)
+        vectors_given = vectors.broadcast(values)
+        if isinstance(vectors_given, str):
+            self.sink.error(f"{node.callee}() works on vectors of one size, not on {vectors_given}", node.span)
+            return INVALID
+        if vectors_given is not None:
+            return self._fold(lambda: vectors.componentwise(node.callee, vectors_given), node.span)
         return self._fold(lambda: apply(node.callee, *values), node.span)
+
+    def _vector_call(self, function: vectors.VectorFunction, node: sx.Call, values: list) -> Value:
+        for value, argument in zip(values, node.arguments):
+            if not isinstance(value, Vec) or value.dim not in function.sizes:
+                sizes = " or ".join(f"a vec{n}" for n in function.sizes)
+                self.sink.error(f"{function.name}() takes {sizes}, not a {type_name(value)}", argument.span)
+                return INVALID
+        if len({v.dim for v in values}) > 1:
+            self.sink.error(f"{function.name}() takes vectors of one size, not a vec{values[0].dim} and a vec{values[1].dim}",
+                            node.span)
+            return INVALID
+        return self._fold(lambda: function.compute(*values), node.span)
+
+    # --- members: components, swizzles and the names of imports --------------------------
+
+    def _alias(self, target) -> Optional[tuple[Optional[Exports], sx.Import]]:
+        """The import that ``target`` names when it is a name bound by ``import ... as``."""
+        if not isinstance(target, sx.Name) or target.name not in self.aliases:
+            return None
+        if self.frame is not None and target.name in self.frame.parameters:
+            return None
+        return self.aliases[target.name]
+
+    def _Member(self, node: sx.Member, depth: int) -> Value:
+        alias = self._alias(node.target)
+        if alias is not None:
+            exports, statement = alias
+            if exports is None:
+                return INVALID  # the import's error is reported
+            if node.name in exports.values:
+                return exports.values[node.name]
+            if node.name in exports.functions:
+                self.sink.error(f"'{node.target.name}.{node.name}' is a function; call it, e.g. "
+                                f"{node.target.name}.{node.name}(...)", node.span)
+                return INVALID
+            self.sink.error(self._no_export(statement, exports, node.name), node.name_span)
+            return INVALID
+        target = self.expression(node.target, depth)
+        if target is INVALID:
+            return INVALID
+        if not isinstance(target, Vec):
+            self.sink.error(f"a {type_name(target)} has no components: '.{node.name}' reads a vector's", node.name_span)
+            return INVALID
+        value = vectors.swizzle(target, node.name)
+        if isinstance(value, str):
+            self.sink.error(value, node.name_span)
+            return INVALID
+        return value
+
+    def _no_export(self, statement: sx.Import, exports: Exports, name: str) -> str:
+        return f'"{statement.path}" has no let or def named \'{name}\'' + did_you_mean(name, exports.names())
+
+    def _MemberCall(self, node: sx.MemberCall, depth: int) -> Value:
+        alias = self._alias(node.target)
+        if alias is None:
+            target = self.expression(node.target, depth)
+            for argument in node.arguments:
+                self.expression(argument.value, depth)
+            if target is not INVALID:
+                self.sink.error(f"a {type_name(target)} has no functions: '.' calls the functions of an import "
+                                f"('import \"file.sdf\" as s', then s.{node.callee}(...)); "
+                                f"a built-in function is called as {node.callee}(...)", node.callee_span)
+            return INVALID
+        exports, statement = alias
+        shown = f"{node.target.name}.{node.callee}"
+        if exports is not None and node.callee in exports.functions:
+            return self._call_function(exports.functions[node.callee], node, depth, shown)
+        for argument in node.arguments:
+            self.expression(argument.value, depth)
+        if exports is None:
+            return INVALID
+        if node.callee in exports.values:
+            self.sink.error(f"'{shown}' is a {type_name(exports.values[node.callee])}, not a function", node.callee_span)
+        else:
+            self.sink.error(self._no_export(statement, exports, node.callee), node.callee_span)
+        return INVALID
 
     def _catalogue_call(self, node: sx.Call, entries: tuple[Entry, ...], depth: int) -> Value:
         map_names, map_positions = _map_parameters(node.callee)
@@ -813,7 +1222,14 @@ class Checker:
         except FoldError as error:
             self.sink.error(f"invalid arguments to {entry.name}(): {error}", node.span)
             return INVALID
-        return ShapeNode(entry, tuple(arguments.items()), tuple(prepared.items()), tuple(children), node.span)
+        return ShapeNode(entry, tuple(arguments.items()), tuple(prepared.items()), tuple(children), self._node_span(node.span))
+
+    def _node_span(self, span: Span) -> Span:
+        """The span a shape built here gets: its own, or in an imported file the span of the
+        call (or import) in the scene's file that led there, so that the source map, the
+        analysis's warnings and every later stage stay in the scene's file."""
+        override = self.session.span_override
+        return span if override is None else override
 
 
 def _takes_other_dimension(entry: Entry, given_dims: set[int]) -> bool:
@@ -872,13 +1288,20 @@ def entry_span(span) -> Span:
 
 
 def check(module: sx.Module, sink: Optional[DiagnosticSink] = None,
-          params: scene_params.ParamMode = scene_params.CONSTANT) -> Scene:
+          params: scene_params.ParamMode = scene_params.CONSTANT, dependencies: Optional[list] = None) -> Scene:
     """Check a parsed module; raise :class:`CompileError` listing every error found.
-    ``params``: the params as constants (their values, or those given) or over their ranges."""
-    return Checker(module, sink, params).check()
+    ``params``: the params as constants (their values, or those given) or over their ranges.
+    ``dependencies``, when given, gets the paths of the files the module imports (those not
+    in it already), also when checking fails: what a watcher of the scene must watch."""
+    checker = Checker(module, sink, params)
+    try:
+        return checker.check()
+    finally:
+        if dependencies is not None:
+            dependencies.extend(f for f in checker.session.imports.files if f not in dependencies)
 
 
-def with_checker_errors(failure: SyntaxErrors) -> list[Diagnostic]:
+def with_checker_errors(failure: SyntaxErrors, dependencies: Optional[list] = None) -> list[Diagnostic]:
     """The syntax errors and the checker's errors in the statements recovered around them,
     in file order; warnings are left out (a name used only in a broken statement is not unused).
 
@@ -888,17 +1311,20 @@ def with_checker_errors(failure: SyntaxErrors) -> list[Diagnostic]:
     if failure.recovered is None:
         return list(failure.diagnostics)
     sink = DiagnosticSink()
+    # Over the params' ranges, as a file with params is checked first (sdflang.compiler.front_end).
+    mode = scene_params.OVER_RANGES if scene_params.declares_params(failure.recovered) else scene_params.CONSTANT
+    checker = Checker(failure.recovered, sink, mode)
     try:
-        # Over the params' ranges, as a file with params is checked first (sdflang.compiler.front_end).
-        mode = scene_params.OVER_RANGES if scene_params.declares_params(failure.recovered) else scene_params.CONSTANT
-        Checker(failure.recovered, sink, mode).check_statements()
+        checker.check_statements()
     except CompileError:  # an expression nested too deeply stops the checker
         pass
+    if dependencies is not None:
+        dependencies.extend(f for f in checker.session.imports.files if f not in dependencies)
     errors = [
         d for d in sink.items
-        if d.severity == ERROR and not any(_holds(d.span, patched) for patched in failure.patched)
+        if d.severity == ERROR and (d.source is not None or not any(_holds(d.span, patched) for patched in failure.patched))
     ]
-    return sorted([*failure.diagnostics, *errors], key=lambda d: (d.span.line, d.span.column))
+    return sorted([*failure.diagnostics, *errors], key=lambda d: (d.source is not None, d.span.line, d.span.column))
 
 
 def _holds(span: Span, point: Span) -> bool:

@@ -54,6 +54,10 @@ def color_suggestion(components) -> tuple[tuple[float, ...], float]:
 def _syntax_children(node) -> list:
     if isinstance(node, sx.Call):
         return [a.value for a in node.arguments]
+    if isinstance(node, sx.MemberCall):
+        return [node.target, *(a.value for a in node.arguments)]
+    if isinstance(node, sx.Member):
+        return [node.target]
     if isinstance(node, sx.Binary):
         return [node.left, node.right]
     if isinstance(node, sx.Unary):
@@ -70,8 +74,8 @@ def _syntax_children(node) -> list:
 def literal_tag_ids(module: sx.Module) -> set[int]:
     """The ids of every ``@ id N`` with a literal N in the file (named materials avoid them)."""
     ids: set[int] = set()
-    stack = [s.value if isinstance(s, sx.Let) else s.expression for s in module.statements
-             if isinstance(s, (sx.Let, sx.SceneStatement))]
+    stack = [s.value if isinstance(s, sx.Let) else s.body if isinstance(s, sx.Def) else s.expression
+             for s in module.statements if isinstance(s, (sx.Let, sx.Def, sx.SceneStatement))]
     while stack:
         node = stack.pop()
         if isinstance(node, sx.TagId) and isinstance(node.material_id, sx.Number):

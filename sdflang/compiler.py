@@ -81,22 +81,23 @@ def deep_recursion() -> Iterator[None]:
         sys.setrecursionlimit(previous)
 
 
-def front_end(source: SourceFile, params: ParamMode = CONSTANT) -> Scene:
+def front_end(source: SourceFile, params: ParamMode = CONSTANT, dependencies: Optional[list] = None) -> Scene:
     """Parse and check; raise :class:`CompileError` with every diagnostic on bad input.
 
     ``params``: the file's params as constants (the default) or over their ranges
     (:mod:`sdflang.params`). A file with params is checked over their ranges first, so that
-    what cannot vary is an error whichever way it is compiled.
+    what cannot vary is an error whichever way it is compiled. ``dependencies``, when given,
+    gets the paths of the files the scene imports, also on bad input.
     """
     try:
         with deep_recursion():
             try:
                 module = parse_source(source)
             except SyntaxErrors as failure:
-                raise CompileError(with_checker_errors(failure)) from None
+                raise CompileError(with_checker_errors(failure, dependencies)) from None
             if not params.vary and declares_params(module):
-                check(module, params=ParamMode(vary=True, values=params.values))
-            return check(module, params=params)
+                check(module, params=ParamMode(vary=True, values=params.values), dependencies=dependencies)
+            return check(module, params=params, dependencies=dependencies)
     except RecursionError:
         raise CompileError(
             [Diagnostic("error", "the scene is nested too deeply to compile", Span(1, 1, 1, 2))]

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import difflib
 from dataclasses import dataclass, field
-from typing import Iterable
+from typing import Iterable, Optional
 
 from .source import SourceFile, Span
 
@@ -25,13 +25,17 @@ class Diagnostic:
     severity: str
     message: str
     span: Span
+    # The file the span is in, where it is not the scene's own file (an imported file).
+    source: Optional[SourceFile] = None
 
     def format(self, source: SourceFile) -> str:
         """The diagnostic as a compiler prints it: location line, source line, caret line.
 
-        A long source line is cut to a window of :data:`SHOWN_WIDTH` characters around the
-        column, marked with "..." at the cut ends.
+        ``source`` is the scene's file; a diagnostic located in an imported file is printed
+        with that file's name and line. A long source line is cut to a window of
+        :data:`SHOWN_WIDTH` characters around the column, marked with "..." at the cut ends.
         """
+        source = self.source or source
         head = f"{source.filename}:{self.span.line}:{self.span.column}: {self.severity}: {self.message}"
         text = source.line_text(self.span.line).expandtabs(1)
         if not text.strip():
@@ -55,7 +59,8 @@ class Diagnostic:
         return f"{head}\n    {shown}\n    {marker}"
 
     def as_json(self) -> dict:
-        return {
+        """The diagnostic as ``check --json`` lists it; ``file`` only for one located in an imported file."""
+        report = {
             "severity": self.severity,
             "line": self.span.line,
             "column": self.span.column,
@@ -63,6 +68,9 @@ class Diagnostic:
             "end_column": self.span.end_column,
             "message": self.message,
         }
+        if self.source is not None:
+            report["file"] = self.source.filename
+        return report
 
 
 def _printable(text: str) -> str:
@@ -86,10 +94,13 @@ class DiagnosticSink:
     items: list[Diagnostic] = field(default_factory=list)
 
     def error(self, message: str, span: Span) -> None:
-        self.items.append(Diagnostic(ERROR, message, span))
+        self.add(Diagnostic(ERROR, message, span))
 
     def warning(self, message: str, span: Span) -> None:
-        self.items.append(Diagnostic(WARNING, message, span))
+        self.add(Diagnostic(WARNING, message, span))
+
+    def add(self, diagnostic: Diagnostic) -> None:
+        self.items.append(diagnostic)
 
     @property
     def has_errors(self) -> bool:

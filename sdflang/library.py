@@ -31,6 +31,7 @@ from .compiler import DEFAULT_TARGET, TARGETS, CompileResult
 from .diagnostics import ERROR, CompileError, Diagnostic
 from .params import OVER_RANGES, ParamMode, unknown_names
 from .fmt import Formatted, format_source
+from .imports import decode
 from .quality import PRESETS, apply_quality
 from .scene import Scene
 from .source import SourceFile, Span
@@ -42,8 +43,10 @@ class UsageError(ValueError):
 
 
 def in_order(diagnostics) -> tuple[Diagnostic, ...]:
-    """Diagnostics in file order (errors before warnings at the same position)."""
-    return tuple(sorted(diagnostics, key=lambda d: (d.span.line, d.span.column, d.severity != ERROR)))
+    """Diagnostics in file order (errors before warnings at the same position), those of the
+    scene's file first, then those located in imported files."""
+    return tuple(sorted(diagnostics, key=lambda d: (d.source is not None, d.source.filename if d.source else "",
+                                                    d.span.line, d.span.column, d.severity != ERROR)))
 
 
 @dataclass(frozen=True)
@@ -57,15 +60,7 @@ class SceneText:
     def from_bytes(data: bytes, filename: str) -> "SceneText":
         """Decode a file's bytes as UTF-8 (one byte order mark dropped); other bytes are
         decoded loosely and reported at their line and column."""
-        try:
-            text = data.decode("utf-8")
-        except UnicodeDecodeError as error:
-            line = data.count(b"\n", 0, error.start) + 1
-            column = error.start - (data.rfind(b"\n", 0, error.start) + 1) + 1
-            message = f"the file is not valid UTF-8 text (byte 0x{data[error.start]:02x}); save it as UTF-8"
-            loose = SourceFile(data.decode("utf-8", errors="replace"), filename)
-            return SceneText(loose, Diagnostic(ERROR, message, Span.point(line, column)))
-        return SceneText(SourceFile(text, filename))  # SourceFile drops one byte order mark
+        return SceneText(*decode(data, filename))
 
 
 def read_scene(path: str) -> SceneText:
@@ -80,12 +75,14 @@ def read_scene(path: str) -> SceneText:
 @dataclass(frozen=True)
 class Report:
     """What checking a scene found: its diagnostics in file order and, when it has no
-    errors, the checked scene and its exactness/Lipschitz analysis."""
+    errors, the checked scene and its exactness/Lipschitz analysis. ``dependencies``: the
+    files the scene imports (real paths, each once, also when there are errors)."""
 
     source: SourceFile
     diagnostics: tuple[Diagnostic, ...]
     scene: Optional[Scene] = None
     analysis: Optional[SceneAnalysis] = None
+    dependencies: tuple[str, ...] = ()
 
     @property
     def ok(self) -> bool:
@@ -121,12 +118,14 @@ def check_scene_text(scene_text: SceneText) -> Report:
     source = scene_text.source
     if scene_text.problem is not None:
         return Report(source, (scene_text.problem,))
+    dependencies: list[str] = []
     try:
-        scene = compiler.front_end(source, OVER_RANGES)
+        scene = compiler.front_end(source, OVER_RANGES, dependencies)
     except CompileError as error:
-        return Report(source, in_order(error.diagnostics))
+        return Report(source, in_order(error.diagnostics), dependencies=tuple(dependencies))
     analysis = compiler.analyse_scene(scene)
-    return Report(source, in_order(tuple(scene.diagnostics) + tuple(analysis.diagnostics)), scene, analysis)
+    return Report(source, in_order(tuple(scene.diagnostics) + tuple(analysis.diagnostics)), scene, analysis,
+                  tuple(dependencies))
 
 
 def check_source(text: str, filename: str = "<input>") -> Report:
@@ -165,12 +164,14 @@ class Result:
 
     ``internal_errors``: with ``validate=True``, glslangValidator's errors on the generated
     GLSL, located in the .sdf file; each is a bug in sdflang, not in the scene.
+    ``dependencies``: the files the scene imports, as in :class:`Report`.
     """
 
     source: SourceFile
     diagnostics: tuple[Diagnostic, ...]
     compiled: Optional[CompileResult] = None
     internal_errors: tuple[Diagnostic, ...] = ()
+    dependencies: tuple[str, ...] = ()
 
     @property
     def ok(self) -> bool:
@@ -222,10 +223,12 @@ def _compile(scene_text: SceneText, target: str, quality: Optional[str], view_of
     if scene_text.problem is not None:
         return Result(source, (scene_text.problem,))
     values = dict(params or {})
+    dependencies: list[str] = []
     try:
-        scene = compiler.front_end(source, ParamMode(vary=vary_params, values=values))
+        scene = compiler.front_end(source, ParamMode(vary=vary_params, values=values), dependencies)
     except CompileError as error:
-        return Result(source, in_order(error.diagnostics))
+        return Result(source, in_order(error.diagnostics), dependencies=tuple(dependencies))
+    found = tuple(dependencies)
     unknown = unknown_names(values, scene.params)
     if unknown is not None:
         raise UsageError(unknown)
@@ -235,14 +238,14 @@ def _compile(scene_text: SceneText, target: str, quality: Optional[str], view_of
     try:
         compiled = compiler.compile_scene(scene, target, view)
     except CompileError as error:  # a scene of the wrong kind for the request (a 2D scene's --view)
-        return Result(source, in_order(tuple(scene.diagnostics) + tuple(error.diagnostics)))
+        return Result(source, in_order(tuple(scene.diagnostics) + tuple(error.diagnostics)), dependencies=found)
     internal: tuple[Diagnostic, ...] = ()
     if validate:
         from . import validate as validation
 
         checked = validation.validate_result(compiled)
         internal = tuple(validation.internal_diagnostics(checked.problems))
-    return Result(source, in_order(compiled.diagnostics), compiled, internal)
+    return Result(source, in_order(compiled.diagnostics), compiled, internal, found)
 
 
 def compile_text(text: str, filename: str = "<input>", target: str = DEFAULT_TARGET, quality: Optional[str] = None,

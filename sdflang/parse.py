@@ -38,6 +38,7 @@ _TOKEN_DESCRIPTIONS = {
     "NAME": "a name", "NUMBER": "a number", "LET": "'let'", "ID": "'id'",
     "PARAM": "'param'", "IN": "'in'", "STEP": "'step'", "LSQB": "'['", "RSQB": "']'",
     "MATERIAL": "'material'", "LIGHT": "'light'", "CAMERA": "'camera'", "MARCHER": "'marcher'",
+    "DEF": "'def'", "IMPORT": "'import'", "AS": "'as'", "DOT": "'.'", "STRING": "a file name in quotes",
     "$END": "the end of the file",
 }
 
@@ -105,6 +106,43 @@ class _ToSyntax(Transformer):
         name, value, low, high = children[1], children[3], children[6], children[8]
         step = children[11] if len(children) > 10 else None
         return sx.ParamStatement(str(name), _token_span(name), value, low, high, step, _whole(children))
+
+    def def_stmt(self, children):
+        parameters = children[3] if isinstance(children[3], list) else ()
+        return sx.Def(str(children[1]), _token_span(children[1]), tuple(parameters), children[-1], _whole(children))
+
+    def parameters(self, children):
+        return _extend(children)
+
+    def parameter_plain(self, children):
+        return _parameter(str(children[0]), _token_span(children[0]), None, None, _whole(children))
+
+    def parameter_typed(self, children):
+        name, _, kind = children
+        return _parameter(str(name), _token_span(name), kind, None, _whole(children))
+
+    def parameter_default(self, children):
+        name, _, default = children
+        return _parameter(str(name), _token_span(name), None, default, _whole(children))
+
+    def parameter_typed_default(self, children):
+        name, _, kind, _, default = children
+        return _parameter(str(name), _token_span(name), kind, default, _whole(children))
+
+    def import_stmt(self, children):
+        path = children[1]
+        alias = children[3] if len(children) > 3 and children[3] is not None else None
+        return sx.Import(str(path)[1:-1], _token_span(path), None if alias is None else str(alias),
+                         None if alias is None else _token_span(alias), _whole(children))
+
+    def member(self, children):
+        target, _, name = children
+        return sx.Member(target, str(name), _token_span(name), _whole(children))
+
+    def member_call(self, children):
+        target, name = children[0], children[2]
+        arguments = children[4] if len(children) > 5 else None
+        return sx.MemberCall(target, str(name), _token_span(name), tuple(arguments or ()), _whole(children))
 
     def material_stmt(self, children):
         _, label, _, value = children
@@ -187,6 +225,15 @@ class _ToSyntax(Transformer):
         return children[1]
 
 
+def _parameter(name: str, name_span: Span, kind, default, span: Span) -> sx.Parameter:
+    """A def's parameter; ``kind`` is the type's token (lark's or a tuple token) or None."""
+    if kind is None:
+        return sx.Parameter(name, name_span, None, None, default, span)
+    if isinstance(kind, tuple):
+        return sx.Parameter(name, name_span, kind[1], _fast_span(kind), default, span)
+    return sx.Parameter(name, name_span, str(kind), _token_span(kind), default, span)
+
+
 @functools.lru_cache(maxsize=None)
 def _table_parser() -> TableParser:
     return TableParser(_parser(), _BUILDERS)
@@ -265,6 +312,25 @@ def _fast_param_stmt(children):
                              _fast_whole(children))
 
 
+def _fast_def(children):
+    parameters = children[3] if isinstance(children[3], list) else ()
+    name = children[1]
+    return sx.Def(name[1], _fast_span(name), tuple(parameters), children[-1], _fast_span(children[0]).to(children[-1].span))
+
+
+def _fast_import(children):
+    path = children[1]
+    alias = children[3] if len(children) > 3 else None
+    return sx.Import(path[1][1:-1], _fast_span(path), None if alias is None else alias[1],
+                     None if alias is None else _fast_span(alias), _fast_whole(children))
+
+
+def _fast_member_call(children):
+    target, name = children[0], children[2]
+    arguments = children[4] if len(children) > 5 else ()
+    return sx.MemberCall(target, name[1], _fast_span(name), tuple(arguments), _fast_whole(children))
+
+
 def _fast_setting_stmt(children):
     keyword = children[0]
     arguments = children[2] if len(children) > 3 else ()
@@ -289,6 +355,15 @@ _BUILDERS = {
     "let_stmt": lambda c: sx.Let(c[1][1], _fast_span(c[1]), c[3], _fast_span(c[0]).to(c[3].span)),
     "param_stmt": _fast_param_stmt,
     "scene_stmt": lambda c: sx.SceneStatement(c[0], c[0].span),
+    "def_stmt": _fast_def,
+    "parameters": lambda children: [children[0]] if len(children) == 1 else _fast_append_last(children),
+    "parameter_plain": lambda c: _parameter(c[0][1], _fast_span(c[0]), None, None, _fast_span(c[0])),
+    "parameter_typed": lambda c: _parameter(c[0][1], _fast_span(c[0]), c[2], None, _fast_whole(c)),
+    "parameter_default": lambda c: _parameter(c[0][1], _fast_span(c[0]), None, c[2], _fast_whole(c)),
+    "parameter_typed_default": lambda c: _parameter(c[0][1], _fast_span(c[0]), c[2], c[4], _fast_whole(c)),
+    "import_stmt": _fast_import,
+    "member": lambda c: sx.Member(c[0], c[2][1], _fast_span(c[2]), c[0].span.to(_fast_span(c[2]))),
+    "member_call": _fast_member_call,
     "material_stmt": _fast_material_stmt,
     "light_stmt": lambda c: sx.LightStatement(c[1], _fast_span(c[0]).to(c[1].span)),
     "setting_keyword": lambda c: c[0],
@@ -600,9 +675,10 @@ def _syntax_error(error: UnexpectedInput, text: str) -> Diagnostic:
 
 
 _COMMENTS = re.compile(r"/\*.*?\*/|//[^\n]*", re.S)
-_STATEMENT_KEYWORDS = ("let", "param", "material", "light", "camera", "marcher")
+_STATEMENT_KEYWORDS = ("let", "param", "def", "import", "material", "light", "camera", "marcher")
 _WORD = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
-_STATEMENT_TYPES = (sx.Let, sx.ParamStatement, sx.SceneStatement, sx.MaterialStatement, sx.LightStatement, sx.SettingStatement)
+_STATEMENT_TYPES = (sx.Let, sx.ParamStatement, sx.Def, sx.Import, sx.SceneStatement, sx.MaterialStatement,
+                    sx.LightStatement, sx.SettingStatement)
 
 
 def _starts_statement(line: str) -> bool:

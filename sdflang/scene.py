@@ -70,6 +70,8 @@ class Scene:
     # ranges in this scene (RangeParam leaves, GLSL uniforms) or are constants at their values.
     params: tuple = ()
     params_vary: bool = False
+    # The files the scene imports (real paths, in the order first read; its own file not included).
+    dependencies: tuple[str, ...] = ()
 
     @property
     def dim(self) -> int:

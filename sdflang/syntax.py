@@ -62,6 +62,28 @@ class Call:
 
 
 @dataclass(frozen=True)
+class Member:
+    """``TARGET.NAME``: a vector's component or swizzle (``v.x``, ``p.xz``), or a name an
+    import binds (``s.radius`` after ``import "..." as s``)."""
+
+    target: "Expression"
+    name: str
+    name_span: Span
+    span: Span
+
+
+@dataclass(frozen=True)
+class MemberCall:
+    """``TARGET.NAME(ARGS)``: a call of a function an import binds (``s.ball(0.2)``)."""
+
+    target: "Expression"
+    callee: str
+    callee_span: Span
+    arguments: tuple[Argument, ...]
+    span: Span
+
+
+@dataclass(frozen=True)
 class TagId:
     """``SHAPE @ id N``: every part of SHAPE gets material id N."""
 
@@ -91,7 +113,7 @@ class Broken:
     span: Span
 
 
-Expression = Union[Number, Name, VectorLiteral, Unary, Binary, Call, TagId, TagMaterial, Broken]
+Expression = Union[Number, Name, VectorLiteral, Unary, Binary, Call, Member, MemberCall, TagId, TagMaterial, Broken]
 
 
 @dataclass(frozen=True)
@@ -113,6 +135,40 @@ class ParamStatement:
     low: Expression
     high: Expression
     step: Optional[Expression]
+    span: Span
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """One parameter of a ``def``: ``NAME``, ``NAME: TYPE``, ``NAME = DEFAULT`` or both."""
+
+    name: str
+    name_span: Span
+    type_name: Optional[str]
+    type_span: Optional[Span]
+    default: Optional["Expression"]
+    span: Span
+
+
+@dataclass(frozen=True)
+class Def:
+    """``def NAME(PARAMETERS) = BODY``: a function, inlined at each call."""
+
+    name: str
+    name_span: Span
+    parameters: tuple[Parameter, ...]
+    body: "Expression"
+    span: Span
+
+
+@dataclass(frozen=True)
+class Import:
+    """``import "PATH"`` or ``import "PATH" as ALIAS``."""
+
+    path: str  # without the quotes
+    path_span: Span
+    alias: Optional[str]
+    alias_span: Optional[Span]
     span: Span
 
 
@@ -149,7 +205,7 @@ class SettingStatement:
     span: Span
 
 
-Statement = Union[Let, ParamStatement, SceneStatement, MaterialStatement, LightStatement, SettingStatement]
+Statement = Union[Let, ParamStatement, Def, Import, SceneStatement, MaterialStatement, LightStatement, SettingStatement]
 
 
 @dataclass(frozen=True)

@@ -18,7 +18,7 @@ import sdflang
 from sdflang import gl
 
 NAMES = ["sample", "input", "filter", "common", "texture", "gl_Position", "webgl_x", "a__b", "main",
-         "sceneSDF", "p", "d1", "precision", "highp", "discard", "float", "vec3", "length", "iTime", "fragColor"]
+         "sceneSDF", "p", "d1", "precision", "highp", "discard", "float", "vec3", "reflect", "iTime", "fragColor"]
 # Names the generator never writes itself, so they must not appear in the GLSL at all.
 NEVER_GENERATED = ["sample", "input", "filter", "common", "gl_Position", "webgl_x", "a__b"]
 

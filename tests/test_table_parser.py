@@ -26,7 +26,7 @@ PIECES = [
     "sphere", "box", "union", "translate", "a", "r2", "_x", "let", "id", "material", "light", "camera",
     "marcher", "letter", "identity", "0", "0.2", ".5", "3.", "1e3", "2.5E+2", "1e", "(", ")", ",", ":",
     "=", "+", "-", "*", "/", "@", " ", "\n", "\t", "// note\n", "/* block */", "/* two\nlines */",
-    "\r\n", "#", "é",
+    "\r\n", "#", "é", "def", "import", "as", ".", '"lib.sdf"', '"', "xz", "number",
 ]
 
 
@@ -57,6 +57,7 @@ def test_random_statements_parse_alike(pieces):
     # Mostly well-formed files: a let, a scene with the random pieces inside a call, settings.
     _same("let a = 0.2\nunion(sphere(a), " + "".join(pieces) + ")\ncamera(fov: 1)\n")
     _same("let " + "".join(pieces) + " = 1\nsphere(0.2) @ id 1")
+    _same('import "lib.sdf" as s\ndef f(r: number = 0.1, ' + "".join(pieces) + ") = s.g(r).x\nf(v.xz)")
 
 
 @pytest.mark.parametrize("path", EXAMPLES, ids=lambda p: p.name)

@@ -17,7 +17,7 @@ syntax keyword sdflangShape smooth_subtract smooth_union sphere star subtract to
 syntax keyword sdflangShape triangle twist union vesica
 syntax keyword sdflangFunction abs acos asin atan clamp cos cross distance
 syntax keyword sdflangFunction dot exp floor fract length log max min
-syntax keyword sdflangFunction mix normalize pow sin sqrt tan
+syntax keyword sdflangFunction mix normalize pow sin smoothstep sqrt tan
 syntax keyword sdflangConstant pi tau time
 syntax keyword sdflangCoordinate x y z
 syntax keyword sdflangSetting absolute ambient attenuation auto background blend central color

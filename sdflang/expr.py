@@ -136,6 +136,18 @@ def _mix(a, b, t):
     return a * (1.0 - t) + b * t
 
 
+def _smoothstep(e0, e1, x):
+    """GLSL's smoothstep, t^2 (3 - 2t) with t = clamp((x - e0) / (e1 - e0), 0, 1), defined for
+    every pair of edges: reversed edges (e0 > e1) give 1 - smoothstep(e1, e0, x), as the formula
+    does, and equal edges the step at e0 (GLSL leaves both undefined; see SMOOTHSTEP_DEFINED)."""
+    e0, e1, x = np.broadcast_arrays(*(np.asarray(v, dtype=np.float64) for v in (e0, e1, x)))
+    equal = e0 == e1
+    with np.errstate(all="ignore"):
+        t = np.clip((x - e0) / np.where(equal, 1.0, e1 - e0), 0.0, 1.0)
+    t = np.where(equal, (x >= e0).astype(np.float64), t)
+    return (t * t * (3.0 - 2.0 * t))[()]
+
+
 # The smallest normal float32: the clamp of log's argument (log of it is -87.3, finite).
 FLOAT32_TINY = 1.1754943508222875e-38
 
@@ -187,6 +199,7 @@ FUNCTIONS: dict[str, Function] = {
         Function("fract", (1,), _fract, "fract"),
         Function("clamp", (3,), lambda x, lo, hi: np.minimum(np.maximum(x, lo), hi), "clamp"),
         Function("mix", (3,), _mix, "mix"),
+        Function("smoothstep", (3,), _smoothstep, "smoothstep"),
     ]
 }
 
@@ -360,7 +373,16 @@ float powDefined(float x, float y) {
     return x > 0.0 ? pow(x, y) : (y > 0.0 ? 0.0 : (y == 0.0 ? 1.0 : 3.4028235e38));
 }"""
 
-EXPRESSION_HELPERS = {TIME_PHASE: TIME_PHASE_SOURCE, POW_DEFINED: POW_DEFINED_SOURCE}
+SMOOTHSTEP_DEFINED = "smoothstepDefined"
+SMOOTHSTEP_DEFINED_SOURCE = """// smoothstep as the language defines it for edges that vary: GLSL's formula, which reversed
+// edges (e0 > e1) follow, and the step at e0 for equal edges (GLSL leaves both undefined).
+float smoothstepDefined(float e0, float e1, float x) {
+    float t = e0 == e1 ? step(e0, x) : clamp((x - e0) / (e1 - e0), 0.0, 1.0);
+    return t * t * (3.0 - 2.0 * t);
+}"""
+
+EXPRESSION_HELPERS = {TIME_PHASE: TIME_PHASE_SOURCE, POW_DEFINED: POW_DEFINED_SOURCE,
+                      SMOOTHSTEP_DEFINED: SMOOTHSTEP_DEFINED_SOURCE}
 
 
 def time_linear(expr: Expr) -> tuple[float, Expr] | None:
@@ -482,9 +504,29 @@ class _Printer:
                 return f"({x} > 0.0 ? pow({x}, {y}) : ({y} > 0.0 ? 0.0 : ({y} == 0.0 ? 1.0 : 3.4028235e38)))"
             self.needs.add(POW_DEFINED)
             return f"{POW_DEFINED}({', '.join(args)})"
+        if name == "smoothstep":
+            return self.smoothstep(expr.args, args)
         if function.guard is not None and not (name in ("sqrt", "pow") and _nonnegative(expr.args[0])):
             return function.guard.format(*args)
         return f"{function.glsl}({', '.join(args)})"
+
+
+    def smoothstep(self, edges_and_x, args: list[str]) -> str:
+        """GLSL's smoothstep where the language's meaning is GLSL's (constant edges e0 < e1),
+        its mirror image for reversed constant edges, a step for equal ones, else the helper."""
+        e0, e1, _ = edges_and_x
+        if isinstance(e0, Const) and isinstance(e1, Const):
+            if e0.value < e1.value:
+                return f"smoothstep({', '.join(args)})"
+            if e0.value > e1.value:
+                return f"(1.0 - smoothstep({args[1]}, {args[0]}, {args[2]}))"
+            return f"step({args[0]}, {args[2]})"
+        if self.needs is None:
+            e0_text, e1_text, x_text = (f"({a})" for a in args)
+            t = f"({e0_text} == {e1_text} ? step({e0_text}, {x_text}) : clamp(({x_text} - {e0_text}) / ({e1_text} - {e0_text}), 0.0, 1.0))"
+            return f"({t} * {t} * (3.0 - 2.0 * {t}))"
+        self.needs.add(SMOOTHSTEP_DEFINED)
+        return f"{SMOOTHSTEP_DEFINED}({', '.join(args)})"
 
 
 def _nonnegative(expr: Expr) -> bool:

@@ -132,7 +132,7 @@ OTHER_DIMENSION: dict[tuple[str, int], str] = {
 }
 
 # Words that other languages put where this one writes ``let`` (GLSL types, JavaScript, Kotlin, Lua).
-BINDING_WORDS = ("var", "const", "val", "auto", "local", "float", "int", "double", "vec2", "vec3", "def")
+BINDING_WORDS = ("var", "const", "val", "auto", "local", "float", "int", "double", "vec2", "vec3")
 
 _PREFIX = re.compile(r"^(sd|ud|op|f|p)(?=[A-Z])")
 

@@ -300,6 +300,26 @@ def _clamp(x: Interval, lo: Interval, hi: Interval) -> Interval:
     return _min(_max(x, lo), hi)
 
 
+def _smoothstep_curve(t):
+    return t * t * (3.0 - 2.0 * t)
+
+
+def _smoothstep_parameter(e0: Interval, e1: Interval, x: Interval) -> Interval:
+    """t = clamp((x - e0) / (e1 - e0), 0, 1): [0, 1] wherever e1 - e0 may be 0 (equal edges
+    give the step, 0 or 1), else the quotient clamped."""
+    width = e1 - e0
+    shape = np.shape(width.lo)
+    zero, one = point(0.0, shape), point(1.0, shape)
+    quotient = _clamp((x - e0) / width, zero, one)
+    may_vanish = width.contains_zero()
+    return Interval(np.where(may_vanish, 0.0, quotient.lo), np.where(may_vanish, 1.0, quotient.hi))
+
+
+def _smoothstep(e0: Interval, e1: Interval, x: Interval) -> Interval:
+    # t^2 (3 - 2t) increases on [0, 1], where t lies.
+    return _monotone(_smoothstep_parameter(e0, e1, x), _smoothstep_curve)
+
+
 def _atan(y: Interval, x: Interval | None = None) -> Interval:
     if x is None:
         return _monotone(y, np.arctan)
@@ -329,6 +349,7 @@ _FUNCTIONS = {
     "fract": _fract,
     "clamp": _clamp,
     "mix": _mix,
+    "smoothstep": _smoothstep,
 }
 
 ALL_TIME = (-INF, INF)
@@ -465,6 +486,19 @@ def _d_call(name: str, args: list[Dual], shape) -> Dual:
         a, b, t = args
         one = Dual(point(1.0, shape), tuple(point(0.0, shape) for _ in a.grad))
         return _d_call("+", [_d_call("*", [a, _d_call("-", [one, t], shape)], shape), _d_call("*", [b, t], shape)], shape)
+    if name == "smoothstep":
+        e0, e1, x = args
+        # d/dp h(t) = h'(t) dt/dp, h'(t) = 6 t (1 - t) over t in [0, 1], dt/dp from the clamped
+        # quotient. Where the edges may be equal the function is a step: no bound there.
+        one = Dual(point(1.0, shape), tuple(point(0.0, shape) for _ in x.grad), False)
+        zero = Dual(point(0.0, shape), tuple(point(0.0, shape) for _ in x.grad), False)
+        width = _d_call("-", [e1, e0], shape)
+        t = _d_call("clamp", [_d_call("/", [_d_call("-", [x, e0], shape), width], shape), zero, one], shape)
+        t_value = _smoothstep_parameter(e0.value, e1.value, x.value)
+        slope = _smoothstep_slope(t_value)
+        grad = tuple(g * slope for g in t.grad)
+        jumps = width.value.contains_zero() & _varies(args, shape)
+        return Dual(_smoothstep(e0.value, e1.value, x.value), _unbounded_where(grad, jumps))
     if name == "pow":
         x, y = args
         # pow(x, y) = exp(y * log(x)) for x > 0, the only place GLSL defines it.
@@ -483,6 +517,16 @@ def _d_call(name: str, args: list[Dual], shape) -> Dual:
         jumps = (x.value.lo <= 0.0) & y.value.contains_zero() & _varies([x, y], shape)
         return Dual(_atan2(y.value, x.value), _unbounded_where(grad, jumps))
     raise AssertionError(name)
+
+
+def _smoothstep_slope(t: Interval) -> Interval:
+    """6 t (1 - t) over t in [lo, hi] within [0, 1]: a parabola with its top, 1.5, at t = 1/2."""
+    def h(v):
+        return 6.0 * v * (1.0 - v)
+
+    lo = np.minimum(h(t.lo), h(t.hi))
+    hi = np.where((t.lo <= 0.5) & (t.hi >= 0.5), 1.5, np.maximum(h(t.lo), h(t.hi)))
+    return Interval(_down(lo), _up(hi))
 
 
 def _varies(args: list[Dual], shape) -> bool:

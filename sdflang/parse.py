@@ -612,6 +612,21 @@ def _habit_binding(error: UnexpectedToken, text: str) -> Optional[tuple[Diagnost
     return None
 
 
+def _habit_def_value(error: UnexpectedToken, text: str) -> Optional[tuple[Diagnostic, Optional[_Patch]]]:
+    """``def a = ...`` without parentheses (Python's def, or a binding): read as ``let a = ...``."""
+    if error.token.type != "EQUAL":
+        return None
+    stack = _value_stack(error)
+    if len(stack) < 2 or not isinstance(stack[-1], Token) or stack[-1].type != "NAME":
+        return None
+    word = stack[-2]
+    if not isinstance(word, Token) or word.type != "DEF":
+        return None
+    name = stack[-1]
+    message = f"a def takes its parameters in parentheses, def {name}(...) = ...; a value is bound with let {name} = ..."
+    return Diagnostic(ERROR, message, _token_span(word)), _Patch(word.line, word.column, "let")
+
+
 def _habit(error: UnexpectedInput, text: str) -> Optional[tuple[Diagnostic, Optional[_Patch]]]:
     """The message for a habit from another tool and the patch that reads past it (None where
     the parser must start again at a later statement instead), or None for any other error."""
@@ -621,7 +636,7 @@ def _habit(error: UnexpectedInput, text: str) -> Optional[tuple[Diagnostic, Opti
     if isinstance(error, UnexpectedCharacters):
         return _habit_character(error, text)
     if isinstance(error, UnexpectedToken) and not isinstance(error, UnexpectedEOF):
-        return _habit_equals(error, text) or _habit_binding(error, text)
+        return _habit_equals(error, text) or _habit_def_value(error, text) or _habit_binding(error, text)
     return None
 
 

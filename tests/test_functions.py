@@ -212,3 +212,11 @@ def test_the_standard_library_in_a_scene_on_gl_matches_the_reference(tmp_path):
     on_gl = gl.evaluate_points(result.glsl, "sceneSDF(q.xyz)", points, time=TIME)
     assert np.max(np.abs(on_gl - expected)) <= RELATIVE_TOLERANCE * 0.8
     assert "pRotXZ(p, 0.5235988)" in result.glsl  # radians(30), folded
+
+
+def test_a_def_written_as_a_binding_is_one_error_and_still_binds():
+    with pytest.raises(sdflang.CompileError) as caught:
+        sdflang.compile("def a = 0.2\nsphere(a)", target="sdf")
+    [error] = caught.value.diagnostics
+    assert (error.span.line, error.span.column) == (1, 1)
+    assert error.message == "a def takes its parameters in parentheses, def a(...) = ...; a value is bound with let a = ..."

@@ -227,7 +227,7 @@ def test_an_unclosed_parenthesis_hides_no_later_error(path):
         (e.line + 1, e.column, _one_line_lower(e.message)) for e in expectations(text.encode()) if e.severity == "error"
     )
     with pytest.raises(sdflang.CompileError) as caught:
-        sdflang.compile(UNCLOSED + text, target="sdf")
+        sdflang.compile(UNCLOSED + text, target="sdf", filename=str(path))  # imports beside the file
     reported = [(d.span.line, d.span.column, d.message) for d in caught.value.diagnostics if d.severity == "error"]
     unclosed = [r for r in reported if "the '(' at 1:22 is not closed" in r[2]]
     assert len(unclosed) == 1, reported

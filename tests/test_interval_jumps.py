@@ -62,6 +62,12 @@ CASES = {
     "fract": [(_op("fract", _op("*", Const(3.0), X)), (-1, 1, -1, 1)), (_op("fract", X), (0.1, 0.9, -1, 1))],
     "clamp": [(_op("clamp", X, Y, Const(0.5)), (-1, 1, -1, 1))],
     "mix": [(_op("mix", X, Y, _op("*", X, Y)), (-1, 1, -1, 1))],
+    "smoothstep": [
+        (_op("smoothstep", Const(-0.5), Const(0.5), X), (-1, 1, -1, 1)),
+        (_op("smoothstep", Const(0.5), Const(-0.5), _op("*", X, Y)), (-1, 1, -1, 1)),  # reversed edges
+        (_op("smoothstep", Const(0.2), Const(0.2), X), (-1, 1, -1, 1)),  # equal edges: a step at 0.2
+        (_op("smoothstep", Y, Const(0.3), X), (-1, 1, -1, 1)),  # edges that meet inside the box
+    ],
 }
 
 

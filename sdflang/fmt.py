@@ -204,6 +204,12 @@ def _containers_in(node) -> list[_Container]:
             found.append(_Container(item, item.arguments, _end(item.callee_span), _end(item.span)))
         elif isinstance(item, sx.SettingStatement):
             found.append(_Container(item, item.arguments, _end(item.keyword_span), _end(item.span)))
+        elif isinstance(item, sx.MemberCall):
+            found.append(_Container(item, item.arguments, _end(item.callee_span), _end(item.span)))
+            stack.append(item.target)
+        elif isinstance(item, sx.Def):
+            found.append(_Container(item, item.parameters, _end(item.name_span), _end(item.close_span)))
+            stack.append(item.body)
         elif isinstance(item, sx.VectorLiteral):
             found.append(_Container(item, item.items, _start(item.span), _end(item.span)))
         else:
@@ -376,6 +382,12 @@ class _Layout:
                 return (*head, "] step ", gap(node, 3), self.expression(node.step))
             after_high = gap(node, 3)
             return (*head, " ", after_high, "]") if after_high else (*head, "]")
+        if isinstance(node, sx.Def):
+            body = (" = ", gap(node, len(node.parameters)), self.expression(node.body))
+            return ("def ", node.name, self.listing(node, node.parameters, self.parameter), *body)
+        if isinstance(node, sx.Import):
+            alias = (" as ", node.alias) if node.alias is not None else ""
+            return ("import ", gap(node, 0), f'"{node.path}"', alias)
         if isinstance(node, sx.SceneStatement):
             return self.expression(node.expression)
         if isinstance(node, sx.MaterialStatement):
@@ -386,6 +398,12 @@ class _Layout:
         if isinstance(node, sx.SettingStatement):
             return (node.keyword, self.listing(node, node.arguments, self.argument))
         raise AssertionError(f"fmt has no layout for the statement {type(node).__name__}")
+
+    def parameter(self, node: sx.Parameter) -> Doc:
+        kind = (": ", node.type_name) if node.type_name is not None else ""
+        if node.default is None:
+            return (node.name, kind)
+        return (node.name, kind, " = ", self.placement.gap(node, 0), self.expression(node.default))
 
     def argument(self, node: sx.Argument) -> Doc:
         value = self.expression(node.value)
@@ -434,6 +452,10 @@ class _Layout:
             doc = self.operand(operand, _UNARY)
             comments = gap(node, 0)
             return (node.op, (" ", comments) if comments else "", ("(", doc, ")") if isinstance(operand, sx.Unary) else doc)
+        if isinstance(node, sx.Member):
+            return (self.operand(node.target, _ATOM), ".", gap(node, 1), node.name)
+        if isinstance(node, sx.MemberCall):
+            return (self.operand(node.target, _ATOM), ".", node.callee, self.listing(node, node.arguments, self.argument))
         if isinstance(node, sx.TagId):
             return (self.operand(node.shape, _TAG), " @ id ", gap(node, 1), self.operand(node.material_id, _UNARY))
         if isinstance(node, sx.TagMaterial):

@@ -109,7 +109,8 @@ class _ToSyntax(Transformer):
 
     def def_stmt(self, children):
         parameters = children[3] if isinstance(children[3], list) else ()
-        return sx.Def(str(children[1]), _token_span(children[1]), tuple(parameters), children[-1], _whole(children))
+        return sx.Def(str(children[1]), _token_span(children[1]), tuple(parameters), children[-1], _whole(children),
+                      _token_span(children[-3]))
 
     def parameters(self, children):
         return _extend(children)
@@ -315,7 +316,8 @@ def _fast_param_stmt(children):
 def _fast_def(children):
     parameters = children[3] if isinstance(children[3], list) else ()
     name = children[1]
-    return sx.Def(name[1], _fast_span(name), tuple(parameters), children[-1], _fast_span(children[0]).to(children[-1].span))
+    return sx.Def(name[1], _fast_span(name), tuple(parameters), children[-1], _fast_span(children[0]).to(children[-1].span),
+                  _fast_span(children[-3]))
 
 
 def _fast_import(children):

@@ -159,6 +159,7 @@ class Def:
     parameters: tuple[Parameter, ...]
     body: "Expression"
     span: Span
+    close_span: Span  # the ')' that ends the parameters
 
 
 @dataclass(frozen=True)

@@ -25,7 +25,8 @@ TUTORIAL = ROOT / "docs" / "tutorial.md"
 
 render_docs = load_script("render_docs")
 STEPS = render_docs.tutorial_steps()
-TOPICS = ("sphere", "combining", "transforms", "smooth", "materials", "lights", "soft shadows", "texture", "moving")
+TOPICS = ("sphere", "combining", "transforms", "smooth", "materials", "lights", "soft shadows", "texture", "moving",
+          "functions")
 
 
 def compile_step(scene: str) -> list:

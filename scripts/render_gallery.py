@@ -100,7 +100,7 @@ def render_pixels(path: Path, size=SIZE, time: float = TIME):
     import sdflang
     from sdflang import render
 
-    result = sdflang.compile(path.read_text(encoding="utf-8"), filename=path.name)
+    result = sdflang.compile(path.read_text(encoding="utf-8"), filename=str(path))  # imports beside it
     images = render_options(path)
     channels = [render.load_image(str(images[i])) if i in images else None for i in range(4)]
     return render.render_result(result, size=size, time=time, channels=channels)

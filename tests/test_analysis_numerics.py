@@ -54,8 +54,8 @@ def truth_for(info, cells: int, window=None) -> Truth:
 
 
 def run_checks(text: str, label: str, cells=None, count: int = 3000, window=None, all_nodes: bool = False,
-               record: bool = False) -> Report:
-    result = sdflang.compile(text, target="sdf")
+               record: bool = False, filename: str = "<input>") -> Report:
+    result = sdflang.compile(text, target="sdf", filename=filename)  # an example's imports resolve beside it
     analysis = result.analysis
     root = analysis.root
     dim = result.scene.dim
@@ -106,7 +106,7 @@ def test_every_entry_against_the_truth(entry):
 
 @pytest.mark.parametrize("path", EXAMPLES, ids=lambda p: p.name)
 def test_example_scenes_against_the_truth(path):
-    run_checks(path.read_text(), path.name, all_nodes=True,
+    run_checks(path.read_text(), path.name, all_nodes=True, filename=str(path),
                record="twist" in path.read_text() or "deform" in path.read_text())
 
 

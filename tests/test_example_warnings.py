@@ -32,7 +32,7 @@ SCENES = sorted(path.relative_to(EXAMPLES).as_posix() for path in EXAMPLES.rglob
 
 
 def warnings_of(name: str) -> list[str]:
-    result = sdflang.compile((EXAMPLES / name).read_text(encoding="utf-8"), filename=name)
+    result = sdflang.compile((EXAMPLES / name).read_text(encoding="utf-8"), filename=str(EXAMPLES / name))
     return [d.message for d in result.diagnostics if d.severity == "warning"]
 
 

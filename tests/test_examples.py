@@ -13,7 +13,7 @@ EXAMPLES = sorted((Path(__file__).parent.parent / "examples").rglob("*.sdf"))
 
 @pytest.mark.parametrize("path", EXAMPLES, ids=lambda p: p.name)
 def test_example_compiles_to_sdf_matching_reference(path):
-    result = sdflang.compile(path.read_text(), target="sdf", filename=path.name)
+    result = sdflang.compile(path.read_text(), target="sdf", filename=str(path))
     scene = result.scene
     points = np.random.default_rng(1).uniform(-0.7, 0.7, (4096, scene.dim))
     swizzle = "xy" if scene.dim == 2 else "xyz"

@@ -20,7 +20,9 @@ from hypothesis import strategies as st
 import sdflang
 
 EXAMPLES = sorted((Path(__file__).parent.parent / "examples").rglob("*.sdf"))
-EXAMPLE_TEXTS = [path.read_text(encoding="utf-8") for path in EXAMPLES]
+# Self-contained examples only: the mutated texts are compiled without a file, where an
+# import of a file beside the example cannot resolve.
+EXAMPLE_TEXTS = [text for text in (path.read_text(encoding="utf-8") for path in EXAMPLES) if "import \"" not in text]
 
 # Pieces of the language and its neighbourhood, for token soups and insertions.
 VOCABULARY = [

@@ -39,7 +39,7 @@ def test_examples_include_the_thesis_figures():
 
 @pytest.mark.parametrize("path", EXAMPLES, ids=_name)
 def test_example_compiles_and_glslang_accepts_it(path):
-    result = sdflang.compile(path.read_text(), filename=path.name)
+    result = sdflang.compile(path.read_text(), filename=str(path))
     assert not [d for d in result.diagnostics if d.severity == "error"]
     validation = validate.validate_result(result)
     assert validation.ok, validation.log
@@ -47,7 +47,7 @@ def test_example_compiles_and_glslang_accepts_it(path):
 
 @pytest.mark.parametrize("path", EXAMPLES, ids=_name)
 def test_example_renders_finite_and_shows_its_scene(path):
-    result = sdflang.compile(path.read_text(), filename=path.name)
+    result = sdflang.compile(path.read_text(), filename=str(path))
     images = gallery.render_options(path)
     channels = [render.load_image(str(images[i])) if i in images else None for i in range(4)]
     used = render.channels_used(result.glsl)

@@ -57,7 +57,7 @@ def only_error(validation):
 @pytest.mark.parametrize("target", sorted(TARGETS))
 @pytest.mark.parametrize("path", EXAMPLES, ids=lambda p: str(p.relative_to(ROOT / "examples")))
 def test_example_passes_glslang(path, target):
-    result = sdflang.compile(path.read_text(), target=target, filename=path.name)
+    result = sdflang.compile(path.read_text(), target=target, filename=str(path))
     validation = validate.validate_result(result)
     assert validation.ok, f"{validation.log}\n{validation.problems}"
     assert validation.problems == ()

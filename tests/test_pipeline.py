@@ -98,7 +98,7 @@ def _compiled_examples():
     for path in EXAMPLES:
         text = path.read_text()
         for target in sorted(compiler.TARGETS):
-            yield path, target, sdflang.compile(text, target=target, filename=path.name)
+            yield path, target, sdflang.compile(text, target=target, filename=str(path))
 
 
 def test_every_generated_line_after_the_banner_has_its_span():

@@ -7,7 +7,9 @@
   default and valid range, dimension, doc, example, GLSL helpers), the math functions
   and constants, and the settings statements;
 * ``editors/keywords.txt``: the language's words, one per line, by group;
-* ``editors/sdflang.vim``: a small Vim syntax file built from the same words.
+* ``editors/sdflang.vim``: a small Vim syntax file built from the same words;
+* ``editors/vscode/syntaxes/sdflang.tmLanguage.json``: the VS Code extension's TextMate
+  grammar, from the same words (:mod:`sdflang.editor_grammar`).
 
 ``--check`` writes nothing and exits 1 when a file differs from what would be written;
 the test suite runs the same comparison, so the checked-in files cannot go stale.
@@ -30,6 +32,7 @@ from .check import CONSTANTS, COORDINATES, KEYWORDS
 from . import effects as shader_effects
 from .options import CONSTRUCTORS, FLOAT32_MIN_NORMAL
 from .analysis import analysis_markdown
+from .editor_grammar import grammar_text
 from .expr import FUNCTIONS
 from .vectors import VECTOR_FUNCTIONS
 from .hints import documented_synonyms
@@ -412,6 +415,7 @@ GENERATED: dict[str, Callable[[], str]] = {
     "docs/analysis.md": lambda: analysis_markdown(GENERATED_NOTE),
     "editors/keywords.txt": keywords_text,
     "editors/sdflang.vim": vim_syntax,
+    "editors/vscode/syntaxes/sdflang.tmLanguage.json": lambda: grammar_text(keyword_groups(), GENERATED_NOTE),
 }
 
 

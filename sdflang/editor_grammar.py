@@ -7,7 +7,8 @@ a math function ``support.function.math.sdflang``; keywords ``keyword.other.sdfl
 settings call (``material(``, ``point(``, ``directional(``) ``support.class.settings.sdflang``;
 an argument's name before ``:`` ``variable.parameter.sdflang``; settings symbols
 (``soft``, ``triplanar``, ``iChannel0``) ``constant.other.symbol.sdflang``; ``pi``, ``tau``,
-``time`` ``constant.language.sdflang``; other names ``variable.other.sdflang``. Every
+``time`` ``constant.language.sdflang``; an import's path ``string.quoted.double.sdflang``;
+other names ``variable.other.sdflang``. Every
 character outside white space matches some rule, so an editor shows no unscoped text in a
 valid file. The regular expressions keep to what Oniguruma (VS Code) and Python's ``re``
 read alike (tests/test_editor_grammar.py runs both).
@@ -33,6 +34,7 @@ def grammar(groups: dict[str, list[str]], generated_note: str) -> dict:
     name = r"[A-Za-z_][A-Za-z0-9_]*"
     patterns = [
         {"include": "#comments"},
+        {"name": "string.quoted.double.sdflang", "match": r'"[^"]*"'},
         {"name": "constant.numeric.sdflang",
          "match": r"(?<![A-Za-z0-9_.])(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?"},
         {"name": "support.class.settings.sdflang", "match": _words(SETTING_CALLS) + r"(?=\s*\()"},

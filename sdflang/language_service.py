@@ -444,7 +444,14 @@ def _argument_hover(module: sx.Module, symbol: Symbol) -> list[str]:
 
 
 def format_module_expression(node) -> str:
-    """An expression in the canonical layout, on one line (for hovers)."""
+    """An expression in the canonical layout, on one line (for hovers); "..." for one the
+    parser could not read (a syntax error there)."""
+    stack = [node]
+    while stack:
+        item = stack.pop()
+        if isinstance(item, sx.Broken):
+            return "..."
+        stack.extend(_children(item))
     source = SourceFile("", "<hover>")
     text = format_module(sx.Module((sx.SceneStatement(node, node.span),), source))
     return " ".join(text.split())

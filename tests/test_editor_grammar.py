@@ -89,6 +89,8 @@ def test_the_main_kinds_of_token_get_their_scopes():
     for word, scope in expected.items():
         assert scope in by_text.get(word, set()), (word, by_text.get(word))
     assert "support.class.settings.sdflang" in by_text["material"]
+    imported = tokenize(GRAMMAR, 'import "std/math.sdf" as m\n')[0]
+    assert ("string.quoted.double.sdflang" in imported[2][2] and imported[2][:2] == (7, 21)), imported
 
 
 def test_the_grammar_is_the_generated_one():

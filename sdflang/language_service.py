@@ -198,6 +198,8 @@ def definition(document: Document, line: int, column: int) -> Optional[Span]:
         found = [m.label.span for m in materials(module) if m.label.name == symbol.name]
     elif symbol.kind in ("name", "binding"):
         found = [b.name_span for b in bindings(module) if b.name == symbol.name]
+    elif symbol.kind == "call":  # a call of a def of the file
+        found = [b.name_span for b in bindings(module) if b.name == symbol.name and hasattr(b, "parameters")]
     else:
         found = []
     return found[0] if found else None
@@ -209,9 +211,12 @@ def references(document: Document, line: int, column: int, include_declaration: 
     if module is None:
         return []
     symbol = symbol_at(module, line, column)
-    if symbol is None or symbol.kind not in ("name", "binding", "material"):
+    if symbol is None or symbol.kind not in ("name", "binding", "material", "call"):
         return []
     out: list[Span] = []
+    defined = [b for b in bindings(module) if b.name == symbol.name]
+    if symbol.kind == "call" and not any(hasattr(b, "parameters") for b in defined):
+        return []
     if symbol.kind == "material":
         if include_declaration:
             out += [m.label.span for m in materials(module) if m.label.name == symbol.name]
@@ -220,6 +225,8 @@ def references(document: Document, line: int, column: int, include_declaration: 
     if include_declaration:
         out += [b.name_span for b in bindings(module) if b.name == symbol.name]
     out += [n.span for n in walk(module) if isinstance(n, sx.Name) and n.name == symbol.name]
+    out += [n.callee_span for n in walk(module) if isinstance(n, sx.Call) and n.callee == symbol.name
+            and any(hasattr(b, "parameters") for b in defined)]
     return out
 
 
@@ -373,6 +380,10 @@ def hover(document: Document, line: int, column: int) -> Optional[HoverText]:
 def _call_hover(document: Document, symbol: Symbol) -> list[str]:
     node = symbol.node
     name = symbol.name
+    defs = [b for b in bindings(document.module) if b.name == name and hasattr(b, "parameters")]
+    if defs:
+        return [f"```sdflang\n{_def_signature(defs[0])} = {_shorten(format_module_expression(defs[0].body))}\n```",
+                f"defined at line {defs[0].name_span.line}"]
     entries = cat.variants(name)
     if entries:
         analysed = document.analysed_nodes().get((node.span.line, node.span.column), [])
@@ -668,6 +679,11 @@ def _option_of(calls: list[OpenCall]) -> Optional[Option]:
     return None
 
 
+def _def_signature(definition) -> str:
+    parameters = ", ".join(p.name + (f": {p.type_name}" if p.type_name else "") for p in definition.parameters)
+    return f"def {definition.name}({parameters})"
+
+
 def _binding_items(document: Document, line: int, column: int) -> list[CompletionItem]:
     """The names bound by statements that end before the position."""
     module = document.module
@@ -675,7 +691,11 @@ def _binding_items(document: Document, line: int, column: int) -> list[Completio
         return []
     items = []
     for binding in bindings(module):
-        if (binding.span.end_line, binding.span.end_column) < (line, column):
+        if (binding.span.end_line, binding.span.end_column) < (line, column) and hasattr(binding, "parameters"):
+            required = [p for p in binding.parameters if p.default is None]
+            snippet = f"{binding.name}(" + ", ".join(f"${{{i}:{p.name}}}" for i, p in enumerate(required, 1)) + ")"
+            items.append(CompletionItem(binding.name, "function", _def_signature(binding), "defined in this file", snippet))
+        elif (binding.span.end_line, binding.span.end_column) < (line, column):
             value = getattr(binding, "value", None)
             detail = _shorten(format_module_expression(value), 80) if value is not None else ""
             items.append(CompletionItem(binding.name, "variable", f"{binding_keyword(binding)} {binding.name}", detail))

@@ -47,3 +47,15 @@ def test_no_analysis_is_claimed_for_a_file_with_errors():
     document = service.open_document("twist(box(0.2), 4)\nsphre(1)\n")
     text = service.hover(document, 1, 2).markdown
     assert "L =" not in text and "no analysis" in text
+
+
+def test_a_def_of_the_file_is_completed_defined_referenced_and_hovered():
+    text = "def ring(r, t = 0.02) = torus(r, t)\nunion(ring(0.3), ring(0.2, 0.05))\n\n"
+    document = service.open_document(text)
+    definition = service.definition(document, 2, 8)
+    assert (definition.line, definition.column, definition.end_column) == (1, 5, 9)
+    spans = service.references(document, 2, 8)
+    assert [(s.line, s.column) for s in spans] == [(1, 5), (2, 7), (2, 18)]
+    assert "def ring(r, t) = torus(r, t)" in service.hover(document, 2, 8).markdown
+    (ring,) = [i for i in service.completion(document, 3, 1) if i.label == "ring"]
+    assert ring.snippet == "ring(${1:r})" and ring.kind == "function"

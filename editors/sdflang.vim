@@ -9,12 +9,13 @@ endif
 
 syntax keyword sdflangKeyword as camera def id import let light marcher
 syntax keyword sdflangKeyword material param
-syntax keyword sdflangShape arc bezier box capsule circle cylinder deform ellipse
-syntax keyword sdflangShape equilateral_triangle extrude inflate intersect invert isosceles_triangle line mirror
-syntax keyword sdflangShape onion pie plane rect regular_polygon repeat revolve rhombus
-syntax keyword sdflangShape rotXY rotXZ rotYZ rotate rounded_rect scale segment smooth_intersect
-syntax keyword sdflangShape smooth_subtract smooth_union sphere star subtract torus translate trapezoid
-syntax keyword sdflangShape triangle twist union vesica
+syntax keyword sdflangShape arc bezier box capped_cone capsule circle cone cylinder
+syntax keyword sdflangShape deform ellipse ellipsoid equilateral_triangle extrude inflate intersect invert
+syntax keyword sdflangShape isosceles_triangle line mirror octahedron onion pie plane rect
+syntax keyword sdflangShape regular_polygon repeat revolve rhombus rotXY rotXZ rotYZ rotate
+syntax keyword sdflangShape round round_cone rounded_box rounded_rect scale segment smooth_intersect smooth_subtract
+syntax keyword sdflangShape smooth_union sphere star subtract torus translate trapezoid triangle
+syntax keyword sdflangShape twist union vesica
 syntax keyword sdflangFunction abs acos asin atan clamp cos cross distance
 syntax keyword sdflangFunction dot exp floor fract length log max min
 syntax keyword sdflangFunction mix normalize pow sin smoothstep sqrt tan

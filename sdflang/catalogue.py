@@ -906,6 +906,14 @@ _add(*_combinators(2), *_combinators(3))
 # Distance operators
 
 
+_GLSL_INFLATE = GlslFunction("dInflate", """// Inflation by r: the surface moves out by r (in for r < 0). Where the operand is exact:
+// for r >= 0 exact outside (and inside a convex operand), a bound inside; for r < 0 exact
+// inside, a bound outside.
+float dInflate(float d, float r) {
+    return d - r;
+}""")
+
+
 def _distance_operators(dim: int) -> list[Entry]:
     shape = SHAPE2 if dim == 2 else SHAPE3
     base = "circle(0.2)" if dim == 2 else "sphere(0.2)"
@@ -944,12 +952,7 @@ float dInvert(float d) {
                 keeps_shape=False,
             ),
             distance=Mapping(
-                GlslFunction("dInflate", """// Inflation by r: the surface moves out by r (in for r < 0). Where the operand is exact:
-// for r >= 0 exact outside (and inside a convex operand), a bound inside; for r < 0 exact
-// inside, a bound outside.
-float dInflate(float d, float r) {
-    return d - r;
-}"""),
+                _GLSL_INFLATE,
                 lambda d, p, r: d - r,
                 ("r",),
             ),
@@ -1463,6 +1466,205 @@ float sdBezier(vec2 p, vec2 a, vec2 b, vec2 c) {
     ),
 )
 
+
+# --- Quilez-style 3D primitives (issue 17; float64 references in sdflang.formulas) -------------
+
+_GLSL_SEGMENT_DISTANCE3 = GlslFunction(
+    "segmentDistance3",
+    """// Distance from p to the segment a-b (a point when a == b). Exact.
+float segmentDistance3(vec3 p, vec3 a, vec3 b) {
+    vec3 pa = p - a, ba = b - a;
+    return length(pa - ba * segmentParameter(pa, ba));
+}""",
+    (_GLSL_SEGMENT_H,),
+)
+
+_GLSL_TRIANGLE3 = GlslFunction("triangleDistance3", """// Unsigned distance to the triangle a, b, c in 3D. Exact: the plane's distance where the point's
+// projection lies on the inner side of all three edges, else the nearest edge's.
+float triangleDistance3(vec3 p, vec3 a, vec3 b, vec3 c) {
+    vec3 n = cross(b - a, a - c);
+    float edges = min(min(segmentDistance3(p, a, b), segmentDistance3(p, b, c)), segmentDistance3(p, c, a));
+    float nn = dot(n, n);
+    if (nn == 0.0) return edges;
+    float s1 = dot(p - a, cross(b - a, n)), s2 = dot(p - b, cross(c - b, n)), s3 = dot(p - c, cross(a - c, n));
+    bool inside = min(min(s1, s2), s3) >= 0.0 || max(max(s1, s2), s3) <= 0.0;
+    return inside ? abs(dot(p - a, n)) / sqrt(nn) : edges;
+}""", (_GLSL_SEGMENT_DISTANCE3,))
+
+_GLSL_CAPPED_CONE = GlslFunction("sdCappedCone", """// Capped cone about Y: radius r1 at y = -h, r2 at y = h. Exact: the trapezoid profile revolved.
+float sdCappedCone(vec3 p, float r1, float r2, float h) {
+    return sdTrapezoid(vec2(length(p.xz), p.y), r1, r2, h);
+}""", (_GLSL_TRAPEZOID,))
+
+
+def _box3(function: Callable[..., tuple]) -> Callable:
+    """A FORMULA_BOX function from per-axis (lo, hi) extents without c, grown by c."""
+    def box(c, *values):
+        lo, top = function(*values)
+        return tuple(v - c for v in lo), tuple(v + c for v in top)
+    return box
+
+
+_add(
+    Entry(
+        "ellipsoid", 3, "primitive",
+        (Param("radii", SIZE3, "the semi-axes along X, Y and Z (a number for a sphere)", constraint=POSITIVE),),
+        "An axis-aligned ellipsoid centred at the origin (a bound, not an exact distance).",
+        "ellipsoid((0.4, 0.2, 0.3))",
+        rules=_primitive_rules(
+            R.FORMULA_BOX("f <= c is the ellipsoid of radii r (1 + c / min r)", ("radii",),
+                          lambda c, r: (tuple(-v * (1.0 + c / min(r)) for v in r), tuple(v * (1.0 + c / min(r)) for v in r))),
+            R.SYMMETRIC_AXES(_EVERY_AXIS),
+            "(|p / r| - 1) min(r): |p / r| is 1/min(r)-Lipschitz and 1 on the surface, so this never exceeds the distance; exact only for a sphere",
+            R.BOUND_BY_FORMULA),
+        primitive=Mapping(
+            GlslFunction("sdEllipsoid", """// Ellipsoid with semi-axes r. A bound: |p / r| is 1/min(r)-Lipschitz and 1 on the surface, so
+// (|p / r| - 1) min(r) never exceeds the distance on either side (exact for a sphere).
+float sdEllipsoid(vec3 p, vec3 r) {
+    return (length(p / r) - 1.0) * min(r.x, min(r.y, r.z));
+}"""),
+            lambda p, radii: F.ellipsoid(p, radii),
+            ("radii",),
+        ),
+    ),
+    Entry(
+        "octahedron", 3, "primitive",
+        (Param("r", NUMBER, "the distance from the centre to each vertex", constraint=NONNEG),),
+        "The regular octahedron |x| + |y| + |z| <= r.",
+        "octahedron(0.4)",
+        rules=_primitive_rules(R.BALL_BOX("the cube through its vertices"), R.SYMMETRIC_AXES(_EVERY_AXIS),
+                               "in the first octant the distance to its one face, signed by x + y + z - r"),
+        primitive=Mapping(
+            GlslFunction("sdOctahedron", """// Octahedron |x| + |y| + |z| <= r. Exact: in the first octant the distance to the face with
+// vertices r e_x, r e_y, r e_z, signed by x + y + z - r.
+float sdOctahedron(vec3 p, float r) {
+    vec3 q = abs(p);
+    float d = triangleDistance3(q, vec3(r, 0.0, 0.0), vec3(0.0, r, 0.0), vec3(0.0, 0.0, r));
+    return q.x + q.y + q.z - r < 0.0 ? -d : d;
+}""", (_GLSL_TRIANGLE3,)),
+            lambda p, r: F.octahedron(p, r),
+            ("r",),
+        ),
+    ),
+    Entry(
+        "rounded_box", 3, "primitive",
+        (Param("half_size", SIZE3, "half the side lengths (a number for a cube)", constraint=NONNEG),
+         Param("r", NUMBER, "the edge radius (at most the smallest half side)", constraint=NONNEG)),
+        "An axis-aligned box with rounded edges and corners, centred at the origin.",
+        "rounded_box((0.3, 0.2, 0.25), 0.05)",
+        rules=_primitive_rules(R.BOX_BOX("the box itself"), R.SYMMETRIC_AXES("abs(p) makes it symmetric in every axis"),
+                               "the box of half-size b - r inflated by r: a convex shape, exact on both sides"),
+        primitive=Mapping(
+            GlslFunction("sdRoundedBox", """// Box of half-size b with edges rounded by r (clamped to the smallest half side).
+// Exact: the box of half-size b - r inflated by r.
+float sdRoundedBox(vec3 p, vec3 b, float r) {
+    r = min(max(r, 0.0), min(b.x, min(b.y, b.z)));
+    vec3 q = abs(p) - b + r;
+    return length(max(q, 0.0)) + min(max(q.x, max(q.y, q.z)), 0.0) - r;
+}"""),
+            lambda p, half_size, r: F.rounded_box(p, half_size, r),
+            ("half_size", "r"),
+        ),
+    ),
+    Entry(
+        "capped_cone", 3, "primitive",
+        (Param("r1", NUMBER, "radius at the bottom (y = -half_height)", constraint=NONNEG),
+         Param("r2", NUMBER, "radius at the top (y = half_height)", constraint=NONNEG),
+         Param("half_height", NUMBER, "half its height along Y", constraint=NONNEG)),
+        "A cone cut flat at both ends: radius r1 at y = -half_height, r2 at y = half_height.",
+        "capped_cone(0.3, 0.1, 0.25)",
+        rules=_primitive_rules(
+            R.FORMULA_BOX("the larger radius around Y, the height", ("r1", "r2", "half_height"),
+                          _box3(lambda r1, r2, h: ((-max(r1, r2), -h, -max(r1, r2)), (max(r1, r2), h, max(r1, r2))))),
+            R.SYMMETRIC_AXES("a function of |p.xz| and y: symmetric in X and Z", 0, 2),
+            "the trapezoid profile revolved about Y (a profile symmetric about the axis): its 2D distance is the 3D one"),
+        primitive=Mapping(
+            _GLSL_CAPPED_CONE,
+            lambda p, r1, r2, half_height: F.capped_cone(p, r1, r2, half_height),
+            ("r1", "r2", "half_height"),
+        ),
+    ),
+    Entry(
+        "cone", 3, "primitive",
+        (Param("r", NUMBER, "radius of the base", constraint=NONNEG),
+         Param("height", NUMBER, "height of the apex above the base", constraint=NONNEG)),
+        "A cone about Y standing on its base: the base disc of radius r at y = 0, the apex at (0, height, 0).",
+        "cone(0.3, 0.5)",
+        rules=_primitive_rules(
+            R.FORMULA_BOX("radius r around Y, from the base up to the apex", ("r", "height"),
+                          _box3(lambda r, h: ((-r, 0.0, -r), (r, h, r)))),
+            R.SYMMETRIC_AXES("a function of |p.xz| and y: symmetric in X and Z", 0, 2),
+            "the triangle profile revolved about Y (a profile symmetric about the axis)"),
+        primitive=Mapping(
+            GlslFunction("sdCone", """// Cone about Y: base disc of radius r at y = 0, apex (0, h, 0). Exact: the capped cone (r, 0) of
+// half-height h/2 moved up by h/2.
+float sdCone(vec3 p, float r, float h) {
+    return sdCappedCone(p - vec3(0.0, 0.5 * h, 0.0), r, 0.0, 0.5 * h);
+}""", (_GLSL_CAPPED_CONE,)),
+            lambda p, r, height: F.cone(p, r, height),
+            ("r", "height"),
+        ),
+    ),
+    Entry(
+        "round_cone", 3, "primitive",
+        (Param("r1", NUMBER, "radius of the ball at the origin", constraint=NONNEG),
+         Param("r2", NUMBER, "radius of the ball at (0, height, 0)", constraint=NONNEG),
+         Param("height", NUMBER, "distance between the two balls' centres along Y", constraint=NONNEG)),
+        "The convex hull of two balls on the Y axis: a cone with rounded ends.",
+        "round_cone(0.2, 0.08, 0.4)",
+        rules=_primitive_rules(
+            R.FORMULA_BOX("the larger ball's radius around Y, from the lower ball's bottom to the upper ball's top", ("r1", "r2", "height"),
+                          _box3(lambda r1, r2, h: ((-max(r1, r2), min(-r1, h - r2), -max(r1, r2)), (max(r1, r2), max(r1, h + r2), max(r1, r2))))),
+            R.SYMMETRIC_AXES("a function of |p.xz| and y: symmetric in X and Z", 0, 2),
+            "the convex hull's profile: the nearest of the lower ball, the tangent line and the upper ball, by the normal lines at the tangent points"),
+        primitive=Mapping(
+            GlslFunction("sdRoundCone", """// Convex hull of the balls r1 at the origin and r2 at (0, h, 0). Exact: in (rho, y) the outer
+// tangent's unit normal is n = (sqrt(1 - s^2), s), s = (r1 - r2) / h; below the lower ball's normal
+// line the lower ball is nearest, above the upper one's the upper ball, between the tangent.
+float sdRoundCone(vec3 p, float r1, float r2, float h) {
+    vec2 q = vec2(length(p.xz), p.y);
+    float first = length(q) - r1;
+    float second = length(q - vec2(0.0, h)) - r2;
+    if (h <= abs(r1 - r2)) return min(first, second);
+    float s = (r1 - r2) / h;
+    float c = sqrt(1.0 - s * s);
+    float along = -s * q.x + c * q.y;
+    if (along < 0.0) return first;
+    if (along > h * c) return second;
+    return c * q.x + s * q.y - r1;
+}"""),
+            lambda p, r1, r2, height: F.round_cone(p, r1, r2, height),
+            ("r1", "r2", "height"),
+        ),
+    ),
+)
+
+
+# --- issue 17's operators ----------------------------------------------------------------------
+
+
+def _round_entry(dim: int) -> Entry:
+    shape = SHAPE2 if dim == 2 else SHAPE3
+    return (
+        Entry(
+            "round", dim, "operator",
+            (Param("s", shape, "the shape"), Param("r", NUMBER, "the rounding radius: how far the surface moves out (negative: in)")),
+            "The shape with its edges rounded by r: the surface moved out by r (the same as inflate).",
+            f"round({'rect(0.2)' if dim == 2 else 'box(0.2)'}, 0.05)",
+            rules=R.Rules(
+                R.INFLATE_CLASS("f - r: exact on the side the surface moves away from (outside for r > 0); a bound on the other side"),
+                R.KEEP_LIPSCHITZ("subtracting a constant keeps the Lipschitz constant"),
+                R.INFLATE_BOX("the operand's box at level r"),
+                R.SAME_ANCHOR("the operand is read at the same points, at its level r"),
+                R.KEEP_SYMMETRY("f - r has the operand's symmetric axes"),
+                keeps_shape=False,
+            ),
+            distance=Mapping(_GLSL_INFLATE, lambda d, p, r: d - r, ("r",)),
+        )
+    )
+
+
+_add(_round_entry(2), _round_entry(3))
 
 # --- lookups -------------------------------------------------------------------------------------
 

@@ -235,3 +235,75 @@ def bezier(p: np.ndarray, a, b, c) -> np.ndarray:
     for t in candidates:
         out = np.minimum(out, distance_at(t))
     return out
+
+
+# --- 3D -----------------------------------------------------------------------------------------
+
+
+def _rho(p: np.ndarray) -> np.ndarray:
+    return np.hypot(p[..., 0], p[..., 2])
+
+
+def ellipsoid(p: np.ndarray, radii) -> np.ndarray:
+    """A bound: with g(p) = |p / r| (1 on the surface), g is 1/min(r)-Lipschitz, so
+    (g - 1) min(r) never exceeds the distance to the surface g = 1, on either side."""
+    r = _arr(radii)
+    return (_length(p / r) - 1.0) * float(np.min(r))
+
+
+def triangle_distance3(p: np.ndarray, a, b, c) -> np.ndarray:
+    """Unsigned distance to the triangle a, b, c in 3D: the plane's distance where the point's
+    projection lies inside (on the inner side of the three edges), else the nearest edge's."""
+    a, b, c = _arr(a), _arr(b), _arr(c)
+    n = np.cross(b - a, a - c)
+    nn = float(n @ n)
+    edges = np.minimum(np.minimum(segment_distance(p, a, b), segment_distance(p, b, c)), segment_distance(p, c, a))
+    if nn == 0.0:
+        return edges
+    sides = [(p - v) @ np.cross(e, n) for v, e in ((a, b - a), (b, c - b), (c, a - c))]
+    inside = (np.minimum(np.minimum(sides[0], sides[1]), sides[2]) >= 0.0) | (np.maximum(np.maximum(sides[0], sides[1]), sides[2]) <= 0.0)
+    return np.where(inside, np.abs((p - a) @ n) / math.sqrt(nn), edges)
+
+
+def octahedron(p: np.ndarray, r: float) -> np.ndarray:
+    """|x| + |y| + |z| <= r. In the first octant (the chamber of its mirror symmetries) the
+    boundary is the face with vertices r e_x, r e_y, r e_z; signed by x + y + z - r."""
+    q = np.abs(p)
+    d = triangle_distance3(q, (r, 0.0, 0.0), (0.0, r, 0.0), (0.0, 0.0, r))
+    return np.where(np.sum(q, axis=-1) - r < 0.0, -d, d)
+
+
+def rounded_box(p: np.ndarray, half_size, r: float) -> np.ndarray:
+    """The box of half-size b - r inflated by r (r clamped to the smallest half side)."""
+    b = _arr(half_size)
+    r = min(max(r, 0.0), float(np.min(b)))
+    q = np.abs(p) - b + r
+    return _length(np.maximum(q, 0.0)) + np.minimum(np.max(q, axis=-1), 0.0) - r
+
+
+def capped_cone(p: np.ndarray, r1: float, r2: float, half_height: float) -> np.ndarray:
+    """The trapezoid profile (r1 at y = -h, r2 at y = h) revolved about Y: the profile is
+    symmetric about the axis, so the distance in (distance from the axis, y) is the 3D one."""
+    return trapezoid(_xy(_rho(p), p[..., 1]), r1, r2, half_height)
+
+
+def cone(p: np.ndarray, r: float, height: float) -> np.ndarray:
+    """Base disc of radius r at y = 0, apex at y = height: the capped cone (r, 0) moved up."""
+    return capped_cone(p - np.array([0.0, 0.5 * height, 0.0]), r, 0.0, 0.5 * height)
+
+
+def round_cone(p: np.ndarray, r1: float, r2: float, height: float) -> np.ndarray:
+    """Convex hull of the balls r1 at the origin and r2 at (0, h, 0), in (rho, y): with the outer
+    tangent's unit normal n = (sqrt(1 - s^2), s), s = (r1 - r2) / h (n . (C2 - C1) = r1 - r2),
+    points below C1's normal line are nearest to ball 1, above C2's to ball 2, between to the
+    tangent line. One ball inside the other (h <= |r1 - r2|): the bigger ball."""
+    q = _xy(_rho(p), p[..., 1])
+    to_first = _length(q) - r1
+    to_second = _length(q - np.array([0.0, height])) - r2
+    if height <= abs(r1 - r2):
+        return np.minimum(to_first, to_second)
+    s = (r1 - r2) / height
+    c = math.sqrt(1.0 - s * s)
+    along = -s * q[..., 0] + c * q[..., 1]
+    middle = c * q[..., 0] + s * q[..., 1] - r1
+    return np.where(along < 0.0, to_first, np.where(along > height * c, to_second, middle))

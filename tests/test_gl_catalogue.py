@@ -146,6 +146,15 @@ CASES: dict[str, list] = {
     "2D vesica(r, d)": ["vesica(0.3, 0.05)", "vesica(0.2, 0.3)", "vesica(0.4, 0.2 * time)"],
     "2D bezier(a, b, c)": ["bezier((-0.3, 0.3), (0.5, 0.4), (0.1, -0.4))", "bezier((-0.4, 0), (0.01, 0.02), (0.4, 0))",
                            "bezier((-0.4, 0), (0, 0), (0.4, 0))", "bezier((0, 0), (0.3, 0.3 * time), (0.4, -0.2))"],
+    # Quilez-style 3D primitives and round (issue 17)
+    "3D ellipsoid(radii)": ["ellipsoid(0.3)", "ellipsoid((0.5, 0.05, 0.3))", "ellipsoid((0.3, 0.2 + 0.1 * time, 0.2))"],
+    "3D octahedron(r)": ["octahedron(0.2)", "octahedron(0.3 * time)"],
+    "3D rounded_box(half_size, r)": ["rounded_box(0.3, 0.1)", "rounded_box((0.3, 0.1, 0.2), 0.5)", "rounded_box((0.3, 0.2, 0.1), 0.05 * time)"],
+    "3D capped_cone(r1, r2, half_height)": ["capped_cone(0.1, 0.4, 0.2)", "capped_cone(0.3, 0, 0.3)", "capped_cone(0.2, 0.1 * time, 0.3)"],
+    "3D cone(r, height)": ["cone(0.5, 0.2)", "cone(0.2, 0.4 * time)"],
+    "3D round_cone(r1, r2, height)": ["round_cone(0.05, 0.2, 0.3)", "round_cone(0.3, 0.1, 0.15)", "round_cone(0.2, 0.1, 0.4 * time)"],
+    "2D round(s, r)": ["round(rect(0.3), -0.1)", "round(segment((0, 0), (0.3, 0.1)), 0.1 * time)"],
+    "3D round(s, r)": ["round(box(0.3), -0.1)", "round(box(0.1), 0.1 * time)"],
     "3D deform(s, map)": ["deform(box(0.2), (x, y + 0.1 * sin(10 * x), z * z + z))",
                           "deform(sphere(0.2), (x + 0.1 * sin(time * z), y, z))"],
 }

@@ -33,7 +33,10 @@ def _value_text(param: cat.Param, vector_index: int, dim: int) -> str:
     if param.type in cat.MAP_TYPES:
         return "(x, y, z)" if cat.MAP_TYPES[param.type] == 3 else "(x, y)"
     if param.constraint in cat.WHOLE_CONSTRAINTS:
-        return str(cat.WHOLE_CONSTRAINTS[param.constraint] + 1)
+        least = cat.WHOLE_CONSTRAINTS[param.constraint]
+        if param.type in VECTOR_DIMS:
+            return "(" + ", ".join(str(least + 1 + k) for k in range(VECTOR_DIMS[param.type])) + ")"
+        return str(least + 1)
     if param.type in VECTOR_DIMS:
         components = POINTS[vector_index][:VECTOR_DIMS[param.type]]
         return "(" + ", ".join(f"{c:g}" for c in components) + ")"
@@ -134,7 +137,7 @@ def test_a_synonym_beats_edit_distance(word, synonym):
 
 @pytest.mark.parametrize("typed, meant", [
     ("sdBox", "box"), ("fBox", "box"), ("opUnion", "union"), ("opSmoothUnion", "smooth_union"),
-    ("sdRoundBox", "inflate"), ("opSubtraction", "subtract"), ("pMod3", "repeat"), ("pR", "rotXZ"),
+    ("sdRoundBox", "rounded_box"), ("opSubtraction", "subtract"), ("pMod3", "repeat"), ("pR", "rotXZ"),
     ("rotateY", "rotXZ"), ("rotateX", "rotYZ"), ("rotateZ", "rotXY"), ("Sphere", "sphere"),
 ])
 def test_prefixes_and_spellings_of_other_tools(typed, meant):

@@ -21,13 +21,13 @@ syntax keyword sdflangFunction dot exp floor fract length log max min
 syntax keyword sdflangFunction mix normalize pow sin smoothstep sqrt tan
 syntax keyword sdflangConstant pi tau time
 syntax keyword sdflangCoordinate x y z
-syntax keyword sdflangSetting absolute ambient attenuation auto background blend central color
-syntax keyword sdflangSetting diffuse direction directional epsilon exponent eye far forward
-syntax keyword sdflangSetting fov global hard hit iChannel0 iChannel1 iChannel2 iChannel3
-syntax keyword sdflangSetting intensity mask_gain mask_scale mouse none normals off on
-syntax keyword sdflangSetting orbit planar planar_xz planar_yz point position projection shadow
-syntax keyword sdflangSetting shininess signed soft softness specular spherical step_factor steps
-syntax keyword sdflangSetting target tetrahedron texture triplanar
+syntax keyword sdflangSetting absolute ambient attenuation auto background blend bounds central
+syntax keyword sdflangSetting color diffuse direction directional epsilon exponent eye far
+syntax keyword sdflangSetting footprint forward fov global hard hit iChannel0 iChannel1
+syntax keyword sdflangSetting iChannel2 iChannel3 intensity mask_gain mask_scale mouse none normals
+syntax keyword sdflangSetting off on orbit planar planar_xz planar_yz point position
+syntax keyword sdflangSetting projection relax shadow shininess signed soft softness specular
+syntax keyword sdflangSetting spherical step_factor steps target tetrahedron texture triplanar
 syntax match sdflangNumber /\v<(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?>/
 syntax match sdflangTag /@/
 syntax match sdflangComment +//.*$+ contains=@Spell

@@ -20,7 +20,8 @@ Parameters that depend on ``time`` are bounded over all time (sin and cos of it 
 computed at run time from the current parameters: an expression on ``iTime``.
 
 Local correction. Where a subtree overestimates, its distance is divided by its own L
-before it is combined with the rest (:meth:`SceneAnalysis.corrections`, through the
+(and, where its solid lies in a bounded box, never taken below the distance to that box:
+``BoxedCorrection``, so the correction stays local) before it is combined with the rest (:meth:`SceneAnalysis.corrections`, through the
 ``corrections`` hook of :class:`sdflang.emit_sdf.SdfEmitter`). A factor is applied only
 where it cannot change the shape: not below an operator that reads distance values
 (``inflate``, ``onion``, the smooth combinators: ``Rules.keeps_shape`` is false), whose
@@ -65,7 +66,7 @@ from typing import Mapping, Optional, Union
 
 from . import deform_search, float32_range
 from .boxes import Box, sup, vector, widen
-from .corrections import Correction, GuardedCorrection, ScaledCorrection
+from .corrections import BoxedCorrection, Correction, GuardedCorrection, ScaledCorrection
 from .deform_search import Budget, DeformRegion
 from .diagnostics import Diagnostic
 from .expr import Const, Expr, apply
@@ -206,6 +207,11 @@ class SceneAnalysis:
             return "corrected"
         return OVER
 
+    def relax_certified(self, policy: Policy = "auto") -> bool:
+        """Whether the shadertoy target may over-relax (marcher(relax: ...)): every step is the
+        full value (factor 1) of a field that is a bound."""
+        return self.step_factor(policy).value == 1.0 and self.sdf_exactness(policy) in (EXACT, BOUND, "corrected")
+
     def to_json(self) -> dict:
         step = self.step_factor("auto")
         global_step = self.step_factor("global")
@@ -321,6 +327,13 @@ class _Analyser:
             if id(node) in self.guards:
                 box, margin = self.guards[id(node)]
                 self.local[id(node)] = GuardedCorrection(factor, sup(factor), box.lo, box.hi, margin)
+            elif result.bbox.is_bounded and not result.bbox.is_empty:
+                # Corrections stay local: never below the distance to the box that holds the
+                # node's solid, so empty space around it is crossed at full speed. The box is grown
+                # by a margin, so that near the surface (where normals and hit tests read the field)
+                # the value is d / L alone, never a mix of it and a face of the box.
+                grown = result.bbox.expand(_box_margin(result.bbox))
+                self.local[id(node)] = BoxedCorrection(factor, sup(factor), grown.lo, grown.hi)
             else:
                 self.local[id(node)] = ScaledCorrection(factor, sup(factor))
             self.corrected_l[id(node)] = ONE
@@ -453,6 +466,11 @@ def _deform_words(value: float, where: str) -> str:
     return f"deform can overestimate distances by up to {value:.3g}x (largest stretch of its map {where})"
 
 
+def _box_margin(box: Box) -> float:
+    """How much a BoxedCorrection's box is grown: the guard margin, or 5 % of the box's largest side."""
+    return max(GUARD_MARGIN, 0.05 * max(h - l for l, h in zip(box.lo, box.hi)))
+
+
 def _reciprocal(expr: Expr) -> Expr:
     return apply("/", ONE, expr)
 
@@ -479,12 +497,21 @@ def _marcher_warnings(result: SceneAnalysis) -> tuple[Diagnostic, ...]:
     """A warning at ``marcher(step_factor: ...)`` when the policy it names is not safe."""
     marcher = result.scene.settings.marcher
     policy = marcher.step_factor
-    if policy == "auto" or result.scene.dim == 2:
+    if result.scene.dim == 2:
         return ()
+    span = marcher.span or result.scene.root.span
+    found = []
+    relax = dict(marcher.extra).get("relax", "auto")
+    if relax != "auto" and float(relax) > 1.0 and not result.relax_certified(policy):
+        found.append(Diagnostic("warning", f"marcher(relax: {float(relax):g}) needs every step to be the full value of "
+                                "a bound (step_factor: auto, and no part that overestimates uncorrected); "
+                                "the march does not over-relax", span))
+    if policy == "auto":
+        return tuple(found)
     warning = result.step_factor(policy).warning
-    if not warning:
-        return ()
-    return (Diagnostic("warning", warning, marcher.span or result.scene.root.span),)
+    if warning:
+        found.insert(0, Diagnostic("warning", warning, span))
+    return tuple(found)
 
 
 def _correction_words(analyser: _Analyser, scene: Scene, node: ShapeNode) -> str:
@@ -560,7 +587,10 @@ and `sdflang check SCENE --json` reports `exactness`, `lipschitz`, `step_factor`
 
 Where a subtree overestimates, the generated `sceneSDF` divides its distance by its own L
 before it is combined with the rest (lines tagged `Lipschitz correction` in the GLSL), so the
-exact parts of a scene keep full steps. A factor is placed only where it cannot change the
+exact parts of a scene keep full steps. Where the subtree's solid lies in a bounded box, the
+corrected distance is never taken below the signed distance to that box (`dBoxed`:
+max(d / L, box distance), both bounds, the surface inside the box), so empty space around a
+corrected part is crossed at full speed. A factor is placed only where it cannot change the
 shape: below `inflate`, `onion` and the smooth combinators (which read distance values, not
 only their sign) the correction waits for the first node above them where it can be applied.
 The marcher setting `step_factor` chooses:

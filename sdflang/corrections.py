@@ -53,9 +53,38 @@ class GuardedCorrection:
     def centre_half(self) -> tuple[tuple, tuple]:
         """The box as centre and half-sizes, the half-sizes grown so that float32 rounding
         never shrinks it (the GLSL and the reference use these same numbers)."""
-        centre = tuple((a + b) / 2 for a, b in zip(self.lo, self.hi))
-        half = tuple((b - a) / 2 * (1 + GUARD_RELATIVE_SLACK) + GUARD_ABSOLUTE_SLACK for a, b in zip(self.lo, self.hi))
-        return centre, half
+        return _centre_half(self.lo, self.hi)
 
 
-Correction = Union[ScaledCorrection, GuardedCorrection]
+def _centre_half(lo: tuple, hi: tuple) -> tuple[tuple, tuple]:
+    centre = tuple((a + b) / 2 for a, b in zip(lo, hi))
+    half = tuple((b - a) / 2 * (1 + GUARD_RELATIVE_SLACK) + GUARD_ABSOLUTE_SLACK for a, b in zip(lo, hi))
+    return centre, half
+
+
+@dataclass(frozen=True)
+class BoxedCorrection:
+    """The node's distance times ``factor`` (1/L, L bounded everywhere), but never less than the
+    signed distance to the box [lo, hi] that holds the node's solid: ``max(d * factor,
+    box distance)``. Both are bounds (the surface lies inside the box; inside it the box's
+    distance is negative), so their maximum is one, with the same surface and sign; far from
+    the box it is the box's distance, so the correction stays local and empty space is crossed
+    at full speed. Unlike a guard's switch it never reads 0 at the box's faces, where a clipped
+    ray starts its march.
+    """
+
+    factor: Expr
+    value: float
+    lo: tuple
+    hi: tuple
+
+    @property
+    def dim(self) -> int:
+        return len(self.lo)
+
+    def centre_half(self) -> tuple[tuple, tuple]:
+        """The box as centre and half-sizes, grown as a guard box's are (:meth:`GuardedCorrection.centre_half`)."""
+        return _centre_half(self.lo, self.hi)
+
+
+Correction = Union[ScaledCorrection, GuardedCorrection, BoxedCorrection]

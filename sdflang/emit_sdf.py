@@ -17,7 +17,7 @@ from typing import Optional
 
 from .version import __version__
 from .catalogue import GlslFunction, Mapping, expression_helpers
-from .corrections import Correction, GuardedCorrection, ScaledCorrection
+from .corrections import BoxedCorrection, Correction, GuardedCorrection, ScaledCorrection
 from .expr import Const, Vec, glsl_float, to_glsl, vec_glsl
 from .march_plan import MarchPlan
 from .output_name import output_name
@@ -182,6 +182,12 @@ class SdfEmitter:
             self._emit(f"float {corrected} = {guard_call(correction, distance, point)};", node,
                        "(Lipschitz correction: 1/L within a guard box)")
             return corrected
+        if isinstance(correction, BoxedCorrection):
+            self.helpers.add(boxed_helper(correction.dim), node.span)
+            corrected = self._fresh("d")
+            self._emit(f"float {corrected} = {boxed_call(correction, distance, point)};", node,
+                       "(Lipschitz correction: 1/L, never below the distance to its box)")
+            return corrected
         if not isinstance(correction, ScaledCorrection):
             raise TypeError(f"not a correction (sdflang.corrections): {correction!r}")
         if isinstance(correction.factor, Const) and correction.factor.value == 1.0:
@@ -266,6 +272,25 @@ def guard_call(correction: GuardedCorrection, distance: str, point: str) -> str:
     vec = lambda values: f"vec{dim}({', '.join(glsl_float(v) for v in values)})"  # noqa: E731
     return (f"dGuard{dim}({distance}, {point}, {_factor_glsl(correction.factor)}, {vec(centre)}, {vec(half)}, "
             f"{glsl_float(correction.margin)})")
+
+
+def boxed_helper(dim: int) -> GlslFunction:
+    """``dBoxed2``/``dBoxed3``: the GLSL of :class:`sdflang.corrections.BoxedCorrection`."""
+    components = "max(q.x, q.y)" if dim == 2 else "max(q.x, max(q.y, q.z))"
+    return GlslFunction(f"dBoxed{dim}", f"""// Local Lipschitz correction that stays local: d times f = 1/L, never below the signed
+// distance to the box (centre c, half-size h) that holds the solid. Both are bounds, so
+// their maximum is one; far from the box it is the box's distance (full steps there).
+float dBoxed{dim}(float d, vec{dim} p, float f, vec{dim} c, vec{dim} h) {{
+    vec{dim} q = abs(p - c) - h;
+    return max(d * f, length(max(q, 0.0)) + min({components}, 0.0));
+}}""")
+
+
+def boxed_call(correction: BoxedCorrection, distance: str, point: str) -> str:
+    centre, half = correction.centre_half()
+    dim = correction.dim
+    vec = lambda values: f"vec{dim}({', '.join(glsl_float(v) for v in values)})"  # noqa: E731
+    return f"dBoxed{dim}({distance}, {point}, {_factor_glsl(correction.factor)}, {vec(centre)}, {vec(half)})"
 
 
 def emit_scene_functions(scene: Scene, with_material: bool = False, corrections: Optional[dict] = None):

@@ -31,6 +31,7 @@ from . import effects as shader_effects
 from .effects import Frame, Surfaces, vec3_literal
 from .effects import texture as texture_effect
 from .march_plan import MarchPlan
+from .options import value_of
 from .output_name import output_name
 from .params import uniform_chunks
 from .scene import Scene
@@ -223,10 +224,28 @@ def _constants(scene: Scene, plan: MarchPlan) -> list[str]:
         (f"const float EPSILON = {glsl_float(marcher.epsilon)};", "hit tolerance at distance 1; it grows with distance"),
         (f"const float FAR = {glsl_float(marcher.far)};", "the far plane"),
     ]
+    if plan.hit_scale != 1.0:
+        rows.append((f"const float HIT_SCALE = {glsl_float(plan.hit_scale)};",
+                     "the hit tolerance on the corrected field is 1/L of the true field's"))
+    footprint = value_of(marcher, "footprint")
+    if footprint > 0.0:
+        focal = 1.0 if scene.settings.camera.is_thesis else scene.settings.camera.focal
+        rows.append((f"const float FOOTPRINT = {glsl_float(footprint / focal)};",
+                     "hit where |d| < FOOTPRINT * t / min(iResolution.xy): that share of a pixel"))
+    if plan.relax != 1.0:
+        rows.append((f"const float RELAX = {glsl_float(plan.relax)};", "over-relaxation omega of the march (Keinert)"))
     if plan.step_factor != 1.0:
         rows.append((f"const float STEP_FACTOR = {glsl_float(plan.step_factor)};", "t += STEP_FACTOR * d (thesis 6)"))
     width = max(len(code) for code, _ in rows) + 1
     return [f"{code.ljust(width)}// {comment}" for code, comment in rows]
+
+
+def _tolerance(scene: Scene, plan: MarchPlan) -> str:
+    """The primary hit test's tolerance (a, b) on the true field: a hit where |d| < max(a, b t) (the
+    corrected field's d times HIT_SCALE; see the marcher's template)."""
+    if value_of(scene.settings.marcher, "footprint") > 0.0:
+        return "FOOTPRINT / min(iResolution.x, iResolution.y) * vec2(1e-4, 1.0)"
+    return "vec2(EPSILON)"
 
 
 def generate_shadertoy(scene: Scene, plan: MarchPlan, view: Optional[str] = None) -> Generated:
@@ -255,7 +274,8 @@ def generate_shadertoy(scene: Scene, plan: MarchPlan, view: Optional[str] = None
 
     surfaces = _surfaces(scene)
     step = "d" if plan.step_factor == 1.0 else "STEP_FACTOR * d"
-    frame = Frame(scene, surfaces, step, view, default_span, bounds=plan.bounds)
+    frame = Frame(scene, surfaces, step, view, default_span, bounds=plan.bounds,
+                  tolerance=_tolerance(scene, plan), hit_scale=plan.hit_scale != 1.0, relax=plan.relax != 1.0)
     effects = [effect for effect in shader_effects.EFFECTS if effect.used(frame)]
     frame = replace(frame, used=frozenset(effect.name for effect in effects))
     textured = texture_effect.textured(frame)

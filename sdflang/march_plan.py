@@ -24,6 +24,8 @@ from types import MappingProxyType
 from typing import Mapping, Optional
 
 from .analysis import Policy, SceneAnalysis
+from .expr import Const
+from .options import value_of
 from .corrections import Correction
 from .ray_bounds import Region, scene_bounds
 
@@ -46,6 +48,13 @@ class MarchPlan:
     # The regions that hold the scene's solid, which rays are clipped to (sdflang.ray_bounds);
     # None where nothing bounds it (and for targets that march nothing).
     bounds: Optional[tuple[Region, ...]] = None
+    # The primary hit test's tolerance on the marched field, as a share of EPSILON: 1/L of the
+    # most corrected part (the smallest constant factor), so that |d/L| < EPSILON / L tests the
+    # true field at EPSILON and silhouettes are not L times fatter; 1 without corrections.
+    hit_scale: float = 1.0
+    # omega of the primary march's over-relaxation (1: none): marcher(relax: ...) where the
+    # analysis certifies the marched field as a bound and every step is the full distance.
+    relax: float = 1.0
 
     @property
     def lipschitz_is_finite(self) -> bool:
@@ -69,10 +78,36 @@ def plan_shadertoy(analysis: SceneAnalysis) -> MarchPlan:
         return _plan(analysis, "global", 1.0, {})
     setting = scene.settings.marcher.step_factor
     step = analysis.step_factor(setting)
-    bounds = scene_bounds(analysis)
+    bounds = scene_bounds(analysis) if value_of(scene.settings.marcher, "bounds") == "on" else None
     if step.value is None:
-        return replace(_plan(analysis, "auto", 1.0, analysis.corrections("auto")), bounds=bounds)
-    return replace(_plan(analysis, setting, step.value, analysis.corrections(setting)), bounds=bounds)
+        plan = _plan(analysis, "auto", 1.0, analysis.corrections("auto"))
+    else:
+        plan = _plan(analysis, setting, step.value, analysis.corrections(setting))
+    return replace(plan, bounds=bounds, hit_scale=_hit_scale(plan.corrections), relax=_relax(analysis, plan))
+
+
+# marcher(relax: auto), chosen by measurement (docs/accuracy.md, "what the analysis buys"): where
+# the march crosses a corrected field its steps are 1/L short and over-relaxing them pays (the
+# twisted cube, 1920x1080 on an H100: 2.45 ms at omega 1, 2.53 at 1.2, 2.21 at 1.5); where the
+# field is exact or a bound, clipped rays hit within a step or two and a relaxed step's fallback
+# costs more than it saves (figure 4.5: 1.37 ms at 1, 1.40 at 1.2, 1.49 at 1.5).
+RELAX_AUTO_CORRECTED = 1.5
+RELAX_AUTO_EXACT = 1.0
+
+
+def _relax(analysis: SceneAnalysis, plan: MarchPlan) -> float:
+    setting = value_of(analysis.scene.settings.marcher, "relax")
+    if plan.step_factor != 1.0 or not analysis.relax_certified(plan.policy):
+        return 1.0
+    if setting == "auto":
+        return RELAX_AUTO_CORRECTED if plan.corrections else RELAX_AUTO_EXACT
+    return float(setting)
+
+
+def _hit_scale(corrections: Mapping[int, Correction]) -> float:
+    """The smallest constant factor 1/L of the corrections (factors on time vary: not counted)."""
+    factors = [c.factor.value for c in corrections.values() if isinstance(c.factor, Const)]
+    return min([1.0, *factors])
 
 
 PLANNERS = {"sdf": plan_sdf, "shadertoy": plan_shadertoy}

@@ -223,6 +223,18 @@ CONSTRUCTORS: dict[str, Constructor] = {
         Option("background", COLOR, "the colour of rays that hit nothing", (0.0, 0.0, 0.0), minimum=0),
         Option("hit", SYMBOL, "the hit test: absolute |d| < epsilon, or signed d < epsilon (stops inside the solid)",
                "absolute", symbols=HIT_TESTS, sweep=HIT_TESTS, strict="absolute", effects=("march",)),
+        Option("bounds", SYMBOL, "clip every ray to the regions that hold the scene's solid (the analysis's boxes and "
+               "planes' half-spaces): on, or off to march every ray from the eye to the far plane", "on",
+               symbols=("on", "off"), sweep=("on", "off"), strict="on", effects=("march",)),
+        Option("relax", FACTOR, "over-relaxation omega of the primary march, t += omega * d with Keinert et al.'s "
+               "fallback (a step back where the spheres stop overlapping), where the analysis certifies the "
+               "marched field as a bound: auto (measured: 1.5 where the scene has corrected parts, 1 where it is "
+               "exact or a bound) or a number in [1, 1.9]", "auto", symbols=("auto",), minimum=1, maximum=1.9,
+               sweep=("auto", 1.0, 1.2, 1.5, 1.8), strict=1.0, effects=("march",)),
+        Option("footprint", NUMBER, "the primary hit test by the pixel's footprint: |d| < k * t * (one pixel's width at "
+               "distance 1), the same share of a pixel at every resolution and distance, instead of epsilon * max(t, 1) "
+               "(epsilon still sets the normals' step and the shadows' offset); 0: off", 0.0, minimum=0,
+               sweep=(0.0, 0.25, 0.5, 1.0), strict=0.0, effects=("march",)),
         Option("normals", SYMBOL, "the normals' gradient scheme: tetrahedron (4 evaluations), central differences "
                "(6) or forward differences (4, the thesis's)", "tetrahedron", symbols=NORMAL_SCHEMES,
                sweep=NORMAL_SCHEMES, strict="central", effects=("normals",)),

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .corrections import GuardedCorrection, ScaledCorrection
+from .corrections import BoxedCorrection, GuardedCorrection, ScaledCorrection
 from .expr import Vec, evaluate
 from .scene import Material, Scene, SceneNode, ShapeNode
 
@@ -35,6 +35,8 @@ def _evaluate(node: SceneNode, points: np.ndarray, time: float, with_ids: bool, 
         distance = distance * float(evaluate(correction.factor, time))
     elif isinstance(correction, GuardedCorrection):
         distance = _guarded(correction, distance, points, time)
+    elif isinstance(correction, BoxedCorrection):
+        distance = _boxed(correction, distance, points, time)
     elif correction is not None:
         raise TypeError(f"not a correction (sdflang.corrections): {correction!r}")
     return distance, ids
@@ -47,6 +49,15 @@ def _guarded(correction: GuardedCorrection, distance: np.ndarray, points: np.nda
     outside = np.sqrt(np.sum(np.maximum(q, 0.0) ** 2, axis=-1))
     factor = float(np.asarray(evaluate(correction.factor, time)))
     return np.where(np.max(q, axis=-1) > correction.margin, np.sign(distance) * outside, distance * factor)
+
+
+def _boxed(correction: BoxedCorrection, distance: np.ndarray, points: np.ndarray, time: float) -> np.ndarray:
+    """The distance times the factor, never below the signed distance to the box."""
+    centre, half = correction.centre_half()
+    q = np.abs(points - np.asarray(centre)) - np.asarray(half)
+    box = np.sqrt(np.sum(np.maximum(q, 0.0) ** 2, axis=-1)) + np.minimum(np.max(q, axis=-1), 0.0)
+    factor = float(np.asarray(evaluate(correction.factor, time)))
+    return np.maximum(distance * factor, box)
 
 
 def _evaluate_node(node: SceneNode, points: np.ndarray, time: float, with_ids: bool, corrections: dict):

@@ -156,3 +156,29 @@ def test_rays_that_miss_the_bounds_take_no_step():
     assert np.all(top[..., 0] == 0.0) and np.all(top[..., 1] < 0.5)
     floor = steps[-8:]
     assert np.all(floor[..., 1] > 0.5) and floor[..., 0].max() <= 2.0  # the floor is analytic: a step or two
+
+
+def test_bounds_off_marches_every_ray_from_the_eye():
+    text = (ROOT / "examples" / "fig4_5_shadows.sdf").read_text(encoding="utf-8")
+    counts = {}
+    for setting in ("on", "off"):
+        viewed = sdflang.compile(f"marcher(bounds: {setting})\n" + text, target="shadertoy", view="color").glsl
+        steps = gl.render_shadertoy(views.view_defines("steps", raw=True) + viewed, (96, 54), gl.ShadertoyInputs(),
+                                    float_output=True)
+        counts[setting] = steps
+    assert counts["off"][:8, ..., 0].min() >= 2  # the sky is marched out to the far plane
+    # The same picture but at the horizon, where unclipped rays run out of steps along the floor.
+    assert np.mean((counts["on"][..., 1] > 0.5) != (counts["off"][..., 1] > 0.5)) < 0.02
+    assert counts["off"][..., 0].mean() > 5 * counts["on"][..., 0].mean()
+
+
+@pytest.mark.parametrize("text", ["union(twist(box(0.2), 5), invert(sphere(50)))",
+                                  "marcher(bounds: off)\ntwist(box(0.2), 5)"])
+def test_an_unbounded_over_relaxed_march_ends_at_the_far_plane(text):
+    """Nothing bounds these rays: the march (over-relaxed, the field being corrected) must end at the
+    far plane, not stop at the step limit there (a span of zero length at the far plane is empty)."""
+    viewed = sdflang.compile(text, target="shadertoy", view="color").glsl
+    assert "RELAX" in viewed
+    steps = gl.render_shadertoy(views.view_defines("steps", raw=True) + viewed, (64, 36), gl.ShadertoyInputs(),
+                                float_output=True)
+    assert (steps[..., 1] > 0.5).any() and not (steps[..., 2] > 0.5).any()

@@ -54,6 +54,11 @@ class Frame:
     used: frozenset = field(default_factory=frozenset)  # the names of the effects in use
     # The regions that hold the scene's solid (sdflang.ray_bounds), None where nothing bounds it.
     bounds: Optional[tuple] = None
+    # The primary hit test's tolerance (a, b) on the true field, GLSL: a hit where |d| < max(a, b t),
+    # times HIT_SCALE (1/L) on a corrected field where hit_scale is set.
+    tolerance: str = "vec2(EPSILON)"
+    hit_scale: bool = False
+    relax: bool = False  # the primary march over-relaxes (RELAX)
 
     @property
     def lights(self) -> tuple[Light, ...]:

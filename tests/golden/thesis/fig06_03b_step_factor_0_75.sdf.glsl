@@ -30,10 +30,18 @@ float sdBox(vec3 p, vec3 b) {
     return length(max(q, 0.0)) + min(max(q.x, max(q.y, q.z)), 0.0);
 }
 
+// Local Lipschitz correction that stays local: d times f = 1/L, never below the signed
+// distance to the box (centre c, half-size h) that holds the solid. Both are bounds, so
+// their maximum is one; far from the box it is the box's distance (full steps there).
+float dBoxed3(float d, vec3 p, float f, vec3 c, vec3 h) {
+    vec3 q = abs(p - c) - h;
+    return max(d * f, length(max(q, 0.0)) + min(max(q.x, max(q.y, q.z)), 0.0));
+}
+
 float sceneSDF(vec3 p) {
     vec3 p1 = pRotYZ(p, -0.7853982);                // 10:1 rotYZ
     vec3 p2 = pTwist(p1, 10.0);                     // 10:7 twist
     float d3 = sdBox(p2, vec3(0.2));                // 10:13 box
-    float d4 = d3 * 0.31783724;                     // 10:7 twist (Lipschitz correction: 1/L)
+    float d4 = dBoxed3(d3, p1, 0.31783724, vec3(0.0, 0.0, 0.0), vec3(0.33284315, 0.25000036, 0.33284315)); // 10:7 twist (Lipschitz correction: 1/L, never below the distance to its box)
     return d4;
 }

@@ -460,6 +460,84 @@ def _compiler_section(folders: dict[str, Optional[str]]) -> list[str]:
     return lines
 
 
+def _share(value: float) -> str:
+    return f"{100 * value:.3f} %"
+
+
+def _analysis_section(folders: dict[str, Optional[str]]) -> list[str]:
+    """What the analysis buys the marcher: from analysis_buys.json in the CPU folder (counts, by
+    scripts/analysis_buys.py) and the GPU folder (frame times, by scripts/gpu_analysis_buys.py)."""
+    def load(device):
+        folder = folders.get(device)
+        path = Path(folder) / "analysis_buys.json" if folder else None
+        return json.loads(path.read_text()) if path and path.exists() else None
+
+    cpu, gpu = load("CPU"), load("GPU")
+    lines = ["## What the analysis buys", ""]
+    if not cpu and not gpu:
+        return lines + ["**Figures missing**: no `analysis_buys.json` run was available when this report was generated.", ""]
+    lines += [
+        "What the marcher takes from the analysis (`sdflang/ray_bounds.py`, `sdflang/march_plan.py`): every ray is "
+        "clipped to the regions that hold the scene's solid (the analysis's boxes, planes' half-spaces: a ground "
+        "plane is an analytic floor, a ray that meets no region takes no step; `marcher(bounds: off)` marches as "
+        "before); a corrected part is never below the distance to its box (`dBoxed`); the hit test on a corrected "
+        "field is EPSILON / L, the true field's EPSILON (no L-fold fattening of silhouettes); where the analysis "
+        "certifies the marched field as a bound the march may over-relax (`marcher(relax: ...)`, Keinert et al. with "
+        "their fallback); `marcher(footprint: k)` makes the hit tolerance k pixels' width at every distance.",
+        "",
+    ]
+    if cpu:
+        size = cpu["size"]
+        lines += [f"Counts (`scripts/analysis_buys.py`, {cpu['device']}; they do not depend on the machine): "
+                  "evaluations per pixel of the primary march, rays stopped by the step limit, and errors against "
+                  "independent truth. Figure 4.5 is compared with the analytic ray-sphere and ray-plane "
+                  "intersections; the twisted cube with a strict render (step factor 0.25 < 1/L, epsilon 1e-5, 4096 "
+                  f"steps). {size[0]}x{size[1]}, the thesis's camera.", ""]
+        before = cpu.get("before")
+        lines += ["| figure 4.5 | evaluations/px | step-limit stops | wrong pixels | holes |", "|---|---:|---:|---:|---:|"]
+        rows = ([(f"before ({before['code']})", before["fig45"])] if before else [])
+        rows += list(cpu["settings"]["fig45"].items())
+        for label, row in rows:
+            lines.append(f"| {label} | {row['evaluations_per_pixel']:.2f} | {_share(row['step_limit_share'])} | "
+                         f"{_share(row['wrong_share'])} | {_share(row['hole_share'])} |")
+        lines += ["", "| twisted cube | evaluations/px | step-limit stops | holes | extra hits | hit/miss differs |",
+                  "|---|---:|---:|---:|---:|---:|"]
+        rows = ([("before", before["twist"])] if before else []) + list(cpu["settings"]["twist"].items())
+        for label, row in rows:
+            lines.append(f"| {label} | {row['evaluations_per_pixel']:.2f} | {_share(row['step_limit_share'])} | "
+                         f"{_share(row['hole_share'])} | {_share(row['extra_share'])} | {_share(row['differ_share'])} |")
+        lines += ["", "The pixel-footprint tolerance against the default (epsilon 0.001 at distance 1, growing with t), "
+                  "at two resolutions:", "",
+                  "| setting | fig. 4.5 evaluations/px | fig. 4.5 wrong | twist evaluations/px | twist differs | twist holes |",
+                  "|---|---:|---:|---:|---:|---:|"]
+        for label, row in cpu["footprint"].items():
+            a, b = row["fig45"], row["twist"]
+            lines.append(f"| {label} | {a['evaluations_per_pixel']:.2f} | {_share(a['wrong_share'])} | "
+                         f"{b['evaluations_per_pixel']:.2f} | {_share(b['differ_share'])} | {_share(b['hole_share'])} |")
+        lines += ["", "Every 3D example at 320x180 (the gallery's size), default settings:", "",
+                  "| | mean evaluations/px | largest step-limit share | scenes above 0.1 % |", "|---|---:|---:|---:|"]
+        for label, scenes in ([("before", before["gallery"])] if before else []) + [("now", cpu["gallery"])]:
+            worst = max(scenes.items(), key=lambda item: item[1]["step_limit_share"])
+            above = sum(1 for row in scenes.values() if row["step_limit_share"] > 0.001)
+            mean = sum(row["evaluations_per_pixel"] for row in scenes.values()) / len(scenes)
+            lines.append(f"| {label} | {mean:.2f} | {_share(worst[1]['step_limit_share'])} (`{worst[0]}`) | "
+                         f"{above} of {len(scenes)} |")
+        lines.append("")
+    if gpu:
+        lines += [f"GPU frame times (`scripts/gpu_analysis_buys.py`): {gpu['baseline']} against the shaders of "
+                  f"{gpu['before']} (`old_*`) and of this version (`new_*`), 1920x1080, medians of GL timer "
+                  "queries, interleaved in one process; ratios to the thesis's shader of the same run."
+                  + (f" {gpu['current_default'][0].upper()}{gpu['current_default'][1:]}." if gpu.get("current_default") else ""),
+                  ""]
+        for run in gpu["runs"]:
+            lines += [f"**{run['renderer']}** ({run['note']}; {run['rounds']} rounds):", "",
+                      "| case | ms/frame | × the thesis's shader |", "|---|---:|---:|"]
+            for name, row in run["summary"].items():
+                lines.append(f"| `{name}` | {row['median_ms']:.3f} | {row['ratio_to_thesis']:.3f} |")
+            lines.append("")
+    return lines
+
+
 def command_report(args) -> int:
     docs = Path(args.docs)
     figures = docs / "accuracy"
@@ -540,6 +618,7 @@ def command_report(args) -> int:
                 lines += _size_table(run) + [""]
         if case.name == "many_primitives" and _size_plot(runs, figures / "scene_size.png"):
             lines += ["![cost against scene size](accuracy/scene_size.png)", ""]
+    lines += _analysis_section({"CPU": args.cpu, "GPU": args.gpu})
     lines += _compiler_section({"CPU": args.cpu, "GPU": args.gpu})
     (docs / "accuracy.md").write_text("\n".join(lines))
     return 0

@@ -1,0 +1,146 @@
+"""What the analysis buys the marcher: CPU counts for docs/accuracy.md ("What the analysis buys").
+
+Counts do not depend on the machine: evaluations per pixel of the primary march (the steps
+view), rays stopped by the step limit, and errors against independent truth: for figure 4.5
+the analytic ray-sphere and ray-plane intersections (the thesis's camera), for the twisted cube
+a strict render (step factor 0.25 < 1/L, epsilon 1e-5, 4096 steps). Writes JSON:
+
+    python scripts/analysis_buys.py docs/accuracy/cpu/analysis_buys.json [--before PATH]
+
+``--before PATH`` also measures another copy of sdflang (a folder holding ``sdflang/``,
+``templates/`` and ``grammar/``, e.g. ``git archive`` of an older commit) on the plain scenes,
+in a subprocess, as the "before" rows.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+FIG45 = ROOT / "examples" / "fig4_5_shadows.sdf"
+TWIST = ROOT / "examples" / "fig5_27_twisted_cube.sdf"
+STRICT = "marcher(step_factor: 0.25, steps: 4096, epsilon: 0.00001)\n"
+SIZE = (480, 270)
+
+
+def _views(text: str, size, time: float = 0.0):
+    import sdflang
+    from sdflang import gl, views
+
+    viewed = sdflang.compile(text, target="shadertoy", filename="scene.sdf", view="color").glsl
+    inputs = gl.ShadertoyInputs(time=time)
+    steps = gl.render_shadertoy(views.view_defines("steps", raw=True) + viewed, size, inputs, float_output=True)
+    depth = gl.render_shadertoy(views.view_defines("depth", raw=True) + viewed, size, inputs, float_output=True)
+    return steps, depth
+
+
+def _thesis_rays(width: int, height: int):
+    columns, rows = np.arange(width) + 0.5, np.arange(height)[::-1] + 0.5
+    x, y = np.meshgrid(columns, rows)
+    scale = min(width, height)
+    target = np.stack([(x - width / 2) / scale, (y - height / 2) / scale, np.zeros_like(x)], axis=-1)
+    eye = np.array([0.0, 0.0, -1.0])
+    directions = target - eye
+    return eye, directions / np.linalg.norm(directions, axis=-1, keepdims=True)
+
+
+def fig45_truth(size) -> np.ndarray:
+    """Hit mask of figure 4.5 by analytic intersection: the sphere r = 0.2 at the origin, the plane y = -0.3, t < 20."""
+    eye, d = _thesis_rays(*size)
+    b = d @ eye
+    disc = b * b - (eye @ eye - 0.04)
+    sphere = np.where(disc >= 0, -b - np.sqrt(np.maximum(disc, 0.0)), np.inf)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        plane = np.where(d[..., 1] < 0, (-0.3 - eye[1]) / d[..., 1], np.inf)
+    return np.minimum(np.where(sphere > 0, sphere, np.inf), plane) < 20.0
+
+
+def _counts(steps) -> dict:
+    return {"evaluations_per_pixel": float(steps[..., 0].mean()), "step_limit_share": float((steps[..., 2] > 0.5).mean())}
+
+
+def fig45(prefix: str = "", size=SIZE) -> dict:
+    steps, depth = _views(prefix + FIG45.read_text(encoding="utf-8"), size)
+    hit, truth = depth[..., 1] > 0.5, fig45_truth(size)
+    return {**_counts(steps), "wrong_share": float((hit != truth).mean()), "hole_share": float((truth & ~hit).mean())}
+
+
+def twist(prefix: str = "", size=SIZE, strict_hit=None) -> dict:
+    text = TWIST.read_text(encoding="utf-8")
+    steps, depth = _views(prefix + text, size)
+    if strict_hit is None:
+        strict_hit = _views(STRICT + text, size)[1][..., 1] > 0.5
+    hit = depth[..., 1] > 0.5
+    return {**_counts(steps), "differ_share": float((hit != strict_hit).mean()),
+            "hole_share": float((strict_hit & ~hit).mean()), "extra_share": float((hit & ~strict_hit).mean())}
+
+
+def gallery(prefix: str = "") -> dict:
+    import sdflang
+
+    found = {}
+    for path in sorted((ROOT / "examples").rglob("*.sdf")):
+        text = path.read_text(encoding="utf-8")
+        if sdflang.compile(text, filename=path.name).scene.dim != 3:
+            continue
+        steps, _ = _views(text, (320, 180), time=1.0)
+        found[str(path.relative_to(ROOT / "examples"))] = _counts(steps)
+    return found
+
+
+PLAIN = ["fig45", "twist", "gallery"]
+
+
+def measure_plain() -> dict:
+    return {"fig45": fig45(), "twist": twist(), "gallery": gallery()}
+
+
+def measure_settings() -> dict:
+    text = TWIST.read_text(encoding="utf-8")
+    strict = {size: _views(STRICT + text, size)[1][..., 1] > 0.5 for size in (SIZE, (320, 180), (1920, 1080))}
+    settings = {"default": "", "bounds: off": "marcher(bounds: off)\n",
+                **{f"relax: {r}": f"marcher(relax: {r})\n" for r in ("1", "1.2", "1.5", "1.8")}}
+    rows = {"fig45": {}, "twist": {}}
+    for label, prefix in settings.items():
+        rows["fig45"][label] = fig45(prefix)
+        rows["twist"][label] = twist(prefix, strict_hit=strict[SIZE])
+    footprint = {}
+    for size in ((320, 180), (1920, 1080)):
+        for k in ("0", "0.25", "0.5", "1"):
+            prefix = "" if k == "0" else f"marcher(footprint: {k})\n"
+            footprint[f"{size[0]}x{size[1]} footprint: {k}"] = {"fig45": fig45(prefix, size),
+                                                                 "twist": twist(prefix, size, strict[size])}
+    return {"size": list(SIZE), "settings": rows, "footprint": footprint, "gallery": gallery()}
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("output")
+    parser.add_argument("--before", help="a folder with an older sdflang/, templates/, grammar/")
+    parser.add_argument("--plain", action="store_true", help=argparse.SUPPRESS)  # the --before subprocess
+    args = parser.parse_args(argv)
+    if args.plain:
+        Path(args.output).write_text(json.dumps(measure_plain(), indent=1) + "\n")
+        return 0
+    from sdflang import gl
+
+    document = {"device": gl.renderer_name(), **measure_settings()}
+    if args.before:
+        before = Path(args.output).with_suffix(".before.tmp")
+        code = (f"import sys; sys.path.insert(0, {args.before!r}); sys.argv = ['x', {str(before)!r}, '--plain']; "
+                f"__file__ = {__file__!r}; exec(open(__file__).read())")
+        subprocess.run([sys.executable, "-P", "-c", code], check=True)
+        document["before"] = {"code": args.before, **json.loads(before.read_text())}
+        before.unlink()
+    Path(args.output).write_text(json.dumps(document, indent=1) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -738,7 +738,8 @@ class Checker:
             return None
         if not isinstance(value, Const):
             what = "a constant number" if _is_number(value) else f"a number, not a {type_name(value)}"
-            self.sink.error(f"a material id must be {what}", span)
+            because = scene_params.why_not_constant(value, "") if _is_number(value) else ""
+            self.sink.error(f"a material id must be {what}" + (f": {because}" if because else ""), span)
             return None
         if not value.value.is_integer() or value.value < 0:
             self.sink.error(f"a material id must be an integer >= 0, got {value.value:g}", span)

@@ -24,6 +24,7 @@ from .scene import Material, SceneNode, ShapeNode
 from .settings import (DEFAULT_LIGHT, DIRECTIONAL, POINT, Blend, Camera, Light, Marcher, MaterialSpec, Settings, Texture,
                        palette_material)
 from .source import Span
+from .params import why_not_constant
 from .values import INVALID, is_number, type_name
 
 
@@ -419,7 +420,8 @@ class SettingsChecker:
         if isinstance(value, Vec) or is_number(value):
             items = value.items if isinstance(value, Vec) else (value,)
             if not all(isinstance(i, Const) for i in items):
-                self.sink.error(f"{what} must be a constant: settings cannot depend on time", node.span)
+                because = why_not_constant(value, "settings cannot depend on time")
+                self.sink.error(f"{what} must be a constant: {because}", node.span)
                 return INVALID
         return value
 

@@ -18,6 +18,7 @@ file that compiles also works with every slider position.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 from typing import Mapping, Optional
@@ -70,19 +71,41 @@ def declares_params(module: sx.Module) -> bool:
 
 
 def names_read(node: sx.Expression) -> set[str]:
-    """The names an expression of the syntax tree reads."""
-    from .check_settings import _syntax_children
-
+    """The names an expression of the syntax tree reads (every field of every node walked)."""
     found, stack = set(), [node]
     while stack:
         current = stack.pop()
         if isinstance(current, sx.Name):
             found.add(current.name)
-        elif isinstance(current, sx.Call):
-            stack.extend(argument.value for argument in current.arguments)
-        else:
-            stack.extend(_syntax_children(current))
+        elif isinstance(current, (tuple, list)):
+            stack.extend(current)
+        elif dataclasses.is_dataclass(current) and not isinstance(current, Span):
+            stack.extend(getattr(current, f.name) for f in dataclasses.fields(current))
     return found
+
+
+def params_read(value) -> list:
+    """The :class:`~sdflang.expr.RangeParam` leaves a number or vector reads, each once."""
+    from .expr import Op, RangeParam, Vec
+
+    found: dict = {}
+    stack = list(value.items) if isinstance(value, Vec) else [value]
+    while stack:
+        current = stack.pop()
+        if isinstance(current, RangeParam):
+            found.setdefault(current.name, current)
+        elif isinstance(current, Op):
+            stack.extend(current.args)
+    return sorted(found.values(), key=lambda p: p.name)
+
+
+def why_not_constant(value, default: str) -> str:
+    """Why a value is no constant: the param it reads and its range, else ``default``."""
+    read = params_read(value)
+    if not read:
+        return default
+    first = read[0]
+    return f"param '{first.name}' varies over [{first.low:g}, {first.high:g}] (a let binds a constant)"
 
 
 def reads_only_params(expr) -> bool:

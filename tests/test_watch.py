@@ -296,3 +296,36 @@ def test_the_command_line(tmp_path):
             process.terminate()
             _, errors = process.communicate(timeout=30)
         assert ("is not a loopback address" in errors) == warned, errors
+
+
+def _wait_builds(watch: Watch, count: int, timeout_s: float = 30.0) -> None:
+    deadline = time.monotonic() + timeout_s
+    while watch.state.builds < count:
+        assert time.monotonic() < deadline, f"{watch.state.builds} builds, not {count}"
+        time.sleep(0.02)
+
+
+def test_a_save_split_over_two_batches_is_one_build(tmp_path):
+    """The old file moved away, then (after a pause longer than a batch) the new one written:
+    the build waits for the new file and reads it once; a save of the same bytes builds nothing."""
+    with started(tmp_path, SCENE) as watch:
+        path = watch.state.path
+        os.replace(path, f"{path}~")
+        time.sleep(0.3)
+        with open(path, "w", encoding="utf-8") as handle:
+            handle.write(MOVED)
+        _wait_builds(watch, 2)
+        time.sleep(SETTLE_S)
+        assert watch.state.builds == 2 and watch.state.build.ok
+        save_by_rename(path, MOVED)
+        time.sleep(SETTLE_S + 0.5)
+        assert watch.state.builds == 2
+
+
+def test_a_deleted_scene_is_an_error_build(tmp_path):
+    with started(tmp_path, SCENE) as watch:
+        os.remove(watch.state.path)
+        _wait_builds(watch, 2)
+        build = watch.state.build
+        assert not build.ok and build.formatted()[0].startswith(f"{watch.state.path}:1:1: error: cannot read")
+        assert watch.state.last_good.version == 1

@@ -9,6 +9,7 @@ the page's overlay; the page keeps drawing the last good build meanwhile.
 
 from __future__ import annotations
 
+import hashlib
 import time
 from dataclasses import dataclass
 from typing import Optional
@@ -36,6 +37,7 @@ class Build:
     dimension: Optional[int]
     files: tuple[str, ...]  # the files the build read: the scene (and the files it imports)
     seconds: float
+    inputs: tuple = ()  # (path, sha256 of its bytes or None where unreadable) of each file read
 
     @property
     def ok(self) -> bool:
@@ -79,19 +81,30 @@ class Build:
 _FIRST = Span(1, 1, 1, 2)
 
 
+def file_digest(path: str) -> Optional[str]:
+    """The sha256 of a file's bytes; None where it cannot be read."""
+    try:
+        with open(path, "rb") as handle:
+            return hashlib.sha256(handle.read()).hexdigest()
+    except OSError:
+        return None
+
+
 def build_scene(path: str, version: int) -> Build:
     """Compile the scene file at ``path``; an unreadable file is a build with one error."""
     start = time.perf_counter()
     try:
-        scene_text = library.read_scene(path)
+        with open(path, "rb") as handle:
+            data = handle.read()
     except OSError as error:
         problem = Diagnostic(ERROR, f"cannot read {path}: {error.strerror or error}", _FIRST)
         return Build(version, SourceFile("", path), (problem,), None, None, (), None, (path,),
-                     time.perf_counter() - start)
-    result = library.compile_preview(scene_text)
+                     time.perf_counter() - start, ((path, None),))
+    inputs = ((path, hashlib.sha256(data).hexdigest()),)
+    result = library.compile_preview(library.SceneText.from_bytes(data, path))
     compiled = result.compiled
     if compiled is None:
         return Build(version, result.source, result.diagnostics, None, None, (), None, (path,),
-                     time.perf_counter() - start)
+                     time.perf_counter() - start, inputs)
     return Build(version, result.source, result.diagnostics, compiled.glsl, compiled.source_map,
-                 tuple(compiled.scene.params), compiled.scene.dim, (path,), time.perf_counter() - start)
+                 tuple(compiled.scene.params), compiled.scene.dim, (path,), time.perf_counter() - start, inputs)

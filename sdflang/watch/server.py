@@ -23,18 +23,21 @@ import ipaddress
 import json
 import os
 import threading
+import time
 from http import HTTPStatus
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from importlib import resources
 from typing import Callable, Optional
 from urllib.parse import urlsplit
 
-from .build import Build, build_scene
+from .build import Build, build_scene, file_digest
 
 QUIET_MS = 50  # a batch of changes ends after this long without another one
 MAX_BATCH_MS = 1600  # a batch never waits longer than this
 KEEP_ALIVE_S = 15.0  # a comment line on idle event streams, so that dead ones are noticed
 MAX_POST_BYTES = 1 << 20
+READY_POLL_MS = 200  # the watcher's wait between checks of the stop event (its first one: ready)
+REAPPEAR_S = 1.0  # how long a save may leave the scene file missing or changing before it is read
 
 ASSET_TYPES = {".html": "text/html; charset=utf-8", ".js": "text/javascript; charset=utf-8",
                ".css": "text/css; charset=utf-8"}
@@ -95,6 +98,10 @@ class WatchState:
                 self._changed.notify_all()
         return build
 
+    def changed(self) -> bool:
+        """Whether a file the current build read differs from what it read (byte for byte)."""
+        return self.build is None or any(file_digest(path) != digest for path, digest in self.build.inputs)
+
     def watched_files(self) -> set[str]:
         files = self.build.files if self.build else (self.path,)
         return {os.path.realpath(f) for f in files}
@@ -124,8 +131,9 @@ class WatchState:
         return document
 
 
-def watch_changes(state: WatchState, stop: threading.Event) -> None:
-    """Rebuild once per batch of changes to the watched files, until ``stop`` is set."""
+def watch_changes(state: WatchState, stop: threading.Event, ready: threading.Event) -> None:
+    """Rebuild once per batch of changes to the watched files, until ``stop`` is set; ``ready``
+    is set once the watcher sees changes (its first wait has begun)."""
     import watchfiles
 
     folders = sorted({os.path.dirname(os.path.abspath(f)) or "." for f in state.watched_files()})
@@ -133,12 +141,38 @@ def watch_changes(state: WatchState, stop: threading.Event) -> None:
     def relevant(change, path: str) -> bool:
         return os.path.realpath(path) in state.watched_files()
 
-    for _ in watchfiles.watch(*folders, watch_filter=relevant, debounce=MAX_BATCH_MS, step=QUIET_MS,
-                              stop_event=stop, recursive=False, raise_interrupt=False, rust_timeout=500,
-                              yield_on_timeout=False):
-        state.rebuild()
+    for changes in watchfiles.watch(*folders, watch_filter=relevant, debounce=MAX_BATCH_MS, step=QUIET_MS,
+                                    stop_event=stop, recursive=False, raise_interrupt=False,
+                                    rust_timeout=READY_POLL_MS, yield_on_timeout=True):
+        ready.set()
+        if not changes:
+            continue
+        settle(state.path)
+        if state.changed():  # the second batch of a save split in two reads what the first one built
+            state.rebuild()
         if sorted({os.path.dirname(f) for f in state.watched_files()}) != folders:
-            return watch_changes(state, stop)  # the build reads other files now: watch their folders
+            return watch_changes(state, stop, ready)  # the build reads other files now: watch their folders
+
+
+def settle(path: str, limit_s: float = REAPPEAR_S) -> None:
+    """Wait (up to ``limit_s``) for a scene file that a save left missing: a save that moves the
+    old file away first (Vim's backup) is read once the new file is there and has stayed the
+    same for ``QUIET_MS``, instead of as a missing or half-written file. A file that is there
+    is read at once: the batch of changes came after ``QUIET_MS`` without another one."""
+    if os.path.exists(path):
+        return
+    deadline = time.monotonic() + limit_s
+    last = None
+    while time.monotonic() < deadline:
+        try:
+            status = os.stat(path)
+            now = (status.st_ino, status.st_size, status.st_mtime_ns)
+        except OSError:
+            now = None
+        if now is not None and now == last:
+            return
+        last = now
+        time.sleep(QUIET_MS / 1000.0 if now is not None else 0.01)
 
 
 class WatchServer(ThreadingHTTPServer):
@@ -269,11 +303,15 @@ class Watch:
         self.state.rebuild()
         self.server = WatchServer(self.state, host, port)
         self._stop = threading.Event()
+        watching = threading.Event()
         self._threads = [threading.Thread(target=self.server.serve_forever, name="sdflang-watch-http", daemon=True),
-                         threading.Thread(target=watch_changes, args=(self.state, self._stop),
+                         threading.Thread(target=watch_changes, args=(self.state, self._stop, watching),
                                           name="sdflang-watch-files", daemon=True)]
         for thread in self._threads:
             thread.start()
+        watching.wait(timeout=10)
+        if self.state.changed():  # saved while the watcher was starting
+            self.state.rebuild()
 
     @property
     def url(self) -> str:

@@ -23,11 +23,11 @@ from . import syntax as sx
 from . import vectors
 from .catalogue import Entry, Param
 from .diagnostics import ERROR, CompileError, Diagnostic, DiagnosticSink, did_you_mean
-from .expr import FUNCTIONS, Const, Coord, Expr, FoldError, Op, RangeParam, Time, Vec, apply, uses_time_value
+from .expr import FUNCTIONS, Const, Coord, Expr, FoldError, Op, RangeParam, Time, Vec, apply
 from .hints import OTHER_DIMENSION, function_hint, name_hint, parameter_meant
 from .imports import Exports, Imports
 from .parse import SyntaxErrors, parse_source
-from .scene import Material, Scene, SceneNode, ShapeNode, walk
+from .scene import Material, Scene, SceneNode, ShapeNode
 from .source import SourceFile, Span
 from .values import INVALID, Value, is_number as _is_number, type_name
 from .vectors import VECTOR_FUNCTIONS
@@ -48,11 +48,16 @@ COORDINATES = ("x", "y", "z")
 KEYWORDS = ("let", "param", "def", "import", "as", "id", "material", "light", "camera", "marcher")
 # GLSL habits: the minimum of two distances is their union, the maximum their intersection.
 SHAPE_COMBINATIONS = {"min": "union(a, b)", "max": "intersect(a, b)"}
-_LEAVES = (Const, Time, Coord, RangeParam)  # values without parts: depth 1, size 1
+# Values without parts: depth 1, size 1, and whether they are time (see Checker._measure).
+_LEAF_MEASURES = {Const: (1, 1, False, None), Time: (1, 1, True, None), Coord: (1, 1, False, None),
+                  RangeParam: (1, 1, False, None)}
+
+
+_SHAPE_CLASSES = (ShapeNode, Material)
 
 
 def _is_shape(value) -> bool:
-    return isinstance(value, (ShapeNode, Material))
+    return isinstance(value, _SHAPE_CLASSES)
 
 
 def _shape_label(node: SceneNode) -> str:
@@ -189,8 +194,8 @@ class Checker:
         self.materials: dict[str, int] = {} if library else self.settings.declare_materials(module)
         self.later_lets = {}
         self.used_before_binding: set[str] = set()  # no "never used" warning for these
-        # id(value) -> (value, depth, size) of every checked value; see _measure.
-        self._measures: dict[int, tuple[object, int, int]] = {}
+        # id(value) -> (depth, size, uses time, value) of every checked value; see _measure.
+        self._measures: dict[int, tuple[int, int, bool, object]] = {}
         # Functions: those bound so far (defs of the file and of plain imports), every def of
         # the file (a body may call a def written below it), the parameters of the body being
         # checked, and the names bound by 'import ... as NAME'.
@@ -214,10 +219,8 @@ class Checker:
         root, settings = self.check_statements()
         self.sink.raise_if_errors()
         assert root is not None
-        uses_time = any(
-            isinstance(node, ShapeNode) and any(uses_time_value(v) for _, v in node.prepared)
-            for node in walk(root)
-        )
+        # Whether some node's prepared arguments use time: measured with the root (see _measure).
+        uses_time = self._measure(root)[2]
         return Scene(root, self.module.source, tuple(self.sink.items), uses_time, settings,
                      tuple(self.params), self.param_mode.vary, tuple(self.session.imports.files))
 
@@ -535,42 +538,54 @@ class Checker:
                 node.span,
             )
             raise CompileError(self.sink.items)
-        method = getattr(self, "_" + type(node).__name__)
-        return self._limit(method(node, depth + 1), node.span)
+        kind = type(node)
+        method = _DISPATCH.get(kind)
+        if method is None:
+            method = _DISPATCH[kind] = getattr(Checker, "_" + kind.__name__)
+        return self._limit(method(self, node, depth + 1), node.span)
 
-    def _measure(self, value) -> tuple[int, int]:
-        """(depth, size) of a value as the later stages see it: let bindings copied at each use.
+    def _measure(self, value) -> tuple[int, int, bool, object]:
+        """(depth, size, uses time, value) of a value as the later stages see it: let bindings
+        copied at each use.
 
         Memoized by identity, so a binding used many times is measured once; every value
         the checker builds is measured as it is built, so the recursion only goes down to
         the operands measured before.
         """
-        if type(value) in _LEAVES:
-            return 1, 1
+        leaf = _LEAF_MEASURES.get(type(value))
+        if leaf is not None:
+            return leaf
         known = self._measures.get(id(value))
         if known is not None:
-            return known[1], known[2]
+            return known
         if isinstance(value, ShapeNode):
             parts = [*value.children, *(v for _, v in value.prepared)]
         elif isinstance(value, Material):
             parts = [value.shape]
         elif isinstance(value, Vec):
-            parts = list(value.items)
+            parts = value.items
         elif isinstance(value, Op):
-            parts = list(value.args)
+            parts = value.args
         else:
-            parts = []
-        measured = [self._measure(part) for part in parts]
-        depth = 1 + max((d for d, _ in measured), default=0)
-        size = 1 + sum(n for _, n in measured)
-        self._measures[id(value)] = (value, depth, size)
-        return depth, size
+            parts = ()
+        depth, size, time = 0, 1, False
+        measures = self._measures
+        for part in parts:
+            # Leaves and values measured before without a call (most parts are one or the other).
+            part_depth, part_size, part_time, _ = (_LEAF_MEASURES.get(type(part)) or measures.get(id(part))
+                                                   or self._measure(part))
+            if part_depth > depth:
+                depth = part_depth
+            size += part_size
+            time = time or part_time
+        measured = self._measures[id(value)] = (depth + 1, size, time, value)
+        return measured
 
     def _limit(self, value: Value, span: Span) -> Value:
         """The value, or INVALID with an error when expanding it would be too deep or too large."""
-        if value is INVALID:
+        if value is INVALID or type(value) in _LEAF_MEASURES:
             return value
-        depth, size = self._measure(value)
+        depth, size, _, _ = self._measure(value)
         if depth > MAX_EXPANDED_DEPTH:
             self.sink.error(
                 f"the expression is too deep to compile: more than {MAX_EXPANDED_DEPTH} levels of shapes "
@@ -902,23 +917,29 @@ class Checker:
 
     def _catalogue_call(self, node: sx.Call, entries: tuple[Entry, ...], depth: int) -> Value:
         map_names, map_positions = _map_parameters(node.callee)
+        arguments = node.arguments
+        if map_names or map_positions:
 
-        def is_map(index: int, argument: sx.Argument) -> bool:
-            return argument.name in map_names if argument.name else index in map_positions
+            def is_map(index: int, argument: sx.Argument) -> bool:
+                return argument.name in map_names if argument.name else index in map_positions
 
-        values: list[Value] = [INVALID] * len(node.arguments)
-        for index, argument in enumerate(node.arguments):
-            if not is_map(index, argument):
-                values[index] = self.expression(argument.value, depth)
-        shape_dims = [v.dim for v in values if _is_shape(v)]
-        for index, argument in enumerate(node.arguments):
-            if is_map(index, argument):
-                values[index] = self._map_expression(argument.value, shape_dims[0] if shape_dims else 3, depth)
+            values: list[Value] = [INVALID] * len(arguments)
+            for index, argument in enumerate(arguments):
+                if not is_map(index, argument):
+                    values[index] = self.expression(argument.value, depth)
+            shape_dims = [v.dim for v in values if _is_shape(v)]
+            for index, argument in enumerate(arguments):
+                if is_map(index, argument):
+                    values[index] = self._map_expression(argument.value, shape_dims[0] if shape_dims else 3, depth)
+        else:
+            values = [self.expression(argument.value, depth) for argument in arguments]
+            shape_dims = [v.dim for v in values if type(v) in _SHAPE_CLASSES]
 
-        if any(v is INVALID for v in values):
-            return INVALID
+        for value in values:
+            if value is INVALID:
+                return INVALID
         seen_names: dict[str, Span] = {}
-        for argument in node.arguments:
+        for argument in arguments:
             if argument.name is not None:
                 if argument.name in seen_names:
                     first = seen_names[argument.name]
@@ -1056,8 +1077,44 @@ class Checker:
         errors: list[tuple[str, Span, int]] = []
         by_name: dict[str, Value] = {}
         spans: dict[str, Span] = {}
+        shape = _entry_shape(entry)
         params = entry.params
-        positional_params = [p for p in params if not p.named_only]
+        positional_params = shape.positional
+        arguments = node.arguments
+        if shape.all_positional_plain and len(values) <= len(positional_params) and all(
+                a.name is None for a in arguments):
+            # Every argument by position, to parameters that take one each (the common call).
+            for param, value, argument in zip(positional_params, values, arguments):
+                by_name[param.name] = value
+                spans[param.name] = argument.span
+        else:
+            self._bind_arguments(entry, shape, node, values, by_name, spans, errors)
+        misnamed = bool(errors)  # a misspelt parameter name: its missing twin is no news
+        if len(by_name) < len(params):
+            for param in params:
+                if param.name not in by_name:
+                    if param.required and param.type in cat.VARIADIC_TYPES:
+                        needed = param.minimum_count
+                        errors.append((f"{entry.name}() needs at least {needed} shape{'s' if needed != 1 else ''}", node.span, 1))
+                    elif param.required and not misnamed:
+                        errors.append((f"{entry.name}() is missing argument '{param.name}' ({_short(param.doc)}); it takes {entry.signature}", node.span, 1))
+                    elif param.required:
+                        continue
+                    else:
+                        by_name[param.name] = Const(float(param.default))
+                        spans[param.name] = node.span
+        if not errors:
+            for param in params:
+                found = self._type_errors(entry, param, by_name[param.name], spans[param.name])
+                if found:
+                    errors.extend((m, s, 0) for m, s in found)
+        return _Bound(entry, by_name, spans), errors
+
+    def _bind_arguments(self, entry: Entry, shape: "_EntryShape", node: sx.Call, values: list[Value],
+                        by_name: dict, spans: dict, errors: list) -> None:
+        """Positional arguments, then named ones, into ``by_name`` and ``spans``; arity and naming errors."""
+        params = entry.params
+        positional_params = shape.positional
         positional = [(v, a) for v, a in zip(values, node.arguments) if a.name is None]
         index = 0
         for param in positional_params:
@@ -1087,7 +1144,7 @@ class Checker:
         for value, argument in zip(values, node.arguments):
             if argument.name is None:
                 continue
-            param = next((p for p in params if p.name == argument.name), None)
+            param = shape.by_name.get(argument.name)
             if param is None:
                 meant = parameter_meant(argument.name, [p.name for p in params])
                 hint = f"; did you mean '{meant}'?" if meant else ""
@@ -1098,23 +1155,6 @@ class Checker:
                 continue
             by_name[param.name] = [value] if param.type in cat.VARIADIC_TYPES else value
             spans[param.name] = [argument.span] if param.type in cat.VARIADIC_TYPES else argument.span
-        misnamed = bool(errors)  # a misspelt parameter name: its missing twin is no news
-        for param in params:
-            if param.name not in by_name:
-                if param.required and param.type in cat.VARIADIC_TYPES:
-                    needed = param.minimum_count
-                    errors.append((f"{entry.name}() needs at least {needed} shape{'s' if needed != 1 else ''}", node.span, 1))
-                elif param.required and not misnamed:
-                    errors.append((f"{entry.name}() is missing argument '{param.name}' ({_short(param.doc)}); it takes {entry.signature}", node.span, 1))
-                elif param.required:
-                    continue
-                else:
-                    by_name[param.name] = Const(float(param.default))
-                    spans[param.name] = node.span
-        if not errors:
-            for param in params:
-                errors.extend((m, s, 0) for m, s in self._type_errors(entry, param, by_name[param.name], spans[param.name]))
-        return _Bound(entry, by_name, spans), errors
 
     def _type_errors(self, entry: Entry, param: Param, value, span) -> list[tuple[str, Span]]:
         what = f"argument '{param.name}' of {entry.name}()"
@@ -1165,6 +1205,9 @@ class Checker:
         raise AssertionError(f"unknown parameter type {kind}")
 
     def _value_errors(self, entry: Entry, param: Param, value, span) -> list[tuple[str, Span]]:
+        constraint = param.constraint
+        if constraint is None:
+            return []
         components = value.items if isinstance(value, Vec) else (value,)
         constraint = param.constraint
         if constraint in cat.WHOLE_CONSTRAINTS:
@@ -1235,8 +1278,42 @@ class Checker:
 
 def _takes_other_dimension(entry: Entry, given_dims: set[int]) -> bool:
     """Whether every shape parameter of the entry takes one dimension, and a shape given has another."""
-    dims = {cat.SHAPE_TYPES[p.type] for p in entry.params if p.is_shape}
+    dims = _entry_shape(entry).shape_dims
     return len(dims) == 1 and not given_dims <= dims
+
+
+@dataclass(frozen=True)
+class _EntryShape:
+    """What binding a call reads of an entry's parameters, computed once per entry."""
+
+    entry: Entry
+    positional: tuple[Param, ...]  # the parameters that may be given by position
+    by_name: dict  # parameter name -> the first parameter of that name
+    shape_dims: frozenset  # the dimensions of its shape parameters
+    all_positional_plain: bool  # no parameter is named-only or variadic
+
+
+# id(entry) -> its _EntryShape (which holds the entry: an id reused by another entry is not taken).
+_ENTRY_SHAPES: dict[int, _EntryShape] = {}
+
+
+def _entry_shape(entry: Entry) -> _EntryShape:
+    known = _ENTRY_SHAPES.get(id(entry))
+    if known is not None and known.entry is entry:
+        return known
+    params = entry.params
+    by_name: dict = {}
+    for param in params:
+        by_name.setdefault(param.name, param)
+    shape = _EntryShape(
+        entry,
+        tuple(p for p in params if not p.named_only),
+        by_name,
+        frozenset(cat.SHAPE_TYPES[p.type] for p in params if p.is_shape),
+        not any(p.named_only or p.type in cat.VARIADIC_TYPES for p in params),
+    )
+    _ENTRY_SHAPES[id(entry)] = shape
+    return shape
 
 
 @functools.lru_cache(maxsize=None)
@@ -1286,6 +1363,11 @@ def entry_span(span) -> Span:
     if isinstance(span, list):
         return span[0].to(span[-1]) if span else Span(1, 1, 1, 2)
     return span
+
+
+# Syntax node class -> the Checker method that checks it (``_`` + the class's name), filled as
+# node classes are met: one dictionary look-up per expression instead of building the name.
+_DISPATCH: dict[type, object] = {}
 
 
 def check(module: sx.Module, sink: Optional[DiagnosticSink] = None,

@@ -119,6 +119,8 @@ class SettingsChecker:
     def declare_materials(self, module: sx.Module) -> dict[str, int]:
         """Give every named material an id: the smallest not taken by a numbered one or an ``@ id N``."""
         statements = [s for s in module.statements if isinstance(s, sx.MaterialStatement)]
+        if not any(isinstance(s.label, sx.Name) for s in statements):
+            return {}  # no named material: no id to choose, and no need to walk the file for taken ones
         taken = literal_tag_ids(module)
         taken |= {int(s.label.value) for s in statements if isinstance(s.label, sx.Number) and s.label.value.is_integer()}
         names: dict[str, int] = {}
@@ -285,7 +287,7 @@ class SettingsChecker:
 
     def result(self, root: Optional[SceneNode]) -> Settings:
         if root is not None:
-            used = scene_material_ids(root)
+            used = scene_material_ids(root) if self.materials else set()
             for material in self.materials.values():
                 if material.material_id not in used:
                     label = f"'{material.name}'" if material.name else str(material.material_id)

@@ -272,11 +272,13 @@ class _Analyser:
     # solid(n, c) contains {p : f(p) <= c}, band(n, c) contains {p : |f(p)| <= c}.
 
     def solid(self, node: SceneNode, c: float) -> Box:
-        c = max(c, 0.0)
+        if c < 0.0:
+            c = 0.0
         key = (id(node), c)
-        if key not in self._solid:
-            self._solid[key] = widen(self._box(node, c, solid=True))
-        return self._solid[key]
+        box = self._solid.get(key)
+        if box is None:
+            box = self._solid[key] = widen(self._box(node, c, solid=True))
+        return box
 
     def band(self, node: SceneNode, c: float) -> Box:
         c = max(c, 0.0)
@@ -310,19 +312,25 @@ class _Analyser:
             return result
         rules: Rules = node.entry.rules
         keeps = rules.keeps_shape
-        child_anchor = self._child_anchor(node, anchor)
-        children = [self.analyse(child, child_anchor, scalable and keeps) for child in node.children]
-        inside, outside = rules.exactness.implementation(self, node, children, rules.exactness.args)
-        raw, corrected_in, factor, explanation = rules.lipschitz.implementation(
-            self, node, children, anchor, rules.lipschitz.args)
-        symmetric = frozenset(rules.symmetry.implementation(self, node, children, rules.symmetry.args))
-        limited = any(c.region_limited for c in children) or (id(node) in self.regions and raw is not None)
+        key = id(node)
+        child_anchor = self._child_anchor(node, anchor) if node.children else None
+        analyse = self.analyse
+        children = [analyse(child, child_anchor, scalable and keeps) for child in node.children]
+        rule = rules.exactness
+        inside, outside = rule.rule_kind.implementation(self, node, children, rule.args)
+        rule = rules.lipschitz
+        raw, corrected_in, factor, explanation = rule.rule_kind.implementation(self, node, children, anchor, rule.args)
+        rule = rules.symmetry
+        symmetric = frozenset(rule.rule_kind.implementation(self, node, children, rule.args))
+        region = self.regions.get(key)
+        limited = any(c.region_limited for c in children) or (region is not None and raw is not None)
         result = NodeAnalysis(node, inside, outside, raw, self.solid(node, 0.0), factor, explanation, symmetric,
-                              self.regions.get(id(node)), limited)
-        self.results[id(node)] = result
+                              region, limited)
+        self.results[key] = result
         # The L of this node given that its operands were corrected where they could be.
-        self.corrected_l[id(node)] = corrected_in
-        if scalable and corrected_in is not None and sup(corrected_in) > 1.0:
+        self.corrected_l[key] = corrected_in
+        if scalable and corrected_in is not None and (corrected_in.value if type(corrected_in) is Const
+                                                      else sup(corrected_in)) > 1.0:
             factor = _reciprocal(corrected_in)
             if id(node) in self.guards:
                 box, margin = self.guards[id(node)]

@@ -56,7 +56,21 @@ class Box:
 
     def intervals(self) -> list[iv.Interval]:
         assert not self.is_empty
-        return [iv.Interval.of(a, b) for a, b in zip(self.lo, self.hi)]
+        of = iv.Interval.of
+        return [of(a, b) for a, b in zip(self.lo, self.hi)]
+
+    def shifted(self, offsets: Sequence[float]) -> "Box":
+        """The box moved by constant ``offsets``: the ends of interval arithmetic's
+        ``[lo, hi] + [v, v]`` on each axis (rounded outwards as :mod:`sdflang.interval` rounds),
+        on plain floats. (Moving by -v gives ``[lo, hi] - [v, v]``: IEEE subtraction is the
+        addition of the negated number.)"""
+        outward = iv.outward
+        lo, hi = [], []
+        for a, b, v in zip(self.lo, self.hi, offsets):
+            low, high = outward(a + v, b + v)
+            lo.append(low)
+            hi.append(high)
+        return Box(tuple(lo), tuple(hi))
 
     def union(self, other: "Box") -> "Box":
         if self.is_empty:
@@ -117,7 +131,7 @@ def widen(box: Box) -> Box:
     """Outward rounding of a computed box (relative 1e-9): float64 errors never make it unsound."""
     if box.is_empty:
         return box
-    return Box(tuple(v - 1e-9 * (1.0 + abs(v)) for v in box.lo), tuple(v + 1e-9 * (1.0 + abs(v)) for v in box.hi))
+    return Box(tuple([v - 1e-9 * (1.0 + abs(v)) for v in box.lo]), tuple([v + 1e-9 * (1.0 + abs(v)) for v in box.hi]))
 
 
 # --- a node's parameters as intervals ----------------------------------------------------------
@@ -129,7 +143,9 @@ def number(node: ShapeNode, name: str) -> iv.Interval:
 
 def vector(node: ShapeNode, name: str) -> list[iv.Interval]:
     value = node.prepared_argument(name)
-    return [iv.evaluate(item) for item in value.items]
+    evaluate, interval = iv.evaluate, iv.Interval
+    # A constant component is the point interval [v, v] (what evaluate gives it), without the call.
+    return [interval(item.value, item.value) if type(item) is Const else evaluate(item) for item in value.items]
 
 
 def constant(node: ShapeNode, name: str) -> Optional[float]:
@@ -139,7 +155,14 @@ def constant(node: ShapeNode, name: str) -> Optional[float]:
 
 def constant_vector(node: ShapeNode, name: str) -> Optional[tuple[float, ...]]:
     value = node.prepared_argument(name)
-    return value.values() if isinstance(value, Vec) and value.is_constant else None
+    if not isinstance(value, Vec):
+        return None
+    values = []
+    for item in value.items:
+        if not isinstance(item, Const):
+            return None
+        values.append(item.value)
+    return tuple(values)
 
 
 def hi(i: iv.Interval) -> float:

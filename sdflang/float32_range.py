@@ -22,11 +22,11 @@ judged (their range is the whole line).
 from __future__ import annotations
 
 import math
-from typing import Iterator
+from dataclasses import dataclass
 
 from . import interval as iv
 from .boxes import Box
-from .catalogue import MAP_TYPES, NONZERO, POSITIVE
+from .catalogue import MAP_TYPES, NONZERO, POSITIVE, Entry
 from .diagnostics import Diagnostic
 from .expr import Const, Vec
 from .scene import Material, Scene, SceneNode, ShapeNode
@@ -38,59 +38,94 @@ SQUARE_LIMIT = math.sqrt(FLOAT32_MAX)
 SMALLEST_VIEW = 100.0
 
 
-def _magnitudes(value) -> Iterator[tuple[float, float]]:
+def _magnitudes(value) -> list[tuple[float, float]]:
     """(smallest |v|, largest |v|) of each component of a prepared argument over all time."""
-    items = value.items if isinstance(value, Vec) else (value,)
+    items = value.items if type(value) is Vec else (value,)
+    out = []
     for item in items:
-        if isinstance(item, Const):
-            yield abs(item.value), abs(item.value)
+        if type(item) is Const:
+            size = abs(item.value)
+            out.append((size, size))
             continue
         interval = iv.evaluate(item)
         lo, hi = float(interval.lo), float(interval.hi)
         smallest = 0.0 if lo <= 0.0 <= hi else min(abs(lo), abs(hi))
-        yield smallest, max(abs(lo), abs(hi))
+        out.append((smallest, max(abs(lo), abs(hi))))
+    return out
+
+
+@dataclass(frozen=True)
+class _Judged:
+    """What the walk reads of an entry's parameters, computed once per entry."""
+
+    entry: Entry
+    skipped: frozenset  # the shape and map parameters: not numbers to judge
+    nonzero: frozenset  # the parameters that must not be 0 (a positive or nonzero constraint)
+
+
+# id(entry) -> its _Judged (which holds the entry: an id reused by another entry is not taken).
+_JUDGED: dict[int, _Judged] = {}
+
+
+def _judged(entry: Entry) -> _Judged:
+    known = _JUDGED.get(id(entry))
+    if known is not None and known.entry is entry:
+        return known
+    params = {p.name: p for p in entry.params}
+    judged = _Judged(entry, frozenset(name for name, p in params.items() if p.is_shape or p.type in MAP_TYPES),
+                     frozenset(name for name, p in params.items() if p.constraint in (POSITIVE, NONZERO)))
+    _JUDGED[id(entry)] = judged
+    return judged
 
 
 def check(scene: Scene) -> list[Diagnostic]:
     far = max(float(scene.settings.marcher.far), SMALLEST_VIEW)
     dim = scene.root.dim
     out: list[Diagnostic] = []
-    _visit(scene.root, Box((-far,) * dim, (far,) * dim), out, warned_region=False)
+    view = Box((-far,) * dim, (far,) * dim)
+    _visit(scene.root, view, _reach(view), out, warned_region=False)
     return out
 
 
-def _visit(node: SceneNode, region: Box, out: list, warned_region: bool) -> None:
-    if isinstance(node, Material):
-        _visit(node.shape, region, out, warned_region)
-        return
+def _reach(region: Box) -> float:
+    """The largest |coordinate| of the region; inf when unbounded (so finite exactly when bounded)."""
+    return region.largest_magnitude() if region.is_bounded else math.inf
+
+
+def _visit(node: SceneNode, region: Box, reach: float, out: list, warned_region: bool) -> None:
+    """Warn at ``node`` and below; ``reach`` is ``_reach(region)``, computed once by the parent
+    for all its operands (which share their region)."""
+    while type(node) is Material:
+        node = node.shape
     entry = node.entry
-    params = {p.name: p for p in entry.params}
+    judged = _judged(entry)
     largest_squared = 0.0
     for name, value in node.prepared:
-        if name in params and (params[name].is_shape or params[name].type in MAP_TYPES):
+        if name in judged.skipped:
             continue
         ranges = [(smallest, largest) for smallest, largest in _magnitudes(value) if math.isfinite(largest)]
         huge = [largest for _, largest in ranges if largest > FLOAT32_MAX]
-        tiny = [smallest for smallest, _ in ranges if 0.0 < smallest < FLOAT32_TINY]
         if huge:
             out.append(_warning(node, f"{entry.name}: {name} = {max(huge):.3g} is beyond float32's range "
                                       f"(largest {FLOAT32_MAX:.3g}): the GLSL reads it as infinity"))
-        elif tiny and name in params and params[name].constraint in (POSITIVE, NONZERO):
-            out.append(_warning(node, f"{entry.name}: {name} = {min(tiny):.3g} is below the smallest normal "
-                                      f"float32 ({FLOAT32_TINY:.3g}): GPUs read it as 0"))
-        if name in entry.squared_params and ranges:
+        elif name in judged.nonzero:
+            tiny = [smallest for smallest, _ in ranges if 0.0 < smallest < FLOAT32_TINY]
+            if tiny:
+                out.append(_warning(node, f"{entry.name}: {name} = {min(tiny):.3g} is below the smallest normal "
+                                          f"float32 ({FLOAT32_TINY:.3g}): GPUs read it as 0"))
+        if ranges and name in entry.squared_params:
             largest_squared = max(largest_squared, max(largest for _, largest in ranges))
-    reach = region.largest_magnitude() if region.is_bounded else math.inf
-    if not warned_region and math.isfinite(reach) and node.children == () and reach + largest_squared > SQUARE_LIMIT:
+    bounded = reach < math.inf
+    if not warned_region and bounded and node.children == () and reach + largest_squared > SQUARE_LIMIT:
         out.append(_warning(node, f"{entry.name}: its helper squares lengths up to {reach + largest_squared:.3g}, "
                                   f"beyond float32's {SQUARE_LIMIT:.3g} (whose square is its largest value): "
                                   "the GLSL gives inf or NaN where the reference gives a distance"))
     if not node.children:
         return
     rule = entry.rules.anchor
-    inner = rule.implementation(None, node, region, rule.args) if region.is_bounded else None
+    inner = rule.implementation(None, node, region, rule.args) if bounded else None
     inner = Box.everything(node.children[0].dim) if inner is None else inner
-    reach_inside = inner.largest_magnitude() if inner.is_bounded else math.inf
+    reach_inside = _reach(inner)
     if not warned_region and reach <= SQUARE_LIMIT < reach_inside < math.inf:
         out.append(_warning(node, f"{entry.name}: its operand is read at coordinates up to {reach_inside:.3g} "
                                   f"(from a view of |coordinates| <= {reach:.3g}); float32 squares of them "
@@ -98,7 +133,7 @@ def _visit(node: SceneNode, region: Box, out: list, warned_region: bool) -> None
                                   "gives a distance"))
         warned_region = True
     for child in node.children:
-        _visit(child, inner, out, warned_region)
+        _visit(child, inner, reach_inside, out, warned_region)
 
 
 def _warning(node: ShapeNode, message: str) -> Diagnostic:

@@ -53,12 +53,18 @@ def _up(x: np.ndarray) -> np.ndarray:
         return np.where(np.isfinite(x), x + np.abs(x) * _ULP + 1e-300, x)
 
 
-def _down_float(x: float) -> float:
-    return x - abs(x) * _ULP_FLOAT - 1e-300 if -INF < x < INF else x
+def outward(lo: float, hi: float) -> tuple[float, float]:
+    """The ends of the float interval [lo, hi] rounded outwards, as every operation here rounds
+    them (NaN ends, from inf - inf or 0 * inf, mean "anything"). Callers that do interval
+    arithmetic on plain floats (``sdflang.boxes``) round with it to get the same ends."""
+    return (-INF if lo != lo else (lo - abs(lo) * _ULP_FLOAT - 1e-300 if -INF < lo < INF else lo),
+            INF if hi != hi else (hi + abs(hi) * _ULP_FLOAT + 1e-300 if -INF < hi < INF else hi))
 
 
-def _up_float(x: float) -> float:
-    return x + abs(x) * _ULP_FLOAT + 1e-300 if -INF < x < INF else x
+def _outward(lo: float, hi: float) -> "Interval":
+    """:func:`outward` as an interval: what :meth:`Interval._new` does for floats."""
+    return Interval(-INF if lo != lo else (lo - abs(lo) * _ULP_FLOAT - 1e-300 if -INF < lo < INF else lo),
+                    INF if hi != hi else (hi + abs(hi) * _ULP_FLOAT + 1e-300 if -INF < hi < INF else hi))
 
 
 def _arr(x) -> np.ndarray:
@@ -79,6 +85,8 @@ class Interval:
 
     @staticmethod
     def of(lo, hi=None) -> "Interval":
+        if type(lo) is float and type(hi) is float:
+            return Interval(lo, hi)
         if _number(lo) and (hi is None or _number(hi)):
             lo = float(lo)
             return Interval(lo, lo if hi is None else float(hi))
@@ -98,8 +106,7 @@ class Interval:
 
     def _new(self, lo, hi) -> "Interval":
         if type(lo) is float and type(hi) is float:
-            # NaN ends (inf - inf, 0 * inf) mean "anything".
-            return Interval(-INF if lo != lo else _down_float(lo), INF if hi != hi else _up_float(hi))
+            return _outward(lo, hi)
         lo, hi = _arr(lo), _arr(hi)
         # NaN ends (inf - inf, 0 * inf) mean "anything".
         lo = np.where(np.isnan(lo), -INF, lo)
@@ -118,13 +125,13 @@ class Interval:
 
     def __add__(self, other: "Interval") -> "Interval":
         if type(self.lo) is float and type(other.lo) is float:
-            return self._new(self.lo + other.lo, self.hi + other.hi)
+            return _outward(self.lo + other.lo, self.hi + other.hi)
         with np.errstate(all="ignore"):
             return self._new(self.lo + other.lo, self.hi + other.hi)
 
     def __sub__(self, other: "Interval") -> "Interval":
         if type(self.lo) is float and type(other.lo) is float:
-            return self._new(self.lo - other.hi, self.hi - other.lo)
+            return _outward(self.lo - other.hi, self.hi - other.lo)
         with np.errstate(all="ignore"):
             return self._new(self.lo - other.hi, self.hi - other.lo)
 
@@ -135,7 +142,7 @@ class Interval:
         if type(self.lo) is float and type(other.lo) is float:
             products = [self.lo * other.lo, self.lo * other.hi, self.hi * other.lo, self.hi * other.hi]
             products = [0.0 if p != p else p for p in products]
-            return self._new(min(products), max(products))
+            return _outward(min(products), max(products))
         with np.errstate(all="ignore"):
             products = [self.lo * other.lo, self.lo * other.hi, self.hi * other.lo, self.hi * other.hi]
             # 0 * inf is 0 here: an interval end of 0 times anything finite-or-not stays 0.

@@ -246,6 +246,10 @@ def _mapped(ctx, node, c, solid, function: Callable[[list], list]) -> Box:
 
 
 def _box_translate(ctx, node, c, solid, args):
+    offsets = constant_vector(node, "v")
+    if offsets is not None:  # the same ends as the interval sum below, on floats
+        inner = ctx.child_box(node, c, solid)
+        return inner if inner.is_empty else inner.shifted(offsets)
     v = vector(node, "v")
     return _mapped(ctx, node, c, solid, lambda x: [a + b for a, b in zip(x, v)])
 
@@ -419,9 +423,15 @@ def _anchor_same(ctx, node, box, args):
     return box
 
 
-@_bounded
-def _anchor_translate(ctx, node, box, x, args):
-    return Box.from_intervals([a - b for a, b in zip(x, vector(node, "v"))])
+def _anchor_translate(ctx, node, box, args):
+    if box.is_empty:
+        return box
+    if not box.is_bounded:
+        return Box.everything(node.children[0].dim)
+    offsets = constant_vector(node, "v")
+    if offsets is not None:  # the same ends as the interval difference below, on floats
+        return box.shifted([-v for v in offsets])
+    return Box.from_intervals([a - b for a, b in zip(box.intervals(), vector(node, "v"))])
 
 
 @_bounded
@@ -615,6 +625,14 @@ def _exact_repeat(ctx, node, children, args):
 def _largest(items: Sequence[Optional[Expr]]) -> Optional[Expr]:
     if any(i is None for i in items):
         return None
+    if all(type(i) is Const for i in items):
+        # apply("max", ...) folded in turn, on the floats (a union of thousands of shapes).
+        top = items[0].value
+        for item in items[1:]:
+            value = item.value
+            top = top if top > value else value
+        if math.isfinite(top):
+            return Const(top)
     out = items[0]
     for item in items[1:]:
         out = apply("max", out, item)
@@ -769,8 +787,11 @@ def _symmetry_keep(ctx, node, children, args):
 
 
 def _symmetry_translate(ctx, node, children, args):
+    symmetric = children[0].symmetric
+    if not symmetric:
+        return symmetric
     v = constant_vector(node, "v")
-    return frozenset(i for i in children[0].symmetric if v is not None and v[i] == 0.0)
+    return frozenset(i for i in symmetric if v is not None and v[i] == 0.0)
 
 
 def _symmetry_mirror(ctx, node, children, args):

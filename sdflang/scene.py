@@ -35,10 +35,19 @@ class ShapeNode:
         return self.entry.dim
 
     def argument(self, name: str) -> Value:
-        return dict(self.arguments)[name]
+        return _lookup(self.arguments, name)
 
     def prepared_argument(self, name: str) -> Value:
-        return dict(self.prepared)[name]
+        return _lookup(self.prepared, name)
+
+
+def _lookup(pairs: tuple[tuple[str, Value], ...], name: str) -> Value:
+    """The value of ``name`` in (name, value) pairs of distinct names (the analysis reads a few
+    of each node's parameters: a loop over them, not a dictionary built per read)."""
+    for key, value in pairs:
+        if key == name:
+            return value
+    raise KeyError(name)
 
 
 @dataclass(frozen=True)

@@ -70,6 +70,7 @@ from .corrections import BoxedCorrection, Correction, GuardedCorrection, ScaledC
 from .deform_search import Budget, DeformRegion
 from .diagnostics import Diagnostic
 from .expr import Const, Expr, apply
+from .fast_init import fast_frozen_init
 from .rules import BOUND, EXACT, ONE, OVER, ROUNDING, Rules, worst
 from .scene import Material, Scene, SceneNode, ShapeNode, walk
 
@@ -82,6 +83,7 @@ GUARD_MARGIN_RELATIVE = 0.25
 # --- results --------------------------------------------------------------------------------
 
 
+@fast_frozen_init
 @dataclass(frozen=True)
 class NodeAnalysis:
     """What the analysis knows about one node (the subtree as written, uncorrected)."""

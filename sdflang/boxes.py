@@ -16,6 +16,7 @@ import numpy as np
 
 from . import interval as iv
 from .expr import Const, Expr, Vec, apply
+from .fast_init import fast_frozen_init
 
 if TYPE_CHECKING:
     from .scene import ShapeNode
@@ -23,6 +24,7 @@ if TYPE_CHECKING:
 INF = math.inf
 
 
+@fast_frozen_init
 @dataclass(frozen=True)
 class Box:
     """An axis-aligned box [lo, hi] (ends may be infinite; empty when some lo > hi)."""

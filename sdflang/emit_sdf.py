@@ -140,17 +140,20 @@ class SdfEmitter:
 
     def _args(self, node: ShapeNode, mapping: Mapping) -> list[str]:
         prepared = dict(node.prepared)
-        angles = {p.name for p in node.entry.params if p.angle}
+        angles = _angles(node.entry)
         needs: set = set()
         out = []
         for name in mapping.args:
             value = prepared[name]
-            if isinstance(value, Vec):
-                out.append(vec_glsl(value, needs=needs))
+            if type(value) is Vec:
+                out.append(_constant_vec_glsl(value) or vec_glsl(value, needs=needs))
+            elif type(value) is Const and name not in angles:
+                out.append(glsl_float(value.value))  # what to_glsl writes for a constant
             else:
                 out.append(to_glsl(value, angle=name in angles, needs=needs))
-        for helper in expression_helpers(needs):
-            self.helpers.add(helper, node.span)
+        if needs:
+            for helper in expression_helpers(needs):
+                self.helpers.add(helper, node.span)
         return out
 
     def _call(self, mapping: Mapping, node: ShapeNode, first: list[str]) -> str:
@@ -248,6 +251,30 @@ class SdfEmitter:
         variable = self._fresh("m")
         self._emit(f"float {variable} = {condition} ? {material_a} : {material_b};", node)
         return variable
+
+
+def _constant_vec_glsl(vec: Vec) -> Optional[str]:
+    """What :func:`sdflang.expr.vec_glsl` writes for a vector of constants (None for another vector)."""
+    items = []
+    for item in vec.items:
+        if type(item) is not Const:
+            return None
+        items.append(glsl_float(item.value))
+    if len(set(items)) == 1:
+        return f"vec{len(items)}({items[0]})"
+    return f"vec{len(items)}({', '.join(items)})"
+
+
+# id(entry) -> (entry, the names of its angle parameters); the entry held so that an id reused
+# by another entry is not taken.
+_ANGLES: dict[int, tuple[object, frozenset]] = {}
+
+
+def _angles(entry) -> frozenset:
+    known = _ANGLES.get(id(entry))
+    if known is None or known[0] is not entry:
+        known = _ANGLES[id(entry)] = (entry, frozenset(p.name for p in entry.params if p.angle))
+    return known[1]
 
 
 def _factor_glsl(factor) -> str:

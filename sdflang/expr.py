@@ -18,11 +18,14 @@ from typing import Callable, Union
 
 import numpy as np
 
+from .fast_init import fast_frozen_init
+
 
 class FoldError(ValueError):
     """Raised when a constant expression has no finite value (division by zero, sqrt(-1), ...)."""
 
 
+@fast_frozen_init
 @dataclass(frozen=True)
 class Const:
     value: float
@@ -33,6 +36,7 @@ class Time:
     """Shadertoy's ``iTime``: seconds since the shader started."""
 
 
+@fast_frozen_init
 @dataclass(frozen=True)
 class Coord:
     """A coordinate of the point being evaluated (x, y or z), used inside ``deform``."""
@@ -40,6 +44,7 @@ class Coord:
     axis: int
 
 
+@fast_frozen_init
 @dataclass(frozen=True)
 class RangeParam:
     """A ``param`` where it varies (a live preview's slider, :mod:`sdflang.params`).
@@ -559,6 +564,7 @@ def to_glsl(expr: Expr, point: str = "p", time: str = "iTime", angle: bool = Fal
 NORMALIZE_TINY = 1e-18
 
 
+@fast_frozen_init
 @dataclass(frozen=True)
 class Vec:
     items: tuple[Expr, ...]

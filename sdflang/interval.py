@@ -37,6 +37,7 @@ from typing import Sequence
 import numpy as np
 
 from .expr import FLOAT32_TINY, Const, Coord, Expr, RangeParam, Time
+from .fast_init import fast_frozen_init
 
 INF = math.inf
 _ULP = 4.0 * np.finfo(np.float64).eps
@@ -76,6 +77,7 @@ def _number(x) -> bool:
     return isinstance(x, (float, int)) and not isinstance(x, bool)
 
 
+@fast_frozen_init
 @dataclass(frozen=True)
 class Interval:
     """Arrays of closed intervals [lo, hi] (same shape), ends possibly infinite."""

@@ -14,12 +14,14 @@ from typing import Iterator, Optional, Union
 from .catalogue import Entry
 from .diagnostics import Diagnostic
 from .expr import Expr, Vec
+from .fast_init import fast_frozen_init
 from .settings import Settings
 from .source import SourceFile, Span
 
 Value = Union[Expr, Vec]
 
 
+@fast_frozen_init
 @dataclass(frozen=True)
 class ShapeNode:
     entry: Entry
@@ -50,6 +52,7 @@ def _lookup(pairs: tuple[tuple[str, Value], ...], name: str) -> Value:
     raise KeyError(name)
 
 
+@fast_frozen_init
 @dataclass(frozen=True)
 class Material:
     """``shape @ id N`` or ``shape @ NAME``: every part of ``shape`` gets material ``material_id``."""

@@ -5,7 +5,10 @@ from __future__ import annotations
 import functools
 from dataclasses import dataclass
 
+from .fast_init import fast_frozen_init
 
+
+@fast_frozen_init
 @dataclass(frozen=True)
 class Span:
     """A region of a source file. Lines and columns count from 1; ``end_column`` is exclusive."""

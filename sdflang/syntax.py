@@ -9,9 +9,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Optional, Union
 
+from .fast_init import fast_frozen_init
 from .source import SourceFile, Span
 
 
+@fast_frozen_init
 @dataclass(frozen=True)
 class Number:
     value: float
@@ -19,18 +21,21 @@ class Number:
     span: Span
 
 
+@fast_frozen_init
 @dataclass(frozen=True)
 class Name:
     name: str
     span: Span
 
 
+@fast_frozen_init
 @dataclass(frozen=True)
 class VectorLiteral:
     items: tuple["Expression", ...]
     span: Span
 
 
+@fast_frozen_init
 @dataclass(frozen=True)
 class Unary:
     op: str  # "-" or "+"
@@ -38,6 +43,7 @@ class Unary:
     span: Span
 
 
+@fast_frozen_init
 @dataclass(frozen=True)
 class Binary:
     op: str  # one of + - * /
@@ -46,6 +52,7 @@ class Binary:
     span: Span
 
 
+@fast_frozen_init
 @dataclass(frozen=True)
 class Argument:
     name: Optional[str]  # None for a positional argument
@@ -53,6 +60,7 @@ class Argument:
     span: Span
 
 
+@fast_frozen_init
 @dataclass(frozen=True)
 class Call:
     callee: str
@@ -61,6 +69,7 @@ class Call:
     span: Span
 
 
+@fast_frozen_init
 @dataclass(frozen=True)
 class Member:
     """``TARGET.NAME``: a vector's component or swizzle (``v.x``, ``p.xz``), or a name an
@@ -92,6 +101,7 @@ class TagId:
     span: Span
 
 
+@fast_frozen_init
 @dataclass(frozen=True)
 class TagMaterial:
     """``SHAPE @ NAME``: SHAPE gets the material bound to NAME."""

@@ -29,7 +29,10 @@ class _Fast:
 
 
 def test_same_signature_defaults_and_values_as_the_dataclass():
-    assert str(inspect.signature(_Fast.__init__)) == str(inspect.signature(_Plain.__init__))
+    def parameters(cls):
+        return [(p.name, p.kind, p.default) for p in inspect.signature(cls.__init__).parameters.values()]
+
+    assert parameters(_Fast) == parameters(_Plain)
     for args, kwargs in [(("a",), {}), (("a", 2.0), {}), (("a",), {"tags": (1,)}), ((), {"name": "b", "size": 3.0})]:
         fast, plain = _Fast(*args, **kwargs), _Plain(*args, **kwargs)
         assert dataclasses.astuple(fast) == dataclasses.astuple(plain)

@@ -54,6 +54,10 @@ _LEAF_MEASURES = {Const: (1, 1, False, None), Time: (1, 1, True, None), Coord: (
 
 
 _SHAPE_CLASSES = (ShapeNode, Material)
+_NUMBER_CLASSES = (Const, Time, Coord, Op, RangeParam)  # what values.is_number accepts
+# Parameter kinds -> the dimension they take (a single shape; a vector, maps included).
+_SHAPE_KINDS = {cat.SHAPE2: 2, cat.SHAPE3: 3}
+_VECTOR_KINDS = {cat.VEC2: 2, cat.VEC3: 3, cat.SIZE2: 2, cat.SIZE3: 3, cat.MAP2: 2, cat.MAP3: 3}
 
 
 def _is_shape(value) -> bool:
@@ -675,6 +679,8 @@ class Checker:
             if node.op == "+" and _is_shape(operand):
                 return self._arithmetic_on_shape(node)
             return operand
+        if type(operand) is Const:
+            return Const(-operand.value)  # what folding gives: a float32-range number stays one
         if _is_number(operand):
             return self._fold(lambda: apply("neg", operand), node.span)
         if isinstance(operand, Vec):
@@ -1157,8 +1163,19 @@ class Checker:
             spans[param.name] = [argument.span] if param.type in cat.VARIADIC_TYPES else argument.span
 
     def _type_errors(self, entry: Entry, param: Param, value, span) -> list[tuple[str, Span]]:
-        what = f"argument '{param.name}' of {entry.name}()"
         kind = param.type
+        # The common cases first, without building any message: a shape of the dimension
+        # asked for, a number, a vector of the dimension asked for.
+        if kind in _SHAPE_KINDS:
+            if type(value) in _SHAPE_CLASSES and value.dim == _SHAPE_KINDS[kind]:
+                return []
+        elif kind == cat.NUMBER:
+            if type(value) in _NUMBER_CLASSES:
+                return self._value_errors(entry, param, value, span)
+        elif kind in _VECTOR_KINDS:
+            if type(value) is Vec and len(value.items) == _VECTOR_KINDS[kind]:
+                return self._value_errors(entry, param, value, span)
+        what = f"argument '{param.name}' of {entry.name}()"
         if kind in cat.VARIADIC_TYPES:
             dim = cat.SHAPE_TYPES[kind]
             if len(value) < param.minimum_count:

@@ -61,6 +61,7 @@ class RangeParam:
     high: float
 
 
+@fast_frozen_init
 @dataclass(frozen=True)
 class Op:
     name: str

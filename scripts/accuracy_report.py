@@ -410,6 +410,26 @@ def _seconds(timed: dict) -> str:
     return f"{timed['wall_s']:.4f} ({timed['cpu_s']:.4f})"
 
 
+def _others(row: dict) -> str:
+    known = [str(n) for n in row.get("others_running", []) if n is not None]
+    return "/".join(known) if known else "?"
+
+
+def _compile_rows(rows: list[dict]) -> list[str]:
+    """The compile-time table: the best run of each stage, the slowest total beside the best
+    (the spread the machine's other processes made), and how many of them were running."""
+    lines = ["| nodes | total | slowest total | parse | check | analysis | GLSL (+ analysis) | µs per node "
+             "| other processes running |",
+             "|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    for row in rows:
+        slowest = row["total"].get("wall_max_s")
+        lines.append(f"| {row['nodes']} | {_seconds(row['total'])} | "
+                     f"{'?' if slowest is None else f'{slowest:.4f}'} | {_seconds(row['parse'])} | "
+                     f"{_seconds(row['check'])} | {_seconds(row['analysis'])} | {_seconds(row['generate'])} | "
+                     f"{row['total']['wall_s'] / row['nodes'] * 1e6:.1f} | {_others(row)} |")
+    return lines + [""]
+
+
 def _compiler_section(folders: dict[str, Optional[str]]) -> list[str]:
     """The section on the compiler's own time, from each device folder's compiler.json."""
     found = {device: json.loads((Path(folder) / "compiler.json").read_text())
@@ -420,8 +440,10 @@ def _compiler_section(folders: dict[str, Optional[str]]) -> list[str]:
     lines += [
         "From `sdflang bench --compile-time --check-time --json compiler.json` (kept beside the other runs). "
         "The scenes are unions of translated primitives over a plane (`sdflang.compile_bench.scene_of_nodes`); "
-        "each figure is the best of three runs, in seconds of the wall clock with the process's CPU time in "
-        "brackets (on a shared machine the wall clock also counts other processes' turns). *total* is "
+        "each figure is the best of the runs (`--repeat`), in seconds of the wall clock with the process's CPU time "
+        "in brackets (on a shared machine the wall clock also counts other processes' turns); *slowest total* is "
+        "the slowest run's, and *other processes running* counts the machine's other running processes "
+        "(`/proc/loadavg`) before and after the row. *total* is "
         "`sdflang.compile(text)` to the shadertoy target; the stages are timed on their own: *parse* (text to "
         "syntax tree), *check* (to the scene IR), *analysis* (exactness, Lipschitz bounds, boxes) and *GLSL* (the "
         "target's generator from the checked scene, which runs the analysis itself).",
@@ -432,13 +454,13 @@ def _compiler_section(folders: dict[str, Optional[str]]) -> list[str]:
         lines += [f"**{device} folder** ({machine.get('cpus', '?')} CPUs, Python {machine.get('python', '?')}):", ""]
         rows = document.get("compile_time", [])
         if rows:
-            lines += ["| nodes | total | parse | check | analysis | GLSL (+ analysis) | µs per node |",
-                      "|---:|---:|---:|---:|---:|---:|---:|"]
-            for row in rows:
-                lines.append(f"| {row['nodes']} | {_seconds(row['total'])} | {_seconds(row['parse'])} | "
-                             f"{_seconds(row['check'])} | {_seconds(row['analysis'])} | {_seconds(row['generate'])} | "
-                             f"{row['total']['wall_s'] / row['nodes'] * 1e6:.1f} |")
-            lines.append("")
+            lines += _compile_rows(rows)
+            baseline = Path(folders[device]) / "compiler-baseline.json"
+            if baseline.exists():
+                before = json.loads(baseline.read_text())
+                lines += [f"Before the speed work (the same command with the source tree at commit "
+                          f"{before.get('commit', '?')}, run in the same minutes):", ""]
+                lines += _compile_rows(before.get("compile_time", []))
             by_nodes = {row["nodes"]: row for row in rows}
             for nodes, goal in COMPILE_GOALS:
                 if nodes in by_nodes:

@@ -17,7 +17,7 @@ import importlib
 import math
 import time
 from dataclasses import dataclass
-from typing import Callable, Iterable
+from typing import Callable, Iterable, Optional
 
 NODE_COUNTS = (10, 100, 1000, 10000, 20000)
 CHECK_SIZES_MB = (0.05, 0.5, 1.0, 2.0, 5.0)
@@ -62,27 +62,41 @@ def lets_of_size(size_bytes: int) -> str:
 
 @dataclass(frozen=True)
 class Timed:
-    wall_s: float
+    wall_s: float  # the best run's
     cpu_s: float
+    wall_max_s: float = math.nan  # the slowest run's: the spread of the runs is wall_max_s - wall_s
 
     def as_json(self) -> dict:
-        return {"wall_s": self.wall_s, "cpu_s": self.cpu_s}
+        return {"wall_s": self.wall_s, "cpu_s": self.cpu_s, "wall_max_s": self.wall_max_s}
 
 
 def _best(run: Callable[[], object], repeat: int) -> tuple[Timed, object]:
-    """The best wall and CPU time of ``repeat`` runs, each with the cycle collector paused as
-    ``sdflang.compile`` pauses it (:mod:`sdflang.gc_pause`), so that the stages add up."""
+    """The best wall and CPU time of ``repeat`` runs (and the slowest wall time), each with the
+    cycle collector paused as ``sdflang.compile`` pauses it (:mod:`sdflang.gc_pause`), so that
+    the stages add up."""
     from .gc_pause import collector_paused
 
     wall = cpu = math.inf
+    slowest = 0.0
     result = None
     for _ in range(repeat):
         start_wall, start_cpu = time.perf_counter(), time.process_time()
         with collector_paused():
             result = run()
-        wall = min(wall, time.perf_counter() - start_wall)
+        took = time.perf_counter() - start_wall
+        wall, slowest = min(wall, took), max(slowest, took)
         cpu = min(cpu, time.process_time() - start_cpu)
-    return Timed(wall, cpu), result
+    return Timed(wall, cpu, slowest), result
+
+
+def other_running_processes() -> Optional[int]:
+    """How many other processes were running (or ready to run) on the machine just now: the
+    count in ``/proc/loadavg`` less this one; None where there is no such file."""
+    try:
+        running = open("/proc/loadavg", encoding="ascii").read().split()[3].split("/")[0]
+    except (OSError, IndexError):
+        return None
+    return max(int(running) - 1, 0)
 
 
 @dataclass(frozen=True)
@@ -95,10 +109,13 @@ class CompileTimeRow:
     check: Timed
     analysis: Timed
     generate: Timed  # checked scene -> GLSL (the target's own analysis included)
+    # Other processes running when the row was measured (before and after it; None: unknown).
+    others_running: tuple[Optional[int], Optional[int]] = (None, None)
 
     def as_json(self) -> dict:
         return {"nodes": self.nodes, "text_bytes": self.text_bytes, "glsl_bytes": self.glsl_bytes,
-                **{name: getattr(self, name).as_json() for name in ("total", "parse", "check", "analysis", "generate")}}
+                **{name: getattr(self, name).as_json() for name in ("total", "parse", "check", "analysis", "generate")},
+                "others_running": list(self.others_running)}
 
 
 def _stages():
@@ -117,6 +134,7 @@ def compile_time_bench(node_counts: Iterable[int] = NODE_COUNTS, target: str = "
     for nodes in node_counts:
         text = scene_of_nodes(nodes)
         source = SourceFile(text, f"<{nodes} nodes>")
+        before = other_running_processes()
         with compiler.deep_recursion():
             total, result = _best(lambda: compiler.compile_source(source, target), repeat)
             parse_time, module = _best(lambda: parse.parse_source(source), repeat)
@@ -125,7 +143,7 @@ def compile_time_bench(node_counts: Iterable[int] = NODE_COUNTS, target: str = "
             generate_time, _ = _best(lambda: compiler.compile_scene(scene, target), repeat)
         counted = sum(1 for _ in walk(scene.root))
         rows.append(CompileTimeRow(counted, len(text.encode()), len(result.glsl.encode()), total, parse_time,
-                                   check_time, analysis_time, generate_time))
+                                   check_time, analysis_time, generate_time, (before, other_running_processes())))
     return rows
 
 
@@ -176,15 +194,22 @@ def limit_times(repeat: int = 1) -> dict[str, Timed]:
     return times
 
 
+def others_text(others: tuple[Optional[int], Optional[int]]) -> str:
+    """Other running processes before and after a measurement, as a table shows them."""
+    known = [str(n) for n in others if n is not None]
+    return "/".join(known) if known else "?"
+
+
 def format_compile_table(rows: list[CompileTimeRow], target: str) -> str:
-    header = ["nodes", "total", "parse", "check", "analysis", "GLSL+analysis", "us/node"]
+    header = ["nodes", "total", "slowest", "parse", "check", "analysis", "GLSL+analysis", "us/node", "others"]
     table = []
     for row in rows:
-        cells = [str(row.nodes)] + [f"{t.wall_s:.4f} ({t.cpu_s:.4f})" for t in
-                                    (row.total, row.parse, row.check, row.analysis, row.generate)]
-        table.append(cells + [f"{row.total.wall_s / row.nodes * 1e6:.1f}"])
+        cells = [str(row.nodes), f"{row.total.wall_s:.4f} ({row.total.cpu_s:.4f})", f"{row.total.wall_max_s:.4f}"]
+        cells += [f"{t.wall_s:.4f} ({t.cpu_s:.4f})" for t in (row.parse, row.check, row.analysis, row.generate)]
+        table.append(cells + [f"{row.total.wall_s / row.nodes * 1e6:.1f}", others_text(row.others_running)])
     widths = [max(len(header[i]), *(len(r[i]) for r in table)) for i in range(len(header))]
-    lines = [f"compile time against scene size ({target} target; best of the runs; wall clock s, CPU s in brackets)",
+    lines = [f"compile time against scene size ({target} target; best of the runs, and the slowest total; wall clock s, "
+             "CPU s in brackets; others: other processes running before/after the row)",
              "  ".join(h.rjust(w) for h, w in zip(header, widths))]
     lines += ["  ".join(c.rjust(w) for c, w in zip(r, widths)) for r in table]
     return "\n".join(lines) + "\n"

@@ -253,24 +253,20 @@ def _fast_span(token: tuple) -> Span:
     return Span(token[2], token[3], token[4], token[5])
 
 
-def _fast_start_of(item) -> Span:
-    if isinstance(item, tuple):
-        return _fast_span(item)
-    if isinstance(item, list):
-        return _fast_start_of(item[0])
-    return item.span
-
-
-def _fast_end_of(item) -> Span:
-    if isinstance(item, tuple):
-        return _fast_span(item)
-    if isinstance(item, list):
-        return _fast_end_of(item[-1])
-    return item.span
-
-
 def _fast_whole(children) -> Span:
-    return _fast_start_of(children[0]).to(_fast_end_of(children[-1]))
+    """The span from the first child's start to the last child's end (one Span built)."""
+    first, last = children[0], children[-1]
+    while type(first) is list:
+        first = first[0]
+    while type(last) is list:
+        last = last[-1]
+    if type(first) is tuple:
+        line, column = first[2], first[3]
+    else:
+        line, column = first.span.line, first.span.column
+    if type(last) is tuple:
+        return Span(line, column, last[4], last[5])
+    return Span(line, column, last.span.end_line, last.span.end_column)
 
 
 def _fast_append_last(children) -> list:
@@ -281,7 +277,7 @@ def _fast_append_last(children) -> list:
 
 
 def _fast_argument(value) -> sx.Argument:
-    return value if isinstance(value, sx.Argument) else sx.Argument(None, value, value.span)
+    return value if type(value) is sx.Argument else sx.Argument(None, value, value.span)
 
 
 def _fast_arguments(children) -> list:

@@ -30,8 +30,31 @@ def test_the_command_prints_and_writes_every_stage(tmp_path):
     for row in document["compile_time"]:
         for stage in ("total", "parse", "check", "analysis", "generate"):
             assert row[stage]["wall_s"] > 0 and row[stage]["cpu_s"] >= 0
+            assert row[stage]["wall_max_s"] >= row[stage]["wall_s"]
+        assert len(row["others_running"]) == 2 and all(n is None or n >= 0 for n in row["others_running"])
     assert document["check_time"][0]["text_bytes"] >= 10_000
     assert set(document["limits"]) == {"just over the size limit", "5 MB block comment"}
+
+
+def test_the_accuracy_report_shows_the_runs_spread_load_and_baseline(tmp_path):
+    from project_scripts import load_script
+
+    cpu = tmp_path / "cpu"
+    cpu.mkdir()
+    for name in ("compiler.json", "compiler-baseline.json"):
+        done = subprocess.run([sys.executable, "-m", "sdflang", "bench", "--compile-time", "10,20", "--repeat", "2",
+                               "--json", str(cpu / name)], capture_output=True, text=True, timeout=300)
+        assert done.returncode == 0, done.stderr
+    baseline = json.loads((cpu / "compiler-baseline.json").read_text())
+    (cpu / "compiler-baseline.json").write_text(json.dumps({**baseline, "commit": "abc1234"}))
+    docs = tmp_path / "docs"
+    assert load_script("accuracy_report").main(["report", "--cpu", str(cpu), "--gpu", str(tmp_path / "none"),
+                                                "--docs", str(docs)]) == 0
+    section = (docs / "accuracy.md").read_text().split("## The compiler's own time against scene size")[1]
+    assert section.count("| nodes | total | slowest total |") == 2
+    assert "at commit abc1234" in section
+    rows = [line for line in section.splitlines() if line.startswith("| 10 |") or line.startswith("| 20 |")]
+    assert len(rows) == 4 and all(line.count("|") == 10 for line in rows)
 
 
 def test_bad_counts_are_bad_usage():

@@ -28,7 +28,7 @@ import numpy as np
 
 from . import gl
 from .compile_bench import grid_primitives
-from .options import CONSTRUCTORS, POINT, Option, swept_options, value_of, with_values
+from .options import CONSTRUCTORS, POINT, Option, swept_options, swept_values, with_swept
 from .output_name import output_name
 from .output_files import write_file
 from .views import ViewPixels
@@ -109,7 +109,7 @@ class ShaderBackend:
 
     @property
     def parameters(self) -> tuple[Parameter, ...]:
-        """The marcher's options that declare sweep values (sdflang.options), then every light's shadow."""
+        """The marcher's and the look's options that declare sweep values (sdflang.options), then every light's shadow."""
         return (
             *(_option_parameter(option) for option in swept_options()),
             Parameter("shadows", "every light's shadow: as the scene states, off, hard or soft",
@@ -134,8 +134,7 @@ class ShaderBackend:
 
     def default_setting(self, source) -> Setting:
         """What the scene states (the thesis's defaults where it states nothing)."""
-        marcher = self.scene(source).settings.marcher
-        stated = {option.name: value_of(marcher, option.name) for option in swept_options()}
+        stated = swept_values(self.scene(source).settings)
         return Setting(tuple((p.name, stated.get(p.name, p.default)) for p in self.parameters))
 
     def strict_setting(self) -> Setting:
@@ -151,12 +150,12 @@ class ShaderBackend:
         """The checked scene with ``setting`` in its marcher and lights."""
         scene = self.scene(source)
         settings = scene.settings
-        marcher = with_values(settings.marcher, **{option.name: setting[option.name] for option in swept_options()})
+        settings = with_swept(settings, {option.name: setting[option.name] for option in swept_options()})
         lights = settings.lights
         if setting["shadows"] != "scene":
             shadow = "none" if setting["shadows"] == "off" else setting["shadows"]
             lights = tuple(dataclasses.replace(light, shadow=shadow) for light in lights)
-        return dataclasses.replace(scene, settings=dataclasses.replace(settings, marcher=marcher, lights=lights))
+        return dataclasses.replace(scene, settings=dataclasses.replace(settings, lights=lights))
 
     def build(self, source, setting: Setting, view: str, raw: bool) -> str:
         from .compiler import compile_scene

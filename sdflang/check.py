@@ -45,7 +45,7 @@ MAX_MATERIAL_ID = 1 << 24  # ids travel as GLSL floats; larger integers are not 
 
 CONSTANTS = {"pi": Const(math.pi), "tau": Const(2 * math.pi), "time": Time()}
 COORDINATES = ("x", "y", "z")
-KEYWORDS = ("let", "param", "def", "import", "as", "id", "material", "light", "camera", "marcher")
+KEYWORDS = ("let", "param", "def", "import", "as", "id", "material", "light", "camera", "marcher", "look")
 # GLSL habits: the minimum of two distances is their union, the maximum their intersection.
 SHAPE_COMBINATIONS = {"min": "union(a, b)", "max": "intersect(a, b)"}
 # Values without parts: depth 1, size 1, and whether they are time (see Checker._measure).

@@ -1,4 +1,4 @@
-"""Checking the settings statements (``material``, ``light``, ``camera``, ``marcher``).
+"""Checking the settings statements (``material``, ``light``, ``camera``, ``marcher``, ``look``).
 
 Each constructor's options are declared once in :mod:`sdflang.options` (name, kind,
 range, default, derived constants); this module binds a statement's arguments to
@@ -12,17 +12,18 @@ validated per option with a did-you-mean.
 from __future__ import annotations
 
 import math
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from typing import Optional
 
 from . import syntax as sx
 from .diagnostics import did_you_mean
-from .expr import Const, Vec
+from .expr import Const, Vec, evaluate, uses_time, uses_time_value
+from .interval import evaluate as bounds_over_all_time
 from .options import (BLEND, CHANNEL, CHANNELS, COLOR, CONSTRUCTORS, COUNT, FACTOR, FLOAT32_MAX, FLOAT32_MIN_NORMAL,
                       LIGHT_KINDS, NUMBER, SYMBOL, Constructor, Option, has_field)
 from .scene import Material, SceneNode, ShapeNode
-from .settings import (DEFAULT_LIGHT, DIRECTIONAL, POINT, Blend, Camera, Light, Marcher, MaterialSpec, Settings, Texture,
-                       palette_material)
+from .settings import (DEFAULT_LIGHT, DIRECTIONAL, MODERN_LIGHTS, POINT, Blend, Camera, Light, Look, Marcher,
+                       MaterialSpec, Settings, Texture, palette_material)
 from .source import Span
 from .params import why_not_constant
 from .values import INVALID, is_number, type_name
@@ -101,6 +102,22 @@ def scene_material_ids(root: SceneNode) -> set[int]:
     return ids
 
 
+@dataclass(frozen=True)
+class Moving:
+    """A setting's value that depends on time: its expression (an Expr, or a Vec) and its value at time 0."""
+
+    expression: object
+    at_zero: object
+
+
+MOVING_OPTIONS_TEXT = ("the camera's eye and target, a light's position, direction, color and intensity, "
+                       "a material's color and look(fog:)")
+
+
+def _motion(moving: dict) -> tuple:
+    return tuple(sorted(moving.items(), key=lambda item: item[0]))
+
+
 class SettingsChecker:
     """Checks the settings statements of one file for a :class:`sdflang.check.Checker`."""
 
@@ -112,7 +129,9 @@ class SettingsChecker:
         self.lights: list[Light] = []
         self.camera: Optional[Camera] = None
         self.marcher: Optional[Marcher] = None
+        self.look: Optional[Look] = None
         self.first_span: dict[str, Span] = {}
+        self._moving: dict[str, object] = {}  # the last _bind's options that depend on time, by name
 
     # --- materials' ids, before anything is checked -------------------------------------
 
@@ -210,7 +229,8 @@ class SettingsChecker:
         if "shininess" in values:
             fields["exponent"] = 2.0 ** values["shininess"][0]
         fields.setdefault("color", (1.0, 1.0, 1.0) if texture else base.color)
-        spec = replace(base, name=name, texture=texture, span=statement.span, extra=extra, **fields)
+        spec = replace(base, name=name, texture=texture, span=statement.span, extra=extra, motion=_motion(self._moving),
+                       **fields)
         self.materials[material_id] = spec
         if name is not None:
             self.material_names[name] = (material_id, label.span)
@@ -245,7 +265,7 @@ class SettingsChecker:
                 self.sink.error("a directional light needs a nonzero direction (towards the light)", span)
                 return
             fields["vector"] = tuple(c / length for c in direction)
-        self.lights.append(Light(call.callee, span=statement.span, extra=extra, **fields))
+        self.lights.append(Light(call.callee, span=statement.span, extra=extra, motion=_motion(self._moving), **fields))
 
     def _setting(self, statement: sx.SettingStatement) -> None:
         keyword = statement.keyword
@@ -259,12 +279,19 @@ class SettingsChecker:
             return
         if keyword == "camera":
             fields, extra = self._ir_values(CONSTRUCTORS["camera"], values, Camera)
-            camera = Camera(span=statement.span, extra=extra, **fields)
+            camera = Camera(span=statement.span, extra=extra, motion=_motion(self._moving), **fields)
+            if camera.motion and camera.orbit:
+                self.sink.error("an orbit: mouse camera turns its stated eye around its target; these cannot also "
+                                "depend on time", values["orbit"][1])
+                return
             if camera.eye == camera.target:
                 where = values.get("target", values.get("eye", (None, statement.span)))[1]
                 self.sink.error("the camera's eye and target are the same point", where)
                 return
             self.camera = camera
+        elif keyword == "look":
+            fields, extra = self._ir_values(CONSTRUCTORS["look"], values, Look)
+            self.look = Look(span=statement.span, extra=extra, motion=_motion(self._moving), **fields)
         else:
             fields, extra = self._ir_values(CONSTRUCTORS["marcher"], values, Marcher)
             stated = tuple((name, span) for name, (_, span) in values.items())  # what --quality leaves alone
@@ -299,11 +326,13 @@ class SettingsChecker:
                     first = min(stated, key=lambda s: (s.line, s.column))
                     self.sink.warning("a 2D scene is drawn as its distance field; lights, materials, camera and "
                                       "marcher settings have no effect", first)
+        look = self.look or Look()
         return Settings(
             materials=tuple(sorted(self.materials.values(), key=lambda m: m.material_id)),
-            lights=tuple(self.lights) or (DEFAULT_LIGHT,),
+            lights=tuple(self.lights) or ((DEFAULT_LIGHT,) if look.thesis else MODERN_LIGHTS),
             camera=self.camera or Camera(),
             marcher=self.marcher or Marcher(),
+            look=look,
         )
 
     # --- binding and values ---------------------------------------------------------------
@@ -312,6 +341,7 @@ class SettingsChecker:
         """Option name -> (value, span) for the given arguments; None after an error."""
         options = {o.name: o for o in constructor.options}
         bound: dict[str, tuple] = {}
+        self._moving = {}
         ok = True
         for index, argument in enumerate(arguments):
             if argument.name is None:
@@ -337,6 +367,9 @@ class SettingsChecker:
             if value is None:
                 ok = False
                 continue
+            if isinstance(value, Moving):
+                self._moving[option.name] = value.expression
+                value = value.at_zero
             bound[option.name] = (value, argument.value.span)
         for name in constructor.required:
             if name not in bound and ok:
@@ -415,22 +448,51 @@ class SettingsChecker:
             return value
         return self._vector(constructor, option, what, node)
 
-    def _constant(self, what: str, node):
+    def _constant(self, what: str, node, option: Optional[Option] = None):
+        """The folded value; a value that depends on time only for an option that may (``moving``)."""
         value = self.checker.expression(node, 0)
         if value is INVALID:
             return value
         if isinstance(value, Vec) or is_number(value):
             items = value.items if isinstance(value, Vec) else (value,)
             if not all(isinstance(i, Const) for i in items):
-                because = why_not_constant(value, "settings cannot depend on time")
+                if option is not None and option.moving and all(isinstance(i, Const) or uses_time(i) for i in items):
+                    return value
+                because = why_not_constant(value, "this setting cannot depend on time (those that can: "
+                                                  f"{MOVING_OPTIONS_TEXT})")
                 self.sink.error(f"{what} must be a constant: {because}", node.span)
                 return INVALID
         return value
 
-    def _number(self, option: Option, what: str, node) -> Optional[float]:
-        value = self._constant(what, node)
+    def _moving_in_range(self, option: Option, what: str, items, span: Span) -> bool:
+        """Whether every component stays in the option's range at every time (interval arithmetic over
+        all time); an error naming the range it leaves otherwise."""
+        for item in items:
+            if isinstance(item, Const):
+                if not self._in_range(option, what, item.value, span):
+                    return False
+                continue
+            bound = bounds_over_all_time(item)
+            for end in (float(bound.lo), float(bound.hi)):
+                # Interval arithmetic rounds outwards: 0.5 + 0.5 * sin(time) comes out at -4e-16.
+                for limit in (option.minimum, option.maximum):
+                    if limit is not None and abs(end - limit) <= 1e-9 * max(1.0, abs(limit)):
+                        end = limit
+                problem = option.out_of_range(end)
+                if problem:
+                    self.sink.error(f"{what} must be {problem} at every time; over all time it ranges over "
+                                    f"[{float(bound.lo):g}, {float(bound.hi):g}]", span)
+                    return False
+        return True
+
+    def _number(self, option: Option, what: str, node):
+        value = self._constant(what, node, option)
         if value is INVALID:
             return None
+        if is_number(value) and not isinstance(value, Const) and uses_time(value):
+            if not self._moving_in_range(option, what, (value,), node.span):
+                return None
+            return Moving(value, float(evaluate(value, 0.0)))
         if not isinstance(value, Const):
             self.sink.error(f"{what} must be a number, not a {type_name(value)}", node.span)
             return None
@@ -446,14 +508,18 @@ class SettingsChecker:
         self.sink.warning(f"{what}: colour components run from 0 to 1, so {_shown(components)} is brighter "
                           f"than white; did you mean {meant}?", span)
 
-    def _vector(self, constructor: Constructor, option: Option, what: str, node) -> Optional[tuple]:
-        value = self._constant(what, node)
+    def _vector(self, constructor: Constructor, option: Option, what: str, node):
+        value = self._constant(what, node, option)
         if value is INVALID:
             return None
         if not isinstance(value, Vec) or value.dim != 3:
             example = "(r, g, b)" if option.kind == COLOR else "(x, y, z)"
             self.sink.error(f"{what} must be a vec3 {example}, not a {type_name(value)}", node.span)
             return None
+        if uses_time_value(value):
+            if not self._moving_in_range(option, what, value.items, node.span):
+                return None
+            return Moving(value, tuple(float(c) for c in value.evaluate(0.0)))
         components = value.values()
         bad = [c for c in components if not self._in_range(option, what, c, node.span, quiet=True)]
         if bad:

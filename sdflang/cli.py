@@ -634,6 +634,51 @@ def _command_mesh(args) -> int:
     return 0
 
 
+def _render_animation(args, scene_text, channels) -> int:
+    """``render --duration S --fps F -o OUT``: every frame, after everything that could make the
+    export fail (the name, the encoder, the folder, the scene) has been checked."""
+    from . import frame_export, render
+
+    if args.raw is not None:
+        raise _UsageError("--raw writes one frame's values; --duration writes an animation to -o")
+    if args.output is None or args.output == "-":
+        raise _UsageError("render --duration needs -o out.gif, out.mp4 or frames/%04d.png")
+    try:
+        animation = frame_export.animation(args.time, args.duration, args.fps)
+        kind = frame_export.output_kind(args.output)
+        frame_export.check_encoder(kind)
+    except frame_export.ExportError as error:
+        raise _UsageError(str(error)) from None
+    first = frame_export.frame_path(args.output, 0) if kind == frame_export.PNG_SEQUENCE else args.output
+    _check_writable_folder("-o", first)
+    result = library.compile_scene_text(scene_text, target="shadertoy", quality=args.quality,
+                                        params=_param_values(args.param))
+    for line in result.formatted():
+        print(line, file=sys.stderr)
+    if not result.ok:
+        return 1
+    compiled = result.compiled
+    try:
+        frames = render.render_frames(compiled, args.size, animation.times(), channels,
+                                      mouse=args.mouse or (0.0, 0.0, 0.0, 0.0))
+    except render.InternalCompilerError as error:
+        print_diagnostics(error.diagnostics, result.source)
+        return 3
+    except gl.GLError as error:
+        raise _UsageError(str(error)) from None
+    from tqdm import tqdm
+
+    shown = tqdm(frames, total=animation.count, desc="frames", unit="frame", file=sys.stderr, disable=args.quiet,
+                 leave=False)
+    try:
+        frame_export.export(args.output, kind, shown, animation.fps, args.size, render.write_png)
+    except OSError as error:
+        raise _OutputError(f"cannot write {args.output}: {error.strerror or error}") from None
+    finally:
+        shown.close()
+    return 0
+
+
 def _write_render(writer, path: str, values) -> None:
     try:
         writer(path, values)

@@ -25,17 +25,21 @@ from dataclasses import replace
 from typing import Optional
 
 from .check_settings import scene_material_ids
+from .options import value_of
 from .emit_sdf import emit_scene_functions, scene_chunks
-from .expr import glsl_float
+from .catalogue import expression_helpers
+from .expr import Vec, glsl_float, to_glsl, vec_glsl
 from . import effects as shader_effects
 from .effects import Frame, Surfaces, vec3_literal
+from .effects import antialias as antialias_effect
+from .effects import pattern as pattern_effect
 from .effects import texture as texture_effect
 from .march_plan import MarchPlan
 from .options import value_of
 from .output_name import output_name
 from .params import uniform_chunks
 from .scene import Scene
-from .settings import POINT, Camera, Light, MaterialSpec, Settings
+from .settings import MODERN_LIGHTS, POINT, Camera, Light, MaterialSpec, Settings
 from .source import Span
 from .source_map import Chunk, Generated, SpanMarks, assemble
 from .template_loader import comment_safe, render
@@ -63,7 +67,8 @@ def _tag(span: Optional[Span], label: str) -> str:
 
 def _look(material: MaterialSpec) -> tuple:
     """What a material looks like (its id, name and span aside): equal looks need no lookup."""
-    return (material.color, material.ambient, material.diffuse, material.specular, material.exponent, material.texture)
+    return (material.color, material.ambient, material.diffuse, material.specular, material.exponent, material.texture,
+            material.motion, material.extra)
 
 
 def _surfaces(scene: Scene) -> Surfaces:
@@ -77,22 +82,48 @@ def _surfaces(scene: Scene) -> Surfaces:
         fields.remove("exponent")
     if not specular and "specular" in fields:
         fields.remove("specular")
+    if specular and not settings.look.thesis and len({_specular_color(m) for m in materials if m.specular > 0}) > 1:
+        fields += list(SPECULAR_COLOR_FIELDS)  # the highlights' colour differs: three fields of the Surface
     return Surfaces(tuple(materials), len(looks) > 1, tuple(fields), specular)
 
 
+SPECULAR_COLOR_FIELDS = ("specular_r", "specular_g", "specular_b")
+
+
+def _specular_color(material: MaterialSpec) -> tuple:
+    return tuple(value_of(material, "specular_color"))
+
+
+def _coefficient(material: MaterialSpec, name: str) -> float:
+    """A Surface field's value: a Phong coefficient, or a component of the highlights' colour."""
+    if name in SPECULAR_COLOR_FIELDS:
+        return _specular_color(material)[SPECULAR_COLOR_FIELDS.index(name)]
+    return getattr(material, name)
+
+
+def _specular_color_factor(surfaces: Surfaces) -> str:
+    """What multiplies the modern style's highlights: the Surface's colour fields, one colour, or nothing (white)."""
+    if SPECULAR_COLOR_FIELDS[0] in surfaces.fields:
+        return "vec3(s.specular_r, s.specular_g, s.specular_b) * "
+    colors = {_specular_color(m) for m in surfaces.materials if m.specular > 0}
+    color = colors.pop() if colors else (1.0, 1.0, 1.0)
+    return "" if color == (1.0, 1.0, 1.0) else f"{vec3_literal(color)} * "
+
+
 def _base_color(material: MaterialSpec) -> str:
-    color = vec3_literal(material.color)
-    if material.texture is None:
-        return color
-    call = f"{texture_effect.function_name(material)}(p, n)"
-    return call if material.color == (1.0, 1.0, 1.0) else f"{color} * {call}"
+    moving = shader_effects.moving_glsl(material, "color")
+    color = moving or vec3_literal(material.color)
+    if material.texture is not None:
+        call = f"{texture_effect.function_name(material)}(p, n)"
+        color = call if material.color == (1.0, 1.0, 1.0) and not moving else f"{color} * {call}"
+    return pattern_effect.pattern_color(material, color)
 
 
 def _surface_value(material: MaterialSpec, surfaces: Surfaces) -> str:
     color = _base_color(material)
     if not surfaces.fields:
         return color
-    values = ", ".join(glsl_float(getattr(material, name)) for name in surfaces.fields)
+    values = ", ".join(glsl_float(_coefficient(material, name)) for name in surfaces.fields)
     return f"Surface({color}, {values})"
 
 
@@ -121,12 +152,16 @@ def _light_chunk(index: int, light: Light, frame: Frame, effects) -> Chunk:
         description = f"light {index}: point at {_shown(light.vector)}"
     else:
         description = f"light {index}: directional, towards {_shown(light.vector)}"
+    if light.motion:
+        description += " at time 0, moving (" + ", ".join(name for name, _ in light.motion) + ")"
     if light.shadow != "none":
         description += f", {light.shadow} shadow"
     if surfaces.specular and not light.specular:
         description += ", no specular term"
     if light.span is not None:
         description += f" ({light.span.line}:{light.span.column})"
+    elif light in MODERN_LIGHTS:
+        description += " (the modern look's " + ("key light" if light == MODERN_LIGHTS[0] else "fill light") + ")"
     else:
         description += " (the default light)"
 
@@ -135,11 +170,7 @@ def _light_chunk(index: int, light: Light, frame: Frame, effects) -> Chunk:
     term_lines = [part for effect in effects for part in effect.light_terms(frame, light)]
     diffuse = surfaces.coefficient("diffuse")
     terms = ["diffuse" if diffuse == "1.0" else f"{diffuse} * diffuse"] + [part.name for part in term_lines]
-    factors = [] if rgb == (1.0, 1.0, 1.0) else [vec3_literal(rgb)]
-    sum_text = " + ".join(terms)
-    factors.append(f"({sum_text})" if len(terms) > 1 else sum_text)
-    factors += [part.name for part in factor_lines]
-    contribution = " * ".join(factors)
+    attenuation = ""
     if light.kind == POINT and light.attenuated:
         kc, kl, kq = light.attenuation
         parts = [glsl_float(kc)] if kc else []
@@ -147,16 +178,32 @@ def _light_chunk(index: int, light: Light, frame: Frame, effects) -> Chunk:
             parts.append("dist" if kl == 1.0 else f"{glsl_float(kl)} * dist")
         if kq:
             parts.append("dist * dist" if kq == 1.0 else f"{glsl_float(kq)} * dist * dist")
-        contribution += f" / ({' + '.join(parts)})"
+        attenuation = f" / ({' + '.join(parts)})"
+
+    moving_rgb = shader_effects.light_rgb_glsl(light)
+
+    def contribution(sum_terms) -> str:
+        factors = [moving_rgb] if moving_rgb else [] if rgb == (1.0, 1.0, 1.0) else [vec3_literal(rgb)]
+        sum_text = " + ".join(sum_terms)
+        factors.append(f"({sum_text})" if len(sum_terms) > 1 else sum_text)
+        factors += [part.name for part in factor_lines]
+        return " * ".join(factors) + attenuation
+
+    if frame.scene.settings.look.thesis:
+        sums = [("intensity", contribution(terms))]  # one sum, clamped at the end (thesis 4)
+    else:
+        sums = [("diffuseLight", contribution(terms[:1]))]
+        if len(terms) > 1:
+            sums.append(("specularLight", contribution(terms[1:])))
     text = render(
         "light.glsl.j2",
         description=description,
         point=light.kind == POINT,
         needs_distance=light.attenuated,
-        position=vec3_literal(light.vector),
-        direction=vec3_literal(light.vector),
+        position=shader_effects.light_vector_glsl(light),
+        direction=shader_effects.light_vector_glsl(light),
         lines=[part.line for part in factor_lines + term_lines],
-        contribution=contribution,
+        sums=sums,
     )
     return Chunk(text, light.span or frame.default_span)
 
@@ -182,7 +229,24 @@ def camera_basis(eye, target):
     return right, up, forward
 
 
+def _moving_camera_lines(camera: Camera) -> list[str]:
+    """A camera whose eye or target depends on time: its basis computed per pixel (world up +Y, or +Z
+    looking straight up or down, as camera_basis)."""
+    eye = shader_effects.moving_glsl(camera, "eye") or vec3_literal(camera.eye)
+    target = shader_effects.moving_glsl(camera, "target") or vec3_literal(camera.target)
+    return [
+        "// The camera moves: its eye and target at iTime, its basis from them.",
+        f"vec3 ro = {eye};",
+        f"vec3 forward = normalize({target} - ro);",
+        "vec3 right = normalize(cross(abs(forward.y) < 0.999 ? vec3(0.0, 1.0, 0.0) : vec3(0.0, 0.0, 1.0), forward));",
+        f"vec3 rd = normalize(mat3(right, cross(forward, right), forward) * vec3(uv, {glsl_float(camera.focal)}));"
+        f"  // fov {camera.fov:g} degrees",
+    ]
+
+
 def _camera_lines(camera: Camera) -> list[str]:
+    if camera.motion:
+        return _moving_camera_lines(camera)
     if camera.is_thesis:
         return [
             "vec3 ro = vec3(0.0, 0.0, -1.0);                   // the thesis's camera: the eye at z = -1,",
@@ -215,6 +279,21 @@ def _camera_lines(camera: Camera) -> list[str]:
 
 
 # --- the whole shader -------------------------------------------------------------------------
+
+
+def _moving_settings_helpers(settings: Settings) -> list:
+    """The expression helpers (timePhase, ...) that the GLSL of time-dependent settings calls, each with
+    the span of the statement that needs it."""
+    found = []
+    for item in (settings.camera, *settings.lights, *settings.materials, settings.look):
+        needs: set = set()
+        for _, expression in item.motion:
+            if isinstance(expression, Vec):
+                vec_glsl(expression, needs=needs)
+            else:
+                to_glsl(expression, needs=needs)
+        found += [(helper, item.span) for helper in expression_helpers(needs)]
+    return found
 
 
 def _constants(scene: Scene, plan: MarchPlan) -> list[str]:
@@ -266,16 +345,19 @@ def generate_shadertoy(scene: Scene, plan: MarchPlan, view: Optional[str] = None
         # thesis's figures (5.15) show an inexact field as it is.
         helpers, functions = emit_scene_functions(scene, corrections=plan.corrections)
         chunks.append(Chunk(render("shadertoy.glsl.j2", version=__version__, filename=banner_name,
-                                   summary="the 2D distance field view", uses_time=scene.uses_time, channels=""), None))
+                                   summary="the 2D clean view" if value_of(settings.look, "view") == "clean"
+                                   else "the 2D distance field view", uses_time=scene.uses_time, channels=""), None))
         chunks.extend(uniform_chunks(scene.params, scene.params_vary))
         chunks.extend(scene_chunks(helpers, functions))
-        chunks.append(Chunk(render("field2d.glsl.j2"), default_span))
+        chunks.append(Chunk(render("field2d.glsl.j2", **_view2d_context(settings)), settings.look.span or default_span))
         return assemble(chunks)
 
     surfaces = _surfaces(scene)
     step = "d" if plan.step_factor == 1.0 else "STEP_FACTOR * d"
+    lipschitz = max((1.0 / c.value for c in plan.corrections.values() if c.value > 0), default=1.0)
     frame = Frame(scene, surfaces, step, view, default_span, bounds=plan.bounds,
-                  tolerance=_tolerance(scene, plan), hit_scale=plan.hit_scale != 1.0, relax=plan.relax != 1.0)
+                  tolerance=_tolerance(scene, plan), hit_scale=plan.hit_scale != 1.0, relax=plan.relax != 1.0,
+                  correction_lipschitz=lipschitz)
     effects = [effect for effect in shader_effects.EFFECTS if effect.used(frame)]
     frame = replace(frame, used=frozenset(effect.name for effect in effects))
     textured = texture_effect.textured(frame)
@@ -284,11 +366,13 @@ def generate_shadertoy(scene: Scene, plan: MarchPlan, view: Optional[str] = None
 
     summary = ", ".join(["sphere tracing, Phong lighting", *dict.fromkeys(e.summary for e in effects if e.summary)])
     chunks.append(Chunk(render("shadertoy.glsl.j2", version=__version__, filename=banner_name,
-                               summary=summary, uses_time=scene.uses_time,
+                               summary=summary, uses_time=scene.uses_time or settings.moving,
                                channels=", ".join(f"iChannel{c}" for c in channels)), None))
     chunks.extend(uniform_chunks(scene.params, scene.params_vary))
     chunks.append(Chunk(render("constants.glsl.j2", lines=_constants(scene, plan)), marcher_span))
     helpers, functions = emit_scene_functions(scene, with_material=surfaces.lookup, corrections=plan.corrections)
+    for helper, span in _moving_settings_helpers(settings):
+        helpers.add(helper, span)
     chunks.extend(scene_chunks(helpers, functions))
     for effect in effects:
         chunks.extend(effect.functions(frame))
@@ -305,16 +389,59 @@ def generate_shadertoy(scene: Scene, plan: MarchPlan, view: Optional[str] = None
         base = _base_color(surfaces.materials[0])
     prologue += [line for effect in effects for line in effect.prologue(frame)]
     first_material_span = next((m.span for m in surfaces.materials if m.span is not None), default_span)
-    chunks.append(Chunk(render("shade_begin.glsl.j2", prologue=list(dict.fromkeys(prologue)),
-                               ambient=surfaces.coefficient("ambient"), specular="specular" in frame.used),
+    modern = not settings.look.thesis
+    ambient = surfaces.coefficient("ambient")
+    occlusion = "ambient_occlusion" in frame.used
+    ambient_light = "skyLight(n)" if ambient == "1.0" else f"{ambient} * skyLight(n)"
+    if occlusion:
+        ambient_light += " * occlusion(p, n)"
+        ambient = f"{ambient} * occlusion(p, n)"
+    chunks.append(Chunk(render("shade_begin.glsl.j2", prologue=list(dict.fromkeys(prologue)), modern=modern,
+                               ambient=ambient, ambient_light=ambient_light, specular="specular" in frame.used,
+                               occlusion=occlusion),
                         first_material_span))
     for index, light in enumerate(settings.lights, start=1):
         chunks.append(_light_chunk(index, light, frame, effects))
-    chunks.append(Chunk(render("shade_end.glsl.j2", base=base), first_material_span))
-    view_id = "sceneMaterial(p)" if surfaces.lookup else glsl_float(float(surfaces.materials[0].material_id))
-    chunks.append(Chunk(render("image3d.glsl.j2", camera=_camera_lines(settings.camera),
-                               background=vec3_literal(settings.marcher.background), views="views" in frame.used,
-                               view_id=view_id, after_shade=[line for e in effects for line in e.after_shade(frame)]),
-                        settings.camera.span or default_span))
+    chunks.append(Chunk(render("shade_end.glsl.j2", base=base, modern=modern, specular="specular" in frame.used,
+                               specular_color=_specular_color_factor(surfaces)), first_material_span))
+    chunks.append(_image_chunk(frame, effects))
     return assemble(chunks)
+
+
+CLEAN_BACKGROUND = (0.97, 0.96, 0.93)  # the clean 2D view's paper, where no background is stated
+
+
+def _view2d_context(settings: Settings) -> dict:
+    look = settings.look
+    outline = float(value_of(look, "outline"))
+    background = value_of(look, "background")
+    if background is None:
+        background = settings.marcher.background if "background" in dict(settings.marcher.stated) else CLEAN_BACKGROUND
+    return dict(clean=value_of(look, "view") == "clean", fill=vec3_literal(value_of(look, "fill")),
+                background=vec3_literal(background), outline=outline > 0, outline_text=f"{outline:g}",
+                half_outline=glsl_float(outline / 2), outline_color=vec3_literal(value_of(look, "outline_color")))
+
+
+def _footprint(camera: Camera, samples: int) -> str:
+    """GLSL of a pixel's (or a sample's) width at distance t: t / (focal x the shorter side in pixels)."""
+    scale = 1.0 / (camera.focal * samples)
+    return f"t * {glsl_float(scale)} / min(iResolution.x, iResolution.y)"
+
+
+def _image_chunk(frame: Frame, effects) -> Chunk:
+    """``mainImage``: the camera's ray, the march, the shaded hit; the anti-aliasing loop around them."""
+    settings = frame.scene.settings
+    surfaces = frame.surfaces
+    modern = not settings.look.thesis
+    count = antialias_effect.samples(frame)
+    encode = "linearToSrgb(color)" if modern else "color"
+    view_id = "sceneMaterial(p)" if surfaces.lookup else glsl_float(float(surfaces.materials[0].material_id))
+    main_image = antialias_effect.EFFECT.main_image(frame, encode) if count > 1 else ""
+    text = render("image3d.glsl.j2", camera=_camera_lines(settings.camera),
+                  background="skyColor(rd)" if modern else vec3_literal(settings.marcher.background),
+                  views="views" in frame.used, view_id=view_id, modern=modern, samples=count, encode=encode,
+                  edge_key=count > 1 and settings.look.aa_mode == "adaptive", main_image=main_image,
+                  footprint=_footprint(settings.camera, count) if "pattern" in frame.used else "",
+                  after_shade=[line for e in effects for line in e.after_shade(frame)])
+    return Chunk(text, settings.camera.span or frame.default_span)
 

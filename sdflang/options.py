@@ -1,6 +1,6 @@
 """The settings catalogue: one declaration per option of the settings statements.
 
-``material``, ``light point``, ``light directional``, ``camera`` and ``marcher`` take
+``material``, ``light point``, ``light directional``, ``camera``, ``marcher`` and ``look`` take
 named options, each declared once here as an :class:`Option`: its name, kind, valid
 range, default, doc, the bench's sweep values, the shader effect it turns on or
 selects (a module of :mod:`sdflang.effects`) and the float32 constants the emitter
@@ -24,8 +24,8 @@ import math
 from dataclasses import dataclass
 from typing import Callable, Mapping, Optional
 
-from .settings import (DIRECTIONAL, HIT_TESTS, NORMAL_SCHEMES, POINT, PROJECTIONS, SHADOWS, THESIS_FOV, Camera, Light,
-                       Marcher, MaterialSpec)
+from .settings import (AA_MODES, DIRECTIONAL, HIT_TESTS, NORMAL_SCHEMES, POINT, PROJECTIONS, SHADOWS, STYLES, THESIS_FOV,
+                       VIEWS_2D, Camera, Light, Look, Marcher, MaterialSpec)
 
 NUMBER = "number"
 COUNT = "count"  # an integer >= 1
@@ -71,11 +71,12 @@ class Option:
     exclusive: bool = False
     maximum: Optional[float] = None
     sweep: tuple = ()  # the bench's default sweep (none: the bench does not vary it)
-    strict: object = None  # the bench's reference render's value (with sweep)
+    strict: object = None  # the bench's reference render's value (with sweep; None: the scene's own)
     effects: tuple[str, ...] = ()  # the effects (sdflang.effects) this option turns on or selects
     derived: tuple[Derived, ...] = ()
     field: str = ""  # the settings IR's attribute (default: the name); see value_of
     to_ir: Optional[Callable[[object], object]] = None  # checked value -> IR value (e.g. "mouse" -> True)
+    moving: bool = False  # may depend on time (the IR's motion holds the expression)
 
     @property
     def attribute(self) -> str:
@@ -166,13 +167,15 @@ _SHADOW = (Option("shadow", SYMBOL, "shadows cast by this light", "none", symbol
                   minimum=0, exclusive=True, effects=("shadow_soft",)),
            Option("specular", SYMBOL, "whether this light adds a specular term to the materials that have one",
                   "on", symbols=("on", "off"), effects=("specular",), to_ir=lambda s: s == "on"))
-_LIGHT_COMMON = (Option("color", COLOR, "the light's colour", (1.0, 1.0, 1.0), minimum=0, derived=(_COLOR_TIMES_INTENSITY,)),
-                 Option("intensity", NUMBER, "the light's intensity", 1.0, minimum=0, derived=(_COLOR_TIMES_INTENSITY,)))
+_LIGHT_COMMON = (Option("color", COLOR, "the light's colour", (1.0, 1.0, 1.0), minimum=0, derived=(_COLOR_TIMES_INTENSITY,),
+                        moving=True),
+                 Option("intensity", NUMBER, "the light's intensity", 1.0, minimum=0, derived=(_COLOR_TIMES_INTENSITY,),
+                        moving=True))
 
 CONSTRUCTORS: dict[str, Constructor] = {
     "material": Constructor("material", (
         Option("color", COLOR, "the base colour (r, g, b)", default_text="the palette's colour of the id; white with a texture",
-               minimum=0),
+               minimum=0, moving=True),
         Option("ambient", NUMBER, "ambient intensity", 0.2, minimum=0),
         Option("diffuse", NUMBER, "diffuse coefficient", 1.0, minimum=0),
         Option("specular", NUMBER, "specular coefficient", 0.0, minimum=0, effects=("specular",)),
@@ -180,6 +183,14 @@ CONSTRUCTORS: dict[str, Constructor] = {
                minimum=0, maximum=10, effects=("specular",)),
         Option("exponent", NUMBER, "the plain specular exponent n of x^n", 8.0, minimum=0, exclusive=True, maximum=1024,
                effects=("specular",)),
+        Option("specular_color", COLOR, "the highlights' colour (modern style; the thesis's highlights are the "
+               "base colour's)", (1.0, 1.0, 1.0), minimum=0, effects=("specular",)),
+        Option("pattern", SYMBOL, "a filtered checkerboard or grid of lines on the plane the surface faces "
+               "(for ground planes)", "none", symbols=("none", "checker", "grid"), effects=("pattern",)),
+        Option("pattern_color", COLOR, "the pattern's second colour", (0.25, 0.25, 0.25), minimum=0,
+               effects=("pattern",)),
+        Option("pattern_scale", NUMBER, "the pattern's cells per unit", 1.0, minimum=0.001, maximum=1e6,
+               effects=("pattern",)),
         Option("texture", CHANNEL, "the texture's channel", default_text="none", symbols=CHANNELS, effects=("texture",)),
         Option("projection", SYMBOL, "how the texture is laid on the surface", "spherical", symbols=PROJECTIONS,
                effects=("texture",)),
@@ -192,21 +203,21 @@ CONSTRUCTORS: dict[str, Constructor] = {
                minimum=0, exclusive=True, effects=("texture",)),
     )),
     POINT: Constructor(POINT, (
-        Option("position", VEC3, "where the light is", field="vector"),
+        Option("position", VEC3, "where the light is", field="vector", moving=True),
         *_LIGHT_COMMON,
         Option("attenuation", VEC3, "(kc, kl, kq) of 1/(kc + kl d + kq d^2)", (1.0, 0.0, 0.0), minimum=0),
         *_SHADOW,
     ), required=("position",)),
     DIRECTIONAL: Constructor(DIRECTIONAL, (
-        Option("direction", VEC3, "the direction towards the light", field="vector"),
+        Option("direction", VEC3, "the direction towards the light", field="vector", moving=True),
         *_LIGHT_COMMON,
         *_SHADOW,
     ), required=("direction",)),
     "camera": Constructor("camera", (
         Option("eye", VEC3, "where the eye is", (0.0, 0.0, -1.0),
-               derived=(_ORBIT_RADIUS,)),
+               derived=(_ORBIT_RADIUS,), moving=True),
         Option("target", VEC3, "the point the eye looks at", (0.0, 0.0, 0.0),
-               derived=(_ORBIT_RADIUS,)),
+               derived=(_ORBIT_RADIUS,), moving=True),
         Option("fov", NUMBER, "field of view across the shorter side, in degrees", THESIS_FOV,
                minimum=0, exclusive=True, maximum=179, derived=(Derived("focal length 0.5 / tan(fov / 2)", _focal),)),
         Option("orbit", SYMBOL, "what turns the camera around the target", "none", symbols=("none", "mouse"),
@@ -239,12 +250,42 @@ CONSTRUCTORS: dict[str, Constructor] = {
                "(6) or forward differences (4, the thesis's)", "tetrahedron", symbols=NORMAL_SCHEMES,
                sweep=NORMAL_SCHEMES, strict="central", effects=("normals",)),
     )),
+    "look": Constructor("look", (
+        Option("style", SYMBOL, "modern: linear light, sky, fog fade, hemisphere ambient, tone mapping, sRGB; "
+               "thesis: the thesis's clamped Phong on a flat background", "modern", symbols=STYLES,
+               sweep=STYLES, effects=("look_modern",)),
+        Option("aa", COUNT, "anti-aliasing: aa x aa samples per pixel", 1, maximum=8, sweep=(1, 2),
+               effects=("antialias",)),
+        Option("aa_mode", SYMBOL, "uniform: every pixel takes aa x aa samples; adaptive: only pixels on an edge "
+               "(a depth, normal or material jump to a neighbour)", "uniform", symbols=AA_MODES,
+               sweep=AA_MODES, effects=("antialias",)),
+        Option("ao", SYMBOL, "ambient occlusion from the field (5 samples along the normal)", "off",
+               symbols=("off", "on"), sweep=("off", "on"), effects=("ambient_occlusion",),
+               to_ir=lambda s: s == "on"),
+        Option("ao_radius", NUMBER, "the height above the surface of the farthest occlusion sample", 0.2,
+               minimum=0.001, maximum=100, effects=("ambient_occlusion",)),
+        Option("fog", NUMBER, "exponential fog density per unit of distance, on top of the fade to the sky at the "
+               "far plane (modern style)", 0.0, minimum=0, effects=("look_modern",), moving=True),
+        Option("sky", COLOR, "the sky's colour straight up (modern style)", (0.36, 0.56, 0.86), minimum=0,
+               effects=("look_modern",)),
+        Option("horizon", COLOR, "the sky's colour at the horizon (modern style)", (0.80, 0.86, 0.93), minimum=0,
+               effects=("look_modern",)),
+        Option("background", COLOR, "one flat colour instead of the sky (modern style)",
+               default_text="the sky; marcher(background: ...) where stated", minimum=0, effects=("look_modern",)),
+        Option("view", SYMBOL, "how a 2D scene is drawn: field (the thesis's distance field) or clean (the shape "
+               "filled, its edge anti-aliased)", "field", symbols=VIEWS_2D),
+        Option("fill", COLOR, "the clean view's fill colour", (0.16, 0.42, 0.82), minimum=0),
+        Option("outline", NUMBER, "the clean view's outline width in scene units (0: none)", 0.0, minimum=0,
+               maximum=10),
+        Option("outline_color", COLOR, "the clean view's outline colour", (0.08, 0.1, 0.16), minimum=0),
+    )),
 }
 
 LIGHT_KINDS = (POINT, DIRECTIONAL)
 
 # The settings IR class each constructor builds.
-IR_CLASSES = {"material": MaterialSpec, POINT: Light, DIRECTIONAL: Light, "camera": Camera, "marcher": Marcher}
+IR_CLASSES = {"material": MaterialSpec, POINT: Light, DIRECTIONAL: Light, "camera": Camera, "marcher": Marcher,
+              "look": Look}
 
 
 def _constructor_of(ir) -> Constructor:
@@ -282,6 +323,35 @@ def with_values(ir, **values):
     return dataclasses.replace(ir, **fields, extra=tuple(sorted(extra.items())))
 
 
+# The settings statements whose options the bench varies (those that declare sweep values).
+SWEPT_CONSTRUCTORS = ("marcher", "look")
+
+
 def swept_options() -> tuple[Option, ...]:
-    """The marcher's options that the bench varies, in declaration order."""
-    return tuple(o for o in CONSTRUCTORS["marcher"].options if o.sweep)
+    """The marcher's then the look's options that the bench varies, in declaration order."""
+    return tuple(o for name in SWEPT_CONSTRUCTORS for o in CONSTRUCTORS[name].options if o.sweep)
+
+
+def _scene_value(option: Option, ir_value):
+    """An IR value in the scene's terms (``True`` -> ``"on"`` for an option that converts symbols)."""
+    if option.to_ir is not None and option.symbols:
+        return next((s for s in option.symbols if option.ir_value(s) == ir_value), ir_value)
+    return ir_value
+
+
+def swept_values(settings) -> dict:
+    """The values (in the scene's terms, as ``bench --sweep`` writes them) of every swept option of ``settings``."""
+    return {option.name: _scene_value(option, value_of(getattr(settings, name), option.name))
+            for name in SWEPT_CONSTRUCTORS for option in CONSTRUCTORS[name].options if option.sweep}
+
+
+def with_swept(settings, values: Mapping[str, object]):
+    """``settings`` (a :class:`sdflang.settings.Settings`) with swept options set by name, in the scene's
+    terms; a value of None keeps the scene's own (the bench's reference keeps the scene's look)."""
+    changes = {}
+    for name in SWEPT_CONSTRUCTORS:
+        ir = getattr(settings, name)
+        given = {o.name: o.ir_value(values[o.name]) for o in CONSTRUCTORS[name].options
+                 if o.sweep and values.get(o.name) is not None}
+        changes[name] = with_values(ir, **given)
+    return dataclasses.replace(settings, **changes)

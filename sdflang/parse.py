@@ -37,7 +37,7 @@ _TOKEN_DESCRIPTIONS = {
     "PLUS": "'+'", "MINUS": "'-'", "STAR": "'*'", "SLASH": "'/'", "AT": "'@'",
     "NAME": "a name", "NUMBER": "a number", "LET": "'let'", "ID": "'id'",
     "PARAM": "'param'", "IN": "'in'", "STEP": "'step'", "LSQB": "'['", "RSQB": "']'",
-    "MATERIAL": "'material'", "LIGHT": "'light'", "CAMERA": "'camera'", "MARCHER": "'marcher'",
+    "MATERIAL": "'material'", "LIGHT": "'light'", "CAMERA": "'camera'", "MARCHER": "'marcher'", "LOOK": "'look'",
     "DEF": "'def'", "IMPORT": "'import'", "AS": "'as'", "DOT": "'.'", "STRING": "a file name in quotes",
     "$END": "the end of the file",
 }
@@ -688,7 +688,7 @@ def _syntax_error(error: UnexpectedInput, text: str) -> Diagnostic:
 
 
 _COMMENTS = re.compile(r"/\*.*?\*/|//[^\n]*", re.S)
-_STATEMENT_KEYWORDS = ("let", "param", "def", "import", "material", "light", "camera", "marcher")
+_STATEMENT_KEYWORDS = ("let", "param", "def", "import", "material", "light", "camera", "marcher", "look")
 _WORD = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 _STATEMENT_TYPES = (sx.Let, sx.ParamStatement, sx.Def, sx.Import, sx.SceneStatement, sx.MaterialStatement,
                     sx.LightStatement, sx.SettingStatement)
@@ -766,7 +766,7 @@ def _recovered(error: UnexpectedInput, where: Span) -> list:
     elif isinstance(first, Token) and first.type == "MATERIAL":
         if named:
             statements.append(sx.MaterialStatement(sx.Name(str(second), _token_span(second)), sx.Broken(span), span))
-    elif not (isinstance(first, Token) and first.type in ("LIGHT", "CAMERA", "MARCHER")):
+    elif not (isinstance(first, Token) and first.type in ("LIGHT", "CAMERA", "MARCHER", "LOOK")):
         statements.append(sx.SceneStatement(sx.Broken(span), span))
     return statements
 

@@ -16,7 +16,7 @@ failing GLSL line (through the compile result's source map).
 from __future__ import annotations
 
 import re
-from typing import Optional, Sequence
+from typing import Iterator, Optional, Sequence
 
 import numpy as np
 
@@ -97,18 +97,46 @@ def render_result(result: CompileResult, size: tuple[int, int] = (640, 360), tim
 
     Raises :class:`InternalCompilerError` if the driver rejects the generated code.
     """
-    given = list(channels or [])
-    given += [None] * (4 - len(given))
-    used = channels_used(result.glsl)
-    images = [given[i] if given[i] is not None else (default_texture(i) if i in used else None) for i in range(4)]
-    try:
-        renderer = gl.ShadertoyRenderer(("#define SDF_RAW\n" if raw else "") + result.glsl, size, float_output=raw)
-    except gl.GLError as error:
-        raise InternalCompilerError(locate_gl_error(error.log or str(error), result), error.log) from None
+    images = channel_images(result, channels)
+    renderer = _renderer(result, size, raw)
     try:
         return renderer.render(gl.ShadertoyInputs(time=time, mouse=mouse, channels=images))
     finally:
         renderer.release()
+
+
+def channel_images(result: CompileResult, channels: Optional[Sequence[Optional[np.ndarray]]]) -> list:
+    """The four channels' images: those given, the default texture of each other channel the shader reads."""
+    given = list(channels or [])
+    given += [None] * (4 - len(given))
+    used = channels_used(result.glsl)
+    return [given[i] if given[i] is not None else (default_texture(i) if i in used else None) for i in range(4)]
+
+
+def _renderer(result: CompileResult, size: tuple[int, int], raw: bool = False) -> "gl.ShadertoyRenderer":
+    try:
+        return gl.ShadertoyRenderer(("#define SDF_RAW\n" if raw else "") + result.glsl, size, float_output=raw)
+    except gl.GLError as error:
+        raise InternalCompilerError(locate_gl_error(error.log or str(error), result), error.log) from None
+
+
+def render_frames(result: CompileResult, size: tuple[int, int], times: Sequence[float],
+                  channels: Optional[Sequence[Optional[np.ndarray]]] = None,
+                  mouse: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)) -> Iterator[np.ndarray]:
+    """An animation's frames, (H, W, 4) uint8 each: frame ``i`` at ``iTime = times[i]``, ``iFrame = i``,
+    from one program compiled once (before the first frame is asked for: a driver's rejection raises
+    :class:`InternalCompilerError` at the call)."""
+    images = channel_images(result, channels)
+    renderer = _renderer(result, size)
+
+    def frames():
+        try:
+            for index, time in enumerate(times):
+                yield renderer.render(gl.ShadertoyInputs(time=time, frame=index, mouse=mouse, channels=images))
+        finally:
+            renderer.release()
+
+    return frames()
 
 
 def load_image(path: str) -> np.ndarray:

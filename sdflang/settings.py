@@ -22,6 +22,11 @@ The statements (declared option by option in :mod:`sdflang.options`, checked by
     marcher(steps: 128, epsilon: 0.001, far: 20, step_factor: auto | global | k,
             background: (0, 0, 0), hit: absolute | signed,
             normals: tetrahedron | central | forward)
+    look(style: modern | thesis, aa: 1, aa_mode: uniform | adaptive, ao: off | on, fog: 0, ...)
+
+A file that states no ``look(...)`` gets the modern style (:class:`Look`); ``look(style:
+thesis)`` keeps the thesis's picture. In the modern style a scene that names no light gets
+:data:`MODERN_LIGHTS` instead of the thesis's single point light.
 """
 
 from __future__ import annotations
@@ -98,6 +103,9 @@ class MaterialSpec:
     # Values of options declared without a field here (sdflang.options), by name: what a newly
     # declared option's effect reads through sdflang.options.value_of.
     extra: tuple[tuple[str, object], ...] = ()
+    # Options whose value depends on time, by name: the expression (sdflang.expr.Expr, or Vec for
+    # a vector); the fields above hold their values at time 0.
+    motion: tuple[tuple[str, object], ...] = ()
 
 
 def palette_material(material_id: int) -> MaterialSpec:
@@ -120,6 +128,9 @@ class Light:
     # Values of options declared without a field here (sdflang.options), by name: what a newly
     # declared option's effect reads through sdflang.options.value_of.
     extra: tuple[tuple[str, object], ...] = ()
+    # Options whose value depends on time, by name: the expression (sdflang.expr.Expr, or Vec for
+    # a vector); the fields above hold their values at time 0.
+    motion: tuple[tuple[str, object], ...] = ()
 
     @property
     def attenuated(self) -> bool:
@@ -139,11 +150,14 @@ class Camera:
     # Values of options declared without a field here (sdflang.options), by name: what a newly
     # declared option's effect reads through sdflang.options.value_of.
     extra: tuple[tuple[str, object], ...] = ()
+    # Options whose value depends on time, by name: the expression (sdflang.expr.Expr, or Vec for
+    # a vector); the fields above hold their values at time 0.
+    motion: tuple[tuple[str, object], ...] = ()
 
     @property
     def is_thesis(self) -> bool:
-        """The thesis's camera exactly: eye (0,0,-1), screen z = 0, no orbit."""
-        return (self.eye == (0.0, 0.0, -1.0) and self.target[:2] == (0.0, 0.0) and self.target[2] > -1.0
+        """The thesis's camera exactly: eye (0,0,-1), screen z = 0, no orbit, nothing moving."""
+        return (not self.motion and self.eye == (0.0, 0.0, -1.0) and self.target[:2] == (0.0, 0.0) and self.target[2] > -1.0
                 and math.isclose(self.fov, THESIS_FOV, rel_tol=1e-12) and not self.orbit)
 
     @property
@@ -178,12 +192,64 @@ HIT_TESTS = ("absolute", "signed")
 NORMAL_SCHEMES = ("tetrahedron", "central", "forward")
 
 
+STYLES = ("modern", "thesis")
+AA_MODES = ("uniform", "adaptive")
+VIEWS_2D = ("field", "clean")
+
+
+@dataclass(frozen=True)
+class Look:
+    """How the picture is made from the shaded hits: ``look(style: ...)`` and the effects it asks for.
+
+    ``style: thesis`` is the thesis's picture (Phong summed and clamped in display values, a
+    constant ambient, a flat background); ``modern``, the default, shades in linear light with a
+    sky, a horizon fog fade, hemisphere ambient and tone mapping, and writes sRGB. ``aa`` is the
+    samples per pixel side (``aa_mode: adaptive`` takes them only on edges), ``ao`` the ambient
+    occlusion from the field, ``fog`` an extra exponential fog density per unit of distance.
+    """
+
+    style: str = "modern"
+    aa: int = 1
+    aa_mode: str = "uniform"
+    ao: bool = False
+    fog: float = 0.0
+    span: Optional[Span] = None
+    # Values of options declared without a field here (sdflang.options), by name.
+    extra: tuple[tuple[str, object], ...] = ()
+    # Options whose value depends on time, by name: the expression (sdflang.expr.Expr, or Vec for
+    # a vector); the fields above hold their values at time 0.
+    motion: tuple[tuple[str, object], ...] = ()
+
+    @property
+    def thesis(self) -> bool:
+        return self.style == "thesis"
+
+
+THESIS_LOOK = Look(style="thesis")
+
+# The modern style's lights where the scene states none: a warm key light from above, right and
+# in front, and a soft cool fill from the other side with no highlight (neither casts a shadow, so
+# the default costs the scene evaluations the thesis's default light costs). Their intensities
+# (and the sky's light) leave a white surface under the key light at about 0.8 in linear light,
+# as paint reflects, rather than washing it out.
+KEY_LIGHT = Light(DIRECTIONAL, (0.4466625, 0.8436958, -0.297775), color=(1.0, 0.95, 0.88), intensity=0.8)
+FILL_LIGHT = Light(DIRECTIONAL, (-0.7547319, 0.3522082, 0.5534701), color=(0.7, 0.8, 1.0), intensity=0.2,
+                   specular=False)
+MODERN_LIGHTS = (KEY_LIGHT, FILL_LIGHT)
+
+
 @dataclass(frozen=True)
 class Settings:
     materials: tuple[MaterialSpec, ...] = ()  # the stated ones
     lights: tuple[Light, ...] = (DEFAULT_LIGHT,)
     camera: Camera = field(default_factory=Camera)
     marcher: Marcher = field(default_factory=Marcher)
+    look: Look = field(default_factory=lambda: THESIS_LOOK)
+
+    @property
+    def moving(self) -> bool:
+        """Whether a setting depends on time (the camera, a light, a material or the look)."""
+        return any(item.motion for item in (*self.materials, *self.lights, self.camera, self.look))
 
     def material(self, material_id: int) -> MaterialSpec:
         """The stated material of this id, or the palette's."""

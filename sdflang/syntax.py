@@ -208,7 +208,7 @@ class LightStatement:
 
 @dataclass(frozen=True)
 class SettingStatement:
-    """``camera(...)`` or ``marcher(...)``: one of the scene's global settings."""
+    """``camera(...)``, ``marcher(...)`` or ``look(...)``: one of the scene's global settings."""
 
     keyword: str
     keyword_span: Span

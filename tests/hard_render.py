@@ -61,7 +61,11 @@ class Frame:
 
 
 def render_frame(text: str, size=(64, 48), time: float = 0.0, filename: str = "<input>") -> Frame:
-    """All outputs of the scene ``text`` (compiled to the shadertoy target) at ``time``."""
+    """All outputs of the scene ``text`` (compiled to the shadertoy target) at ``time``, in the thesis's
+    style (its colours are display values of the clamped Phong sum, which the checks read) unless the
+    scene states a look."""
+    if "look(" not in text:
+        text = text + "\nlook(style: thesis)\n"
     inputs = gl.ShadertoyInputs(time=time)
     plain = sdflang.compile(text, target="shadertoy", filename=filename).glsl
     viewed = sdflang.compile(text, target="shadertoy", filename=filename, view="color").glsl

@@ -83,8 +83,9 @@ def test_a_new_effect_is_emitted_only_where_its_option_turns_it_on(glow):
 
 def test_a_new_effect_changes_the_picture(glow):
     """On real GL: the sphere's pixels are lifted towards white; the background is not."""
-    plain = render_result(sdflang.compile("sphere(0.3)\n"), size=(48, 48)).astype(float)
-    glowing = render_result(sdflang.compile("marcher(glow: 1)\nsphere(0.3)\n"), size=(48, 48)).astype(float)
+    thesis = "look(style: thesis)\n"  # display values: the glow's white is white (no tone mapping after it)
+    plain = render_result(sdflang.compile(thesis + "sphere(0.3)\n"), size=(48, 48)).astype(float)
+    glowing = render_result(sdflang.compile(thesis + "marcher(glow: 1)\nsphere(0.3)\n"), size=(48, 48)).astype(float)
     hit = plain[24, 24, :3]
     assert np.all(glowing[24, 24, :3] >= hit) and glowing[24, 24, :3].sum() > hit.sum() + 30
     assert np.array_equal(glowing[0, 0], plain[0, 0])

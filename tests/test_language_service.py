@@ -37,6 +37,14 @@ def test_every_query_answers_on_an_example_and_on_its_beginnings(path):
         every_query(service.open_document(text[:cut], path.name))
 
 
+def test_hover_on_a_let_whose_value_is_being_typed_answers():
+    """A let cut off inside its value (a Broken part) hovers as "let a = ..." instead of failing in fmt."""
+    document = service.open_document("let a = smooth_union(sphere(0.1), \nlet b = box(0.1)\nunion(a, b)\n")
+    for column in range(1, 8):
+        service.hover(document, 3, column)
+        service.completion(document, 3, column)
+
+
 def test_hover_on_a_let_bound_shape_shows_its_analysis():
     document = service.open_document("let s = twist(box(0.2), 4)\nunion(s, sphere(0.1))\n")
     text = service.hover(document, 2, 7).markdown

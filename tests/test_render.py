@@ -16,8 +16,11 @@ EXAMPLES = Path(__file__).parent.parent / "examples"
 W, H = 160, 120
 
 
+THESIS = "look(style: thesis)\n"  # these pictures are checked against the thesis's shading (chapter 4)
+
+
 def render(text: str, size=(W, H), **kwargs) -> np.ndarray:
-    return render_result(sdflang.compile(text), size=size, **kwargs)
+    return render_result(sdflang.compile(text if "look(" in text else THESIS + text), size=size, **kwargs)
 
 
 def rgb(pixels: np.ndarray) -> np.ndarray:
@@ -208,7 +211,7 @@ def test_normals_stay_finite_and_right_far_from_the_origin():
     x = 10000.0
     text = (f"camera(eye: ({x}, 0, -3), target: ({x}, 0, 0))\nlight point(position: ({x + 3}, 3, -2))\n"
             f"translate(sphere(1), ({x}, 0, 0))")
-    result = sdflang.compile(text)
+    result = sdflang.compile(THESIS + text)
     image = rgb(render_result(result, size=(W, H)))
     step = "max(0.5 * eps, 1e-6 * length(p))"
     assert step in result.glsl

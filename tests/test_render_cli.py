@@ -53,7 +53,8 @@ def test_channel_image_is_used(tmp_path):
     Image.fromarray(np.full((8, 8, 3), (255, 0, 0), dtype=np.uint8)).save(red)
     scene = tmp_path / "wall.sdf"
     scene.write_text("material wall = material(texture: iChannel0, projection: planar)\n"
-                     "light directional(direction: (0, 0, -1))\nplane((0, 0, -1)) @ wall\n")
+                     "light directional(direction: (0, 0, -1))\nplane((0, 0, -1)) @ wall\n"
+                     "look(style: thesis)\n")  # display values: the texture's red comes out as it went in
     out = tmp_path / "wall.png"
     assert run("render", str(scene), "-o", str(out), "--size", "32x24", "--channel0", str(red)).returncode == 0
     pixels = np.asarray(Image.open(out))

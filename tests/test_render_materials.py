@@ -11,8 +11,11 @@ from render_truth import sphere_hit, thesis_rays
 W, H = 160, 120
 
 
+THESIS = "look(style: thesis)\n"  # these pictures are checked against the thesis's shading (chapter 4)
+
+
 def render(text: str, size=(W, H), **kwargs) -> np.ndarray:
-    return render_result(sdflang.compile(text), size=size, **kwargs)[..., :3].astype(np.float64) / 255.0
+    return render_result(sdflang.compile(text if "look(" in text else THESIS + text), size=size, **kwargs)[..., :3].astype(np.float64) / 255.0
 
 
 def _wall_points(width=W, height=H):

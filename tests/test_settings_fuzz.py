@@ -30,6 +30,7 @@ CONTEXTS = {
     "directional": [("light directional", {"direction": "(1, 2, 3)", "shadow": "soft"})],
     "camera": [("camera", {"orbit": "mouse"}), ("camera", {})],
     "marcher": [("marcher", {}), ("marcher", {"step_factor": "global", "hit": "signed"})],
+    "look": [("look", {"ao": "on"}), ("look", {"style": "thesis", "aa": "2", "aa_mode": "adaptive", "ao": "on"})],
 }
 NUMERIC = (NUMBER, COUNT, FACTOR, VEC3, COLOR)
 SCENE = "union(sphere(0.2) @ m, box(0.1) @ id 7)"

@@ -25,14 +25,25 @@ def test_entry_point_and_no_declarations_shadertoy_makes():
     assert "#version" not in code
     assert not re.search(r"\bvoid\s+main\s*\(", code)
     assert not re.search(r"^\s*uniform\b", code, re.M)
-    assert "fragColor = vec4(color, 1.0);" in code
+    assert "fragColor = vec4(linearToSrgb(color), 1.0);" in code
+    assert "fragColor = vec4(color, 1.0);" in glsl("look(style: thesis)\n" + DESIGN_CARD)
 
 
-def test_bare_design_card_is_short_and_plain():
-    code = glsl(DESIGN_CARD)
-    for absent in ("shadow", "specular", "iChannel", "texture", "iTime", "iMouse", "STEP_FACTOR", "Surface s"):
+@pytest.mark.parametrize("look, lines", [("", 215), ("look(style: thesis)\n", 170)])  # the march with its clipping to the
+# scene's bounds (about 40 lines) included
+def test_bare_design_card_is_short_and_plain(look, lines):
+    code = glsl(look + DESIGN_CARD)
+    for absent in ("shadow", "specular", "iChannel", "texture", "iTime", "iMouse", "STEP_FACTOR", "Surface s",
+                   "rayColor", "dFdx", "occlusion"):
         assert absent not in code, absent
-    assert len(code.splitlines()) < 170  # the march with its clipping to the scene's bounds (about 40 lines) included
+    assert len(code.splitlines()) < lines
+
+
+def test_the_thesis_style_has_none_of_the_modern_look():
+    code = glsl("look(style: thesis)\n" + DESIGN_CARD)
+    for absent in ("srgbToLinear", "linearToSrgb", "toneMap", "skyColor", "skyLight", "fogAmount"):
+        assert absent not in code, absent
+    assert "skyColor(rd)" in glsl(DESIGN_CARD)
 
 
 def test_no_shadow_march_without_shadow_casting_lights():

@@ -20,15 +20,17 @@ needs from ``.base``), its name to :data:`EFFECTS`, and its option's declaration
 
 from __future__ import annotations
 
-from . import march, normals, shadow_hard, shadow_soft, specular, texture, views
-from .base import Effect, Frame, LightLine, Surfaces, vec3_literal
+from . import ambient_occlusion, antialias, look_modern, march, normals, pattern, shadow_hard, shadow_soft, specular, texture, views
+from .base import Effect, Frame, LightLine, Surfaces, light_rgb_glsl, light_vector_glsl, moving_glsl, vec3_literal
 
-__all__ = ["EFFECTS", "Effect", "Frame", "LightLine", "Surfaces", "effect", "vec3_literal"]
+__all__ = ["EFFECTS", "Effect", "Frame", "LightLine", "Surfaces", "effect", "light_rgb_glsl", "light_vector_glsl",
+           "moving_glsl", "vec3_literal"]
 
 # Every effect, in the order its functions appear in the shader (views first: the march records
 # what they show; the march before the normals and shadows that call sceneSDF the same way).
 EFFECTS: list[Effect] = [views.EFFECT, march.EFFECT, normals.EFFECT, specular.EFFECT, shadow_hard.EFFECT,
-                         shadow_soft.EFFECT, texture.EFFECT]
+                         shadow_soft.EFFECT, texture.EFFECT, pattern.EFFECT, ambient_occlusion.EFFECT, look_modern.EFFECT,
+                         antialias.EFFECT]
 
 
 def effect(name: str) -> Effect:

@@ -59,6 +59,7 @@ class Frame:
     tolerance: str = "vec2(EPSILON)"
     hit_scale: bool = False
     relax: bool = False  # the primary march over-relaxes (RELAX)
+    correction_lipschitz: float = 1.0  # the largest L the plan's local corrections divide the field by (1: none)
 
     @property
     def lights(self) -> tuple[Light, ...]:
@@ -123,3 +124,32 @@ class Effect(ABC):
         """A macro of the template (a line it adds elsewhere), rendered with ``arguments``."""
         module = self._template().make_module(vars=context)
         return str(getattr(module, name)(**arguments)).rstrip("\n")
+
+
+def moving_glsl(ir, name: str) -> Optional[str]:
+    """GLSL (reading ``iTime``) of option ``name`` of a settings IR object where it depends on time, else None."""
+    from ..expr import Vec, to_glsl, vec_glsl
+
+    expression = dict(ir.motion).get(name)
+    if expression is None:
+        return None
+    return vec_glsl(expression) if isinstance(expression, Vec) else to_glsl(expression)
+
+
+def light_vector_glsl(light: Light) -> str:
+    """A light's position (point) or direction towards it (directional, unit length) as GLSL."""
+    moving = moving_glsl(light, "position" if light.kind == "point" else "direction")
+    if moving is None:
+        return vec3_literal(light.vector)
+    return moving if light.kind == "point" else f"normalize({moving})"
+
+
+def light_rgb_glsl(light: Light) -> Optional[str]:
+    """A light's colour x intensity as GLSL where either depends on time, else None (a literal)."""
+    color, intensity = moving_glsl(light, "color"), moving_glsl(light, "intensity")
+    if color is None and intensity is None:
+        return None
+    color = color or vec3_literal(light.color)
+    if intensity is None:
+        return color if light.intensity == 1.0 else f"{color} * {glsl_float(light.intensity)}"
+    return f"{color} * ({intensity})"

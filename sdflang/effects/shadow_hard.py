@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 from ..expr import glsl_float
 from ..settings import POINT, Light
-from .base import Effect, Frame, LightLine, vec3_literal
+from .base import Effect, Frame, LightLine, light_vector_glsl
 
 SHADOW_ORIGIN = "vec3 origin = p + n * (10.0 * eps);  // pushed off the surface, in proportion to the hit distance"
 
@@ -35,7 +35,7 @@ class Shadow(Effect):
     def light_factors(self, frame: Frame, light: Light) -> list[LightLine]:
         if light.shadow != self.kind:
             return []
-        position = vec3_literal(light.vector)
+        position = light_vector_glsl(light)
         limit = f"distance({position}, origin)" if light.kind == POINT else "FAR"
         line = self.macro("light_line", self.context(frame), limit=limit, softness=glsl_float(light.softness))
         return [LightLine(line, "lit")]

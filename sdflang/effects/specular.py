@@ -23,7 +23,8 @@ class Specular(Effect):
         if not light.specular:
             return []
         surfaces = frame.surfaces
-        line = self.macro("light_line", {}, exponent=surfaces.coefficient("exponent"))
+        macro = "light_line" if frame.scene.settings.look.thesis else "light_line_gated"
+        line = self.macro(macro, {}, exponent=surfaces.coefficient("exponent"))
         coefficient = surfaces.coefficient("specular")
         return [LightLine(line, "specular" if coefficient == "1.0" else f"{coefficient} * specular")]
 

@@ -1,0 +1,75 @@
+"""look(aa: N): against an 8 x 8-supersampled render of the same scene, edges get much closer."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import sdflang
+from sdflang.render import render_result
+
+from look_counts import evaluations
+
+W, H = 64, 48
+SCENE = ("camera(eye: (0.9, 0.8, -1.3), target: (0, 0, 0))\n"
+         "union(rotXZ(box(0.22), 0.4), translate(sphere(0.16), (0.32, 0.1, -0.2)) @ id 1, plane((0, 1, 0), -0.22) @ id 2)\n")
+
+
+def _color(look: str) -> np.ndarray:
+    return render_result(sdflang.compile(look + SCENE), size=(W, H))[..., :3].astype(float) / 255.0
+
+
+def _edge_pixels() -> np.ndarray:
+    """Pixels whose area holds an edge, found at 8x the resolution with one ray per fine pixel (no
+    anti-aliasing): the pixel's 8 x 8 block mixes hits and misses, material ids, or normals more
+    than 0.1 apart (a crease)."""
+    fine = {view: render_result(sdflang.compile(SCENE, view=view), size=(8 * W, 8 * H), raw=True)
+            for view in ("normal", "id")}
+    blocks = lambda values: values.reshape(H, 8, W, 8, -1)
+    normal, ident = blocks(fine["normal"]), blocks(fine["id"][..., :2])
+    spread = lambda values: (values.max(axis=(1, 3)) - values.min(axis=(1, 3))).max(axis=-1)
+    return (spread(ident) > 0.5) | (spread(normal[..., :3]) > 0.1)
+
+
+@pytest.fixture(scope="module")
+def renders():
+    return {look: _color(look) for look in ("", "look(aa: 2)\n", "look(aa: 2, aa_mode: adaptive)\n", "look(aa: 8)\n")}
+
+
+def test_aa_2_cuts_the_edge_error_against_8x8_supersampling_at_least_threefold(renders):
+    reference = renders["look(aa: 8)\n"]
+    edges = _edge_pixels()
+    assert edges.sum() > 150
+    errors = {look: np.abs(image - reference)[edges].mean() for look, image in renders.items()}
+    ratio = errors[""] / errors["look(aa: 2)\n"]
+    adaptive = errors[""] / errors["look(aa: 2, aa_mode: adaptive)\n"]
+    print(f"edge error aa 1 {errors['']:.4f}, aa 2 {errors['look(aa: 2)' + chr(10)]:.4f} ({ratio:.2f}x), "
+          f"adaptive aa 2 ({adaptive:.2f}x)")
+    assert ratio >= 3.0, errors
+    assert adaptive > 1.5, errors  # adaptive misses edges between 2 x 2 blocks: better, not as good
+    # Away from edges anti-aliasing changes little.
+    interior = ~edges
+    assert np.abs(renders["look(aa: 2)\n"] - reference)[interior].mean() < 0.01
+
+
+def test_uniform_aa_costs_n_squared_rays_and_adaptive_fewer():
+    """Counted scene evaluations at 160 x 120: uniform 2 x 2 is four rays a pixel; adaptive pays for the
+    centre ray everywhere and four more on the edge pixels only."""
+    size = (160, 120)
+    one = evaluations(sdflang.compile(SCENE).glsl, size=size).sum()
+    uniform = evaluations(sdflang.compile("look(aa: 2)\n" + SCENE).glsl, size=size).sum()
+    adaptive = evaluations(sdflang.compile("look(aa: 2, aa_mode: adaptive)\n" + SCENE).glsl, size=size).sum()
+    assert 3.8 * one < uniform < 4.2 * one
+    assert 1.05 * one < adaptive < 0.5 * uniform
+
+
+def test_no_sampling_loop_unless_asked():
+    plain = sdflang.compile(SCENE).glsl
+    for absent in ("rayColor", "dFdx", "cell"):
+        assert absent not in plain
+    uniform = sdflang.compile("look(aa: 3)\n" + SCENE).glsl
+    assert "vec3 rayColor(vec2 fragCoord)" in uniform and "i < 9;" in uniform and "dFdx" not in uniform
+    adaptive = sdflang.compile("look(aa: 2, aa_mode: adaptive)\n" + SCENE).glsl
+    assert "vec3 rayColor(vec2 fragCoord, out vec4 key)" in adaptive and "dFdx(key)" in adaptive
+    # A debug view shows one ray per pixel.
+    assert "rayColor" not in sdflang.compile("look(aa: 2)\n" + SCENE, view="steps").glsl

@@ -1,0 +1,59 @@
+"""Settings that depend on time: the camera, lights, materials and the look's fog move through iTime."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import sdflang
+from sdflang import validate
+from sdflang.render import render_result
+
+ORBIT = "camera(eye: (2 * sin(time), 1, -2 * cos(time)), target: (0, 0, 0))\n"
+SCENE = "union(plane((0, 1, 0), -0.3), translate(box(0.2), (0.3, 0, 0)), sphere(0.15) @ id 1)\n"
+
+
+def _frame(text: str, time: float) -> np.ndarray:
+    return render_result(sdflang.compile(text), size=(64, 48), time=time).astype(int)
+
+
+def test_a_moving_camera_renders_different_frames_at_time_0_and_1():
+    text = ORBIT + SCENE
+    result = sdflang.compile(text)
+    assert "vec3 ro = vec3(2.0 * sin(" in result.glsl and "The scene is animated through iTime." in result.glsl
+    first, second = _frame(text, 0.0), _frame(text, 1.0)
+    assert (np.abs(first - second).max(axis=-1) > 10).mean() > 0.03  # the objects moved across the frame
+    # At time 0 the moving camera is the fixed camera at its time-0 eye.
+    fixed = _frame("camera(eye: (0, 1, -2), target: (0, 0, 0))\n" + SCENE, 0.0)
+    assert np.abs(first - fixed).max() <= 2
+
+
+def test_moving_lights_materials_and_fog_change_the_picture_and_pass_glslang():
+    text = ("light point(position: (2 * cos(time), 2, -1), color: (1, 0.5 + 0.5 * sin(time), 1), shadow: soft)\n"
+            "material 1 = material(color: (0.5 + 0.5 * sin(time), 0.2, 0.2))\n"
+            "look(fog: 0.1 + 0.1 * sin(time))\n" + SCENE)
+    result = sdflang.compile(text)
+    assert not [d for d in result.diagnostics if d.severity == "warning"]
+    if validate.glslang_available():
+        validation = validate.validate_result(result)
+        assert validation.ok, validation.log
+    assert (np.abs(_frame(text, 0.0) - _frame(text, 1.5)).max(axis=-1) > 10).mean() > 0.3
+
+
+@pytest.mark.parametrize("text, message", [
+    ("light point(position: (1, 1, -1), intensity: sin(time))",
+     "option 'intensity' of point() must be >= 0 at every time; over all time it ranges over [-1, 1]"),
+    ("marcher(steps: 100 + 10 * sin(time))",
+     "option 'steps' of marcher() must be a constant: this setting cannot depend on time"),
+    ("camera(eye: (sin(time), 0, -1), orbit: mouse)",
+     "an orbit: mouse camera turns its stated eye around its target; these cannot also depend on time"),
+])
+def test_what_cannot_move_or_leaves_its_range_over_time_is_an_error(text, message):
+    with pytest.raises(sdflang.CompileError) as raised:
+        sdflang.compile(text + "\nsphere(0.2)\n")
+    assert message in raised.value.diagnostics[0].message
+
+
+def test_constant_settings_write_no_itime():
+    assert "iTime" not in sdflang.compile("camera(eye: (0, 1, -2))\nlight point(position: (1, 1, -1))\n"
+                                          "sphere(0.2)").glsl

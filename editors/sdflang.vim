@@ -7,8 +7,8 @@ if exists("b:current_syntax")
   finish
 endif
 
-syntax keyword sdflangKeyword as camera def id import let light marcher
-syntax keyword sdflangKeyword material param
+syntax keyword sdflangKeyword as camera def id import let light look
+syntax keyword sdflangKeyword marcher material param
 syntax keyword sdflangShape arc bezier box capped_cone capsule circle cone cylinder
 syntax keyword sdflangShape deform ellipse ellipsoid equilateral_triangle extrude inflate intersect invert
 syntax keyword sdflangShape isosceles_triangle line mirror octahedron onion pie plane rect
@@ -21,13 +21,16 @@ syntax keyword sdflangFunction dot exp floor fract length log max min
 syntax keyword sdflangFunction mix normalize pow sin smoothstep sqrt tan
 syntax keyword sdflangConstant pi tau time
 syntax keyword sdflangCoordinate x y z
-syntax keyword sdflangSetting absolute ambient attenuation auto background blend bounds central
-syntax keyword sdflangSetting color diffuse direction directional epsilon exponent eye far
-syntax keyword sdflangSetting footprint forward fov global hard hit iChannel0 iChannel1
-syntax keyword sdflangSetting iChannel2 iChannel3 intensity mask_gain mask_scale mouse none normals
-syntax keyword sdflangSetting off on orbit planar planar_xz planar_yz point position
-syntax keyword sdflangSetting projection relax shadow shininess signed soft softness specular
-syntax keyword sdflangSetting spherical step_factor steps target tetrahedron texture triplanar
+syntax keyword sdflangSetting aa aa_mode absolute adaptive ambient ao ao_radius attenuation
+syntax keyword sdflangSetting auto background blend bounds central checker clean color
+syntax keyword sdflangSetting diffuse direction directional epsilon exponent eye far field
+syntax keyword sdflangSetting fill fog footprint forward fov global grid hard
+syntax keyword sdflangSetting hit horizon iChannel0 iChannel1 iChannel2 iChannel3 intensity mask_gain
+syntax keyword sdflangSetting mask_scale modern mouse none normals off on orbit
+syntax keyword sdflangSetting outline outline_color pattern pattern_color pattern_scale planar planar_xz planar_yz
+syntax keyword sdflangSetting point position projection relax shadow shininess signed sky
+syntax keyword sdflangSetting soft softness specular specular_color spherical step_factor steps style
+syntax keyword sdflangSetting target tetrahedron texture thesis triplanar uniform view
 syntax match sdflangNumber /\v<(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?>/
 syntax match sdflangTag /@/
 syntax match sdflangComment +//.*$+ contains=@Spell

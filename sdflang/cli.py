@@ -168,7 +168,8 @@ def _build_parser() -> argparse.ArgumentParser:
                                         "Channels without an image get the default textures of "
                                         "sdflang.render.default_texture.")
     render_parser.add_argument("scene", help="the .sdf file, or - for standard input")
-    render_parser.add_argument("-o", "--output", help="the PNG to write (atomically)")
+    render_parser.add_argument("-o", "--output", help="the PNG to write (atomically); with --duration, the "
+                               "animation: out.gif, out.mp4 (needs imageio-ffmpeg) or frames/%%04d.png")
     render_parser.add_argument("--view", default="color", choices=VIEWS,
                                help="what to draw: the colour, or a debug view (steps: a heat map with a legend; "
                                     "lipschitz: |gradient| of the field, above 1 it overestimates)")
@@ -176,7 +177,13 @@ def _build_parser() -> argparse.ArgumentParser:
                                help="also write the view's raw float values, (H, W, 4) float32 (see sdflang.views)")
     render_parser.add_argument("--quality", choices=sorted(PRESETS), help="a marcher preset (see compile --quality)")
     render_parser.add_argument("--size", default="640x360", type=_size, help="WIDTHxHEIGHT in pixels (default 640x360)")
-    render_parser.add_argument("--time", default=0.0, type=float, help="iTime in seconds (default 0)")
+    render_parser.add_argument("--time", default=0.0, type=float,
+                               help="iTime in seconds (default 0); with --duration, the first frame's")
+    render_parser.add_argument("--duration", type=float, metavar="S",
+                               help="render an animation of S seconds into -o (GIF, MP4 or numbered PNGs)")
+    render_parser.add_argument("--fps", type=float, default=24.0, metavar="F",
+                               help="frames per second of --duration (default 24)")
+    render_parser.add_argument("--quiet", action="store_true", help="no progress bar for --duration")
     render_parser.add_argument("--mouse", default=None, type=_mouse, help="iMouse.xy in pixels, X,Y (orbit cameras)")
     render_parser.add_argument("--param", action="append", default=[], type=_param, metavar="NAME=VALUE",
                                help="a value in its range for the scene's param NAME (repeatable)")
@@ -547,6 +554,8 @@ def _command_render(args) -> int:
         except (OSError, ValueError) as error:
             raise _UsageError(f"cannot read the image {path} for iChannel{channel}: {error}") from None
     scene_text = _scene_text(args.scene)
+    if args.duration is not None:
+        return _render_animation(args, scene_text, channels)
     if args.output is None and args.raw is None:
         raise _UsageError("render needs -o OUT.png, --raw OUT.npy or both")
     view = None if args.view == "color" and args.raw is None else args.view

@@ -67,3 +67,8 @@ def test_a_def_of_the_file_is_completed_defined_referenced_and_hovered():
     assert "def ring(r, t) = torus(r, t)" in service.hover(document, 2, 8).markdown
     (ring,) = [i for i in service.completion(document, 3, 1) if i.label == "ring"]
     assert ring.snippet == "ring(${1:r})" and ring.kind == "function"
+
+
+def test_hover_on_a_let_whose_value_has_a_syntax_error():
+    document = service.open_document("let a = box(\nlet b = 1\nsphere(a)\n")
+    assert "let a = ..." in service.hover(document, 3, 8).markdown

@@ -36,7 +36,8 @@ BROKEN = MOVED.replace("union(translate(sphere", "union(translate(spere")
 WITH_PARAM = """param radius = 0.2 in [0.05, 0.35]
 camera(eye: (0, 0.3, -1.2), target: (0, 0, 0))
 union(sphere(radius) @ id 1, plane((0, 1, 0), -0.25))
-"""
+look(style: thesis)
+"""  # the thesis's black background: a larger ball lights more of the picture
 SETTLE_S = 0.6  # longer than a batch of changes can take (QUIET_MS), to see that no other build follows
 
 

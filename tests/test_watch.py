@@ -162,6 +162,81 @@ def test_the_view_menu_recompiles_in_the_browser_only(tmp_path):
         assert watch.state.builds == 1
 
 
+IMPORTING = """import "parts.sdf" as parts
+camera(eye: (0, 0.3, -1.2), target: (0, 0, 0))
+union(parts.ball() @ id 1, plane((0, 1, 0), -0.25))
+"""
+PARTS = """// a library of one part
+def ball(r = 0.2) = sphere(r)
+"""
+PARTS_MOVED = PARTS.replace("sphere(r)", "translate(sphere(r), (0.25, 0, 0))")
+PARTS_BROKEN = PARTS_MOVED.replace("translate(sphere(r)", "translate(spere(r)")
+
+
+@needs_chromium
+def test_an_imported_file_is_watched_too(tmp_path):
+    """Saving the file a scene imports rebuilds it: a new version and picture; an error in the
+    imported file is shown at its FILE:LINE:COL while the last good picture stays; fixing it clears it."""
+    parts = tmp_path / "parts.sdf"
+    parts.write_text(PARTS)
+    with started(tmp_path, IMPORTING) as watch, Page(watch.url) as page:
+        assert watch.state.build.ok and os.path.realpath(parts) in watch.state.watched_files()
+        first = drawn(page, 1)
+        assert first["lit"] > 0.2, f"a black frame: {first}"
+        page.evaluate("document.getElementById('pause').click()")
+        still = page.evaluate("sdfWatch.sample()")
+
+        save_by_rename(parts, PARTS_MOVED)
+        moved = drawn(page, 2)
+        assert moved["digest"] != still["digest"] and moved["lit"] > 0.2
+        time.sleep(SETTLE_S)
+        assert watch.state.builds == 2, "a write-and-rename save of an imported file must be one build"
+
+        save_with_backup(parts, PARTS_BROKEN)
+        page.wait_for("sdfWatch.latest === 3")
+        overlay = page.evaluate("sdfWatch.overlay")
+        line = PARTS_BROKEN.splitlines()[1]
+        column = line.index("spere") + 1
+        assert overlay.startswith(f"{parts}:2:{column}: error: unknown function 'spere'"), overlay
+        assert f"\n    {line}\n" in overlay
+        time.sleep(SETTLE_S)
+        assert watch.state.builds == 3
+        kept = page.evaluate("sdfWatch.sample()")
+        assert kept["version"] == 2 and kept["digest"] == moved["digest"]
+
+        save_by_rename(parts, PARTS)
+        fixed = drawn(page, 4)
+        assert page.evaluate("sdfWatch.overlay") == ""
+        assert fixed["digest"] != kept["digest"]
+
+
+def test_the_watched_files_follow_the_imports(tmp_path):
+    """An import added (of a file in another folder) is watched from the build that reads it;
+    one removed is not watched any more: its saves build nothing."""
+    shared = tmp_path / "shared"
+    shared.mkdir()
+    parts = shared / "parts.sdf"
+    parts.write_text(PARTS)
+    with started(tmp_path, SCENE) as watch:
+        path = watch.state.path
+        assert watch.state.watched_files() == {os.path.realpath(path)}
+        save_by_rename(path, IMPORTING.replace('"parts.sdf"', '"shared/parts.sdf"'))
+        _wait_builds(watch, 2)
+        assert watch.state.build.ok and os.path.realpath(parts) in watch.state.watched_files()
+        imported = watch.state.build.glsl
+        time.sleep(SETTLE_S)
+        save_by_rename(parts, PARTS_MOVED)
+        _wait_builds(watch, 3)
+        assert watch.state.build.ok and watch.state.build.glsl != imported
+        save_by_rename(path, SCENE)
+        _wait_builds(watch, 4)
+        assert watch.state.watched_files() == {os.path.realpath(path)}
+        time.sleep(SETTLE_S)
+        save_by_rename(parts, PARTS)
+        time.sleep(SETTLE_S + 0.5)
+        assert watch.state.builds == 4, "a file no longer imported must not be watched"
+
+
 def test_scene_json_is_the_build_with_check_json_diagnostics(tmp_path):
     with started(tmp_path, BROKEN) as watch:
         status, data = request(watch, "/scene.json")

@@ -10,6 +10,7 @@ the page's overlay; the page keeps drawing the last good build meanwhile.
 from __future__ import annotations
 
 import hashlib
+import os
 import time
 from dataclasses import dataclass
 from typing import Optional
@@ -90,9 +91,17 @@ def file_digest(path: str) -> Optional[str]:
         return None
 
 
-def build_scene(path: str, version: int) -> Build:
-    """Compile the scene file at ``path``; an unreadable file is a build with one error."""
+def build_scene(path: str, version: int, known: tuple[str, ...] = ()) -> Build:
+    """Compile the scene file at ``path``; an unreadable file is a build with one error.
+
+    The build's ``files`` are the scene and the files it imports (the library seam's
+    ``dependencies``), which the watcher watches. ``known``: the imported files of the
+    build before, whose digests are taken before the compile reads them, so that a save
+    of one during the compile is seen as a change after it (a file first imported by this
+    build is digested after the compile).
+    """
     start = time.perf_counter()
+    before = {file: file_digest(file) for file in known}
     try:
         with open(path, "rb") as handle:
             data = handle.read()
@@ -100,11 +109,14 @@ def build_scene(path: str, version: int) -> Build:
         problem = Diagnostic(ERROR, f"cannot read {path}: {error.strerror or error}", _FIRST)
         return Build(version, SourceFile("", path), (problem,), None, None, (), None, (path,),
                      time.perf_counter() - start, ((path, None),))
-    inputs = ((path, hashlib.sha256(data).hexdigest()),)
     result = library.compile_preview(library.SceneText.from_bytes(data, path))
+    imported = tuple(file for file in result.dependencies if os.path.realpath(file) != os.path.realpath(path))
+    inputs = ((path, hashlib.sha256(data).hexdigest()),
+              *((file, before[file] if file in before else file_digest(file)) for file in imported))
+    files = (path, *imported)
     compiled = result.compiled
     if compiled is None:
-        return Build(version, result.source, result.diagnostics, None, None, (), None, (path,),
+        return Build(version, result.source, result.diagnostics, None, None, (), None, files,
                      time.perf_counter() - start, inputs)
     return Build(version, result.source, result.diagnostics, compiled.glsl, compiled.source_map,
-                 tuple(compiled.scene.params), compiled.scene.dim, (path,), time.perf_counter() - start, inputs)
+                 tuple(compiled.scene.params), compiled.scene.dim, files, time.perf_counter() - start, inputs)

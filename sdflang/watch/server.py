@@ -2,8 +2,9 @@
 
 * :class:`WatchState` holds the current build (:mod:`sdflang.watch.build`) and wakes the
   event streams when a new one is ready.
-* A watcher thread (the ``watchfiles`` package) waits for changes to the scene's file: the
-  folder is watched, not the file, so that an editor's save by write-and-rename (a new file
+* A watcher thread (the ``watchfiles`` package) waits for changes to the scene's file and the
+  files it imports (each build's ``files``, so the set follows the imports as they change): the
+  folders are watched, not the file, so that an editor's save by write-and-rename (a new file
   under the old name) is seen, and the changes of one save (within ``QUIET_MS`` of each
   other) come as one batch: one rebuild per save.
 * :class:`WatchServer` (the standard library's threading HTTP server) answers ``/`` (the
@@ -75,7 +76,7 @@ def is_loopback(host: str) -> bool:
 class WatchState:
     """The current build, the last one without errors, and the condition streams wait on."""
 
-    def __init__(self, path: str, compile_scene: Callable[[str, int], Build] = build_scene):
+    def __init__(self, path: str, compile_scene: Callable[..., Build] = build_scene):
         self.path = path
         self._compile = compile_scene
         self._changed = threading.Condition()
@@ -90,12 +91,22 @@ class WatchState:
 
     def rebuild(self) -> Build:
         with self._building:
-            build = self._compile(self.path, self.builds + 1)
-            with self._changed:
-                self.build = build
-                if build.ok:
-                    self.last_good = build
-                self._changed.notify_all()
+            return self._rebuild()
+
+    def refresh(self) -> Optional[Build]:
+        """Rebuild if a file the current build read has changed since (checked and built under
+        one lock, so that two threads noticing the same change make one build)."""
+        with self._building:
+            return self._rebuild() if self.changed() else None
+
+    def _rebuild(self) -> Build:
+        known = self.build.files[1:] if self.build else ()
+        build = self._compile(self.path, self.builds + 1, known)
+        with self._changed:
+            self.build = build
+            if build.ok:
+                self.last_good = build
+            self._changed.notify_all()
         return build
 
     def changed(self) -> bool:
@@ -132,26 +143,36 @@ class WatchState:
 
 
 def watch_changes(state: WatchState, stop: threading.Event, ready: threading.Event) -> None:
-    """Rebuild once per batch of changes to the watched files, until ``stop`` is set; ``ready``
-    is set once the watcher sees changes (its first wait has begun)."""
+    """Rebuild once per batch of changes to the watched files (the scene and the files it
+    imports), until ``stop`` is set; ``ready`` is set once the watcher sees changes (its first
+    wait has begun). When a build imports files in other folders than the build before (an
+    import added or removed), the watcher starts again on the new folders, and rebuilds if a
+    file changed while it was starting."""
     import watchfiles
 
-    folders = sorted({os.path.dirname(os.path.abspath(f)) or "." for f in state.watched_files()})
+    while not stop.is_set():
+        folders = watched_folders(state)
 
-    def relevant(change, path: str) -> bool:
-        return os.path.realpath(path) in state.watched_files()
+        def relevant(change, path: str) -> bool:
+            return os.path.realpath(path) in state.watched_files()
 
-    for changes in watchfiles.watch(*folders, watch_filter=relevant, debounce=MAX_BATCH_MS, step=QUIET_MS,
-                                    stop_event=stop, recursive=False, raise_interrupt=False,
-                                    rust_timeout=READY_POLL_MS, yield_on_timeout=True):
-        ready.set()
-        if not changes:
-            continue
-        settle(state.path)
-        if state.changed():  # the second batch of a save split in two reads what the first one built
-            state.rebuild()
-        if sorted({os.path.dirname(f) for f in state.watched_files()}) != folders:
-            return watch_changes(state, stop, ready)  # the build reads other files now: watch their folders
+        first = True
+        for changes in watchfiles.watch(*folders, watch_filter=relevant, debounce=MAX_BATCH_MS, step=QUIET_MS,
+                                        stop_event=stop, recursive=False, raise_interrupt=False,
+                                        rust_timeout=READY_POLL_MS, yield_on_timeout=True):
+            ready.set()
+            if changes or first:
+                for path in sorted({os.path.realpath(path) for _, path in changes} | {state.path}):
+                    settle(path)
+                state.refresh()  # the second batch of a save split in two reads what the first one built
+            first = False
+            if watched_folders(state) != folders:
+                break  # the build reads files in other folders now: watch those
+
+
+def watched_folders(state: WatchState) -> list[str]:
+    """The folders of the files the current build read (watched, not the files: see the module)."""
+    return sorted({os.path.dirname(f) or "." for f in state.watched_files()})
 
 
 def settle(path: str, limit_s: float = REAPPEAR_S) -> None:
@@ -310,8 +331,7 @@ class Watch:
         for thread in self._threads:
             thread.start()
         watching.wait(timeout=10)
-        if self.state.changed():  # saved while the watcher was starting
-            self.state.rebuild()
+        self.state.refresh()  # saved while the watcher was starting
 
     @property
     def url(self) -> str:

@@ -232,15 +232,9 @@ class Checker:
         """Check every statement, collecting diagnostics; (the scene's root or None, the settings)."""
         scenes: list[tuple[Value, sx.SceneStatement]] = []
         for statement in self.module.statements:
-            if isinstance(statement, sx.Let):
-                self._let(statement)
-            elif isinstance(statement, sx.ParamStatement):
-                self._param(statement)
-            elif isinstance(statement, sx.Def):
-                self._def(statement)
-            elif isinstance(statement, sx.Import):
-                self._import(statement)
-            elif isinstance(statement, sx.SceneStatement):
+            if self._declaration(statement):
+                continue
+            if isinstance(statement, sx.SceneStatement):
                 scenes.append((self.expression(statement.expression, 0), statement))
             else:
                 self.settings.statement(statement)
@@ -259,17 +253,19 @@ class Checker:
         """Check an imported file's bindings, defs and imports: what it exports. Its scene and
         settings statements are not used (a library may carry a scene that previews it)."""
         for statement in self.module.statements:
-            if isinstance(statement, sx.Let):
-                self._let(statement)
-            elif isinstance(statement, sx.ParamStatement):
-                self._param(statement)
-            elif isinstance(statement, sx.Def):
-                self._def(statement)
-            elif isinstance(statement, sx.Import):
-                self._import(statement)
+            self._declaration(statement)
         values = {name: b.value for name, b in self.bindings.items() if not b.imported}
         functions = {name: f for name, f in self.functions.items() if f.owner is self}
         return Exports(self.module.source, values, functions)
+
+    def _declaration(self, statement: sx.Statement) -> bool:
+        """Check ``statement`` if it declares names (let, param, def, import), which a scene file
+        and an imported library check alike; False for scene and settings statements."""
+        method = _DECLARATION_CHECKS.get(type(statement))
+        if method is None:
+            return False
+        method(self, statement)
+        return True
 
     def _taken(self, name: str) -> Optional[str]:
         """Why a name cannot be bound here (a keyword, a built-in, bound already), or None."""
@@ -1297,6 +1293,11 @@ def _takes_other_dimension(entry: Entry, given_dims: set[int]) -> bool:
     """Whether every shape parameter of the entry takes one dimension, and a shape given has another."""
     dims = _entry_shape(entry).shape_dims
     return len(dims) == 1 and not given_dims <= dims
+
+
+# The statements that declare names, each with its check (Checker._declaration).
+_DECLARATION_CHECKS = {sx.Let: Checker._let, sx.ParamStatement: Checker._param, sx.Def: Checker._def,
+                       sx.Import: Checker._import}
 
 
 @dataclass(frozen=True)

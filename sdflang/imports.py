@@ -50,6 +50,17 @@ def std_files() -> list[str]:
     return sorted(f"{STD_PREFIX}{path.name}" for path in STD_FOLDER.glob("*.sdf"))
 
 
+def resolve_path(importer: SourceFile, path: str) -> str:
+    """The file an import names, as a path to print (relative where the importer's was)."""
+    if path.startswith(STD_PREFIX):
+        return str(STD_FOLDER / path[len(STD_PREFIX):])
+    if os.path.isabs(path):
+        return path
+    if importer.filename == NO_FILE or importer.filename.startswith("<"):
+        return os.path.normpath(path)
+    return os.path.normpath(os.path.join(os.path.dirname(importer.filename), path))
+
+
 @dataclass(eq=False)
 class Exports:
     """What an imported file binds: its let bindings' values and its functions, by name."""
@@ -96,14 +107,7 @@ class Imports:
         return os.path.dirname(os.path.abspath(filename))
 
     def resolve(self, importer: SourceFile, path: str) -> str:
-        """The file an import names, as a path to print (relative where the importer's was)."""
-        if path.startswith(STD_PREFIX):
-            return str(STD_FOLDER / path[len(STD_PREFIX):])
-        if os.path.isabs(path):
-            return path
-        if importer.filename == NO_FILE or importer.filename.startswith("<"):
-            return os.path.normpath(path)
-        return os.path.normpath(os.path.join(os.path.dirname(importer.filename), path))
+        return resolve_path(importer, path)
 
     def _shown(self, resolved: str, path: str) -> str:
         if path.startswith(STD_PREFIX):

@@ -37,6 +37,7 @@ from .diagnostics import CompileError, Diagnostic
 from .docs import CONSTANT_DOCS, default_text, range_text, type_name
 from .expr import FUNCTIONS
 from .fmt import format_module
+from .imports import decode, resolve_path
 from .library import Report, check_source, format_text
 from .options import CONSTRUCTORS, LIGHT_KINDS, Option
 from .parse import SyntaxErrors, parse_source
@@ -49,12 +50,28 @@ SETTING_CALLS = ("camera", "marcher")
 
 
 @dataclass(frozen=True)
+class ImportedFile:
+    """A file the document imports (read from disk, as the compiler reads it) and its syntax
+    tree (what the parser recovered, if it has syntax errors)."""
+
+    statement: sx.Import
+    source: SourceFile
+    module: sx.Module
+
+    @property
+    def alias(self) -> Optional[str]:
+        return self.statement.alias
+
+
+@dataclass(frozen=True)
 class Document:
-    """One version of a file: its check report and its syntax tree (None if nothing parsed)."""
+    """One version of a file: its check report, its syntax tree (None if nothing parsed) and
+    the files its imports name (those that can be read and parsed)."""
 
     source: SourceFile
     report: Report
     module: Optional[sx.Module]
+    imported: tuple[ImportedFile, ...] = ()
 
     @property
     def diagnostics(self) -> tuple[Diagnostic, ...]:
@@ -68,16 +85,41 @@ class Document:
         return found
 
 
+def _parsed(source: SourceFile) -> Optional[sx.Module]:
+    try:
+        return parse_source(source)
+    except SyntaxErrors as failure:
+        return failure.recovered
+    except CompileError:
+        return None
+
+
 def open_document(text: str, filename: str = "<input>") -> Document:
     report = check_source(text, filename)
     source = report.source
-    try:
-        module: Optional[sx.Module] = parse_source(source)
-    except SyntaxErrors as failure:
-        module = failure.recovered
-    except CompileError:
-        module = None
-    return Document(source, report, module)
+    module = _parsed(source)
+    return Document(source, report, module, _imported_files(source, module))
+
+
+def _imported_files(source: SourceFile, module: Optional[sx.Module]) -> tuple[ImportedFile, ...]:
+    """The files the module's imports name, each parsed; one that cannot be read is left out
+    (the check reports it)."""
+    if module is None:
+        return ()
+    found = []
+    for statement in module.statements:
+        if not isinstance(statement, sx.Import) or not statement.path:
+            continue
+        path = resolve_path(source, statement.path)
+        try:
+            with open(path, "rb") as handle:
+                imported_source, _ = decode(handle.read(), path)
+        except OSError:
+            continue
+        imported_module = _parsed(imported_source)
+        if imported_module is not None:
+            found.append(ImportedFile(statement, imported_source, imported_module))
+    return tuple(found)
 
 
 # --- walking the tree ----------------------------------------------------------------------------
@@ -147,47 +189,142 @@ class Symbol:
 
     name: str
     span: Span
-    kind: str  # "call", "name", "binding", "material", "argument"
+    kind: str  # "call", "name", "binding", "material", "argument", "member", "member_call"
     node: object
+    path: tuple = ()  # the nodes around it, outermost first (to find the defs it is inside)
+
+
+def _alias_target(node) -> Optional[str]:
+    """The name before the dot of ``s.ball(...)`` or ``s.radius``, if it is a plain name."""
+    return node.target.name if isinstance(node.target, sx.Name) else None
 
 
 def symbol_at(module: sx.Module, line: int, column: int) -> Optional[Symbol]:
-    for node in reversed(path_at(module, line, column)):
+    path = tuple(path_at(module, line, column))
+    for node in reversed(path):
         if isinstance(node, sx.Call) and _inside(node.callee_span, line, column):
-            return Symbol(node.callee, node.callee_span, "call", node)
+            return Symbol(node.callee, node.callee_span, "call", node, path)
+        if isinstance(node, sx.MemberCall) and _inside(node.callee_span, line, column):
+            return Symbol(node.callee, node.callee_span, "member_call", node, path)
+        if isinstance(node, sx.Member) and _inside(node.name_span, line, column):
+            return Symbol(node.name, node.name_span, "member", node, path)
         if isinstance(node, sx.SettingStatement) and _inside(node.keyword_span, line, column):
-            return Symbol(node.keyword, node.keyword_span, "call", node)
+            return Symbol(node.keyword, node.keyword_span, "call", node, path)
         if isinstance(node, sx.Name):
-            return Symbol(node.name, node.span, "name", node)
+            return Symbol(node.name, node.span, "name", node, path)
         if isinstance(node, sx.TagMaterial) and _inside(node.material_span, line, column):
-            return Symbol(node.material, node.material_span, "material", node)
+            return Symbol(node.material, node.material_span, "material", node, path)
         if isinstance(node, sx.MaterialStatement) and isinstance(node.label, sx.Name) and _inside(node.label.span, line, column):
-            return Symbol(node.label.name, node.label.span, "material", node)
+            return Symbol(node.label.name, node.label.span, "material", node, path)
+        if isinstance(node, sx.Import) and node.alias_span is not None and _inside(node.alias_span, line, column):
+            return Symbol(node.alias, node.alias_span, "binding", node, path)
         if hasattr(node, "name_span") and isinstance(getattr(node, "name", None), str) and _inside(node.name_span, line, column):
-            return Symbol(node.name, node.name_span, "binding", node)
+            return Symbol(node.name, node.name_span, "binding", node, path)
         if isinstance(node, sx.Argument) and node.name is not None:
             name_end = Span(node.span.line, node.span.column, node.span.line, node.span.column + len(node.name))
             if _inside(name_end, line, column):
-                return Symbol(node.name, name_end, "argument", node)
+                return Symbol(node.name, name_end, "argument", node, path)
     return None
 
 
 def _enclosing_call(module: sx.Module, argument: sx.Argument):
     for node in walk(module):
-        if isinstance(node, (sx.Call, sx.SettingStatement)) and any(a is argument for a in node.arguments):
+        if isinstance(node, (sx.Call, sx.MemberCall, sx.SettingStatement)) and any(a is argument for a in node.arguments):
             return node
     return None
 
 
 def _callee_of(node) -> str:
-    return node.callee if isinstance(node, sx.Call) else node.keyword
+    return node.keyword if isinstance(node, sx.SettingStatement) else node.callee
+
+
+# --- what a name means ------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Place:
+    """A span in a file: the open document's or one it imports (``source`` says which)."""
+
+    source: SourceFile
+    span: Span
+
+
+@dataclass(frozen=True)
+class Bound:
+    """What a name is bound to: a statement of the open file or of a file it imports (a
+    ``let``, ``param``, ``def``, an import's alias), or a parameter of the def around it."""
+
+    node: object
+    source: SourceFile
+    imported: Optional[ImportedFile] = None  # the import it is reached through; None: the open file
+    owner: Optional[sx.Def] = None  # the def whose parameter it is
+
+    @property
+    def place(self) -> Place:
+        span = self.node.alias_span if isinstance(self.node, sx.Import) else self.node.name_span
+        return Place(self.source, span)
+
+    @property
+    def is_function(self) -> bool:
+        return isinstance(self.node, sx.Def)
+
+
+def _defs_around(path) -> list[sx.Def]:
+    """The defs whose body holds the position, innermost first."""
+    return [node for node in reversed(path) if isinstance(node, sx.Def)]
+
+
+def _bound_in(module: sx.Module, name: str, function: bool) -> Optional[sx.Def]:
+    found = [b for b in bindings(module) if b.name == name and (not function or isinstance(b, sx.Def))]
+    return found[0] if found else None
+
+
+def _import_of(document: Document, alias: Optional[str]) -> Optional[ImportedFile]:
+    return next((f for f in document.imported if alias is not None and f.alias == alias), None)
+
+
+def resolve(document: Document, symbol: Symbol) -> Optional[Bound]:
+    """The binding the name at ``symbol`` refers to, as the checker resolves it: a parameter
+    of a def around it, a binding of the file, an import's alias, a binding of a file imported
+    without ``as``; ``s.NAME`` is a binding of the file imported as ``s``."""
+    module = document.module
+    if symbol.kind == "binding":
+        owner = next((d for d in _defs_around(symbol.path) if any(p is symbol.node for p in d.parameters)), None)
+        return Bound(symbol.node, document.source, owner=owner)
+    if symbol.kind in ("member", "member_call"):
+        imported = _import_of(document, _alias_target(symbol.node))
+        if imported is None:
+            return None
+        node = _bound_in(imported.module, symbol.name, symbol.kind == "member_call")
+        return Bound(node, imported.source, imported) if node is not None else None
+    if symbol.kind not in ("name", "call"):
+        return None
+    function = symbol.kind == "call"
+    if not function:
+        for definition_ in _defs_around(symbol.path):
+            parameter = next((p for p in definition_.parameters if p.name == symbol.name), None)
+            if parameter is not None:
+                return Bound(parameter, document.source, owner=definition_)
+    node = _bound_in(module, symbol.name, function)
+    if node is not None:
+        return Bound(node, document.source)
+    aliased = _import_of(document, symbol.name)
+    if aliased is not None and not function:
+        return Bound(aliased.statement, document.source)
+    for imported in document.imported:
+        if imported.alias is None:
+            node = _bound_in(imported.module, symbol.name, function)
+            if node is not None:
+                return Bound(node, imported.source, imported)
+    return None
 
 
 # --- definitions and references --------------------------------------------------------------------
 
 
-def definition(document: Document, line: int, column: int) -> Optional[Span]:
-    """Where the name at the position is bound: its ``let`` (or other binding) or its material."""
+def definition(document: Document, line: int, column: int) -> Optional[Place]:
+    """Where the name at the position is bound: its ``let`` (or other binding), its def's
+    parameter, its material, or a binding in a file the document imports."""
     module = document.module
     if module is None:
         return None
@@ -196,38 +333,65 @@ def definition(document: Document, line: int, column: int) -> Optional[Span]:
         return None
     if symbol.kind == "material":
         found = [m.label.span for m in materials(module) if m.label.name == symbol.name]
-    elif symbol.kind in ("name", "binding"):
-        found = [b.name_span for b in bindings(module) if b.name == symbol.name]
-    elif symbol.kind == "call":  # a call of a def of the file
-        found = [b.name_span for b in bindings(module) if b.name == symbol.name and hasattr(b, "parameters")]
-    else:
-        found = []
-    return found[0] if found else None
+        return Place(document.source, found[0]) if found else None
+    bound = resolve(document, symbol)
+    return bound.place if bound is not None else None
 
 
-def references(document: Document, line: int, column: int, include_declaration: bool = True) -> list[Span]:
-    """Every place the name at the position is written (its binding first, if asked)."""
+def _uses_in(module: sx.Module, name: str, function: bool, within=None) -> list[Span]:
+    """Where ``name`` is used in ``module`` (or only in the expression ``within``) as the
+    file's own binding: plain names (and calls, for a def), not those a def's parameter of
+    the same name hides."""
+    found = []
+    stack = [(node, False) for node in reversed(module.statements if within is None else (within,))]
+    while stack:
+        node, hidden = stack.pop()
+        if isinstance(node, sx.Def):
+            hidden = hidden or (not function and any(p.name == name for p in node.parameters))
+        if not hidden:
+            if isinstance(node, sx.Name) and node.name == name:
+                found.append(node.span)
+            elif function and isinstance(node, sx.Call) and node.callee == name:
+                found.append(node.callee_span)
+        stack.extend((child, hidden) for child in reversed(_children(node)))
+    return found
+
+
+def _member_uses(module: sx.Module, alias: str, name: str, function: bool) -> list[Span]:
+    kind = sx.MemberCall if function else sx.Member
+    return [n.callee_span if function else n.name_span for n in walk(module)
+            if isinstance(n, kind) and _alias_target(n) == alias and (n.callee if function else n.name) == name]
+
+
+def references(document: Document, line: int, column: int, include_declaration: bool = True) -> list[Place]:
+    """Every place the name at the position is written (its binding first, if asked): in the
+    open document and, for a name a file it imports binds, in that file."""
     module = document.module
     if module is None:
         return []
     symbol = symbol_at(module, line, column)
-    if symbol is None or symbol.kind not in ("name", "binding", "material", "call"):
+    if symbol is None:
         return []
-    out: list[Span] = []
-    defined = [b for b in bindings(module) if b.name == symbol.name]
-    if symbol.kind == "call" and not any(hasattr(b, "parameters") for b in defined):
-        return []
+    here = document.source
     if symbol.kind == "material":
-        if include_declaration:
-            out += [m.label.span for m in materials(module) if m.label.name == symbol.name]
-        out += [n.material_span for n in walk(module) if isinstance(n, sx.TagMaterial) and n.material == symbol.name]
-        return out
-    if include_declaration:
-        out += [b.name_span for b in bindings(module) if b.name == symbol.name]
-    out += [n.span for n in walk(module) if isinstance(n, sx.Name) and n.name == symbol.name]
-    out += [n.callee_span for n in walk(module) if isinstance(n, sx.Call) and n.callee == symbol.name
-            and any(hasattr(b, "parameters") for b in defined)]
-    return out
+        out = [Place(here, m.label.span) for m in materials(module) if m.label.name == symbol.name] if include_declaration else []
+        return out + [Place(here, n.material_span) for n in walk(module)
+                      if isinstance(n, sx.TagMaterial) and n.material == symbol.name]
+    bound = resolve(document, symbol)
+    if bound is None:
+        return []
+    out = [bound.place] if include_declaration else []
+    name = bound.node.alias if isinstance(bound.node, sx.Import) else bound.node.name
+    function = bound.is_function
+    if bound.owner is not None:  # a def's parameter: its uses in that def's body
+        return out + [Place(here, span) for span in _uses_in(module, name, False, bound.owner.body)]
+    if bound.imported is None:
+        return out + [Place(here, span) for span in _uses_in(module, name, function)]
+    imported = bound.imported
+    out += [Place(imported.source, span) for span in _uses_in(imported.module, name, function)]
+    if imported.alias is not None:
+        return out + [Place(here, span) for span in _member_uses(module, imported.alias, name, function)]
+    return out + [Place(here, span) for span in _uses_in(module, name, function)]
 
 
 # --- document symbols ------------------------------------------------------------------------------
@@ -305,14 +469,12 @@ def _option_line(option: Option) -> str:
 def _analysis_lines(nodes: list[dict]) -> list[str]:
     """Exactness, L and box of an analysed node, as ``check --json`` reports them."""
     lines = []
-    distinct = []
+    distinct: dict[tuple, dict] = {}
     for node in nodes:
-        key = (node["exactness"]["inside"], node["exactness"]["outside"], node["lipschitz"], str(node["bbox"]))
-        if key not in distinct:
-            distinct.append(key)
-    for inside, outside, lipschitz, _ in distinct:
-        node = next(n for n in nodes if (n["exactness"]["inside"], n["exactness"]["outside"], n["lipschitz"]) ==
-                    (inside, outside, lipschitz))
+        key = (node["exactness"]["inside"], node["exactness"]["outside"], node["lipschitz"], str(node["bbox"]),
+               node.get("correction"))
+        distinct.setdefault(key, node)
+    for (inside, outside, lipschitz, _, _), node in distinct.items():
         lines.append(f"exactness: inside {inside}, outside {outside}")
         lines.append(f"Lipschitz bound: L = {_json_number(lipschitz)}")
         lines.append(f"box: {_box_text(node['bbox'])}")
@@ -364,7 +526,10 @@ def hover(document: Document, line: int, column: int) -> Optional[HoverText]:
     if symbol is None:
         return None
     parts: list[str] = []
-    if symbol.kind == "call":
+    bound = resolve(document, symbol) if symbol.kind in ("call", "name", "binding", "member", "member_call") else None
+    if bound is not None:
+        parts = _bound_hover(document, symbol, bound)
+    elif symbol.kind == "call":
         parts = _call_hover(document, symbol)
     elif symbol.kind in ("name", "binding"):
         parts = _name_hover(document, symbol)
@@ -377,13 +542,56 @@ def hover(document: Document, line: int, column: int) -> Optional[HoverText]:
     return HoverText("\n\n".join(parts), symbol.span) if parts else None
 
 
+def _where(document: Document, bound: Bound, verb: str) -> str:
+    line = bound.place.span.line
+    if bound.imported is None:
+        return f"{verb} at line {line}"
+    return f"{verb} in {bound.imported.statement.path} at line {line}"
+
+
+def _bound_hover(document: Document, symbol: Symbol, bound: Bound) -> list[str]:
+    """A name bound in the file, in a file it imports, or as a def's parameter; at a call of a
+    def, the analysis of the node the call made (``check --json``'s nodes at the call)."""
+    node = bound.node
+    if bound.owner is not None:
+        text = f"{node.name}" + (f": {node.type_name}" if node.type_name else "")
+        if node.default is not None:
+            text += f" = {format_module_expression(node.default)}"
+        return [f"```sdflang\n{_shorten(text)}\n```", f"parameter of `{_def_signature(bound.owner)}`"]
+    if isinstance(node, sx.Import):
+        return [f'```sdflang\nimport "{node.path}" as {node.alias}\n```',
+                f"the names `{node.path}` binds, as `{node.alias}.NAME`"]
+    if isinstance(node, sx.Def):
+        parts = [f"```sdflang\n{_def_signature(node)} = {_shorten(format_module_expression(node.body))}\n```",
+                 _where(document, bound, "defined")]
+        if symbol.kind in ("call", "member_call"):
+            analysed = _call_analysis(document, symbol.node, node)
+            if analysed:
+                parts.append("\n".join(_analysis_lines(analysed)))
+            elif document.report.analysis is None:
+                parts.append("(no analysis while the file has errors)")
+        return parts
+    if bound.imported is None:
+        return _name_hover(document, symbol)
+    value = getattr(node, "value", None)
+    keyword = binding_keyword(node)
+    text = f"{keyword} {node.name} = {format_module_expression(value)}" if value is not None else f"{keyword} {node.name}"
+    return [f"```sdflang\n{_shorten(text)}\n```", _where(document, bound, "bound")]
+
+
+def _call_analysis(document: Document, call, definition_: sx.Def) -> list[dict]:
+    """``check --json``'s nodes of a def's call: those at the call's position whose operator is
+    that of the def's body (the inlined body's root), else all of them at that position."""
+    at_call = document.analysed_nodes().get((call.span.line, call.span.column), [])
+    body = definition_.body
+    root = body.callee if isinstance(body, (sx.Call, sx.MemberCall)) else None
+    rooted = [n for n in at_call if n["op"] == root]
+    return rooted or at_call[:1]
+
+
 def _call_hover(document: Document, symbol: Symbol) -> list[str]:
     node = symbol.node
     name = symbol.name
-    defs = [b for b in bindings(document.module) if b.name == name and hasattr(b, "parameters")]
-    if defs:
-        return [f"```sdflang\n{_def_signature(defs[0])} = {_shorten(format_module_expression(defs[0].body))}\n```",
-                f"defined at line {defs[0].name_span.line}"]
     entries = cat.variants(name)
     if entries:
         analysed = document.analysed_nodes().get((node.span.line, node.span.column), [])
@@ -465,7 +673,7 @@ def format_module_expression(node) -> str:
         stack.extend(_children(item))
     source = SourceFile("", "<hover>")
     text = format_module(sx.Module((sx.SceneStatement(node, node.span),), source))
-    return " ".join(text.split())
+    return re.sub(r"([(\[]) | ([)\]])", r"\1\2", " ".join(text.split()))
 
 
 def _shorten(text: str, width: int = 200) -> str:
@@ -563,7 +771,7 @@ def _offset(source: SourceFile, line: int, column: int) -> int:
 @dataclass(frozen=True)
 class CompletionItem:
     label: str
-    kind: str  # "function", "keyword", "variable", "constant", "property", "value", "snippet"
+    kind: str  # "function", "keyword", "variable", "constant", "property", "value", "module"
     detail: str
     documentation: str = ""
     snippet: Optional[str] = None  # LSP snippet syntax; None: insert the label
@@ -642,7 +850,13 @@ def completion(document: Document, line: int, column: int) -> list[CompletionIte
     calls = open_calls(before_word)
     innermost = calls[-1] if calls else None
     items: list[CompletionItem] = []
-    if re.search(r"@\s*$", _code_before(before_word)):
+    member = re.search(r"([A-Za-z_][A-Za-z0-9_]*)\s*\.\s*$", _code_before(before_word))
+    imported = _import_of(document, member[1]) if member else None
+    if imported is not None:
+        items = _module_items(imported.module, f"from {imported.statement.path}")
+    elif member is not None:
+        items = []
+    elif re.search(r"@\s*$", _code_before(before_word)):
         module = document.module
         names = [m.label.name for m in materials(module)] if module else []
         items = [CompletionItem(n, "value", "material", "") for n in names] + [
@@ -680,25 +894,77 @@ def _option_of(calls: list[OpenCall]) -> Optional[Option]:
 
 
 def _def_signature(definition) -> str:
-    parameters = ", ".join(p.name + (f": {p.type_name}" if p.type_name else "") for p in definition.parameters)
+    """``def NAME(PARAMETERS)`` with each parameter's type and default as written."""
+    parameters = ", ".join(p.name + (f": {p.type_name}" if p.type_name else "")
+                           + (f" = {format_module_expression(p.default)}" if p.default is not None else "")
+                           for p in definition.parameters)
     return f"def {definition.name}({parameters})"
 
 
+def _binding_item(binding, where: str) -> CompletionItem:
+    if isinstance(binding, sx.Def):
+        required = [p for p in binding.parameters if p.default is None]
+        snippet = f"{binding.name}(" + ", ".join(f"${{{i}:{p.name}}}" for i, p in enumerate(required, 1)) + ")"
+        return CompletionItem(binding.name, "function", _def_signature(binding), where, snippet)
+    value = getattr(binding, "value", None)
+    detail = _shorten(format_module_expression(value), 80) if value is not None else ""
+    return CompletionItem(binding.name, "variable", f"{binding_keyword(binding)} {binding.name}",
+                          f"{detail} ({where})" if detail else where)
+
+
+_DEF_HEAD = re.compile(r"(?m)^[ \t]*def[ \t]+([A-Za-z_][A-Za-z0-9_]*)[ \t]*\(([^()]*)\)[^=\n]*=")
+
+
+def _def_being_typed(text_before: str) -> Optional[tuple[str, list[str]]]:
+    """The def whose body is being written at the end of ``text_before`` when the parser could
+    not read it yet (its name and parameter names): the last def head, with the cursor on its
+    line or inside parentheses its body opened and has not closed."""
+    code = _code_before(text_before)
+    heads = list(_DEF_HEAD.finditer(code))
+    if not heads:
+        return None
+    head = heads[-1]
+    body = code[head.end():]
+    if "\n" in body and body.count("(") <= body.count(")"):
+        return None
+    names = [m[1] for m in (re.match(r"\s*([A-Za-z_][A-Za-z0-9_]*)", part) for part in head[2].split(",")) if m]
+    return head[1], names
+
+
+def _module_items(module: sx.Module, where: str) -> list[CompletionItem]:
+    """What a file exports: its own lets, params and defs (a def with its parameters)."""
+    return [_binding_item(b, where) for b in bindings(module)]
+
+
 def _binding_items(document: Document, line: int, column: int) -> list[CompletionItem]:
-    """The names bound by statements that end before the position."""
+    """The names bound by statements that end before the position, the parameters of the defs
+    around it, the names the files imported without ``as`` bind and the imports' aliases."""
     module = document.module
     if module is None:
         return []
     items = []
+    around = [d for d in _defs_around(path_at(module, line, column))
+              if (line, column) >= (d.close_span.end_line, d.close_span.end_column)]
+    for definition_ in around:
+        for parameter in definition_.parameters:
+            items.append(CompletionItem(parameter.name, "variable", f"parameter of {definition_.name}",
+                                        _def_signature(definition_)))
+    if not around:
+        typed = _def_being_typed(document.source.text[:_offset(document.source, line, column)])
+        if typed is not None:
+            name, parameters = typed
+            items += [CompletionItem(p, "variable", f"parameter of {name}", f"def {name}") for p in parameters]
     for binding in bindings(module):
-        if (binding.span.end_line, binding.span.end_column) < (line, column) and hasattr(binding, "parameters"):
-            required = [p for p in binding.parameters if p.default is None]
-            snippet = f"{binding.name}(" + ", ".join(f"${{{i}:{p.name}}}" for i, p in enumerate(required, 1)) + ")"
-            items.append(CompletionItem(binding.name, "function", _def_signature(binding), "defined in this file", snippet))
-        elif (binding.span.end_line, binding.span.end_column) < (line, column):
-            value = getattr(binding, "value", None)
-            detail = _shorten(format_module_expression(value), 80) if value is not None else ""
-            items.append(CompletionItem(binding.name, "variable", f"{binding_keyword(binding)} {binding.name}", detail))
+        if (binding.span.end_line, binding.span.end_column) < (line, column):
+            items.append(_binding_item(binding, "defined in this file"))
+    for imported in document.imported:
+        if imported.statement.span.end_line > line:
+            continue
+        if imported.alias is None:
+            items += _module_items(imported.module, f"from {imported.statement.path}")
+        else:
+            items.append(CompletionItem(imported.alias, "module", f'import "{imported.statement.path}"',
+                                        f"the names of {imported.statement.path} as {imported.alias}.NAME"))
     return items
 
 

@@ -4,7 +4,8 @@ A protocol layer over :mod:`sdflang.language_service`, which answers from the li
 and the catalogue; nothing here checks, analyses or formats a scene itself. Positions are
 converted between the compiler's (lines and columns from 1, in characters) and the
 protocol's (from 0, in the code units the client and server agreed on: UTF-16 unless the
-client offers another), by the compiler's own line splitting ("\\n" only).
+client offers another), by the compiler's own line splitting ("\\n" only). A definition or
+reference in a file the document imports is a location with that file's URI.
 
 Each open document is checked when it is opened and at each change, and its diagnostics
 (the list ``sdflang check --json`` prints) are published; the other requests read the
@@ -13,10 +14,12 @@ document's last check.
 
 from __future__ import annotations
 
+import os
 from typing import Optional
 
 from lsprotocol import types
 from pygls.lsp.server import LanguageServer
+from pygls.uris import from_fs_path
 
 from . import language_service as service
 from .source import Span
@@ -35,6 +38,7 @@ COMPLETION_KINDS = {
     "constant": types.CompletionItemKind.Constant,
     "property": types.CompletionItemKind.Property,
     "value": types.CompletionItemKind.EnumMember,
+    "module": types.CompletionItemKind.Module,
 }
 
 SYMBOL_KINDS = {
@@ -75,6 +79,20 @@ class SdflangServer(LanguageServer):
             start=types.Position(line=span.line - 1, character=self._units(uri, span.line, span.column)),
             end=types.Position(line=span.end_line - 1, character=self._units(uri, span.end_line, span.end_column)),
         )
+
+    def location(self, uri: str, place: service.Place) -> types.Location:
+        """A place in the document at ``uri`` or in a file it imports (its own URI, its lines)."""
+        if place.source is self.document(uri).source:
+            return types.Location(uri=uri, range=self.to_range(uri, place.span))
+        codec = self.workspace.position_codec
+        span, source = place.span, place.source
+
+        def position(line: int, column: int) -> types.Position:
+            return types.Position(line=line - 1, character=codec.client_num_units(source.line_text(line)[:max(column - 1, 0)]))
+
+        return types.Location(uri=from_fs_path(os.path.abspath(source.filename)),
+                              range=types.Range(start=position(span.line, span.column),
+                                                end=position(span.end_line, span.end_column)))
 
     def from_position(self, uri: str, position: types.Position) -> tuple[int, int]:
         """The compiler's (line, column) of a client position."""
@@ -175,16 +193,16 @@ def signature_help(ls: SdflangServer, params: types.SignatureHelpParams) -> Opti
 def definition(ls: SdflangServer, params: types.DefinitionParams) -> Optional[types.Location]:
     uri = params.text_document.uri
     line, column = ls.from_position(uri, params.position)
-    span = service.definition(ls.document(uri), line, column)
-    return types.Location(uri=uri, range=ls.to_range(uri, span)) if span else None
+    place = service.definition(ls.document(uri), line, column)
+    return ls.location(uri, place) if place else None
 
 
 @server.feature(types.TEXT_DOCUMENT_REFERENCES)
 def references(ls: SdflangServer, params: types.ReferenceParams) -> list[types.Location]:
     uri = params.text_document.uri
     line, column = ls.from_position(uri, params.position)
-    spans = service.references(ls.document(uri), line, column, params.context.include_declaration)
-    return [types.Location(uri=uri, range=ls.to_range(uri, span)) for span in spans]
+    places = service.references(ls.document(uri), line, column, params.context.include_declaration)
+    return [ls.location(uri, place) for place in places]
 
 
 @server.feature(types.TEXT_DOCUMENT_DOCUMENT_SYMBOL)

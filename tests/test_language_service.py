@@ -22,19 +22,30 @@ def every_query(document: service.Document) -> None:
             service.completion(document, number, column)
             service.signature_help(document, number, column)
             found = service.definition(document, number, column)
+            symbol = service.symbol_at(document.module, number, column) if document.module else None
             if found is not None:
-                symbol = service.symbol_at(document.module, number, column)
-                assert lines[found.line - 1][found.column - 1:found.end_column - 1] == symbol.name
-            service.references(document, number, column)
+                span = found.span
+                assert found.source.lines()[span.line - 1][span.column - 1:span.end_column - 1] == symbol.name
+            for place in service.references(document, number, column):
+                span = place.span
+                assert place.source.lines()[span.line - 1][span.column - 1:span.end_column - 1] == symbol.name
     service.outline(document)
 
 
 @pytest.mark.parametrize("path", EXAMPLES[::4], ids=lambda p: p.name)
 def test_every_query_answers_on_an_example_and_on_its_beginnings(path):
     text = path.read_text(encoding="utf-8")
-    every_query(service.open_document(text, path.name))
+    every_query(service.open_document(text, str(path)))
     for cut in range(len(text) // 3, len(text), max(len(text) // 3, 1)):
-        every_query(service.open_document(text[:cut], path.name))
+        every_query(service.open_document(text[:cut], str(path)))
+
+
+def test_every_query_answers_on_a_file_that_imports():
+    """examples/library/street.sdf, with its import read: definitions and references there too."""
+    path = ROOT / "examples" / "library" / "street.sdf"
+    document = service.open_document(path.read_text(encoding="utf-8"), str(path))
+    assert [f.alias for f in document.imported] == ["parts"]
+    every_query(document)
 
 
 def test_hover_on_a_let_whose_value_is_being_typed_answers():
@@ -60,11 +71,11 @@ def test_no_analysis_is_claimed_for_a_file_with_errors():
 def test_a_def_of_the_file_is_completed_defined_referenced_and_hovered():
     text = "def ring(r, t = 0.02) = torus(r, t)\nunion(ring(0.3), ring(0.2, 0.05))\n\n"
     document = service.open_document(text)
-    definition = service.definition(document, 2, 8)
+    definition = service.definition(document, 2, 8).span
     assert (definition.line, definition.column, definition.end_column) == (1, 5, 9)
-    spans = service.references(document, 2, 8)
+    spans = [place.span for place in service.references(document, 2, 8)]
     assert [(s.line, s.column) for s in spans] == [(1, 5), (2, 7), (2, 18)]
-    assert "def ring(r, t) = torus(r, t)" in service.hover(document, 2, 8).markdown
+    assert "def ring(r, t = 0.02) = torus(r, t)" in service.hover(document, 2, 8).markdown
     (ring,) = [i for i in service.completion(document, 3, 1) if i.label == "ring"]
     assert ring.snippet == "ring(${1:r})" and ring.kind == "function"
 

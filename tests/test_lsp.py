@@ -188,3 +188,104 @@ def test_without_pygls_lsp_says_what_to_install(tmp_path):
                             env=env, cwd=tmp_path, stdin=subprocess.DEVNULL)
     assert result.returncode == 2
     assert "pip install pygls" in result.stderr and "Traceback" not in result.stderr
+
+
+PARTS = """// parts for the scenes below
+let radius = 0.2
+def ball(r = radius) = sphere(r)
+def pair(d) = union(ball(), translate(ball(), (d, 0, 0)))
+"""
+USES_PARTS = "import \"parts.sdf\" as s\nunion(s.ball(0.1), s.pair(0.5), translate(sphere(s.radius), (0, 1, 0)))\n"
+
+
+def _position(text: str, needle: str, occurrence: int = 0, offset: int = 1) -> tuple[int, int]:
+    """(line, character) from 0 of ``offset`` characters into the ``occurrence``-th ``needle``."""
+    index = -1
+    for _ in range(occurrence + 1):
+        index = text.index(needle, index + 1)
+    line = text.count("\n", 0, index)
+    return line, index - (text.rfind("\n", 0, index) + 1) + offset
+
+
+def _starts(locations: list[dict]) -> list[tuple[str, int, int]]:
+    return sorted((Path(l["uri"]).name, l["range"]["start"]["line"], l["range"]["start"]["character"])
+                  for l in locations)
+
+
+def test_definition_references_hover_and_completion_across_an_import_as(client, tmp_path):
+    parts = tmp_path / "parts.sdf"
+    parts.write_text(PARTS)
+    uri = client.open(tmp_path / "scene.sdf", USES_PARTS)
+    assert client.diagnostics_for(uri) == []
+    parts_uri = parts.resolve().as_uri()
+
+    definition = client.request("textDocument/definition", at(uri, *_position(USES_PARTS, "s.ball", offset=3)))
+    assert definition == {"uri": parts_uri, "range": {"start": {"line": 2, "character": 4},
+                                                      "end": {"line": 2, "character": 8}}}
+    radius = client.request("textDocument/definition", at(uri, *_position(USES_PARTS, "s.radius", offset=4)))
+    assert radius["uri"] == parts_uri and radius["range"]["start"] == {"line": 1, "character": 4}
+
+    found = client.request("textDocument/references", {**at(uri, *_position(USES_PARTS, "s.ball", offset=3)),
+                                                       "context": {"includeDeclaration": True}})
+    assert _starts(found) == [("parts.sdf", 2, 4), ("parts.sdf", 3, 20), ("parts.sdf", 3, 38),
+                              ("scene.sdf", 1, 8)]
+    lets = client.request("textDocument/references", {**at(uri, *_position(USES_PARTS, "s.radius", offset=4)),
+                                                      "context": {"includeDeclaration": False}})
+    assert _starts(lets) == [("parts.sdf", 2, 13), ("scene.sdf", *_position(USES_PARTS, "radius", offset=0))]
+
+    hover = client.request("textDocument/hover", at(uri, *_position(USES_PARTS, "s.ball", offset=3)))["contents"]["value"]
+    assert "def ball(r = radius) = sphere(r)" in hover and "defined in parts.sdf at line 3" in hover
+    report = check_json(USES_PARTS, tmp_path)
+    line, character = _position(USES_PARTS, "s.ball", offset=0)
+    (ball,) = [n for n in report["nodes"] if (n["line"], n["column"], n["op"]) == (line + 1, character + 1, "sphere")]
+    assert f"L = {ball['lipschitz']:g}\n" in hover
+    assert f"inside {ball['exactness']['inside']}, outside {ball['exactness']['outside']}" in hover
+
+    typing = "import \"parts.sdf\" as s\nunion(s."
+    typed = client.open(tmp_path / "typing.sdf", typing)
+    client.diagnostics_for(typed)
+    items = client.request("textDocument/completion", at(typed, 1, 8))["items"]
+    assert {i["label"] for i in items} == {"radius", "ball", "pair"}
+    ball_item = next(i for i in items if i["label"] == "ball")
+    assert ball_item["detail"] == "def ball(r = radius)" and ball_item["insertText"] == "ball()"
+    assert next(i for i in items if i["label"] == "pair")["insertText"] == "pair(${1:d})"
+
+
+def test_definition_and_references_across_a_plain_import(client, tmp_path):
+    (tmp_path / "parts.sdf").write_text(PARTS)
+    text = "import \"parts.sdf\"\nunion(pair(0.5), sphere(radius))\n"
+    uri = client.open(tmp_path / "plain.sdf", text)
+    assert client.diagnostics_for(uri) == []
+    definition = client.request("textDocument/definition", at(uri, *_position(text, "pair(")))
+    assert Path(definition["uri"]).name == "parts.sdf" and definition["range"]["start"] == {"line": 3, "character": 4}
+    found = client.request("textDocument/references", {**at(uri, *_position(text, "radius")),
+                                                       "context": {"includeDeclaration": True}})
+    assert _starts(found) == [("parts.sdf", 1, 4), ("parts.sdf", 2, 13), ("plain.sdf", 1, 24)]
+
+
+def test_a_def_s_parameters_inside_its_body(client, tmp_path):
+    text = "let r = 1\ndef ring(r, t = 0.02) = torus(r, t)\nunion(ring(0.3), sphere(r))\n"
+    uri = client.open(tmp_path / "scene.sdf", text)
+    assert client.diagnostics_for(uri) == []
+    in_body = _position(text, "torus(r", offset=6)
+    definition = client.request("textDocument/definition", at(uri, *in_body))
+    assert definition["uri"] == uri and definition["range"]["start"] == {"line": 1, "character": 9}
+    found = client.request("textDocument/references", {**at(uri, *in_body), "context": {"includeDeclaration": True}})
+    assert _starts(found) == [("scene.sdf", 1, 9), ("scene.sdf", 1, 30)]
+    outer = client.request("textDocument/references", {**at(uri, 0, 4), "context": {"includeDeclaration": True}})
+    assert _starts(outer) == [("scene.sdf", 0, 4), ("scene.sdf", 2, 24)], "the body's r is the parameter"
+    hover = client.request("textDocument/hover", at(uri, *in_body))["contents"]["value"]
+    assert "parameter of `def ring(r, t = 0.02)`" in hover
+
+    typing = "def ring(radius, thickness = 0.02) = torus(ra"
+    typed = client.open(tmp_path / "typing.sdf", typing)
+    client.diagnostics_for(typed)
+    labels = {i["label"] for i in client.request("textDocument/completion", at(typed, 0, len(typing)))["items"]}
+    assert "radius" in labels
+    done = "def ring(radius, thickness = 0.02) = torus(radius, thickness)\n\n"
+    closed = client.open(tmp_path / "done.sdf", done)
+    client.diagnostics_for(closed)
+    inside = {i["label"] for i in client.request("textDocument/completion",
+                                                 at(closed, *_position(done, "thickness)", offset=0)))["items"]}
+    after = {i["label"] for i in client.request("textDocument/completion", at(closed, 1, 0))["items"]}
+    assert {"radius", "thickness"} <= inside and not {"radius", "thickness"} & after

@@ -9,13 +9,13 @@ endif
 
 syntax keyword sdflangKeyword as camera def id import let light look
 syntax keyword sdflangKeyword marcher material param
-syntax keyword sdflangShape arc bezier box capped_cone capsule circle cone cylinder
-syntax keyword sdflangShape deform ellipse ellipsoid equilateral_triangle extrude inflate intersect invert
-syntax keyword sdflangShape isosceles_triangle line mirror octahedron onion pie plane rect
-syntax keyword sdflangShape regular_polygon repeat revolve rhombus rotXY rotXZ rotYZ rotate
-syntax keyword sdflangShape round round_cone rounded_box rounded_rect scale segment smooth_intersect smooth_subtract
-syntax keyword sdflangShape smooth_union sphere star subtract torus translate trapezoid triangle
-syntax keyword sdflangShape twist union vesica
+syntax keyword sdflangShape arc bezier blend_intersect blend_subtract blend_union box capped_cone capsule
+syntax keyword sdflangShape circle cone cylinder deform ellipse ellipsoid equilateral_triangle extrude
+syntax keyword sdflangShape inflate intersect invert isosceles_triangle line mirror octahedron onion
+syntax keyword sdflangShape pie plane rect regular_polygon repeat revolve rhombus rotXY
+syntax keyword sdflangShape rotXZ rotYZ rotate round round_cone rounded_box rounded_rect scale
+syntax keyword sdflangShape segment smooth_intersect smooth_subtract smooth_union sphere star subtract torus
+syntax keyword sdflangShape translate trapezoid triangle twist union vesica
 syntax keyword sdflangFunction abs acos asin atan clamp cos cross distance
 syntax keyword sdflangFunction dot exp floor fract length log max min
 syntax keyword sdflangFunction mix normalize pow sin smoothstep sqrt tan

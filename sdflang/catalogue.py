@@ -32,7 +32,7 @@ from __future__ import annotations
 
 import math
 from contextlib import contextmanager
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Callable, Iterator, Optional
 
 import numpy as np
@@ -136,6 +136,10 @@ class Entry:
     # GLSL condition (on the operands ``a`` and ``b``) and its numpy twin: true where
     # the result's material is the first operand's.
     pick_first: tuple[str, Callable] | None = None
+    # Combinators that blend materials (blend_union, ...): the weight in [0, 1] of the second
+    # operand's material at the point, ``float wXxx(float a, float b, args...)``, and its numpy
+    # twin. The shader mixes the two materials' properties by it instead of picking one.
+    blend: Optional[Mapping] = None
     # Turns the user's (checked) arguments into the arguments of the GLSL helpers
     # and the reference, e.g. normalizing a plane's normal; works on expressions,
     # so it folds constants and keeps time-dependent values symbolic.
@@ -829,7 +833,7 @@ float opSubtract(float a, float b) {
         Entry(
             "smooth_union", dim, "combinator",
             (Param("shapes", shapes, "the shapes"), smooth_k),
-            "Union with a smooth fillet of radius k (polynomial smooth min).",
+            "Union with a smooth fillet of radius k (polynomial smooth min); each point takes one operand's material (blend_union mixes them).",
             f"smooth_union({example_shapes}, k: 0.1)",
             rules=R.Rules(
                 R.SMOOTH_CLASS("the fillet moves the surface: at best a bound on both sides"),
@@ -853,7 +857,7 @@ float opSmoothUnion(float a, float b, float k) {
         Entry(
             "smooth_intersect", dim, "combinator",
             (Param("shapes", shapes, "the shapes"), smooth_k),
-            "Intersection with a smooth edge of radius k (polynomial smooth max).",
+            "Intersection with a smooth edge of radius k (polynomial smooth max); each point takes one operand's material (blend_intersect mixes them).",
             f"smooth_intersect({example_shapes}, k: 0.1)",
             rules=R.Rules(
                 R.SMOOTH_CLASS("the rounded edge moves the surface: at best a bound on both sides"),
@@ -877,7 +881,7 @@ float opSmoothIntersect(float a, float b, float k) {
         Entry(
             "smooth_subtract", dim, "combinator",
             (Param("shapes", shapes, "the shape to cut from, then the shapes cut away", minimum_count=2), smooth_k),
-            "The first shape minus the others with a smooth edge of radius k.",
+            "The first shape minus the others with a smooth edge of radius k; each point takes one operand's material (blend_subtract mixes them).",
             f"smooth_subtract({example_shapes}, k: 0.1)",
             rules=R.Rules(
                 R.SMOOTH_CLASS("the rounded edge moves the surface: at best a bound on both sides"),
@@ -901,7 +905,52 @@ float opSmoothSubtract(float a, float b, float k) {
     ]
 
 
-_add(*_combinators(2), *_combinators(3))
+# The smooth min of the catalogue, min(a, b) - k h^2 / 4 with h = max(k - |a - b|, 0) / k, is the
+# classical mix(a, b, w) - k w (1 - w) with w = clamp(0.5 + 0.5 (a - b) / k, 0, 1): expand both for
+# |a - b| < k; outside, w is 0 or 1 and both are min(a, b). That w is also the blend's partial
+# derivative in b (1 - w the one in a): b's share of the blend at the point, and the weight of b's
+# material. Smooth max(a, b) = -smin(-a, -b) and the smooth subtraction smax(a, -b) = -smin(-a, b)
+# give their weights by the same substitution.
+_BLEND_WEIGHTS = {
+    "smooth_union": ("wSmoothUnion", "the smooth union of a and b", "(a - b)",
+                     lambda a, b, k: _clamp01(0.5 + 0.5 * (a - b) / max(k, 1e-30))),
+    "smooth_intersect": ("wSmoothIntersect", "the smooth intersection of a and b", "(b - a)",
+                         lambda a, b, k: _clamp01(0.5 + 0.5 * (b - a) / max(k, 1e-30))),
+    "smooth_subtract": ("wSmoothSubtract", "the smooth subtraction a minus b (b's material on the cut)", "-(a + b)",
+                        lambda a, b, k: _clamp01(0.5 - 0.5 * (a + b) / max(k, 1e-30))),
+}
+
+
+_BLEND_EXAMPLES = {
+    2: "{name}(circle(0.3) @ id 1, translate(circle(0.2), (0.3, 0)) @ id 2, k: 0.1)",
+    3: "{name}(sphere(0.3) @ id 1, translate(box(0.2), (0.3, 0, 0)) @ id 2, k: 0.1)",
+}
+
+
+def _blending(smooth: Entry) -> Entry:
+    """``blend_union`` (...) from ``smooth_union`` (...): the same field, materials mixed by the blend's weight."""
+    function, what, difference, reference = _BLEND_WEIGHTS[smooth.name]
+    name = smooth.name.replace("smooth_", "blend_")
+    weight = GlslFunction(function, f"""// The weight in [0, 1] of b's material in {what} with blend radius k: the
+// smooth min's mix factor w (min(a, b) - k h^2 / 4 = mix(a, b, w) - k w (1 - w)), 0 or 1 beyond the blend.
+float {function}(float a, float b, float k) {{
+    return clamp(0.5 + 0.5 * {difference} / max(k, 1e-30), 0.0, 1.0);
+}}""")
+    return replace(
+        smooth, name=name,
+        doc=f"The field of {smooth.name}, with the operands' materials mixed across the blend by its weight: the "
+            "colour runs smoothly through the blend instead of switching at the seam.",
+        example=_BLEND_EXAMPLES[smooth.dim].format(name=name),
+        blend=Mapping(weight, reference, ("k",)),
+    )
+
+
+def _blending_combinators(dim: int) -> list[Entry]:
+    smooth = [entry for entry in _combinators(dim) if entry.name in _BLEND_WEIGHTS]
+    return [_blending(entry) for entry in smooth]
+
+
+_add(*_combinators(2), *_combinators(3), *_blending_combinators(2), *_blending_combinators(3))
 
 # Distance operators
 

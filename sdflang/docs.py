@@ -108,7 +108,7 @@ def glsl_helpers(entry: cat.Entry) -> list[str]:
         for required in function.requires:
             add(required)
 
-    for mapping in (entry.primitive, entry.point, entry.distance, entry.combine):
+    for mapping in (entry.primitive, entry.point, entry.distance, entry.combine, entry.blend):
         if mapping is not None:
             add(mapping.glsl)
     if entry.custom_point is not None:

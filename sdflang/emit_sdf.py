@@ -21,7 +21,7 @@ from .corrections import BoxedCorrection, Correction, GuardedCorrection, ScaledC
 from .expr import Const, Vec, glsl_float, to_glsl, vec_glsl
 from .march_plan import MarchPlan
 from .output_name import output_name
-from .scene import Material, Scene, SceneNode, ShapeNode
+from .scene import Material, Scene, SceneNode, ShapeNode, walk
 from .source import Span
 from .params import uniform_chunks
 from .source_map import Chunk, Generated, assemble
@@ -82,7 +82,7 @@ class EmittedFunction:
 
 
 _DEFINITION = re.compile(r"^\s*\w+\s+(\w+)\s*=\s*(.*)$")
-_LOCAL = re.compile(r"\b[pdm]\d+\b")
+_LOCAL = re.compile(r"\b[pdms]\d+\b")
 
 
 def _live_lines(lines: list[_Line], result: str) -> list[_Line]:
@@ -104,7 +104,8 @@ def _live_lines(lines: list[_Line], result: str) -> list[_Line]:
 
 
 class SdfEmitter:
-    """Writes ``float NAME(vecN p)`` for a scene: its distance, or its material id.
+    """Writes ``float NAME(vecN p)`` for a scene: its distance, or its material id; or
+    ``TYPE NAME(vec3 p, vec3 n)``, its blended surface (see :meth:`surface_function`).
 
     ``corrections`` maps ``id(node)`` to the analysis's local Lipschitz correction of that
     node's distance (:data:`sdflang.corrections.Correction`: a factor 1/L, constant or on
@@ -116,16 +117,41 @@ class SdfEmitter:
         self.helpers = helpers if helpers is not None else HelperSet()
         self.corrections = corrections or {}
         self._deform_names: dict[int, str] = {}
+        self._surface_type: Optional[str] = None
+        self.mixes = 0  # the materials mixed by the last surface function (blend_union, ...)
 
     def function(self, name: str, with_ids: bool) -> EmittedFunction:
+        self._surface_type = None
+        return self._function(f"float {name}(vec{self.scene.dim} p)", name, with_ids)
+
+    def surface_function(self, name: str, surface_type: str) -> EmittedFunction:
+        """``TYPE NAME(vec3 p, vec3 n)``: the surface at the hit, where each leaf is its material's
+        ``sceneSurface(id, p, n)``, a combinator picks one side's as ``sceneMaterial`` does (``?:``, or
+        ``pickSurface`` for a structure), and a blending combinator mixes both sides' by its weight
+        (``mixSurface``, or ``mix`` for colours).
+        :attr:`mixes` counts the mixes written: none, and ``sceneSurface(sceneMaterial(p), p, n)``
+        is the same surface."""
+        self._surface_type = surface_type
+        self.mixes = 0
+        try:
+            comment = ["// The surface at the hit: each part's material, mixed by the blend's weight where a blending",
+                       "// combinator (blend_union, ...) joins parts of different materials."]
+            return self._function(f"{surface_type} {name}(vec3 p, vec3 n)", name, True, comment)
+        finally:
+            self._surface_type = None
+
+    def _function(self, signature: str, name: str, with_ids: bool, comment: tuple = ()) -> EmittedFunction:
         self._lines: list[_Line] = []
         self._counter = 0
-        vec = f"vec{self.scene.dim}"
         distance, material = self._node(self.scene.root, "p", with_ids)
         result = material if with_ids else distance
         lines = _live_lines(self._lines, result)
-        body = [_Line(f"float {name}({vec} p) {{")] + lines + [_Line(f"    return {result};"), _Line("}")]
+        body = [_Line(text) for text in comment] + [_Line(f"{signature} {{")] + lines + [_Line(f"    return {result};"), _Line("}")]
         return EmittedFunction(name, body)
+
+    def _leaf(self, material_id: str) -> str:
+        """A part's material: its id, or in a surface function its surface at the hit."""
+        return material_id if self._surface_type is None else f"sceneSurface({material_id}, p, n)"
 
     # --- helpers -----------------------------------------------------------------------
 
@@ -202,12 +228,12 @@ class SdfEmitter:
 
     def _material(self, node: Material, point: str, with_ids: bool) -> tuple[str, str]:
         distance, _ = self._node(node.shape, point, False)
-        return distance, glsl_float(float(node.material_id))
+        return distance, self._leaf(glsl_float(float(node.material_id)))
 
     def _primitive(self, node: ShapeNode, point: str) -> tuple[str, str]:
         variable = self._fresh("d")
         self._emit(f"float {variable} = {self._call(node.entry.primitive, node, [point])};", node)
-        return variable, "0.0"
+        return variable, self._leaf("0.0")
 
     def _operator(self, node: ShapeNode, point: str, with_ids: bool) -> tuple[str, str]:
         entry = node.entry
@@ -238,7 +264,9 @@ class SdfEmitter:
         for child in node.children[1:]:
             other, other_material = self._node(child, point, with_ids)
             combined = self._fresh("d")
-            if with_ids:
+            if with_ids and entry.blend is not None and self._surface_type is not None:
+                material = self._mix(node, distance, other, material, other_material)
+            elif with_ids:
                 material = self._pick(node, distance, other, material, other_material)
             self._emit(f"float {combined} = {self._call(entry.combine, node, [distance, other])};", node)
             distance = combined
@@ -248,8 +276,28 @@ class SdfEmitter:
         if material_a == material_b:
             return material_a
         condition = node.entry.pick_first[0].format(a=a, b=b)
+        if self._surface_type == "vec3":
+            variable = self._fresh("s")
+            self._emit(f"vec3 {variable} = {condition} ? {material_a} : {material_b};", node)
+            return variable
+        if self._surface_type is not None:  # WebGL allows no ?: on structures
+            variable = self._fresh("s")
+            self._emit(f"{self._surface_type} {variable} = pickSurface({condition}, {material_a}, {material_b});", node)
+            return variable
         variable = self._fresh("m")
         self._emit(f"float {variable} = {condition} ? {material_a} : {material_b};", node)
+        return variable
+
+    def _mix(self, node: ShapeNode, a: str, b: str, surface_a: str, surface_b: str) -> str:
+        """Both sides' surfaces mixed by the blend's weight of b (the smooth min's mix factor)."""
+        if surface_a == surface_b:
+            return surface_a
+        self.mixes += 1
+        weight = self._call(node.entry.blend, node, [a, b])
+        mix = "mix" if self._surface_type == "vec3" else "mixSurface"
+        variable = self._fresh("s")
+        self._emit(f"{self._surface_type} {variable} = {mix}({surface_a}, {surface_b}, {weight});", node,
+                   "(materials mixed by the blend's weight)")
         return variable
 
 
@@ -325,12 +373,34 @@ def emit_scene_functions(scene: Scene, with_material: bool = False, corrections:
 
     Returns (helpers, [functions]).
     """
+    helpers, functions, _ = emit_shader_functions(scene, with_material, corrections)
+    return helpers, functions
+
+
+def emit_shader_functions(scene: Scene, with_material: bool = False, corrections: Optional[dict] = None,
+                          surface_type: Optional[str] = None):
+    """As :func:`emit_scene_functions`, and with ``surface_type`` (``Surface`` or ``vec3``) the
+    blended surface ``sceneBlendedSurface(p, n)`` where the scene mixes materials (blend_union, ...),
+    else None. Its helpers (the weights) are in the set; the function itself calls ``sceneSurface``,
+    so it goes after the materials.
+
+    Returns (helpers, [functions], blended surface or None).
+    """
     helpers = HelperSet()
     emitter = SdfEmitter(scene, helpers, corrections)
     functions = [emitter.function("sceneSDF", with_ids=False)]
     if with_material:
         functions.append(emitter.function("sceneMaterial", with_ids=True))
-    return helpers, functions
+    blended = None
+    if with_material and surface_type is not None and _has_blend(scene):
+        blended = emitter.surface_function("sceneBlendedSurface", surface_type)
+        if not emitter.mixes:
+            blended = None
+    return helpers, functions, blended
+
+
+def _has_blend(scene: Scene) -> bool:
+    return any(isinstance(node, ShapeNode) and node.entry.blend is not None for node in walk(scene.root))
 
 
 def scene_chunks(helpers: HelperSet, functions: list[EmittedFunction]) -> list[Chunk]:

@@ -26,7 +26,7 @@ from typing import Optional
 
 from .check_settings import scene_material_ids
 from .options import value_of
-from .emit_sdf import emit_scene_functions, scene_chunks
+from .emit_sdf import emit_scene_functions, emit_shader_functions, scene_chunks
 from .catalogue import expression_helpers
 from .expr import Vec, glsl_float, to_glsl, vec_glsl
 from . import effects as shader_effects
@@ -127,7 +127,7 @@ def _surface_value(material: MaterialSpec, surfaces: Surfaces) -> str:
     return f"Surface({color}, {values})"
 
 
-def _materials_chunk(surfaces: Surfaces, default_span: Span) -> Chunk:
+def _materials_chunk(surfaces: Surfaces, default_span: Span, blended: bool = False) -> Chunk:
     marks = SpanMarks()  # each stated material's case line maps to its statement
     cases = []
     for material in surfaces.materials:
@@ -137,7 +137,7 @@ def _materials_chunk(surfaces: Surfaces, default_span: Span) -> Chunk:
         tag = _tag(material.span, label) + marks(material.span) if material.span else f"  // {label}"
         cases.append(dict(id=material.material_id, value=_surface_value(material, surfaces), tag=tag))
     text = render("materials.glsl.j2", fields=surfaces.fields, cases=cases,
-                  type="Surface" if surfaces.fields else "vec3")
+                  type="Surface" if surfaces.fields else "vec3", blended=blended)
     stated = [m.span for m in surfaces.materials if m.span is not None]
     return Chunk.marked(text, stated[0] if stated else default_span, marks)
 
@@ -370,20 +370,27 @@ def generate_shadertoy(scene: Scene, plan: MarchPlan, view: Optional[str] = None
                                channels=", ".join(f"iChannel{c}" for c in channels)), None))
     chunks.extend(uniform_chunks(scene.params, scene.params_vary))
     chunks.append(Chunk(render("constants.glsl.j2", lines=_constants(scene, plan)), marcher_span))
-    helpers, functions = emit_scene_functions(scene, with_material=surfaces.lookup, corrections=plan.corrections)
+    surface_type = "Surface" if surfaces.fields else "vec3"
+    helpers, functions, blended = emit_shader_functions(scene, with_material=surfaces.lookup, corrections=plan.corrections,
+                                                        surface_type=surface_type)
     for helper, span in _moving_settings_helpers(settings):
         helpers.add(helper, span)
     chunks.extend(scene_chunks(helpers, functions))
     for effect in effects:
         chunks.extend(effect.functions(frame))
     if surfaces.lookup:
-        chunks.append(_materials_chunk(surfaces, default_span))
+        chunks.append(_materials_chunk(surfaces, default_span, blended is not None))
+    if blended is not None:
+        chunks.append(blended.chunk())
 
     prologue = []
     if surfaces.lookup:
-        kind = "Surface" if surfaces.fields else "vec3"
         variable = "s" if surfaces.fields else "base"
-        prologue.append(f"{kind} {variable} = sceneSurface(sceneMaterial(p), p, n);  // the id, once, at the hit")
+        if blended is not None:
+            prologue.append(f"{surface_type} {variable} = sceneBlendedSurface(p, n);  // the materials at the hit, "
+                            "blended where the scene blends them")
+        else:
+            prologue.append(f"{surface_type} {variable} = sceneSurface(sceneMaterial(p), p, n);  // the id, once, at the hit")
         base = "s.color" if surfaces.fields else "base"
     else:
         base = _base_color(surfaces.materials[0])

@@ -158,6 +158,10 @@ CASES: dict[str, list] = {
     "3D deform(s, map)": ["deform(box(0.2), (x, y + 0.1 * sin(10 * x), z * z + z))",
                           "deform(sphere(0.2), (x + 0.1 * sin(time * z), y, z))"],
 }
+# blend_union, blend_intersect, blend_subtract: smooth_*'s field (their materials are mixed in the
+# shader, tests/test_material_blend.py); their cases are smooth_*'s under the new name.
+CASES.update({key.replace("smooth_", "blend_"): [case.replace("smooth_", "blend_") for case in cases]
+              for key, cases in list(CASES.items()) if "smooth_" in key})
 
 
 def _cases():
@@ -227,6 +231,8 @@ MATERIAL_SCENES = [
     "smooth_subtract(rect(0.3) @ id 6, translate(circle(0.2), (0.1, 0.3 * time)) @ id 8)",
     # a tag under operators, next to an untagged part (id 0)
     "rotXY(union(sphere(0.2) @ id 4, translate(box(0.1), (0.3, 0, 0))), 0.3)",
+    # a blending combinator picks the material of the side that dominates (weight <= 1/2: the first)
+    "blend_union(sphere(0.2) @ id 1, translate(box(0.15), (0.25, 0, 0)) @ id 2, k: 0.2)",
     # an outer tag overrides the tags inside it
     "union(union(circle(0.2) @ id 1, translate(circle(0.1), (0.3, 0)) @ id 2) @ id 5, translate(rect(0.1), (-0.3, 0)) @ id 6)",
 ]

@@ -754,6 +754,11 @@ SMOOTH_CASES = [
 ]
 
 
+# blend_union, blend_intersect, blend_subtract have smooth_*'s field (only the shader's materials differ).
+SMOOTH_CASES += [(name.replace("smooth_", "blend_"), text.replace("smooth_", "blend_"), insides, rule)
+                 for name, text, insides, rule in SMOOTH_CASES]
+
+
 @pytest.mark.parametrize("text, insides, rule", [pytest.param(t, i, r, id=n) for n, t, i, r in SMOOTH_CASES])
 def test_smooth_combinator_is_a_bound(text, insides, rule):
     """|f| never exceeds the distance to f's own zero set, and the smooth shape contains the

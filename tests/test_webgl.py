@@ -181,6 +181,7 @@ SHADERTOY_SCENES = [
     ("animated_box.sdf", None, gl.ShadertoyInputs(time=0.7)),
     ("fig7_2_texture_blend.sdf", None, gl.ShadertoyInputs()),
     ("soft_shadows.sdf", None, gl.ShadertoyInputs()),
+    ("blend_materials.sdf", None, gl.ShadertoyInputs()),  # materials mixed by blend_union
     ("features", FEATURES, gl.ShadertoyInputs(mouse=(30.0, 40.0, 30.0, 40.0))),
 ]
 

@@ -26,11 +26,12 @@ from typing import Optional
 
 from .check_settings import scene_material_ids
 from .options import value_of
-from .emit_sdf import emit_scene_functions, emit_shader_functions, scene_chunks
+from .emit_sdf import SdfEmitter, emit_scene_functions, emit_shader_functions, scene_chunks
 from .catalogue import expression_helpers
 from .expr import Vec, glsl_float, to_glsl, vec_glsl
 from . import effects as shader_effects
 from .effects import Frame, Surfaces, vec3_literal
+from .effects import ambient_occlusion as ao_effect
 from .effects import antialias as antialias_effect
 from .effects import pattern as pattern_effect
 from .effects import texture as texture_effect
@@ -398,6 +399,8 @@ def generate_shadertoy(scene: Scene, plan: MarchPlan, view: Optional[str] = None
     surface_type = "Surface" if surfaces.fields else "vec3"
     helpers, functions, blended = emit_shader_functions(scene, with_material=surfaces.lookup, corrections=plan.corrections,
                                                         surface_type=surface_type)
+    if ao_effect.EFFECT.used(frame) and ao_effect.reads_as_written(frame):
+        functions.append(SdfEmitter(scene, helpers).function(ao_effect.AS_WRITTEN, with_ids=False))
     for helper, span in _moving_settings_helpers(settings):
         helpers.add(helper, span)
     chunks.extend(scene_chunks(helpers, functions))

@@ -444,13 +444,17 @@ class _Analyser:
         period = vector(node, "period")
         if inner.is_empty:
             return 1.0, ""
-        half = [float(p.lo) / 2.0 for p in period]
-        extent = [inner.magnitude(i) for i in range(node.dim)]
+        # A finite repeat with one copy along an axis does not fold that axis: the shape need not
+        # fit there, nor be symmetric in it.
+        counts = vector(node, "count") if any(name == "count" for name, _ in node.prepared) else None
+        axes = [i for i in range(node.dim) if counts is None or float(counts[i].hi) > 1.0]
+        half = [float(period[i].lo) / 2.0 for i in axes]
+        extent = [inner.magnitude(i) for i in axes]
         shown = ", ".join(_fmt(float(p.lo)) for p in period)
         if any(e >= h for e, h in zip(extent, half)):
             return None, (f"repeat(period={shown}): the shape (box {inner}) does not fit in its cell, so it is cut "
                           "at the cell faces and its distance jumps there; no step factor makes it safe")
-        if all(i in child.symmetric for i in range(node.dim)):
+        if all(i in child.symmetric for i in axes):
             return 1.0, ""
         if anchor is not None:
             return None, (f"repeat(period={shown}): the shape is not mirror-symmetric in its cell, so its distance "

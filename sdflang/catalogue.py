@@ -1228,6 +1228,23 @@ float arcCurveDistance(vec2 p, float r, float a) {
 }""")
 
 
+_GLSL_PIE = GlslFunction("sdPie", """// Sector of the disc of radius r within angle a of +Y. Exact: for x >= 0 the nearest of the
+// radius to the end r (sin a, cos a) and the arc; inside where |p| < r and the angle is below a.
+float sdPie(vec2 p, float r, float a) {
+    a = clamp(a, 0.0, 3.141592654);
+    p.x = abs(p.x);
+    float d = min(segmentDistance2(p, vec2(0.0), r * vec2(sin(a), cos(a))), arcCurveDistance(p, r, a));
+    return (length(p) < r && atan(p.x, p.y) < a) ? -d : d;
+}""", (_GLSL_SEGMENT_DISTANCE, _GLSL_ARC_CURVE))
+
+_GLSL_RHOMBUS = GlslFunction("sdRhombus", """// Rhombus with vertices (+-b.x, 0), (0, +-b.y). Exact: in the first quadrant the distance to
+// the edge (b.x, 0)-(0, b.y), inside where b.y x + b.x y < b.x b.y.
+float sdRhombus(vec2 p, vec2 b) {
+    vec2 q = abs(p);
+    float d = segmentDistance2(q, vec2(b.x, 0.0), vec2(0.0, b.y));
+    return b.y * q.x + b.x * q.y < b.x * b.y ? -d : d;
+}""", (_GLSL_SEGMENT_DISTANCE,))
+
 def _pointed_symmetry_reason(what: str) -> str:
     return f"{what}: symmetric in X (a function of |x|)"
 
@@ -1354,13 +1371,7 @@ float sdIsoscelesTriangle(vec2 p, float w, float h) {
                                R.SYMMETRIC_AXES("abs(p) makes it symmetric in both axes"),
                                "in the first quadrant the distance to its one edge, signed by the side of that edge"),
         primitive=Mapping(
-            GlslFunction("sdRhombus", """// Rhombus with vertices (+-b.x, 0), (0, +-b.y). Exact: in the first quadrant the distance to
-// the edge (b.x, 0)-(0, b.y), inside where b.y x + b.x y < b.x b.y.
-float sdRhombus(vec2 p, vec2 b) {
-    vec2 q = abs(p);
-    float d = segmentDistance2(q, vec2(b.x, 0.0), vec2(0.0, b.y));
-    return b.y * q.x + b.x * q.y < b.x * b.y ? -d : d;
-}""", (_GLSL_SEGMENT_DISTANCE,)),
+            _GLSL_RHOMBUS,
             lambda p, half_diagonals: F.rhombus(p, half_diagonals),
             ("half_diagonals",),
         ),
@@ -1403,14 +1414,7 @@ float sdStar(vec2 p, float r, float n, float ri) {
         rules=_primitive_rules(R.BALL_BOX("the disc of radius r"), R.SYMMETRIC_AXES(_pointed_symmetry_reason("mirror-symmetric about the Y axis"), 0),
                                "the nearest of its two radii and its arc, signed by the inside test"),
         primitive=Mapping(
-            GlslFunction("sdPie", """// Sector of the disc of radius r within angle a of +Y. Exact: for x >= 0 the nearest of the
-// radius to the end r (sin a, cos a) and the arc; inside where |p| < r and the angle is below a.
-float sdPie(vec2 p, float r, float a) {
-    a = clamp(a, 0.0, 3.141592654);
-    p.x = abs(p.x);
-    float d = min(segmentDistance2(p, vec2(0.0), r * vec2(sin(a), cos(a))), arcCurveDistance(p, r, a));
-    return (length(p) < r && atan(p.x, p.y) < a) ? -d : d;
-}""", (_GLSL_SEGMENT_DISTANCE, _GLSL_ARC_CURVE)),
+            _GLSL_PIE,
             lambda p, r, angle: F.pie(p, r, angle),
             ("r", "angle"),
         ),
@@ -1540,6 +1544,13 @@ float triangleDistance3(vec3 p, vec3 a, vec3 b, vec3 c) {
     return inside ? abs(dot(p - a, n)) / sqrt(nn) : edges;
 }""", (_GLSL_SEGMENT_DISTANCE3,))
 
+_GLSL_CAPPED = GlslFunction("cappedPair", """// Distance to the quadrant u, v <= 0 from the signed pair (u, v): the exact distance to the
+// product of two shapes whose exact distances are u and v (orthogonal directions).
+float cappedPair(float u, float v) {
+    return min(max(u, v), 0.0) + length(max(vec2(u, v), 0.0));
+}""")
+
+
 _GLSL_CAPPED_CONE = GlslFunction("sdCappedCone", """// Capped cone about Y: radius r1 at y = -h, r2 at y = h. Exact: the trapezoid profile revolved.
 float sdCappedCone(vec3 p, float r1, float r2, float h) {
     return sdTrapezoid(vec2(length(p.xz), p.y), r1, r2, h);
@@ -1616,6 +1627,34 @@ float sdRoundedBox(vec3 p, vec3 b, float r) {
         ),
     ),
     Entry(
+        "box_frame", 3, "primitive",
+        (Param("half_size", SIZE3, "half the side lengths of the box whose edges it is", constraint=NONNEG),
+         Param("thickness", NUMBER, "half the side of the bars' square section", constraint=NONNEG)),
+        "The 12 edges of a box as square bars: a wireframe box.",
+        "box_frame((0.3, 0.25, 0.2), 0.03)",
+        rules=_primitive_rules(R.BOX_BOX("the box itself"), R.SYMMETRIC_AXES("abs(p) makes it symmetric in every axis"),
+                               "the union (min) of the three bars at the first octant's corner: exact outside, a bound inside where bars overlap",
+                               R.EXACT_OUTSIDE),
+        primitive=Mapping(
+            GlslFunction("sdBoxFrame", """// The 12 edge bars (square section of half-side e, clamped to the smallest half side) of the
+// box of half-size b. Exact outside, a bound inside: in the first octant the union of the three
+// bars at the corner b (the other nine are their mirror images).
+float sdBoxFrame(vec3 p, vec3 b, float e) {
+    e = min(max(e, 0.0), min(b.x, min(b.y, b.z)));
+    vec3 q = abs(p);
+    vec3 x = abs(q - vec3(0.0, b.y - e, b.z - e)) - vec3(b.x, e, e);
+    vec3 y = abs(q - vec3(b.x - e, 0.0, b.z - e)) - vec3(e, b.y, e);
+    vec3 z = abs(q - vec3(b.x - e, b.y - e, 0.0)) - vec3(e, e, b.z);
+    float dx = length(max(x, 0.0)) + min(max(x.x, max(x.y, x.z)), 0.0);
+    float dy = length(max(y, 0.0)) + min(max(y.x, max(y.y, y.z)), 0.0);
+    float dz = length(max(z, 0.0)) + min(max(z.x, max(z.y, z.z)), 0.0);
+    return min(dx, min(dy, dz));
+}"""),
+            lambda p, half_size, thickness: F.box_frame(p, half_size, thickness),
+            ("half_size", "thickness"),
+        ),
+    ),
+    Entry(
         "capped_cone", 3, "primitive",
         (Param("r1", NUMBER, "radius at the bottom (y = -half_height)", constraint=NONNEG),
          Param("r2", NUMBER, "radius at the top (y = half_height)", constraint=NONNEG),
@@ -1686,15 +1725,201 @@ float sdRoundCone(vec3 p, float r1, float r2, float h) {
             ("r1", "r2", "height"),
         ),
     ),
+    Entry(
+        "hex_prism", 3, "primitive",
+        (Param("r", NUMBER, "circumradius of the hexagon (in XY, a vertex on +Y)", constraint=NONNEG),
+         Param("half_height", NUMBER, "half its length along Z", constraint=NONNEG)),
+        "A hexagonal prism: the regular hexagon in XY extruded along Z.",
+        "hex_prism(0.3, 0.2)",
+        rules=_primitive_rules(
+            R.FORMULA_BOX("the hexagon's disc, the length", ("r", "half_height"), _box3(lambda r, h: ((-r, -r, -h), (r, r, h)))),
+            R.SYMMETRIC_AXES("a hexagon with a vertex on +Y is symmetric in X and Y; |z| in Z"),
+            "the exact hexagon and the slab |z| <= h are orthogonal: their capped pair is exact"),
+        primitive=Mapping(
+            GlslFunction("sdHexPrism", """// Hexagonal prism: the regular hexagon of circumradius r in XY (vertex on +Y), |z| <= h. Exact.
+float sdHexPrism(vec3 p, float r, float h) {
+    return cappedPair(sdRegularPolygon(p.xy, r, 6.0), abs(p.z) - h);
+}""", (_GLSL_REGULAR_POLYGON, _GLSL_CAPPED)),
+            lambda p, r, half_height: F.prism(p, r, 6.0, half_height),
+            ("r", "half_height"),
+        ),
+    ),
+    Entry(
+        "tri_prism", 3, "primitive",
+        (Param("r", NUMBER, "circumradius of the triangle (in XY, a vertex on +Y)", constraint=NONNEG),
+         Param("half_height", NUMBER, "half its length along Z", constraint=NONNEG)),
+        "A triangular prism: the equilateral triangle in XY extruded along Z.",
+        "tri_prism(0.3, 0.2)",
+        rules=_primitive_rules(
+            R.FORMULA_BOX("the triangle's disc, the length", ("r", "half_height"), _box3(lambda r, h: ((-r, -r, -h), (r, r, h)))),
+            R.SYMMETRIC_AXES("symmetric in X (a vertex on +Y) and in Z", 0, 2),
+            "the exact triangle and the slab |z| <= h are orthogonal: their capped pair is exact"),
+        primitive=Mapping(
+            GlslFunction("sdTriPrism", """// Triangular prism: the equilateral triangle of circumradius r in XY (vertex on +Y), |z| <= h. Exact.
+float sdTriPrism(vec3 p, float r, float h) {
+    return cappedPair(sdRegularPolygon(p.xy, r, 3.0), abs(p.z) - h);
+}""", (_GLSL_REGULAR_POLYGON, _GLSL_CAPPED)),
+            lambda p, r, half_height: F.prism(p, r, 3.0, half_height),
+            ("r", "half_height"),
+        ),
+    ),
+    Entry(
+        "capped_torus", 3, "primitive",
+        (Param("major", NUMBER, "radius of the ring's centre circle (in XZ)", constraint=NONNEG),
+         Param("minor", NUMBER, "radius of the tube", constraint=NONNEG),
+         Param("angle", NUMBER, "half the ring's angle about +X, in radians (0 to pi)")),
+        "The part of a torus within angle of +X, with round ends: a C-shaped ring.",
+        "capped_torus(0.3, 0.06, 2.2)",
+        rules=_primitive_rules(
+            R.FORMULA_BOX("the torus's box", ("major", "minor"), _box3(lambda R_, m: ((-R_ - m, -m, -R_ - m), (R_ + m, m, R_ + m)))),
+            R.SYMMETRIC_AXES("symmetric in Y and in Z (the arc is centred on +X)", 1, 2),
+            "the distance to the ring's arc minus the tube radius: exact outside; inside while minor is within the arc's reach (major, or major sin(angle) past a half turn), else a bound",
+            lambda why: R.ARC_CLASS(why, "major", "angle", "minor")),
+        primitive=Mapping(
+            GlslFunction("sdCappedTorus", """// The ring of radius R in XZ within angle a of +X, tube radius r, round ends: the distance to the
+// arc (its in-plane distance and the height) minus r. Exact outside; inside exact while r is
+// within the arc's reach (R, R sin a for pi/2 < a < pi), else a bound.
+float sdCappedTorus(vec3 p, float R, float r, float a) {
+    return length(vec2(arcCurveDistance(p.zx, R, a), p.y)) - r;
+}""", (_GLSL_ARC_CURVE,)),
+            lambda p, major, minor, angle: F.capped_torus(p, major, minor, angle),
+            ("major", "minor", "angle"),
+        ),
+    ),
+    Entry(
+        "link", 3, "primitive",
+        (Param("half_length", NUMBER, "half the length of the straight sides (along Y)", constraint=NONNEG),
+         Param("major", NUMBER, "radius of the end half circles (in XY)", constraint=NONNEG),
+         Param("minor", NUMBER, "radius of the tube", constraint=NONNEG)),
+        "A chain link: a torus in the XY plane stretched along Y by straight sides.",
+        "link(0.15, 0.15, 0.05)",
+        rules=_primitive_rules(
+            R.FORMULA_BOX("the stadium's box grown by the tube", ("half_length", "major", "minor"),
+                          _box3(lambda le, R_, m: ((-R_ - m, -le - R_ - m, -m), (R_ + m, le + R_ + m, m)))),
+            R.SYMMETRIC_AXES(_EVERY_AXIS),
+            "the distance to the stadium curve minus the tube radius: exact when minor <= major (checked; the curve's reach), else exact outside and a bound inside",
+            R.EXACT_TORUS),
+        primitive=Mapping(
+            GlslFunction("sdLink", """// Chain link: the stadium curve in XY (half circles of radius R at y = +-le joined by straight
+// sides) thickened by r. Exact for r <= R; for r > R exact outside, a bound inside.
+float sdLink(vec3 p, float le, float R, float r) {
+    vec2 q = vec2(p.x, max(abs(p.y) - le, 0.0));
+    return length(vec2(length(q) - R, p.z)) - r;
+}"""),
+            lambda p, half_length, major, minor: F.link(p, half_length, major, minor),
+            ("half_length", "major", "minor"),
+        ),
+    ),
+    Entry(
+        "pyramid", 3, "primitive",
+        (Param("half_base", NUMBER, "half the side of the square base", constraint=NONNEG),
+         Param("height", NUMBER, "height of the apex above the base", constraint=NONNEG)),
+        "A pyramid with a square base of half-side half_base at y = 0 and its apex at (0, height, 0).",
+        "pyramid(0.3, 0.4)",
+        rules=_primitive_rules(
+            R.FORMULA_BOX("the base's square, from the base up to the apex", ("half_base", "height"),
+                          _box3(lambda b, h: ((-b, 0.0, -b), (b, h, b)))),
+            R.SYMMETRIC_AXES("symmetric in X and Z (a square base about Y)", 0, 2),
+            "in the chamber 0 <= z <= x of its symmetries the nearest of the base's and a side's triangle, signed by the inside test"),
+        primitive=Mapping(
+            GlslFunction("sdPyramid", """// Pyramid: square base of half-side b at y = 0, apex (0, h, 0). Exact: in the chamber 0 <= z <= x
+// of its symmetries (x -> -x, z -> -z, x <-> z) the nearest of the base's triangle (0, 0, 0),
+// (b, 0, 0), (b, 0, b) and the side's (b, 0, 0), (b, 0, b), (0, h, 0); inside above the base and
+// below the side's plane h x + b y = h b.
+float sdPyramid(vec3 p, float b, float h) {
+    vec2 xz = abs(p.xz);
+    vec3 q = vec3(max(xz.x, xz.y), p.y, min(xz.x, xz.y));
+    float d = min(triangleDistance3(q, vec3(0.0), vec3(b, 0.0, 0.0), vec3(b, 0.0, b)),
+                  triangleDistance3(q, vec3(b, 0.0, 0.0), vec3(b, 0.0, b), vec3(0.0, h, 0.0)));
+    return (q.y > 0.0 && h * q.x + b * q.y < h * b) ? -d : d;
+}""", (_GLSL_TRIANGLE3,)),
+            lambda p, half_base, height: F.pyramid(p, half_base, height),
+            ("half_base", "height"),
+        ),
+    ),
+    Entry(
+        "solid_angle", 3, "primitive",
+        (Param("r", NUMBER, "radius of the ball", constraint=NONNEG),
+         Param("angle", NUMBER, "half the opening angle about +Y, in radians (0 to pi)")),
+        "The part of the ball of radius r within angle of the +Y axis (a cone with a spherical cap).",
+        "solid_angle(0.4, 0.6)",
+        rules=_primitive_rules(R.BALL_BOX("the ball of radius r"), R.SYMMETRIC_AXES("a function of |p.xz| and y: symmetric in X and Z", 0, 2),
+                               "the pie profile revolved about Y (a profile symmetric about the axis)"),
+        primitive=Mapping(
+            GlslFunction("sdSolidAngle", """// The part of the ball of radius r within angle a of +Y. Exact: the pie profile revolved about Y.
+float sdSolidAngle(vec3 p, float r, float a) {
+    return sdPie(vec2(length(p.xz), p.y), r, a);
+}""", (_GLSL_PIE,)),
+            lambda p, r, angle: F.solid_angle(p, r, angle),
+            ("r", "angle"),
+        ),
+    ),
+    Entry(
+        "rhombus", 3, "primitive",
+        (Param("half_diagonals", VEC2, "half the diagonals along X and Z", constraint=NONNEG),
+         Param("half_height", NUMBER, "half its height along Y", constraint=NONNEG),
+         Param("r", NUMBER, "radius of the rounded vertical edges", default=0.0, constraint=NONNEG)),
+        "A rhombus in the XZ plane (vertices on the axes), its vertical edges rounded by r, extruded along Y.",
+        "rhombus((0.3, 0.2), 0.1, 0.03)",
+        rules=_primitive_rules(
+            R.FORMULA_BOX("the rhombus grown by r, the height", ("half_diagonals", "half_height", "r"),
+                          _box3(lambda b, h, r: ((-b[0] - r, -h, -b[1] - r), (b[0] + r, h, b[1] + r)))),
+            R.SYMMETRIC_AXES(_EVERY_AXIS),
+            "the rhombus inflated by r (convex: exact both sides) and the slab |y| <= h are orthogonal: their capped pair is exact"),
+        primitive=Mapping(
+            GlslFunction("sdRhombus3", """// Rhombus with half diagonals b along X and Z, vertical edges rounded by r, |y| <= h. Exact: the
+// 2D rhombus inflated by r capped by the slab.
+float sdRhombus3(vec3 p, vec2 b, float h, float r) {
+    return cappedPair(sdRhombus(p.xz, b) - r, abs(p.y) - h);
+}""", (_GLSL_RHOMBUS, _GLSL_CAPPED)),
+            lambda p, half_diagonals, half_height, r: F.rhombus3(p, half_diagonals, half_height, r),
+            ("half_diagonals", "half_height", "r"),
+        ),
+    ),
+    Entry(
+        "vertical_capsule", 3, "primitive",
+        (Param("half_height", NUMBER, "half the length of its axis along Y", constraint=NONNEG),
+         Param("r", NUMBER, "radius", constraint=NONNEG)),
+        "A capsule along the Y axis: the segment from (0, -half_height, 0) to (0, half_height, 0) inflated by r.",
+        "vertical_capsule(0.2, 0.1)",
+        rules=_primitive_rules(
+            R.FORMULA_BOX("radius r around Y, the axis grown by r", ("half_height", "r"), _box3(lambda h, r: ((-r, -h - r, -r), (r, h + r, r)))),
+            R.SYMMETRIC_AXES(_EVERY_AXIS),
+            "the distance to the axis segment minus r"),
+        primitive=Mapping(
+            GlslFunction("sdVerticalCapsule", """// Capsule along Y: the segment (0, -h, 0)-(0, h, 0) inflated by r. Exact.
+float sdVerticalCapsule(vec3 p, float h, float r) {
+    p.y -= clamp(p.y, -h, h);
+    return length(p) - r;
+}"""),
+            lambda p, half_height, r: F.vertical_capsule(p, half_height, r),
+            ("half_height", "r"),
+        ),
+    ),
 )
 
 
 # --- issue 17's operators ----------------------------------------------------------------------
 
 
-def _round_entry(dim: int) -> Entry:
-    shape = SHAPE2 if dim == 2 else SHAPE3
-    return (
+def _prepare_sizes(dim: int, *names: str) -> Callable[[dict], dict]:
+    """Sizes given as one number splatted to a vector (the helpers take vectors)."""
+    def prepare(args: dict) -> dict:
+        out = dict(args)
+        for name in names:
+            if not isinstance(out[name], Vec):
+                out[name] = Vec.splat(out[name], dim)
+        return out
+
+    return prepare
+
+
+def _operators_17(dim: int) -> list[Entry]:
+    vec, shape, size = (VEC2, SHAPE2, SIZE2) if dim == 2 else (VEC3, SHAPE3, SIZE3)
+    base = "circle(0.2)" if dim == 2 else "sphere(0.2)"
+    axes = "xy" if dim == 2 else "xyz"
+    min_k = "min(k.x, k.y)" if dim == 2 else "min(k.x, min(k.y, k.z))"
+    entries = [
         Entry(
             "round", dim, "operator",
             (Param("s", shape, "the shape"), Param("r", NUMBER, "the rounding radius: how far the surface moves out (negative: in)")),
@@ -1709,11 +1934,195 @@ def _round_entry(dim: int) -> Entry:
                 keeps_shape=False,
             ),
             distance=Mapping(_GLSL_INFLATE, lambda d, p, r: d - r, ("r",)),
-        )
-    )
+        ),
+        Entry(
+            "scale", dim, "operator",
+            (Param("s", shape, "the shape"), Param("factors", vec, "the scale factor along each axis", constraint=POSITIVE)),
+            "The shape scaled by the factors k along each axis; its distance is f(p / k) * min(k), a bound.",
+            "scale(circle(0.2), (2, 1))" if dim == 2 else "scale(sphere(0.2), (1, 2, 1.5))",
+            rules=R.Rules(
+                R.SCALE_VECTOR_CLASS("f(p / k) min(k): p / k moves by at most |dp| / min(k), so it never exceeds the distance; exact when every factor is the same"),
+                R.KEEP_LIPSCHITZ("min(k) f(p / k) has the operand's Lipschitz constant: the factor min(k) cancels p / k's stretch"),
+                R.SCALE_VECTOR_BOX("the operand's box at level c / min(k), times k"),
+                R.SCALE_VECTOR_ANCHOR("the region divided by k"),
+                R.KEEP_SYMMETRY("p / k negates p_i's image when p_i is negated: the operand's symmetric axes"),
+            ),
+            point=Mapping(
+                GlslFunction(f"pScaleVec{dim}", _dims(dim, """// Non-uniform scale by k: the operand is read at p / k (dScaleVec restores a distance bound).
+@V pScaleVec@N(@V p, @V k) {
+    return p / k;
+}""")),
+                lambda p, factors: p / _arr(factors),
+                ("factors",),
+            ),
+            distance=Mapping(
+                GlslFunction(f"dScaleVec{dim}", _dims(dim, f"""// Distance of a non-uniform scale: d * min(k). A bound (exact for equal factors): p / k moves
+// by at most |dp| / min(k).
+float dScaleVec@N(float d, @V k) {{
+    return d * {min_k};
+}}""")),
+                lambda d, p, factors: d * float(np.min(_arr(factors))),
+                ("factors",),
+            ),
+        ),
+        Entry(
+            "elongate", dim, "operator",
+            (Param("s", shape, "the shape, best symmetric about the origin"),
+             Param("h", size, "how far the shape is pulled apart along each axis (a number for all)", constraint=NONNEG)),
+            "The shape cut at the origin's planes and pulled apart by h, the gap filled by the cut's extrusion: f(p - clamp(p, -h, h)).",
+            "elongate(circle(0.1), (0.2, 0))" if dim == 2 else "elongate(sphere(0.1), (0.2, 0, 0.1))",
+            rules=R.Rules(
+                R.ELONGATE_CLASS("p - clamp(p, -h, h) is 1-Lipschitz: a bound on both sides (exact outside for shapes that are convex and symmetric in the pulled axes, which the analysis cannot see)"),
+                R.KEEP_LIPSCHITZ("p - clamp(p, -h, h) is 1-Lipschitz"),
+                R.ELONGATE_BOX("the operand's box grown by h"),
+                R.ELONGATE_ANCHOR("the region mapped by p - clamp(p, -h, h) (non-decreasing per axis)"),
+                R.KEEP_SYMMETRY("p - clamp(p, -h, h) commutes with negating a coordinate"),
+            ),
+            point=Mapping(
+                GlslFunction(f"pElongate{dim}", _dims(dim, """// Elongation by h: the operand is read at p - clamp(p, -h, h). 1-Lipschitz: a bound.
+@V pElongate@N(@V p, @V h) {
+    return p - clamp(p, -h, h);
+}""")),
+                lambda p, h: p - np.clip(p, -_arr(h), _arr(h)),
+                ("h",),
+            ),
+            prepare=_prepare_sizes(dim, "h"),
+        ),
+        Entry(
+            "repeat", dim, "operator",
+            (Param("s", shape, "the shape, best inside one cell around the origin"),
+             Param("period", size, "the cell size (a number, or one per axis)", constraint=POSITIVE),
+             Param("count", size, "the number of copies along each axis (a whole number, or one per axis)", constraint=WHOLE)),
+            "count copies of the shape per axis, period apart, centred at the origin.",
+            "repeat(circle(0.05), 0.2, 3)" if dim == 2 else "repeat(sphere(0.05), 0.2, (3, 1, 2))",
+            rules=R.Rules(
+                R.REPEAT_CLASS("exact copies only if the shape fits its cell and is mirror-symmetric in it (its declared symmetry); else a neighbouring copy can be nearer than the folded one"),
+                R.REPEAT_LIPSCHITZ("as the infinite repeat: 1 for a symmetric shape inside its cell; (c/2 + e)/(c/2 - e) for an asymmetric one; unbounded if it leaves its cell"),
+                R.FINITE_REPEAT_BOX("the operand's box spread over the copies: period (count - 1) / 2 each way"),
+                R.FINITE_REPEAT_ANCHOR("the central cell, and beyond the array's ends the region's offset from the outermost copies"),
+                R.KEEP_SYMMETRY("the copies are centred at the origin: the operand's symmetric axes"),
+            ),
+            point=Mapping(
+                GlslFunction(f"pRepeatFinite{dim}", _dims(dim, """// Finite repetition: n copies per axis, c apart, centred at the origin; the point is folded
+// into the nearest copy's cell (the outermost cells reach to infinity). Exact when the operand
+// is exact, inside its cell and symmetric about the cell's mid-planes; otherwise a neighbour's
+// copy can be nearer than the own one: an overestimate.
+@V pRepeatFinite@N(@V p, @V c, @V n) {
+    @V h = 0.5 * (n - 1.0);
+    return p - c * (clamp(round(p / c + h), @V(0.0), n - 1.0) - h);
+}""")),
+                lambda p, period, count: p - _arr(period) * (np.clip(np.round(p / _arr(period) + 0.5 * (_arr(count) - 1.0)), 0.0, _arr(count) - 1.0) - 0.5 * (_arr(count) - 1.0)),
+                ("period", "count"),
+            ),
+            prepare=_prepare_sizes(dim, "period", "count"),
+        ),
+        Entry(
+            "repeat_polar", dim, "operator",
+            (Param("s", shape, "the shape, best inside its sector around +X" + ("" if dim == 2 else " (in the XZ plane)")),
+             Param("n", NUMBER, "the number of copies around the " + ("origin" if dim == 2 else "Y axis"), constraint=WHOLE)),
+            "n copies of the shape turned evenly about the " + ("origin" if dim == 2 else "Y axis") + ": the point is folded into the sector around +X.",
+            "repeat_polar(translate(circle(0.08), (0.3, 0)), 6)" if dim == 2 else "repeat_polar(translate(sphere(0.08), (0.3, 0, 0)), 5)",
+            rules=R.Rules(
+                R.POLAR_CLASS("exact if the shape is mirror-symmetric about its sector's middle line (its declared symmetry) and inside its sector; symmetric but cut by the sector edges: a bound; else an overestimate"),
+                R.POLAR_LIPSCHITZ("1 (the operand's) for a shape symmetric about its sector's middle; else its distance jumps at the sector edges: unbounded"),
+                R.POLAR_BOX("the disc of the operand box's farthest corner " + ("" if dim == 2 else "in XZ, its heights along Y")),
+                R.POLAR_ANCHOR("the disc of the region's radius (turning keeps the radius)"),
+                R.POLAR_SYMMETRY("a shape symmetric about +X gives copies symmetric about X's axis line, and about the other axis for even n"),
+            ),
+            point=Mapping(
+                GlslFunction(f"pRepeatPolar{dim}", """// Polar repetition: n copies about the origin; the point turned into the sector around +X.
+// Exact for an exact operand symmetric about +X inside its sector; a bound when symmetric but cut
+// by the sector's edges; otherwise its distance jumps at the edges (an overestimate).
+vec2 pRepeatPolar2(vec2 p, float n) {
+    float sector = 6.283185307 / n;
+    float a = atan(p.y, p.x);
+    a -= sector * round(a / sector);
+    return length(p) * vec2(cos(a), sin(a));
+}""" if dim == 2 else """// Polar repetition: n copies about the Y axis; the point turned in XZ into the sector around +X.
+// Exact for an exact operand symmetric about the XY plane inside its sector; a bound when
+// symmetric but cut by the sector's edges; otherwise its distance jumps at the edges (an overestimate).
+vec3 pRepeatPolar3(vec3 p, float n) {
+    float sector = 6.283185307 / n;
+    float a = atan(p.z, p.x);
+    a -= sector * round(a / sector);
+    float rho = length(p.xz);
+    return vec3(rho * cos(a), p.y, rho * sin(a));
+}"""),
+                (lambda p, n: _polar_fold(p, n, 0, 1)) if dim == 2 else (lambda p, n: _polar_fold(p, n, 0, 2)),
+                ("n",),
+            ),
+        ),
+    ]
+    for axis, letter in enumerate(axes):
+        entries.append(Entry(
+            f"fold_{letter}", dim, "operator",
+            (Param("s", shape, f"the shape; its part at {letter} >= 0 is kept"),),
+            f"The shape's part at {letter} >= 0 and its mirror image across the {letter} = 0 {'line' if dim == 2 else 'plane'}: a symmetry fold.",
+            f"fold_{letter}(translate({base}, ({', '.join('0.3' if k == axis else '0' for k in range(dim))})))",
+            rules=R.Rules(
+                R.FOLD_CLASS(f"the operand's class where it lies in {letter} >= 0 (inside: where it does not touch the mirror); an operand crossing the mirror is read where it is cut off: a bound", axis),
+                R.KEEP_LIPSCHITZ(f"abs({letter}) is 1-Lipschitz"),
+                R.FOLD_BOX(f"the operand's box at {letter} >= 0 and its mirror image", axis),
+                R.FOLD_ANCHOR(f"the region folded to {letter} >= 0", axis),
+                R.FOLD_SYMMETRY(f"symmetric in {letter.upper()}, and in the operand's other symmetric axes", axis),
+            ),
+            point=Mapping(
+                GlslFunction(f"pFold{letter.upper()}{dim}", _dims(dim, f"""// Symmetry fold: the operand is read at {letter} = |{letter}|. An isometry on each side: exact where
+// the operand lies in {letter} >= 0, a bound where it crosses the mirror.
+@V pFold{letter.upper()}@N(@V p) {{
+    p.{letter} = abs(p.{letter});
+    return p;
+}}""")),
+                lambda p, axis=axis: _folded(p, axis),
+            ),
+        ))
+    return entries
 
 
-_add(_round_entry(2), _round_entry(3))
+def _folded(p: np.ndarray, axis: int) -> np.ndarray:
+    q = np.array(p, dtype=np.float64, copy=True)
+    q[..., axis] = np.abs(q[..., axis])
+    return q
+
+
+def _polar_fold(p: np.ndarray, n: float, i: int, j: int) -> np.ndarray:
+    """The point turned about the origin of the (i, j) plane into the sector around +i."""
+    sector = 2.0 * math.pi / n
+    a = np.arctan2(p[..., j], p[..., i])
+    a = a - sector * np.round(a / sector)
+    rho = np.hypot(p[..., i], p[..., j])
+    return _with_columns(p, i, j, rho * np.cos(a), rho * np.sin(a))
+
+
+_add(*_operators_17(2), *_operators_17(3))
+
+_add(
+    Entry(
+        "bend", 3, "operator",
+        (Param("s", SHAPE3, "the shape, best along X"), Param("k", NUMBER, "the bend rate in radians per unit of x")),
+        "The shape bent in the XY plane: the point at x is read turned by -k*x about Z (a bar along X curls into an arc).",
+        "bend(box((0.4, 0.05, 0.1)), 1.5)",
+        rules=R.Rules(
+            R.BEND_CLASS("the bending map is not an isometry: distances can be overestimated (exact only for k = 0)"),
+            R.BEND_LIPSCHITZ("the map's Jacobian is R(-kx) [[1 - k y, 0], [k x, 1]]; over |x|, |y| <= R (R: the surface's largest distance from the Z axis, which bending keeps) its largest singular value is that of [[1 + kR, 0], [kR, 1]]"),
+            R.BEND_BOX("bending about Z keeps the distance from the axis: radius R in XY, the operand's Z range"),
+            R.BEND_ANCHOR("bending about Z keeps the radius: the region's radius in XY and its Z range"),
+            R.NO_SYMMETRY("the turn by k*x breaks the mirror symmetries (not tracked)"),
+        ),
+        point=Mapping(
+            GlslFunction("pBend", """// Bend in the XY plane: the point at x is read turned by -k x about Z.
+// Not an isometry: distances can be overestimated (see the analysis).
+vec3 pBend(vec3 p, float k) {
+    float a = k * p.x;
+    float c = cos(a), s = sin(a);
+    return vec3(c * p.x + s * p.y, -s * p.x + c * p.y, p.z);
+}"""),
+            lambda p, k: _with_columns(p, 0, 1, *_rotate_pair(p[..., 0], p[..., 1], k * p[..., 0])),
+            ("k",),
+        ),
+    ),
+)
+
 
 # --- lookups -------------------------------------------------------------------------------------
 

@@ -240,6 +240,11 @@ def bezier(p: np.ndarray, a, b, c) -> np.ndarray:
 # --- 3D -----------------------------------------------------------------------------------------
 
 
+def _capped(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Distance from the signed pair (u, v) to the quadrant u, v <= 0 (a product of two shapes)."""
+    return np.minimum(np.maximum(u, v), 0.0) + np.hypot(np.maximum(u, 0.0), np.maximum(v, 0.0))
+
+
 def _rho(p: np.ndarray) -> np.ndarray:
     return np.hypot(p[..., 0], p[..., 2])
 
@@ -281,6 +286,23 @@ def rounded_box(p: np.ndarray, half_size, r: float) -> np.ndarray:
     return _length(np.maximum(q, 0.0)) + np.minimum(np.max(q, axis=-1), 0.0) - r
 
 
+def _box(p: np.ndarray, centre, half) -> np.ndarray:
+    q = np.abs(p - _arr(centre)) - _arr(half)
+    return _length(np.maximum(q, 0.0)) + np.minimum(np.max(q, axis=-1), 0.0)
+
+
+def box_frame(p: np.ndarray, half_size, thickness: float) -> np.ndarray:
+    """The 12 edge bars (square section of half-side e) of the box of half-size b: in the first
+    octant the union of the three bars at the corner b (the other bars are their mirror images)."""
+    b = _arr(half_size)
+    e = min(max(thickness, 0.0), float(np.min(b)))
+    q = np.abs(p)
+    bars = [_box(q, (0.0, b[1] - e, b[2] - e), (b[0], e, e)),
+            _box(q, (b[0] - e, 0.0, b[2] - e), (e, b[1], e)),
+            _box(q, (b[0] - e, b[1] - e, 0.0), (e, e, b[2]))]
+    return np.minimum(np.minimum(bars[0], bars[1]), bars[2])
+
+
 def capped_cone(p: np.ndarray, r1: float, r2: float, half_height: float) -> np.ndarray:
     """The trapezoid profile (r1 at y = -h, r2 at y = h) revolved about Y: the profile is
     symmetric about the axis, so the distance in (distance from the axis, y) is the 3D one."""
@@ -307,3 +329,57 @@ def round_cone(p: np.ndarray, r1: float, r2: float, height: float) -> np.ndarray
     along = -s * q[..., 0] + c * q[..., 1]
     middle = c * q[..., 0] + s * q[..., 1] - r1
     return np.where(along < 0.0, to_first, np.where(along > height * c, to_second, middle))
+
+
+def prism(p: np.ndarray, r: float, n: float, half_height: float) -> np.ndarray:
+    """The regular n-gon (vertex on +Y) in XY extruded along Z to |z| <= h: the capped pair."""
+    return _capped(regular_polygon(p[..., :2], r, n), np.abs(p[..., 2]) - half_height)
+
+
+def capped_torus(p: np.ndarray, major: float, minor: float, angle: float) -> np.ndarray:
+    """The part of the ring (XZ plane, radius R) within angle of +X, thickened by the minor
+    radius: the distance to a planar curve is sqrt(in-plane distance^2 + height^2)."""
+    in_plane = _arc_curve_distance(_xy(p[..., 2], p[..., 0]), major, angle)
+    return np.hypot(in_plane, p[..., 1]) - minor
+
+
+def link(p: np.ndarray, half_length: float, major: float, minor: float) -> np.ndarray:
+    """A chain link: the stadium curve in the XY plane (two half circles of radius R at
+    y = +-le joined by straight sides), thickened by the minor radius. In the plane the distance
+    to the stadium curve is | |(x, max(|y| - le, 0))| - R |."""
+    y = np.maximum(np.abs(p[..., 1]) - half_length, 0.0)
+    return np.hypot(np.hypot(p[..., 0], y) - major, p[..., 2]) - minor
+
+
+def pyramid(p: np.ndarray, half_base: float, height: float) -> np.ndarray:
+    """Square base of half-side b at y = 0, apex (0, h, 0). In the chamber 0 <= z <= x of its
+    symmetry group (x -> -x, z -> -z, x <-> z) the boundary is the base's triangle (0, 0, 0),
+    (b, 0, 0), (b, 0, b) and the side face's (b, 0, 0), (b, 0, b), (0, h, 0); inside above the base
+    and below the side's plane h x + b y = h b."""
+    b, h = half_base, height
+    x, z = np.abs(p[..., 0]), np.abs(p[..., 2])
+    q = np.stack([np.maximum(x, z), p[..., 1], np.minimum(x, z)], axis=-1)
+    base = triangle_distance3(q, (0.0, 0.0, 0.0), (b, 0.0, 0.0), (b, 0.0, b))
+    side = triangle_distance3(q, (b, 0.0, 0.0), (b, 0.0, b), (0.0, h, 0.0))
+    d = np.minimum(base, side)
+    inside = (q[..., 1] > 0.0) & (h * q[..., 0] + b * q[..., 1] < h * b)
+    return np.where(inside, -d, d)
+
+
+def solid_angle(p: np.ndarray, r: float, angle: float) -> np.ndarray:
+    """The pie (sector of radius r within angle of +Y) revolved about Y: the part of the ball of
+    radius r within angle of the +Y axis."""
+    return pie(_xy(_rho(p), p[..., 1]), r, angle)
+
+
+def rhombus3(p: np.ndarray, half_diagonals, half_height: float, r: float) -> np.ndarray:
+    """The rhombus (half diagonals along X and Z) inflated by r in the XZ plane, extruded along
+    Y to |y| <= h: a convex profile inflated (exact) capped by a slab."""
+    return _capped(rhombus(_xy(p[..., 0], p[..., 2]), half_diagonals) - r, np.abs(p[..., 1]) - half_height)
+
+
+def vertical_capsule(p: np.ndarray, half_height: float, r: float) -> np.ndarray:
+    """The segment from (0, -h, 0) to (0, h, 0) inflated by r."""
+    q = np.array(p, dtype=np.float64, copy=True)
+    q[..., 1] -= np.clip(q[..., 1], -half_height, half_height)
+    return _length(q) - r

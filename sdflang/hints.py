@@ -46,7 +46,7 @@ FUNCTION_SYNONYMS: tuple[Synonym, ...] = (
     Synonym(("infinite_cylinder",), "cylinder", "cylinder(r) is infinite along y"),
     Synonym(("rounded_cylinder", "round_cylinder"), "inflate",
             "a cylinder with rounded rims of radius k is inflate(cylinder(r - k, half_height - k), k)"),
-    Synonym(("vertical_capsule", "capsule3", "pill"), "capsule", "capsule(a, b, r) is the segment from a to b inflated by r"),
+    Synonym(("capsule3", "pill"), "capsule", "capsule(a, b, r) is the segment from a to b inflated by r; vertical_capsule(half_height, r) stands on Y"),
     Synonym(("line_segment", "lineseg"), "segment"),
     Synonym(("donut", "doughnut", "ring"), "torus"),
     Synonym(("half_space", "half_plane", "ground"), "plane"),

@@ -846,6 +846,258 @@ def _symmetry_extrude(ctx, node, children, args):
     return frozenset({2}) | frozenset(k for k in children[0].symmetric if k in (0, 1))
 
 
+# ==== issue 17's operators: non-uniform scale, elongate, folds, finite and polar repetition ========
+
+
+def _scale_vector_factor(node) -> float:
+    """The smallest scale factor over time (the distance is multiplied by it)."""
+    return min(float(i.lo) for i in vector(node, "factors"))
+
+
+def _box_scale_vector(ctx, node, c, solid, args):
+    # f = m f_s(p / k), m = min k: f <= c is f_s <= c / m at p / k.
+    m = _scale_vector_factor(node)
+    if not m > 0.0:
+        return Box.everything(node.dim)
+    inner = ctx.child_box(node, c / m, solid)
+    if inner.is_empty:
+        return inner
+    return Box.from_intervals([x * k for x, k in zip(inner.intervals(), vector(node, "factors"))])
+
+
+@_bounded
+def _anchor_scale_vector(ctx, node, box, x, args):
+    return Box.from_intervals([a / k for a, k in zip(x, vector(node, "factors"))])
+
+
+def _exact_scale_vector(ctx, node, children, args):
+    k = constant_vector(node, "factors")
+    if k is not None and len(set(k)) == 1:
+        return _keep(ctx, node, children, args)
+    child = children[0]
+    return worst(BOUND, child.inside), worst(BOUND, child.outside)
+
+
+def _exact_unless_zero(name: str):
+    """The operand's class where the parameter (a number or vector) is 0, else at best a bound."""
+    def rule(ctx, node, children, args):
+        value = node.prepared_argument(name)
+        items = value.items if hasattr(value, "items") else (value,)
+        if all(isinstance(i, Const) and i.value == 0.0 for i in items):
+            return _keep(ctx, node, children, args)
+        child = children[0]
+        return worst(BOUND, child.inside), worst(BOUND, child.outside)
+
+    rule.__name__ = f"_exact_unless_zero_{name}"
+    return rule
+
+
+def _box_elongate(ctx, node, c, solid, args):
+    inner = ctx.child_box(node, c, solid)
+    if inner.is_empty:
+        return inner
+    h = [mag(i) for i in vector(node, "h")]
+    return Box(tuple(lo - e for lo, e in zip(inner.lo, h)), tuple(top + e for top, e in zip(inner.hi, h)))
+
+
+@_bounded
+def _anchor_elongate(ctx, node, box, x, args):
+    # p - clamp(p, -h, h) is non-decreasing in each coordinate: the region's ends mapped.
+    h = [hi(i) for i in vector(node, "h")]
+    lo = [v - min(max(v, -e), e) for v, e in zip(box.lo, h)]
+    top = [v - min(max(v, -e), e) for v, e in zip(box.hi, h)]
+    return Box(tuple(lo), tuple(top))
+
+
+def _fold_axis(args) -> int:
+    return args[0]
+
+
+def _exact_fold(ctx, node, children, args):
+    # The operand's part at p_i >= 0 and its mirror image: for a point with p_i >= 0 the nearest
+    # point of the union is the operand's when the operand lies in p_i >= 0 (outside; inside
+    # too when it does not touch the mirror plane, where the two halves would merge); an operand
+    # crossing the plane is read where it is cut off: a bound.
+    i = _fold_axis(args)
+    child = children[0]
+    solid = ctx.solid(node.children[0], 0.0)
+    if solid.is_empty:
+        return worst(BOUND, child.inside), worst(BOUND, child.outside)
+    low = solid.lo[i]
+    inside = child.inside if low > 0.0 else worst(BOUND, child.inside)
+    outside = child.outside if low >= 0.0 else worst(BOUND, child.outside)
+    return inside, outside
+
+
+def _box_fold(ctx, node, c, solid, args):
+    i = _fold_axis(args)
+    inner = ctx.child_box(node, c, solid)
+    if inner.is_empty or inner.hi[i] < 0.0:
+        return Box.empty(node.dim)
+    lo, top = list(inner.lo), list(inner.hi)
+    lo[i], top[i] = -inner.hi[i], inner.hi[i]
+    return Box(tuple(lo), tuple(top))
+
+
+@_bounded
+def _anchor_fold(ctx, node, box, x, args):
+    i = _fold_axis(args)
+    lo, top = list(box.lo), list(box.hi)
+    lo[i], top[i] = (0.0 if box.lo[i] <= 0.0 <= box.hi[i] else min(abs(box.lo[i]), abs(box.hi[i]))), box.magnitude(i)
+    return Box(tuple(lo), tuple(top))
+
+
+def _symmetry_fold(ctx, node, children, args):
+    return children[0].symmetric | frozenset({_fold_axis(args)})
+
+
+def _finite_extent(node) -> list[float]:
+    """Per axis, how far the outermost copies' centres are from the origin: period (n - 1) / 2."""
+    return [hi(c) * (hi(n) - 1.0) / 2.0 for c, n in zip(vector(node, "period"), vector(node, "count"))]
+
+
+def _box_finite_repeat(ctx, node, c, solid, args):
+    inner = ctx.child_box(node, c, solid)
+    if inner.is_empty:
+        return inner
+    reach = _finite_extent(node)
+    return Box(tuple(lo - r for lo, r in zip(inner.lo, reach)), tuple(top + r for top, r in zip(inner.hi, reach)))
+
+
+@_bounded
+def _anchor_finite_repeat(ctx, node, box, x, args):
+    # Inside the array the point is folded into the central cell (|q| <= period / 2); beyond its
+    # ends it keeps its offset from the outermost copy, at least period (count - 1) / 2 from the
+    # origin: q = p - r at the high end (q <= hi - r), q = p + r at the low end (q >= lo + r).
+    period, count = vector(node, "period"), vector(node, "count")
+    least = [float(p.lo) * (float(n.lo) - 1.0) / 2.0 for p, n in zip(period, count)]
+    lo = [min(-hi(p) / 2, v + r) for p, v, r in zip(period, box.lo, least)]
+    top = [max(hi(p) / 2, v - r) for p, v, r in zip(period, box.hi, least)]
+    return Box(tuple(lo), tuple(top))
+
+
+def _polar_axes(node) -> tuple[int, int]:
+    """The plane of a polar repetition: (the sector's middle axis, the other in-plane axis)."""
+    return (0, 1) if node.dim == 2 else (0, 2)
+
+
+def polar_fit(ctx, node, child) -> tuple[bool, bool]:
+    """(symmetric, fits): whether the operand is mirror-symmetric about its sector's middle line
+    (+X), and whether its box lies inside its sector (angles within pi / n of +X)."""
+    middle, other = _polar_axes(node)
+    n = constant(node, "n")
+    symmetric = other in child.symmetric
+    box = ctx.band(node.children[0], 0.0).union(ctx.solid(node.children[0], 0.0))
+    if box.is_empty:
+        return symmetric, True
+    if n is None or not box.is_bounded:
+        return symmetric, False
+    low, wide = box.lo[middle], box.magnitude(other)
+    if n <= 1.0:
+        return symmetric, True
+    if n <= 2.0:
+        return symmetric, low > 0.0
+    return symmetric, low > 0.0 and wide < low * math.tan(math.pi / n)
+
+
+def _exact_polar(ctx, node, children, args):
+    # Symmetric about its sector's middle and inside its sector: the union of the copies is
+    # dihedral, and a point's nearest surface point lies in its own half sector, on its own copy.
+    if constant(node, "n") == 1.0:
+        return _keep(ctx, node, children, args)
+    child = children[0]
+    symmetric, fits = polar_fit(ctx, node, child)
+    if symmetric and fits:
+        return _keep(ctx, node, children, args)
+    if symmetric:
+        return worst(BOUND, child.inside), worst(BOUND, child.outside)
+    return OVER, OVER
+
+
+def _lipschitz_polar(ctx, node, children, anchor, args):
+    if constant(node, "n") == 1.0 or polar_fit(ctx, node, children[0])[0]:
+        return _with_factor(ctx, children, ONE, "")
+    return _with_factor(ctx, children, None, "repeat_polar: the shape is not mirror-symmetric about its sector's "
+                                              "middle line, so its distance jumps at the sector edges; "
+                                              "no Lipschitz bound exists")
+
+
+def _radius_in_plane(box: Box, node) -> float:
+    middle, other = _polar_axes(node)
+    return math.hypot(box.magnitude(middle), box.magnitude(other))
+
+
+def _box_polar(ctx, node, c, solid, args):
+    inner = ctx.child_box(node, c, solid)
+    if inner.is_empty:
+        return inner
+    rho = _radius_in_plane(inner, node)
+    lo, top = list(inner.lo), list(inner.hi)
+    for axis in _polar_axes(node):
+        lo[axis], top[axis] = -rho, rho
+    return Box(tuple(lo), tuple(top))
+
+
+@_bounded
+def _anchor_polar(ctx, node, box, x, args):
+    rho = _radius_in_plane(box, node)
+    lo, top = list(box.lo), list(box.hi)
+    for axis in _polar_axes(node):
+        lo[axis], top[axis] = -rho, rho
+    return Box(tuple(lo), tuple(top))
+
+
+def _symmetry_polar(ctx, node, children, args):
+    middle, other = _polar_axes(node)
+    inner = children[0].symmetric
+    out = frozenset(k for k in inner if k not in (middle, other))
+    n = constant(node, "n")
+    if n == 1.0:
+        return inner
+    if other in inner:
+        out |= frozenset({other})
+        if n is not None and n % 2 == 0:
+            out |= frozenset({middle})
+    return out
+
+
+def sigma_bend(s: float) -> float:
+    """The largest singular value of [[1 + s, 0], [s, 1]]: the bend's Jacobian R(-kx) [[1 - k y, 0],
+    [k x, 1]] at its largest over |x|, |y| <= R, s = |k| R (the value grows with |1 - k y| and |k x|)."""
+    a, b = 1.0 + s, s
+    total = a * a + b * b + 1.0
+    return math.sqrt((total + math.sqrt(max(total * total - 4.0 * a * a, 0.0))) / 2.0)
+
+
+def _lipschitz_bend(ctx, node, children, anchor, args):
+    # The bent surface keeps its distance from the Z axis: it lies within the operand's radius R.
+    region = ctx.band(node.children[0], 0.0)
+    if anchor is not None:
+        region = region.union(anchor)
+    radius = math.hypot(region.magnitude(0), region.magnitude(1)) if not region.is_empty else 0.0
+    k = mag(number(node, "k"))
+    if not (math.isfinite(radius) and math.isfinite(k)):
+        return _with_factor(ctx, children, None, "bend: its shape reaches infinitely far from the Z axis, or k is "
+                                                 "unbounded over time, so no Lipschitz bound exists")
+    value = sigma_bend(k * radius)
+    return _with_factor(ctx, children, Const(value), f"bend(k={k:g}) can overestimate distances by up to {value:.3g}x "
+                                                     f"(Lipschitz bound over its radius {radius:.2g})")
+
+
+def _box_bend(ctx, node, c, solid, args):
+    inner = ctx.child_box(node, c, solid)
+    if inner.is_empty:
+        return inner
+    rho = math.hypot(inner.magnitude(0), inner.magnitude(1))
+    return Box((-rho, -rho, inner.lo[2]), (rho, rho, inner.hi[2]))
+
+
+@_bounded
+def _anchor_bend(ctx, node, box, x, args):
+    rho = math.hypot(box.magnitude(0), box.magnitude(1))
+    return Box((-rho, -rho, box.lo[2]), (rho, rho, box.hi[2]))
+
+
 # ==== the vocabulary ==============================================================================
 
 K = RuleKind
@@ -936,5 +1188,28 @@ MIRROR_LINE_SYMMETRY = K("mirror_line", "symmetry", _symmetry_mirror_line, ONE_O
 ROTATE_SYMMETRY = K("rotate", "symmetry", _symmetry_rotate, ONE_OPERAND, ("angle",), check_args=_axes_in_dim)
 REVOLVE_SYMMETRY = K("revolve", "symmetry", _symmetry_revolve, ONE_OPERAND)
 EXTRUDE_SYMMETRY = K("extrude", "symmetry", _symmetry_extrude, ONE_OPERAND)
+
+# issue 17's operators
+SCALE_VECTOR_CLASS = K("scale_vector", "exactness", _exact_scale_vector, ONE_OPERAND, ("factors",))
+SCALE_VECTOR_BOX = K("scale_vector", "bbox", _box_scale_vector, ONE_OPERAND, ("factors",))
+SCALE_VECTOR_ANCHOR = K("scale_vector", "anchor", _anchor_scale_vector, ONE_OPERAND, ("factors",))
+ELONGATE_CLASS = K("elongate", "exactness", _exact_unless_zero("h"), ONE_OPERAND, ("h",))
+ELONGATE_BOX = K("elongate", "bbox", _box_elongate, ONE_OPERAND, ("h",))
+ELONGATE_ANCHOR = K("elongate", "anchor", _anchor_elongate, ONE_OPERAND, ("h",))
+FOLD_CLASS = K("fold", "exactness", _exact_fold, ONE_OPERAND, check_args=_axes_list)
+FOLD_BOX = K("fold", "bbox", _box_fold, ONE_OPERAND, check_args=_axes_list)
+FOLD_ANCHOR = K("fold", "anchor", _anchor_fold, ONE_OPERAND, check_args=_axes_list)
+FOLD_SYMMETRY = K("fold", "symmetry", _symmetry_fold, ONE_OPERAND, check_args=_axes_list)
+FINITE_REPEAT_BOX = K("finite_repeat", "bbox", _box_finite_repeat, ONE_OPERAND, ("period", "count"))
+FINITE_REPEAT_ANCHOR = K("finite_repeat", "anchor", _anchor_finite_repeat, ONE_OPERAND, ("period", "count"))
+POLAR_CLASS = K("polar", "exactness", _exact_polar, ONE_OPERAND, ("n",))
+POLAR_LIPSCHITZ = K("polar", "lipschitz", _lipschitz_polar, ONE_OPERAND, ("n",))
+POLAR_BOX = K("polar", "bbox", _box_polar, ONE_OPERAND)
+POLAR_ANCHOR = K("polar", "anchor", _anchor_polar, ONE_OPERAND)
+POLAR_SYMMETRY = K("polar", "symmetry", _symmetry_polar, ONE_OPERAND, ("n",))
+BEND_CLASS = K("bend", "exactness", _exact_twist, ONE_OPERAND, ("k",))
+BEND_LIPSCHITZ = K("bend", "lipschitz", _lipschitz_bend, ONE_OPERAND, ("k",))
+BEND_BOX = K("bend", "bbox", _box_bend, ONE_OPERAND)
+BEND_ANCHOR = K("bend", "anchor", _anchor_bend, ONE_OPERAND)
 
 KINDS: tuple[RuleKind, ...] = tuple(value for value in list(globals().values()) if isinstance(value, RuleKind))

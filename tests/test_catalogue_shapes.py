@@ -5,8 +5,7 @@ sampled from a parametrization (polygon edges from the vertices, circle arcs, th
 (a cos t, b sin t), a Bezier curve's B(t), revolved or extruded profiles, polyhedron faces) and the
 inside test is the shape's definition (point in polygon, inequalities). The distance to the
 sampled boundary (a k-d tree) is B with D <= B <= D + delta (tests/test_ground_truth.py explains
-the tolerance), at 10^5 query points per 2D case and 3 x 10^4 per 3D case, half uniform in the
-cube, half near the surface:
+the tolerance), at 10^5 query points per case, half uniform in the cube, half near the surface:
 
 * an exact side must have |f| <= B and |f - sign B| <= delta, and the right sign;
 * a bound must have |f| <= B and the right sign;
@@ -26,14 +25,13 @@ from matplotlib.path import Path as PolygonPath
 from scipy.spatial import cKDTree
 
 import sdflang
-from sdflang import reference
-from test_ground_truth import (ROUNDING, STEP2, STEP3, Profile, Sampled, Truth, arc, circle_profile, combined, polyline,
-                               rounded_box, rounded_rect, surface_of_revolution)
+from sdflang import formulas, reference
+from test_ground_truth import (ROUNDING, STEP2, STEP3, Profile, Sampled, Truth, affine, arc, box_truth, capsule_truth,
+                               circle_profile, combined, extruded, polyline, rect_profile, rotation, rounded_box,
+                               rounded_rect,
+                               sphere_truth, tube)
 
 QUERIES = 100_000
-# In 3D a query far from a densely sampled surface makes the k-d tree visit much of it: 3 x 10^4
-# queries keep a case within seconds on the test machines.
-QUERIES_3D = 30_000
 PAIRS = 1_000_000
 HALF_WIDTH = 0.6
 
@@ -167,20 +165,45 @@ def octahedron_truth(r: float) -> Truth:
     return polyhedron(faces, lambda q: np.sum(np.abs(q), axis=1) <= r)
 
 
+def pyramid_truth(b: float, h: float) -> Truth:
+    corners = [(b, 0, b), (-b, 0, b), (-b, 0, -b), (b, 0, -b)]
+    apex = (0, h, 0)
+    faces = [(corners[0], corners[1], corners[2]), (corners[0], corners[2], corners[3])]
+    faces += [(corners[i], corners[(i + 1) % 4], apex) for i in range(4)]
+
+    def inside(q):
+        return (q[:, 1] >= 0) & (h * np.abs(q[:, 0]) + b * q[:, 1] <= h * b) & (h * np.abs(q[:, 2]) + b * q[:, 1] <= h * b)
+
+    return polyhedron(faces, inside)
+
+
+def rings(radii: np.ndarray, step: float) -> tuple[np.ndarray, np.ndarray]:
+    """For circles of the given radii, (circle index, angle) of points at most step apart along
+    each: every circle gets its own count (a pole's small circles are not oversampled, which
+    would crowd the k-d tree)."""
+    counts = np.maximum(np.ceil(2 * math.pi * np.abs(radii) / step).astype(int), 1)
+    index = np.repeat(np.arange(len(radii)), counts)
+    first = np.cumsum(counts) - counts
+    return index, 2 * math.pi * (np.arange(len(index)) - first[index]) / counts[index]
+
+
 def ellipsoid_truth(radii, step: float = STEP3) -> Truth:
+    """Latitude rings (x, z) = sin(t) (r_x cos u, r_z sin u), y = r_y cos(t): t steps move a point
+    at most step (|d/dt| <= max r), and each ring's u steps at most step too."""
     r = np.asarray(radii, dtype=np.float64)
-    big = float(np.max(r))
-    theta = np.linspace(0.0, math.pi, int(math.ceil(math.pi * big / step)) + 1)
-    phi = np.linspace(0.0, 2 * math.pi, int(math.ceil(2 * math.pi * big / step)) + 1)
-    tt, pp = np.meshgrid(theta, phi, indexing="ij")
-    points = np.stack([r[0] * np.sin(tt) * np.cos(pp), r[1] * np.cos(tt), r[2] * np.sin(tt) * np.sin(pp)], axis=-1)
-    return Truth(Sampled(points.reshape(-1, 3), step), lambda q: np.sum((q / r) ** 2, axis=1) <= 1.0)
+    theta = np.linspace(0.0, math.pi, int(math.ceil(math.pi * float(np.max(r)) / step)) + 1)
+    ring, u = rings(max(r[0], r[2]) * np.sin(theta), step)
+    t = theta[ring]
+    points = np.stack([r[0] * np.sin(t) * np.cos(u), r[1] * np.cos(t), r[2] * np.sin(t) * np.sin(u)], axis=-1)
+    return Truth(Sampled(points, step), lambda q: np.sum((q / r) ** 2, axis=1) <= 1.0)
 
 
 def revolved_curve(profile: Sampled, inside2d, step: float = STEP3) -> Truth:
     """The 3D shape whose (distance from Y, y) section is a 2D region: its boundary curve's
     part off the axis (profile samples with rho >= 0) revolved about Y."""
-    surface = surface_of_revolution(profile.points, profile.delta, step)
+    ring, angle = rings(profile.points[:, 0], step)
+    rho, height = profile.points[ring, 0], profile.points[ring, 1]
+    surface = Sampled(np.stack([rho * np.cos(angle), height, rho * np.sin(angle)], axis=-1), profile.delta + step / 2)
     return Truth(surface, lambda q: inside2d(np.stack([np.hypot(q[:, 0], q[:, 2]), q[:, 1]], axis=-1)))
 
 
@@ -209,19 +232,250 @@ def round_cone_truth(r1: float, r2: float, h: float) -> Truth:
     return revolved_curve(curve, inside)
 
 
+def solid_angle_truth(r: float, angle: float) -> Truth:
+    end = r * np.array([math.sin(angle), math.cos(angle)])
+    curve = arc((0, 0), r, math.pi / 2 - angle, math.pi / 2, STEP3 / 2) + polyline([(0, 0), end], STEP3 / 2)
+    return revolved_curve(Sampled(curve.points, STEP3 / 4),
+                          lambda q: (np.hypot(q[:, 0], q[:, 1]) <= r) & (np.arctan2(q[:, 0], q[:, 1]) <= angle))
+
+
+def torus_patch(centre, radius: float, tube: float, plane: tuple[int, int], start: float, stop: float,
+                step: float = STEP3) -> Sampled:
+    """The tube of radius ``tube`` around the arc of the circle of ``radius`` about ``centre`` in
+    the given plane (axes i, j; angles from +i towards +j), the third axis the tube's height."""
+    i, j = plane
+    k = 3 - i - j
+    u = np.linspace(start, stop, int(math.ceil((stop - start) * (radius + tube) / step)) + 1)
+    v = np.linspace(0.0, 2 * math.pi, int(math.ceil(2 * math.pi * tube / step)) + 1)
+    uu, vv = np.meshgrid(u, v, indexing="ij")
+    ring = radius + tube * np.cos(vv)
+    points = np.zeros(uu.shape + (3,))
+    points[..., i], points[..., j], points[..., k] = ring * np.cos(uu), ring * np.sin(uu), tube * np.sin(vv)
+    return Sampled(points.reshape(-1, 3) + np.asarray(centre, dtype=np.float64), step)
+
+
+def capped_torus_truth(R: float, r: float, a: float) -> Truth:
+    """The ring's arc within a of +X (XZ plane: angles from +X towards +Z), tube r, ball ends."""
+    def in_tube(q):
+        angle = np.abs(np.arctan2(q[:, 2], q[:, 0]))
+        return (angle <= a) & ((np.hypot(q[:, 0], q[:, 2]) - R) ** 2 + q[:, 1] ** 2 <= r * r)
+
+    section = Truth(torus_patch((0, 0, 0), R, r, (0, 2), -a, a), in_tube)
+    ends = [sphere_truth((R * math.cos(a), 0, side * R * math.sin(a)), r) for side in (-1, 1)]
+    return combined([section] + ends, "union")
+
+
+def link_truth(le: float, R: float, r: float) -> Truth:
+    parts = []
+    for side in (-1, 1):
+        def half(q, side=side):
+            y = side * (q[:, 1] - side * le)
+            return (y >= 0) & ((np.hypot(q[:, 0], q[:, 1] - side * le) - R) ** 2 + q[:, 2] ** 2 <= r * r)
+
+        start = 0.0 if side > 0 else math.pi
+        parts.append(Truth(torus_patch((0, side * le, 0), R, r, (0, 1), start, start + math.pi), half))
+
+        def straight(q, side=side):
+            return (np.abs(q[:, 1]) <= le) & ((q[:, 0] - side * R) ** 2 + q[:, 2] ** 2 <= r * r)
+
+        parts.append(Truth(tube((side * R, -le, 0), (side * R, le, 0), r, STEP3), straight))
+    return combined(parts, "union")
+
+
+def box_frame_truth(b, e: float) -> Truth:
+    b = np.asarray(b, dtype=np.float64)
+    bars = []
+    for axis in range(3):
+        others = [k for k in range(3) if k != axis]
+        for s1 in (-1, 1):
+            for s2 in (-1, 1):
+                centre, half = np.zeros(3), np.full(3, e)
+                centre[others[0]], centre[others[1]] = s1 * (b[others[0]] - e), s2 * (b[others[1]] - e)
+                half[axis] = b[axis]
+                # strictly inside: a bar's face that is coplanar with a neighbour's stays a sample
+                bars.append(Truth(box_truth(centre, half).surface,
+                                  lambda q, c=centre, h=half: np.all(np.abs(q - c) < h, axis=-1)))
+    return combined(bars, "union")
+
+
+def rounded_rhombus_profile(a: float, b: float, r: float, step: float = STEP3 / 2) -> Profile:
+    """The rhombus (+-a, 0), (0, +-b) grown by r: its edges moved out by r and arcs at its corners."""
+    corners = np.array([(a, 0.0), (0.0, b), (-a, 0.0), (0.0, -b)])
+    parts = []
+    normals = []
+    for k in range(4):
+        p0, p1 = corners[k], corners[(k + 1) % 4]
+        edge = p1 - p0
+        n = np.array([edge[1], -edge[0]]) / np.linalg.norm(edge)
+        if n @ p0 < 0:
+            n = -n
+        normals.append(n)
+        parts.append(polyline([p0 + r * n, p1 + r * n], step).points)
+    for k in range(4):
+        start = math.atan2(*normals[k - 1][::-1])
+        stop = math.atan2(*normals[k][::-1])
+        if stop < start:
+            stop += 2 * math.pi
+        if r > 0:
+            parts.append(arc(corners[k], r, start, stop, step).points)
+    rhombus_path = PolygonPath(corners)
+
+    def inside(q):
+        near = np.min([formulas.segment_distance(q, corners[k], corners[(k + 1) % 4]) for k in range(4)], axis=0) <= r
+        return rhombus_path.contains_points(q) | near
+
+    return Profile(Sampled(np.concatenate(parts), step / 2), inside, (-a - r, -b - r), (a + r, b + r))
+
+
+def rhombus3_truth(a: float, b: float, h: float, r: float) -> Truth:
+    """Extruded along Z in (x, z, y) order, then the axes swapped to put the extrusion on Y."""
+    swap = np.array([[1.0, 0, 0], [0, 0, 1.0], [0, 1.0, 0]])
+    return affine(extruded(rounded_rhombus_profile(a, b, r), h), swap)
+
+
 TRUTH_CASES_3D = [
     ("ellipsoid", "ellipsoid((0.4, 0.2, 0.3))", lambda: ellipsoid_truth((0.4, 0.2, 0.3)), ("bound", "bound")),
     ("ellipsoid flat", "ellipsoid((0.5, 0.05, 0.3))", lambda: ellipsoid_truth((0.5, 0.05, 0.3)), ("bound", "bound")),
     ("octahedron", "octahedron(0.4)", lambda: octahedron_truth(0.4), ("exact", "exact")),
     ("rounded_box", "rounded_box((0.3, 0.2, 0.25), 0.05)", lambda: rounded_box((0.25, 0.15, 0.2), 0.05), ("exact", "exact")),
+    ("box_frame", "box_frame((0.3, 0.25, 0.2), 0.03)", lambda: box_frame_truth((0.3, 0.25, 0.2), 0.03), ("bound", "exact")),
     ("capped_cone", "capped_cone(0.3, 0.1, 0.25)", lambda: revolved_curve(*cone_profile(0.3, 0.1, -0.25, 0.25)), ("exact", "exact")),
     ("capped_cone wider top", "capped_cone(0.1, 0.4, 0.2)", lambda: revolved_curve(*cone_profile(0.1, 0.4, -0.2, 0.2)), ("exact", "exact")),
     ("cone", "cone(0.3, 0.5)", lambda: revolved_curve(*cone_profile(0.3, 0.0, 0.0, 0.5)), ("exact", "exact")),
     ("round_cone", "round_cone(0.2, 0.08, 0.4)", lambda: round_cone_truth(0.2, 0.08, 0.4), ("exact", "exact")),
-    ("round rect", "round(rect((0.2, 0.1)), 0.05)", lambda: rounded_rect((0.2, 0.1), 0.05), ("bound", "exact")),
-    ("round box", "round(box((0.2, 0.1, 0.15)), 0.05)", lambda: rounded_box((0.2, 0.1, 0.15), 0.05), ("bound", "exact")),
+    ("round_cone growing", "round_cone(0.05, 0.2, 0.3)", lambda: round_cone_truth(0.05, 0.2, 0.3), ("exact", "exact")),
+    ("round_cone ball inside", "round_cone(0.3, 0.1, 0.15)", lambda: sphere_truth((0, 0, 0), 0.3), ("exact", "exact")),
+    ("hex_prism", "hex_prism(0.3, 0.2)", lambda: extruded(polygon_profile(regular_vertices(0.3, 6), STEP3), 0.2), ("exact", "exact")),
+    ("tri_prism", "tri_prism(0.3, 0.2)", lambda: extruded(polygon_profile(regular_vertices(0.3, 3), STEP3), 0.2), ("exact", "exact")),
+    ("capped_torus", "capped_torus(0.3, 0.06, 2.2)", lambda: capped_torus_truth(0.3, 0.06, 2.2), ("exact", "exact")),
+    ("capped_torus short", "capped_torus(0.3, 0.1, 0.8)", lambda: capped_torus_truth(0.3, 0.1, 0.8), ("exact", "exact")),
+    ("link", "link(0.15, 0.15, 0.05)", lambda: link_truth(0.15, 0.15, 0.05), ("exact", "exact")),
+    ("pyramid", "pyramid(0.3, 0.4)", lambda: pyramid_truth(0.3, 0.4), ("exact", "exact")),
+    ("pyramid flat", "pyramid(0.4, 0.1)", lambda: pyramid_truth(0.4, 0.1), ("exact", "exact")),
+    ("solid_angle", "solid_angle(0.4, 0.6)", lambda: solid_angle_truth(0.4, 0.6), ("exact", "exact")),
+    ("solid_angle wide", "solid_angle(0.4, 2.2)", lambda: solid_angle_truth(0.4, 2.2), ("exact", "exact")),
+    ("rhombus 3D", "rhombus((0.3, 0.2), 0.1, 0.03)", lambda: rhombus3_truth(0.3, 0.2, 0.1, 0.03), ("exact", "exact")),
+    ("rhombus 3D sharp", "rhombus((0.2, 0.4), 0.2)", lambda: rhombus3_truth(0.2, 0.4, 0.2, 0.0), ("exact", "exact")),
+    ("vertical_capsule", "vertical_capsule(0.2, 0.1)", lambda: capsule_truth((0, -0.2, 0), (0, 0.2, 0), 0.1), ("exact", "exact")),
 ]
 TRUTH_CASES += TRUTH_CASES_3D
+
+
+# --- operators: truths built from their operands' geometry -------------------------------------------
+
+
+def union_of(truths: list[Truth]) -> Truth:
+    return combined(truths, "union")
+
+
+def grid_centres(period, count) -> np.ndarray:
+    axes = [c * (np.arange(n) - (n - 1) / 2) for c, n in zip(period, count)]
+    return np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, len(period))
+
+
+def polar_centres(radius: float, n: int, dim: int) -> list[np.ndarray]:
+    out = []
+    for k in range(n):
+        a = 2 * math.pi * k / n
+        out.append(np.array([radius * math.cos(a), radius * math.sin(a)]) if dim == 2
+                   else np.array([radius * math.cos(a), 0.0, radius * math.sin(a)]))
+    return out
+
+
+def rotated_copies(truth: Truth, n: int) -> Truth:
+    return union_of([affine(truth, rotation(2, 0, 1, 2 * math.pi * k / n)) for k in range(n)])
+
+
+TRUTH_CASES_OPERATORS = [
+    ("round rect", "round(rect((0.2, 0.1)), 0.05)", lambda: rounded_rect((0.2, 0.1), 0.05), ("bound", "exact")),
+    ("round box", "round(box((0.2, 0.1, 0.15)), 0.05)", lambda: rounded_box((0.2, 0.1, 0.15), 0.05), ("bound", "exact")),
+    ("scale vector 2D", "scale(circle(0.2), (2, 1))", lambda: ellipse_truth(0.4, 0.2), ("bound", "bound")),
+    ("scale vector uniform", "scale(rect(0.1), (1.5, 1.5))", lambda: rect_profile((0, 0), (0.15, 0.15)).truth, ("exact", "exact")),
+    ("scale vector 3D", "scale(sphere(0.2), (1, 2, 1.5))", lambda: ellipsoid_truth((0.2, 0.4, 0.3)), ("bound", "bound")),
+    ("elongate 2D", "elongate(circle(0.1), (0.2, 0))", lambda: rounded_rect((0.2, 0.0), 0.1), ("bound", "bound")),
+    ("elongate 3D", "elongate(sphere(0.1), (0.2, 0, 0.1))", lambda: rounded_box((0.2, 0.0, 0.1), 0.1), ("bound", "bound")),
+    ("repeat finite 2D", "repeat(circle(0.05), 0.2, 3)",
+     lambda: union_of([circle_profile(c, 0.05).truth for c in grid_centres((0.2, 0.2), (3, 3))]), ("exact", "exact")),
+    ("repeat finite 2D even", "repeat(rect((0.04, 0.03)), (0.2, 0.15), (2, 4))",
+     lambda: union_of([rect_profile(c, (0.04, 0.03)).truth for c in grid_centres((0.2, 0.15), (2, 4))]), ("exact", "exact")),
+    ("repeat finite 3D", "repeat(sphere(0.05), 0.2, (3, 1, 2))",
+     lambda: union_of([sphere_truth(c, 0.05) for c in grid_centres((0.2, 0.2, 0.2), (3, 1, 2))]), ("exact", "exact")),
+    # One copy along X and Z: only Y is folded, so the bar need not fit a cell along X.
+    ("repeat finite one copy along x", "repeat(box((0.2, 0.03, 0.03)), 0.1, (1, 3, 1))",
+     lambda: union_of([box_truth(c, (0.2, 0.03, 0.03)) for c in grid_centres((0.1, 0.1, 0.1), (1, 3, 1))]), ("exact", "exact")),
+    ("repeat_polar 2D", "repeat_polar(translate(circle(0.08), (0.3, 0)), 6)",
+     lambda: union_of([circle_profile(c, 0.08).truth for c in polar_centres(0.3, 6, 2)]), ("exact", "exact")),
+    ("repeat_polar 2D rect", "repeat_polar(translate(rect((0.05, 0.1)), (0.3, 0)), 5)",
+     lambda: rotated_copies(rect_profile((0.3, 0), (0.05, 0.1)).truth, 5), ("exact", "exact")),
+    ("repeat_polar 3D", "repeat_polar(translate(sphere(0.08), (0.3, 0, 0)), 5)",
+     lambda: union_of([sphere_truth(c, 0.08) for c in polar_centres(0.3, 5, 3)]), ("exact", "exact")),
+    ("fold_x 2D", "fold_x(translate(circle(0.2), (0.3, 0)))",
+     lambda: union_of([circle_profile((0.3, 0), 0.2).truth, circle_profile((-0.3, 0), 0.2).truth]), ("exact", "exact")),
+    ("fold_x 2D crossing", "fold_x(translate(rect((0.2, 0.15)), (0.1, 0)))",
+     lambda: rect_profile((0, 0), (0.3, 0.15)).truth, ("bound", "bound")),
+    ("fold_y 2D", "fold_y(translate(rect(0.1), (0.1, 0.25)))",
+     lambda: union_of([rect_profile((0.1, 0.25), (0.1, 0.1)).truth, rect_profile((0.1, -0.25), (0.1, 0.1)).truth]), ("exact", "exact")),
+    ("fold_x 3D", "fold_x(translate(sphere(0.2), (0.3, 0, 0)))",
+     lambda: union_of([sphere_truth((0.3, 0, 0), 0.2), sphere_truth((-0.3, 0, 0), 0.2)]), ("exact", "exact")),
+    ("fold_y 3D", "fold_y(translate(box(0.1), (0, 0.2, 0.1)))",
+     lambda: union_of([box_truth((0, 0.2, 0.1), (0.1, 0.1, 0.1)), box_truth((0, -0.2, 0.1), (0.1, 0.1, 0.1))]), ("exact", "exact")),
+    ("fold_z 3D", "fold_z(translate(sphere(0.2), (0, 0, 0.3)))",
+     lambda: union_of([sphere_truth((0, 0, 0.3), 0.2), sphere_truth((0, 0, -0.3), 0.2)]), ("exact", "exact")),
+]
+TRUTH_CASES += TRUTH_CASES_OPERATORS
+
+
+# The mirror symmetries of each 3D case's true shape, read from its geometry (not from the formula
+# under test): "xz" for the planes x = 0 and z = 0, ", x>=z" adding the plane x = z (a shape of
+# revolution about Y). The nearest point of a set symmetric under a reflection group to a point of
+# the group's closed chamber lies in that chamber, so the truth is the distance from the query
+# folded into the chamber to the samples there (within delta of it): the same distance, found among
+# a fraction of the samples. Without this a query near a shape's axis is equally far from whole
+# rings of samples and the k-d tree visits most of them.
+CHAMBERS = {
+    "ellipsoid": "xyz", "ellipsoid flat": "xyz", "octahedron": "xyz", "rounded_box": "xyz", "box_frame": "xyz",
+    "capped_cone": "xz, x>=z", "capped_cone wider top": "xz, x>=z", "cone": "xz, x>=z",
+    "round_cone": "xz, x>=z", "round_cone growing": "xz, x>=z", "round_cone ball inside": "xyz, x>=z",
+    "hex_prism": "xyz", "tri_prism": "xz", "capped_torus": "yz", "capped_torus short": "yz", "link": "xyz",
+    "pyramid": "xz, x>=z", "pyramid flat": "xz, x>=z", "solid_angle": "xz, x>=z", "solid_angle wide": "xz, x>=z",
+    "rhombus 3D": "xyz", "rhombus 3D sharp": "xyz", "vertical_capsule": "xyz, x>=z",
+    "round box": "xyz", "scale vector 3D": "xyz", "elongate 3D": "xyz", "repeat finite 3D": "xyz", "repeat finite one copy along x": "xyz",
+    "repeat_polar 3D": "yz", "fold_x 3D": "xyz", "fold_y 3D": "xy", "fold_z 3D": "xyz",
+}
+_AXES = "xyz"
+
+
+def distance_to_samples(surface: Sampled, queries: np.ndarray, chamber: str = "") -> np.ndarray:
+    """The distance from each query to the nearest sample, found in the chamber of the true
+    shape's mirror symmetries (CHAMBERS) when it has some."""
+    points = np.unique(surface.points, axis=0)  # a k-d tree with many equal points degrades to a linear search
+    queries = np.array(queries, dtype=np.float64, copy=True)
+    mirrors, _, order = (part.strip() for part in chamber.partition(","))
+    keep = np.ones(len(points), dtype=bool)
+    for letter in mirrors:
+        axis = _AXES.index(letter)
+        queries[:, axis] = np.abs(queries[:, axis])
+        keep &= points[:, axis] >= -surface.delta
+    if order:
+        i, j = (_AXES.index(letter) for letter in order.split(">="))
+        first, second = np.maximum(queries[:, i], queries[:, j]), np.minimum(queries[:, i], queries[:, j])
+        queries[:, i], queries[:, j] = first, second
+        keep &= points[:, i] - points[:, j] >= -math.sqrt(2.0) * surface.delta
+    # Leaves of 64 points: a query visits a few hundred samples around its nearest, in fewer nodes.
+    return cKDTree(points[keep], leafsize=64).query(queries)[0]
+
+
+def test_a_chamber_keeps_the_distance_to_a_symmetric_shape():
+    """The fold above against the whole sample set, on a shape of revolution and a box; every
+    chamber names a case."""
+    assert set(CHAMBERS) <= {name for name, _, _, _ in TRUTH_CASES}
+    rng = np.random.default_rng(5)
+    queries = rng.uniform(-HALF_WIDTH, HALF_WIDTH, (2000, 3))
+    for truth, chamber in ((revolved_curve(*cone_profile(0.3, 0.1, -0.25, 0.25)), "xz, x>=z"),
+                           (rounded_box((0.25, 0.15, 0.2), 0.05), "xyz")):
+        whole = distance_to_samples(truth.surface, queries)
+        folded = distance_to_samples(truth.surface, queries, chamber)
+        assert np.max(np.abs(whole - folded)) <= truth.surface.delta, chamber
 
 
 def query_points(truth: Truth, dim: int, count: int = QUERIES, seed: int = 0) -> np.ndarray:
@@ -233,17 +487,15 @@ def query_points(truth: Truth, dim: int, count: int = QUERIES, seed: int = 0) ->
     return np.clip(np.concatenate([uniform, near]), -HALF_WIDTH, HALF_WIDTH)
 
 
-@pytest.mark.parametrize("text, build, claim", [pytest.param(t, b, c, id=n) for n, t, b, c in TRUTH_CASES])
-def test_shape_against_its_geometry(text, build, claim):
+@pytest.mark.parametrize("name, text, build, claim", [pytest.param(n, t, b, c, id=n) for n, t, b, c in TRUTH_CASES])
+def test_shape_against_its_geometry(name, text, build, claim):
     result = sdflang.compile(text, target="sdf")
     assert (result.analysis.root.inside, result.analysis.root.outside) == claim, text
     truth = build()
     scene = result.scene
-    queries = query_points(truth, scene.dim, QUERIES if scene.dim == 2 else QUERIES_3D)
+    queries = query_points(truth, scene.dim)
     values = reference.distance(scene, queries)
-    # Once, and without repeated samples (a pole's or an axis point's copies): a k-d tree with
-    # many equal points degrades to a linear search.
-    brute = cKDTree(np.unique(truth.surface.points, axis=0)).query(queries)[0]
+    brute = distance_to_samples(truth.surface, queries, CHAMBERS.get(name, "") if scene.dim == 3 else "")
     inside = np.zeros(len(queries), dtype=bool) if truth.inside is None else truth.inside(queries)
     signed = brute if truth.inside is None else np.where(inside, -brute, brute)
     wrong_sign = (values < -ROUNDING) & ~inside if truth.inside is None else \
@@ -259,12 +511,42 @@ def test_shape_against_its_geometry(text, build, claim):
             assert error <= truth.surface.delta + ROUNDING, f"{text} {side}: error {error:.3g} > delta {truth.surface.delta:.3g}"
 
 
+# Operators labelled overestimates: (name, scene, truth, the analysis's factor L or None for none).
+OVERESTIMATE_CASES = [
+    ("repeat finite off centre", "repeat(translate(circle(0.05), (0.03, 0)), 0.2, 3)",
+     lambda: union_of([circle_profile(c + (0.03, 0), 0.05).truth for c in grid_centres((0.2, 0.2), (3, 3))]), 9.0),
+    ("repeat finite 3D off centre", "repeat(translate(sphere(0.05), (0.03, 0, 0)), 0.2, (3, 2, 1))",
+     lambda: union_of([sphere_truth(c + (0.03, 0, 0), 0.05) for c in grid_centres((0.2, 0.2, 0.2), (3, 2, 1))]), 9.0),
+    ("repeat_polar off its middle line", "repeat_polar(translate(circle(0.08), (0.3, 0.05)), 6)",
+     lambda: rotated_copies(circle_profile((0.3, 0.05), 0.08).truth, 6), None),
+]
+
+
+@pytest.mark.parametrize("name, text, build, factor", [pytest.param(*case, id=case[0]) for case in OVERESTIMATE_CASES])
+def test_an_overestimate_is_one_and_stays_within_its_factor(name, text, build, factor):
+    """A shape that is not mirror-symmetric in its cell (or sector): a neighbouring copy can be
+    nearer than the folded one. The field does exceed the distance (the label is needed), and
+    by no more than the analysis's factor L where it reports one (f / L never exceeds it)."""
+    result = sdflang.compile(text, target="sdf")
+    assert (result.analysis.root.inside, result.analysis.root.outside) == ("overestimate", "overestimate")
+    truth = build()
+    queries = query_points(truth, result.scene.dim)
+    values = reference.distance(result.scene, queries)
+    brute = distance_to_samples(truth.surface, queries)
+    assert np.max(np.abs(values) - brute) > 10 * truth.surface.delta, text
+    if factor is None:
+        assert not np.isfinite(result.analysis.lipschitz), text
+    else:
+        assert result.analysis.lipschitz == pytest.approx(factor, rel=1e-6)
+        assert np.max(np.abs(values) - factor * brute) <= ROUNDING, text
+
+
 def _new_entry_examples() -> list[str]:
     """The examples of the entries these cases cover (one L check per entry)."""
     from sdflang.catalogue import ENTRIES
 
     covered = {id(sdflang.compile(t, target="sdf").scene.root.entry) for _, t, _, _ in TRUTH_CASES}
-    return [e.example for e in ENTRIES if id(e) in covered]
+    return [e.example for e in ENTRIES if id(e) in covered or e.name == "bend"]
 
 
 @pytest.mark.parametrize("text", _new_entry_examples())

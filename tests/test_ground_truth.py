@@ -859,6 +859,7 @@ def test_repeat_of_an_off_centre_operand_overestimates():
 # Entries with no exact claim to check (their results are only approximate distances).
 NOT_EXACT = {
     "3D twist(s, k)": "not an isometry: distances can be overestimated",
+    "3D bend(s, k)": "not an isometry: distances can be overestimated",
     "2D deform(s, map)": "an arbitrary warp of the point: no distance guarantee",
     "3D deform(s, map)": "an arbitrary warp of the point: no distance guarantee",
 }

@@ -280,10 +280,6 @@ class SettingsChecker:
         if keyword == "camera":
             fields, extra = self._ir_values(CONSTRUCTORS["camera"], values, Camera)
             camera = Camera(span=statement.span, extra=extra, motion=_motion(self._moving), **fields)
-            if camera.motion and camera.orbit:
-                self.sink.error("an orbit: mouse camera turns its stated eye around its target; these cannot also "
-                                "depend on time", values["orbit"][1])
-                return
             if camera.eye == camera.target:
                 where = values.get("target", values.get("eye", (None, statement.span)))[1]
                 self.sink.error("the camera's eye and target are the same point", where)

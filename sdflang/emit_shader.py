@@ -26,11 +26,12 @@ from typing import Optional
 
 from .check_settings import scene_material_ids
 from .options import value_of
-from .emit_sdf import emit_scene_functions, emit_shader_functions, scene_chunks
+from .emit_sdf import SdfEmitter, emit_scene_functions, emit_shader_functions, scene_chunks
 from .catalogue import expression_helpers
 from .expr import Vec, glsl_float, to_glsl, vec_glsl
 from . import effects as shader_effects
 from .effects import Frame, Surfaces, vec3_literal
+from .effects import ambient_occlusion as ao_effect
 from .effects import antialias as antialias_effect
 from .effects import pattern as pattern_effect
 from .effects import texture as texture_effect
@@ -244,7 +245,32 @@ def _moving_camera_lines(camera: Camera) -> list[str]:
     ]
 
 
+def _moving_orbit_camera_lines(camera: Camera) -> list[str]:
+    """An orbit camera whose eye or target depends on time: the mouse turns the eye of the moment around
+    the target of the moment (its yaw, pitch and distance computed per pixel, as the fixed orbit's are
+    in Python)."""
+    eye = shader_effects.moving_glsl(camera, "eye") or vec3_literal(camera.eye)
+    target = shader_effects.moving_glsl(camera, "target") or vec3_literal(camera.target)
+    return [
+        "// Orbit: dragging the mouse turns the eye around the target (before any click, the stated eye);",
+        "// both move with iTime, so the turn applies to the eye and target of the moment.",
+        "vec2 drag = iMouse.xy == vec2(0.0) ? vec2(0.0) : iMouse.xy / iResolution.xy - 0.5;",
+        f"vec3 target = {target};",
+        f"vec3 offset = {eye} - target;",
+        "float radius = max(length(offset), 1e-6);",
+        "float yaw = atan(offset.x, -offset.z) - 6.283185 * drag.x;",
+        "float pitch = clamp(asin(clamp(offset.y / radius, -1.0, 1.0)) - 3.141593 * drag.y, -1.5, 1.5);",
+        "vec3 ro = target + radius * vec3(cos(pitch) * sin(yaw), sin(pitch), -cos(pitch) * cos(yaw));",
+        "vec3 forward = normalize(target - ro);",
+        "vec3 right = normalize(cross(vec3(0.0, 1.0, 0.0), forward));",
+        f"vec3 rd = normalize(mat3(right, cross(forward, right), forward) * vec3(uv, {glsl_float(camera.focal)}));"
+        f"  // fov {camera.fov:g} degrees",
+    ]
+
+
 def _camera_lines(camera: Camera) -> list[str]:
+    if camera.motion and camera.orbit:
+        return _moving_orbit_camera_lines(camera)
     if camera.motion:
         return _moving_camera_lines(camera)
     if camera.is_thesis:
@@ -373,6 +399,8 @@ def generate_shadertoy(scene: Scene, plan: MarchPlan, view: Optional[str] = None
     surface_type = "Surface" if surfaces.fields else "vec3"
     helpers, functions, blended = emit_shader_functions(scene, with_material=surfaces.lookup, corrections=plan.corrections,
                                                         surface_type=surface_type)
+    if ao_effect.EFFECT.used(frame) and ao_effect.reads_as_written(frame):
+        functions.append(SdfEmitter(scene, helpers).function(ao_effect.AS_WRITTEN, with_ids=False))
     for helper, span in _moving_settings_helpers(settings):
         helpers.add(helper, span)
     chunks.extend(scene_chunks(helpers, functions))
@@ -444,11 +472,13 @@ def _image_chunk(frame: Frame, effects) -> Chunk:
     encode = "linearToSrgb(color)" if modern else "color"
     view_id = "sceneMaterial(p)" if surfaces.lookup else glsl_float(float(surfaces.materials[0].material_id))
     main_image = antialias_effect.EFFECT.main_image(frame, encode) if count > 1 else ""
+    # Adaptive: most pixels take the centre ray alone, so a pattern is filtered over the whole pixel.
+    adaptive = count > 1 and settings.look.aa_mode == "adaptive"
     text = render("image3d.glsl.j2", camera=_camera_lines(settings.camera),
                   background="skyColor(rd)" if modern else vec3_literal(settings.marcher.background),
                   views="views" in frame.used, view_id=view_id, modern=modern, samples=count, encode=encode,
-                  edge_key=count > 1 and settings.look.aa_mode == "adaptive", main_image=main_image,
-                  footprint=_footprint(settings.camera, count) if "pattern" in frame.used else "",
+                  edge_key=adaptive, main_image=main_image,
+                  footprint=_footprint(settings.camera, 1 if adaptive else count) if "pattern" in frame.used else "",
                   after_shade=[line for e in effects for line in e.after_shade(frame)])
     return Chunk(text, settings.camera.span or frame.default_span)
 

@@ -257,7 +257,7 @@ CONSTRUCTORS: dict[str, Constructor] = {
         Option("aa", COUNT, "anti-aliasing: aa x aa samples per pixel", 1, maximum=8, sweep=(1, 2),
                effects=("antialias",)),
         Option("aa_mode", SYMBOL, "uniform: every pixel takes aa x aa samples; adaptive: only pixels on an edge "
-               "(a depth, normal or material jump to a neighbour)", "uniform", symbols=AA_MODES,
+               "(a depth, normal or material jump to a neighbour or to the pixel's corner)", "uniform", symbols=AA_MODES,
                sweep=AA_MODES, effects=("antialias",)),
         Option("ao", SYMBOL, "ambient occlusion from the field (5 samples along the normal)", "off",
                symbols=("off", "on"), sweep=("off", "on"), effects=("ambient_occlusion",),

@@ -61,9 +61,8 @@ def _hemisphere(count=64, seed=3):
     return np.stack([r * np.cos(phi), r * np.sin(phi), np.sqrt(1 - u1)], axis=-1)
 
 
-def _reference_occlusion(scene, points, normals):
+def _reference_occlusion(field, points, normals, steps=40, lift=1e-4):
     """1 - the cosine-weighted share of the hemisphere above each point hidden within RADIUS."""
-    field = lambda p: distance(scene, p)
     local = _hemisphere()
     helper = np.where(np.abs(normals[:, 1:2]) < 0.9, [[0.0, 1.0, 0.0]], [[1.0, 0.0, 0.0]])
     tangent = _normalize(np.cross(helper, normals))
@@ -71,24 +70,26 @@ def _reference_occlusion(scene, points, normals):
     hidden = np.zeros(len(points))
     for direction in local:
         rays = direction[0] * tangent + direction[1] * bitangent + direction[2] * normals
-        hidden += _trace(field, points + normals * 1e-4, rays, RADIUS, steps=40, tolerance=1e-4) < np.inf
+        hidden += _trace(field, points + normals * lift, rays, RADIUS, steps=steps, tolerance=1e-4) < np.inf
     return 1.0 - hidden / len(local)
 
 
-def test_occlusion_of_a_box_in_a_corner_correlates_with_hemisphere_ray_casting():
-    result = sdflang.compile(SCENE)
-    scene = result.scene
+def _against_reference(text: str, field, steps: int = 40, lift: float = 1e-4) -> tuple[float, float]:
+    """Our AO term against hemisphere ray casting on ``field`` (float64), over the hit pixels away
+    from silhouettes: the correlation, and the mean error where the reference is open (above
+    0.95: where a field that reads short would darken what nothing hides); ``steps`` for the reference's sphere tracing, ``lift`` where its rays start
+    above the surface (the field there must read more than its hit tolerance, 1e-4)."""
+    result = sdflang.compile(text)
     image = render_result(result, size=(W, H))[..., 0].astype(float) / 255.0
     directions = _primary_rays().reshape(-1, 3)
     origins = np.broadcast_to(np.asarray(EYE, dtype=float), directions.shape)
-    t = _trace(lambda p: distance(scene, p), origins, directions, 20.0)
+    t = _trace(field, origins, directions, 20.0, steps=4 * steps)
     hit = np.isfinite(t)
     points = origins[hit] + directions[hit] * t[hit, None]
     e = 1e-5
-    normals = _normalize(np.stack([distance(scene, points + e * axis) - distance(scene, points - e * axis)
-                                   for axis in np.eye(3)], axis=-1))
+    normals = _normalize(np.stack([field(points + e * axis) - field(points - e * axis) for axis in np.eye(3)], axis=-1))
     truth = np.full(W * H, np.nan)
-    truth[hit] = _reference_occlusion(scene, points, normals)
+    truth[hit] = _reference_occlusion(field, points, normals, steps, lift)
     # Pixels next to a depth jump (silhouettes) are left out: there one pixel's ray can hit either side.
     depth = np.where(hit, t, 100.0).reshape(H, W)
     jump = np.zeros((H, W), dtype=bool)
@@ -100,9 +101,34 @@ def test_occlusion_of_a_box_in_a_corner_correlates_with_hemisphere_ray_casting()
     assert usable.sum() > 1500
     ours, reference = image.ravel()[usable], truth[usable]
     assert reference.min() < 0.6 and reference.max() > 0.99  # the scene has open and occluded places
-    correlation = np.corrcoef(ours, reference)[0, 1]
-    print(f"AO correlation with hemisphere ray casting: {correlation:.3f} over {usable.sum()} pixels")
+    open_error = float(np.abs(ours - reference)[reference > 0.95].mean())
+    print(f"mean |AO - reference| {np.abs(ours - reference).mean():.4f}, where the reference is open: {open_error:.4f}")
+    return float(np.corrcoef(ours, reference)[0, 1]), open_error
+
+
+def test_occlusion_of_a_box_in_a_corner_correlates_with_hemisphere_ray_casting():
+    scene = sdflang.compile(SCENE).scene
+    correlation, open_error = _against_reference(SCENE, lambda p: distance(scene, p))
+    print(f"AO correlation with hemisphere ray casting: {correlation:.3f}")
     assert correlation >= 0.9, correlation
+    assert open_error < 1 / 255, open_error
+
+
+TWISTED = SCENE.replace("translate(box(0.15), (-0.3, 0.15, 0.3))", "translate(twist(box(0.15), 3), (-0.3, 0.15, 0.3))")
+
+
+def test_occlusion_of_a_twisted_box_in_a_corner_correlates_with_hemisphere_ray_casting():
+    """The analysis corrects the twist (L about 1.3): the occlusion reads the field as written there.
+    The reference traces the field as written divided by 2 (a safe factor above the twist's L), so
+    that its rays never step through the twisted box."""
+    result = sdflang.compile(TWISTED)
+    assert "sceneSDFAsWritten" in result.glsl and "Lipschitz correction" in result.glsl
+    scene = result.scene
+    correlation, open_error = _against_reference(TWISTED, lambda p: 0.5 * distance(scene, p), steps=120, lift=5e-4)
+    print(f"AO correlation with hemisphere ray casting, twisted box: {correlation:.3f}")
+    assert correlation >= 0.9, correlation
+    # Read through the corrected field, the open places around the twist darken by 1.5-2 grey levels.
+    assert open_error < 1 / 255, open_error
 
 
 def test_no_occlusion_code_unless_asked():
@@ -113,7 +139,9 @@ def test_no_occlusion_code_unless_asked():
     assert sdflang.compile("look(ao: off)\nsphere(0.2)").glsl == sdflang.compile("look(style: modern)\nsphere(0.2)").glsl
 
 
-def test_a_corrected_field_measures_its_slope_before_reading_occlusion():
+def test_a_corrected_field_is_read_as_written_by_the_occlusion_only():
     corrected = sdflang.compile("look(ao: on)\ntwist(box(0.2), 4)").glsl
-    assert "float slope = clamp(" in corrected
-    assert "slope" not in sdflang.compile("look(ao: on)\nbox(0.2)").glsl
+    assert "float d = sceneSDFAsWritten(p + n * h);" in corrected
+    assert corrected.count("sceneSDFAsWritten(") == 2  # its definition and the occlusion's call: nothing marches on it
+    assert "sceneSDFAsWritten" not in sdflang.compile("look(ao: on)\nbox(0.2)").glsl
+    assert "sceneSDFAsWritten" not in sdflang.compile("twist(box(0.2), 4)").glsl

@@ -31,6 +31,20 @@ def _edge_pixels() -> np.ndarray:
     return (spread(ident) > 0.5) | (spread(normal[..., :3]) > 0.1)
 
 
+def _hidden_from_the_block(edges: np.ndarray) -> np.ndarray:
+    """The edge pixels whose centre ray agrees, in material id and normal, with both neighbours of
+    its 2 x 2 block (the pixel x ^ 1 in its row, y ^ 1 in its column): the derivatives a GPU takes
+    across the block see no jump there, the edge lies between this block and the next."""
+    centre = {view: render_result(sdflang.compile(SCENE, view=view), size=(W, H), raw=True) for view in ("normal", "id")}
+    normal, ident = centre["normal"][..., :3], centre["id"][..., :2]
+    seen = np.zeros((H, W), dtype=bool)
+    for axis in (0, 1):
+        partner = np.arange(normal.shape[axis]) ^ 1
+        seen |= np.abs(normal - np.take(normal, partner, axis=axis)).max(axis=-1) > 0.1
+        seen |= np.abs(ident - np.take(ident, partner, axis=axis)).max(axis=-1) > 0.5
+    return edges & ~seen
+
+
 @pytest.fixture(scope="module")
 def renders():
     return {look: _color(look) for look in ("", "look(aa: 2)\n", "look(aa: 2, aa_mode: adaptive)\n", "look(aa: 8)\n")}
@@ -46,21 +60,37 @@ def test_aa_2_cuts_the_edge_error_against_8x8_supersampling_at_least_threefold(r
     print(f"edge error aa 1 {errors['']:.4f}, aa 2 {errors['look(aa: 2)' + chr(10)]:.4f} ({ratio:.2f}x), "
           f"adaptive aa 2 ({adaptive:.2f}x)")
     assert ratio >= 3.0, errors
-    assert adaptive > 1.5, errors  # adaptive misses edges between 2 x 2 blocks: better, not as good
+    assert adaptive >= 3.0, errors
     # Away from edges anti-aliasing changes little.
     interior = ~edges
     assert np.abs(renders["look(aa: 2)\n"] - reference)[interior].mean() < 0.01
 
 
+def test_adaptive_aa_finds_the_edges_between_2x2_blocks(renders):
+    """Edge pixels that no derivative across the GPU's 2 x 2 block sees get the error reduction of
+    uniform aa 2 (the unshaded ray through the pixel's outer corner finds them), and so do the others."""
+    reference = renders["look(aa: 8)\n"]
+    edges = _edge_pixels()
+    hidden = _hidden_from_the_block(edges)
+    assert hidden.sum() > 20
+    for name, pixels in (("between blocks", hidden), ("within a block", edges & ~hidden)):
+        error = {look: np.abs(image - reference)[pixels].mean() for look, image in renders.items()}
+        uniform = error[""] / error["look(aa: 2)\n"]
+        adaptive = error[""] / error["look(aa: 2, aa_mode: adaptive)\n"]
+        print(f"{name} ({pixels.sum()} pixels): uniform aa 2 cuts the error {uniform:.2f}x, adaptive {adaptive:.2f}x")
+        assert adaptive >= 0.95 * uniform, (name, error)
+
+
 def test_uniform_aa_costs_n_squared_rays_and_adaptive_fewer():
     """Counted scene evaluations at 160 x 120: uniform 2 x 2 is four rays a pixel; adaptive pays for the
-    centre ray everywhere and four more on the edge pixels only."""
+    centre ray and the corner's unshaded ray everywhere and four more on the edge pixels only (on this
+    scene, with no shadow or occlusion to shade, the corner's ray costs about as much as the centre's)."""
     size = (160, 120)
     one = evaluations(sdflang.compile(SCENE).glsl, size=size).sum()
     uniform = evaluations(sdflang.compile("look(aa: 2)\n" + SCENE).glsl, size=size).sum()
     adaptive = evaluations(sdflang.compile("look(aa: 2, aa_mode: adaptive)\n" + SCENE).glsl, size=size).sum()
     assert 3.8 * one < uniform < 4.2 * one
-    assert 1.05 * one < adaptive < 0.5 * uniform
+    assert 1.5 * one < adaptive < 0.7 * uniform
 
 
 def test_no_sampling_loop_unless_asked():
@@ -70,6 +100,7 @@ def test_no_sampling_loop_unless_asked():
     uniform = sdflang.compile("look(aa: 3)\n" + SCENE).glsl
     assert "vec3 rayColor(vec2 fragCoord)" in uniform and "i < 9;" in uniform and "dFdx" not in uniform
     adaptive = sdflang.compile("look(aa: 2, aa_mode: adaptive)\n" + SCENE).glsl
-    assert "vec3 rayColor(vec2 fragCoord, out vec4 key)" in adaptive and "dFdx(key)" in adaptive
+    assert "vec3 rayColor(vec2 fragCoord, out vec4 key, out float id)" in adaptive and "dFdx(key)" in adaptive
+    assert "float rayKey(vec2 fragCoord, out vec4 key)" in adaptive and "rayKey" not in uniform
     # A debug view shows one ray per pixel.
     assert "rayColor" not in sdflang.compile("look(aa: 2)\n" + SCENE, view="steps").glsl

@@ -28,6 +28,31 @@ def test_a_moving_camera_renders_different_frames_at_time_0_and_1():
     assert np.abs(first - fixed).max() <= 2
 
 
+def _mouse_frame(text: str, time: float, mouse=(0.0, 0.0, 0.0, 0.0)) -> np.ndarray:
+    return render_result(sdflang.compile(text), size=(64, 48), time=time, mouse=mouse).astype(int)
+
+
+def test_an_orbit_camera_that_moves_with_time_turns_with_the_mouse_at_every_time():
+    """camera(orbit: mouse) whose eye moves: before any click each frame is the moving camera's frame
+    of that time (rendered without orbit); a drag turns it, differently at times 0 and 1."""
+    moving = "camera(eye: (2 * sin(time), 1 + 0.5 * sin(time), -2 * cos(time)), target: (0, 0.1 * sin(time), 0)"
+    orbit = moving + ", orbit: mouse)\n" + SCENE
+    plain = moving + ")\n" + SCENE
+    result = sdflang.compile(orbit)
+    assert not result.diagnostics and "iMouse" in result.glsl and "iTime" in result.glsl
+    if validate.glslang_available():
+        validation = validate.validate_result(result)
+        assert validation.ok, validation.log
+    drag = (16.0, 30.0, 16.0, 30.0)  # a quarter of the width left of the middle, a little above it
+    for time in (0.0, 1.0):
+        still = _mouse_frame(orbit, time)
+        assert np.abs(still - _mouse_frame(plain, time)).max() <= 2, time
+        turned = _mouse_frame(orbit, time, drag)
+        assert (np.abs(turned - still).max(axis=-1) > 10).mean() > 0.05, time
+    first, second = _mouse_frame(orbit, 0.0, drag), _mouse_frame(orbit, 1.0, drag)
+    assert (np.abs(first - second).max(axis=-1) > 10).mean() > 0.03
+
+
 def test_moving_lights_materials_and_fog_change_the_picture_and_pass_glslang():
     text = ("light point(position: (2 * cos(time), 2, -1), color: (1, 0.5 + 0.5 * sin(time), 1), shadow: soft)\n"
             "material 1 = material(color: (0.5 + 0.5 * sin(time), 0.2, 0.2))\n"
@@ -45,8 +70,6 @@ def test_moving_lights_materials_and_fog_change_the_picture_and_pass_glslang():
      "option 'intensity' of point() must be >= 0 at every time; over all time it ranges over [-1, 1]"),
     ("marcher(steps: 100 + 10 * sin(time))",
      "option 'steps' of marcher() must be a constant: this setting cannot depend on time"),
-    ("camera(eye: (sin(time), 0, -1), orbit: mouse)",
-     "an orbit: mouse camera turns its stated eye around its target; these cannot also depend on time"),
 ])
 def test_what_cannot_move_or_leaves_its_range_over_time_is_an_error(text, message):
     with pytest.raises(sdflang.CompileError) as raised:

@@ -1,9 +1,12 @@
-"""Ambient occlusion from the field (``look(ao: on)``): samples of sceneSDF along the normal (after Quilez).
+"""Ambient occlusion from the field (``look(ao: on)``): samples of the field along the normal (after Quilez).
 
 The term multiplies the ambient light only. Where the analysis corrects the field (divides
-overestimating parts by their L), the field's slope is below 1 even in the open, which
-would read as occlusion: the samples are divided by the slope measured at the first one,
-kept in [1/L, 1] with L the largest correction's.
+an overestimating part's distances by its Lipschitz bound L), the corrected field reads up
+to L times short even in the open above a surface, which would read as occlusion. The
+samples there read the field as written, ``sceneSDFAsWritten``: the corrected parts
+undivided by the L the analysis divided them by, every other part as it is. Occlusion needs
+no bound (nothing marches on it), only distances to the surfaces nearby, and the field as
+written overestimates those by at most L, the bound the analysis proved.
 """
 
 from __future__ import annotations
@@ -16,12 +19,18 @@ from .base import Effect, Frame
 
 SAMPLES = 5
 DECAY = 0.75  # each sample weighs this times the one below it
+AS_WRITTEN = "sceneSDFAsWritten"  # the uncorrected scene function the samples read on a corrected field
 
 
 def heights(radius: float) -> list[float]:
     first = radius / (2 * SAMPLES)
     spacing = (radius - first) / (SAMPLES - 1)
     return [first + spacing * i for i in range(SAMPLES)]
+
+
+def reads_as_written(frame: Frame) -> bool:
+    """Whether the analysis corrected some part of the field (then the samples read :data:`AS_WRITTEN`)."""
+    return frame.correction_lipschitz > 1.0
 
 
 @dataclass(frozen=True)
@@ -36,11 +45,11 @@ class AmbientOcclusion(Effect):
         radius = float(value_of(frame.scene.settings.look, "ao_radius"))
         hs = heights(radius)
         total = sum(DECAY ** i * h for i, h in enumerate(hs))
-        lipschitz = frame.correction_lipschitz
+        corrected = reads_as_written(frame)
         return dict(samples=SAMPLES, first=glsl_float(hs[0]), spacing=glsl_float(hs[1] - hs[0]),
                     radius=glsl_float(radius), decay=glsl_float(DECAY), total=glsl_float(round(total, 6)),
-                    lipschitz=lipschitz > 1.0, lipschitz_text=f"{lipschitz:.4g}",
-                    inverse_l=glsl_float(1.0 / lipschitz))
+                    corrected=corrected, lipschitz_text=f"{frame.correction_lipschitz:.4g}",
+                    field=AS_WRITTEN if corrected else "sceneSDF")
 
 
 EFFECT = AmbientOcclusion("ambient_occlusion", "ambient occlusion: the field's shortfall along the normal darkens the "

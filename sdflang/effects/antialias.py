@@ -3,9 +3,13 @@
 The pixel's colour is a function ``rayColor(fragCoord)`` of the ray through a point of the
 pixel; ``mainImage`` averages it over an N x N grid of points spread evenly over the pixel
 (in linear light in the modern style, so that an edge blends as light does). The adaptive
-mode shoots the centre ray first and the N x N grid only where the centre's normal, depth
-or colour differs from a neighbour's (``dFdx``/``dFdy`` across the 2 x 2 block of pixels a
-GPU shades together) or the ray grazes a surface; its cost is the edge pixels' share.
+mode shoots the centre ray first and the N x N grid only where the pixel's area holds an
+edge: the centre's normal, depth or material id differs from a neighbour's in the 2 x 2
+block of pixels a GPU shades together (``dFdx``/``dFdy``), or from those of an unshaded ray
+through the pixel's outer corner (the corner away from the block's middle, which the next
+blocks share). Derivatives alone miss every edge that falls between two blocks; the corner
+ray costs a march, a normal and an id, no shading. The cost is that ray plus the edge pixels'
+share (docs/showcase.md gives frame times).
 """
 
 from __future__ import annotations
@@ -39,5 +43,6 @@ class Antialias(Effect):
 
 
 EFFECT = Antialias("antialias", "anti-aliasing: aa x aa rays per pixel averaged, on every pixel or (adaptive) only "
-                   "where the centre ray's depth, normal or colour jumps", "antialias.glsl.j2",
+                   "where the depth, normal or material id jumps between the pixel's centre and its "
+                   "neighbours' or its outer corner", "antialias.glsl.j2",
                    summary="anti-aliasing", when="look(aa: N) with N > 1")

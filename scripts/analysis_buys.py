@@ -29,11 +29,11 @@ STRICT = "marcher(step_factor: 0.25, steps: 4096, epsilon: 0.00001)\n"
 SIZE = (480, 270)
 
 
-def _views(text: str, size, time: float = 0.0):
+def _views(text: str, size, time: float = 0.0, filename: str = "scene.sdf"):
     import sdflang
     from sdflang import gl, views
 
-    viewed = sdflang.compile(text, target="shadertoy", filename="scene.sdf", view="color").glsl
+    viewed = sdflang.compile(text, target="shadertoy", filename=filename, view="color").glsl
     inputs = gl.ShadertoyInputs(time=time)
     steps = gl.render_shadertoy(views.view_defines("steps", raw=True) + viewed, size, inputs, float_output=True)
     depth = gl.render_shadertoy(views.view_defines("depth", raw=True) + viewed, size, inputs, float_output=True)
@@ -87,9 +87,9 @@ def gallery(prefix: str = "") -> dict:
     found = {}
     for path in sorted((ROOT / "examples").rglob("*.sdf")):
         text = path.read_text(encoding="utf-8")
-        if sdflang.compile(text, filename=path.name).scene.dim != 3:
+        if sdflang.compile(text, filename=str(path)).scene.dim != 3:  # the path: imports are found beside it
             continue
-        steps, _ = _views(text, (320, 180), time=1.0)
+        steps, _ = _views(text, (320, 180), time=1.0, filename=str(path))
         found[str(path.relative_to(ROOT / "examples"))] = _counts(steps)
     return found
 

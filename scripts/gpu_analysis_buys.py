@@ -1,79 +1,143 @@
-"""GPU timings for docs/accuracy.md ("What the analysis buys"): the thesis's own figure 4.5 shader
-(docs/accuracy/scenes/thesis_fig4_5.glsl) and the shaders two copies of sdflang compile for
-figure 4.5 and the twisted cube, in one process, interleaved (3 frames of each per round), at
-1920x1080 (SDF_SIZE=WxH to change), GL timer queries. Prints JSON lines; writes $OUT/gpu_times.json.
+"""GPU timings for docs/accuracy.md ("What the analysis buys"), in two steps so that the GPU machine
+needs nothing but moderngl:
 
-    python scripts/gpu_analysis_buys.py OLD NEW [SECONDS]
+    python scripts/gpu_analysis_buys.py prepare BUNDLE --old OLD   # here: compile every case
+    python BUNDLE/gpu_analysis_buys.py time BUNDLE [SECONDS]       # on the GPU: time them
 
-OLD and NEW are folders holding sdflang/, templates/ and grammar/ (``git archive COMMIT sdflang
-templates grammar``); the run of docs/accuracy/gpu/analysis_buys.json carried them, with the
-scenes, the thesis's shader and the wheels, in one folder to the device.
+``prepare`` writes BUNDLE/cases/NAME.glsl for each case (the thesis's own figure 4.5 shader,
+docs/accuracy/scenes/thesis_fig4_5.glsl; figure 4.5 and the twisted cube compiled by this copy
+of sdflang at several settings and by OLD, a folder holding an older sdflang/, templates/ and
+grammar/, e.g. ``git archive 96f8ef8 sdflang templates grammar``: the marcher before it used the
+analysis), plus probes: the default twisted-cube shader with one part changed, to find where its
+frame time goes. It copies itself and sdflang/gl.py beside them.
+
+``time`` renders every case at 1920x1080 (SDF_SIZE=WxH to change), interleaved in one process
+(3 frames of each per round, GL timer queries), and prints and writes ($OUT/gpu_times.json) the
+medians and their ratios to the thesis's shader of the same run.
 """
-import json, os, subprocess, sys, time
-here = os.path.dirname(os.path.abspath(__file__))
-repo = os.path.dirname(here)
-root = os.environ.get("SDF_BUNDLE", "")  # a carried folder holding the scenes and the thesis's shader
-out = os.environ.get("OUT", "/tmp")
-codes = {"old": os.path.abspath(sys.argv[1]), "new": os.path.abspath(sys.argv[2])}
-sys.argv = [sys.argv[0]] + sys.argv[3:]
+import json
+import os
+import shutil
+import subprocess
+import sys
+import time
 
-def _file(name, *inside):
-    bundled = os.path.join(root, name) if root else ""
-    return bundled if bundled and os.path.exists(bundled) else os.path.join(repo, *inside, name)
-SIZE = tuple(int(v) for v in os.environ.get("SDF_SIZE", "1920x1080").split("x"))
+HERE = os.path.dirname(os.path.abspath(__file__))
+REPO = os.path.dirname(HERE)
 
-def glsl_of(code, text):
-    r = subprocess.run([sys.executable, "-c", "import sys; sys.path.insert(0, sys.argv[1]); import sdflang; "
-                        "print(sdflang.compile(sys.stdin.read()).glsl)", codes[code]],
-                       input=text, capture_output=True, text=True, check=True)
-    return r.stdout
 
-fig45 = open(_file("fig4_5_shadows.sdf", "examples")).read()
-twist = open(_file("fig5_27_twisted_cube.sdf", "examples")).read()
-cases = {
-    "thesis_fig45": open(_file("thesis_fig4_5.glsl", "docs", "accuracy", "scenes")).read(),
-    "old_fig45": glsl_of("old", fig45),
-    "new_fig45": glsl_of("new", fig45),
-    "new_fig45_relax1": glsl_of("new", "marcher(relax: 1)\n" + fig45),
-    "new_fig45_relax15": glsl_of("new", "marcher(relax: 1.5)\n" + fig45),
-    "new_fig45_footprint05": glsl_of("new", "marcher(footprint: 0.5)\n" + fig45),
-    "old_twist": glsl_of("old", twist),
-    "old_twist_factor1": glsl_of("old", "marcher(step_factor: 1)\n" + twist),
-    "new_twist": glsl_of("new", twist),
-    "new_twist_relax1": glsl_of("new", "marcher(relax: 1)\n" + twist),
-    "new_twist_relax15": glsl_of("new", "marcher(relax: 1.5)\n" + twist),
-    "new_twist_factor1": glsl_of("new", "marcher(step_factor: 1)\n" + twist),
+def _compile(code: str, text: str) -> str:
+    """GLSL of ``text`` compiled by the sdflang in folder ``code`` (a subprocess: two copies)."""
+    done = subprocess.run([sys.executable, "-P", "-c", "import sys; sys.path.insert(0, sys.argv[1]); import sdflang; "
+                           "print(sdflang.compile(sys.stdin.read()).glsl)", code],
+                          input=text, capture_output=True, text=True, check=True)
+    return done.stdout
+
+
+def _probe(glsl: str, old: str, new: str, what: str) -> str:
+    if old not in glsl:
+        raise SystemExit(f"probe {what}: the default shader no longer holds {old!r}")
+    return glsl.replace(old, new)
+
+
+# Probes on the default twisted-cube shader: each changes one part (they measure, they are not
+# pictures anyone should use; "noguard" and "flatnormal" draw a different picture).
+PROBES = {
+    # the box guard of the correction off: d / L alone (a bound too, slower in empty space)
+    "probe_twist_noguard": ("return max(d * f, length(max(q, 0.0)) + min(max(q.x, max(q.y, q.z)), 0.0));",
+                            "return d * f;"),
+    # no shading work after the march: the normal's 4 evaluations replaced by the eye's direction
+    "probe_twist_flatnormal": ("vec3 n = sceneNormal(p, max(0.5 * eps, 1e-6 * length(p)), rd);", "vec3 n = -rd;"),
 }
-sys.path.insert(0, codes["new"])
-from sdflang import gl
-renderers = {}
-for name, code in cases.items():
-    t0 = time.perf_counter()
-    r = gl.ShadertoyRenderer(code, SIZE)
-    r.bind_inputs(gl.ShadertoyInputs())
-    r.draw(); r.ctx.finish()
-    renderers[name] = r
-    print(json.dumps({"case": name, "link_and_first_frame_s": time.perf_counter() - t0}), flush=True)
-print(json.dumps({"renderer": gl.renderer_name()}), flush=True)
-times = {name: [] for name in cases}
-deadline = time.perf_counter() + float(sys.argv[1] if len(sys.argv) > 1 else 60)
-rounds = 0
-while time.perf_counter() < deadline and rounds < 40:
-    for name, r in renderers.items():
-        for _ in range(3):
-            q = r.ctx.query(time=True)
-            with q:
-                r.draw()
-            r.ctx.finish()
-            times[name].append(q.elapsed / 1e6)
-    rounds += 1
-summary = {}
-for name, values in times.items():
-    values.sort()
-    summary[name] = {"median_ms": values[len(values) // 2], "min_ms": values[0], "frames": len(values)}
-base = summary["thesis_fig45"]["median_ms"]
-for name in summary:
-    summary[name]["ratio_to_thesis"] = summary[name]["median_ms"] / base
-print(json.dumps({"rounds": rounds, "summary": summary}, indent=1), flush=True)
-with open(os.path.join(out, "gpu_times.json"), "w") as f:
-    json.dump({"renderer": gl.renderer_name(), "size": SIZE, "rounds": rounds, "summary": summary}, f, indent=1)
+
+
+def prepare(bundle: str, old: str) -> None:
+    cases = os.path.join(bundle, "cases")
+    os.makedirs(cases, exist_ok=True)
+    new = REPO
+    fig45 = open(os.path.join(REPO, "examples", "fig4_5_shadows.sdf")).read()
+    twist = open(os.path.join(REPO, "examples", "fig5_27_twisted_cube.sdf")).read()
+    glsl = {
+        "thesis_fig45": open(os.path.join(REPO, "docs", "accuracy", "scenes", "thesis_fig4_5.glsl")).read(),
+        "old_fig45": _compile(old, fig45),
+        "fig45": _compile(new, fig45),
+        "fig45_relax15": _compile(new, "marcher(relax: 1.5)\n" + fig45),
+        "fig45_footprint05": _compile(new, "marcher(footprint: 0.5)\n" + fig45),
+        "old_twist": _compile(old, twist),
+        "old_twist_factor1": _compile(old, "marcher(step_factor: 1)\n" + twist),
+        "twist": _compile(new, twist),
+        "twist_relax1": _compile(new, "marcher(relax: 1)\n" + twist),
+        "twist_bounds_off": _compile(new, "marcher(bounds: off)\n" + twist),
+        "twist_factor1": _compile(new, "marcher(step_factor: 1)\n" + twist),
+    }
+    for name, (old_text, new_text) in PROBES.items():
+        glsl[name] = _probe(glsl["twist"], old_text, new_text, name)
+    glsl["probe_twist_factor1_flatnormal"] = _probe(glsl["twist_factor1"], *PROBES["probe_twist_flatnormal"],
+                                                    "probe_twist_factor1_flatnormal")
+    for name, text in glsl.items():
+        with open(os.path.join(cases, name + ".glsl"), "w") as f:
+            f.write(text)
+    shutil.copy(os.path.abspath(__file__), os.path.join(bundle, "gpu_analysis_buys.py"))
+    shutil.copy(os.path.join(REPO, "sdflang", "gl.py"), os.path.join(bundle, "sdf_gl.py"))
+    print(f"{len(glsl)} cases in {cases}")
+
+
+def time_cases(bundle: str, seconds: float) -> None:
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("sdf_gl", os.path.join(bundle, "sdf_gl.py"))
+    gl = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(gl)
+    size = tuple(int(v) for v in os.environ.get("SDF_SIZE", "1920x1080").split("x"))
+    cases = sorted(f[:-5] for f in os.listdir(os.path.join(bundle, "cases")) if f.endswith(".glsl"))
+    renderers = {}
+    for name in cases:
+        start = time.perf_counter()
+        renderer = gl.ShadertoyRenderer(open(os.path.join(bundle, "cases", name + ".glsl")).read(), size)
+        renderer.bind_inputs(gl.ShadertoyInputs())
+        renderer.draw()
+        renderer.ctx.finish()
+        renderers[name] = renderer
+        print(json.dumps({"case": name, "link_and_first_frame_s": round(time.perf_counter() - start, 3)}), flush=True)
+    print(json.dumps({"renderer": gl.renderer_name()}), flush=True)
+    times = {name: [] for name in cases}
+    deadline = time.perf_counter() + seconds
+    rounds = 0
+    while time.perf_counter() < deadline and rounds < 60:
+        for name, renderer in renderers.items():
+            for _ in range(3):
+                query = renderer.ctx.query(time=True)
+                with query:
+                    renderer.draw()
+                renderer.ctx.finish()
+                times[name].append(query.elapsed / 1e6)
+        rounds += 1
+    summary = {}
+    for name, values in times.items():
+        values.sort()
+        summary[name] = {"median_ms": values[len(values) // 2], "p25_ms": values[len(values) // 4],
+                         "p75_ms": values[3 * len(values) // 4], "frames": len(values)}
+    base = summary["thesis_fig45"]["median_ms"]
+    for name in summary:
+        summary[name]["ratio_to_thesis"] = summary[name]["median_ms"] / base
+    document = {"renderer": gl.renderer_name(), "size": list(size), "rounds": rounds, "summary": summary}
+    print(json.dumps(document, indent=1), flush=True)
+    with open(os.path.join(os.environ.get("OUT", "/tmp"), "gpu_times.json"), "w") as f:
+        json.dump(document, f, indent=1)
+
+
+def main(argv) -> int:
+    if len(argv) >= 2 and argv[0] == "prepare":
+        old = argv[argv.index("--old") + 1] if "--old" in argv else None
+        if old is None:
+            raise SystemExit("prepare BUNDLE --old OLD")
+        prepare(argv[1], os.path.abspath(old))
+        return 0
+    if len(argv) >= 2 and argv[0] == "time":
+        time_cases(argv[1], float(argv[2]) if len(argv) > 2 else 60.0)
+        return 0
+    raise SystemExit(__doc__)
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))

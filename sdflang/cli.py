@@ -579,7 +579,7 @@ def _command_render(args) -> int:
         if args.view == "steps":
             from .views import add_steps_labels
 
-            pixels = add_steps_labels(pixels, compiled.scene.settings.marcher.steps)
+            pixels = add_steps_labels(pixels, compiled.plan.steps or compiled.scene.settings.marcher.steps)
         _write_render(render.write_png, args.output, pixels)
     if raw is not None:
         _write_render(render.write_npy, args.raw, raw)

@@ -324,8 +324,11 @@ def _moving_settings_helpers(settings: Settings) -> list:
 
 def _constants(scene: Scene, plan: MarchPlan) -> list[str]:
     marcher = scene.settings.marcher
+    steps = plan.steps or marcher.steps
+    limit = ("the marcher's step limit" if steps == marcher.steps else
+             f"the marcher's step limit: {marcher.steps} full steps, {steps // marcher.steps}x for the corrected field's 1/L steps")
     rows = [
-        (f"const int STEPS = {marcher.steps};", "the marcher's step limit"),
+        (f"const int STEPS = {steps};", limit),
         (f"const float EPSILON = {glsl_float(marcher.epsilon)};", "hit tolerance at distance 1; it grows with distance"),
         (f"const float FAR = {glsl_float(marcher.far)};", "the far plane"),
     ]

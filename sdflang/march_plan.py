@@ -25,7 +25,7 @@ from typing import Mapping, Optional
 
 from .analysis import Policy, SceneAnalysis
 from .expr import Const
-from .options import value_of
+from .options import MAX_STEPS, value_of
 from .corrections import Correction
 from .ray_bounds import Region, scene_bounds
 
@@ -55,6 +55,9 @@ class MarchPlan:
     # omega of the primary march's over-relaxation (1: none): marcher(relax: ...) where the
     # analysis certifies the marched field as a bound and every step is the full distance.
     relax: float = 1.0
+    # The emitted step limit (STEPS) of the marches: marcher(steps: N) counts full steps, and a
+    # march that crosses corrected parts gets more (see step_limit); None for targets that march nothing.
+    steps: Optional[int] = None
 
     @property
     def lipschitz_is_finite(self) -> bool:
@@ -83,7 +86,29 @@ def plan_shadertoy(analysis: SceneAnalysis) -> MarchPlan:
         plan = _plan(analysis, "auto", 1.0, analysis.corrections("auto"))
     else:
         plan = _plan(analysis, setting, step.value, analysis.corrections(setting))
-    return replace(plan, bounds=bounds, hit_scale=_hit_scale(plan.corrections), relax=_relax(analysis, plan))
+    return replace(plan, bounds=bounds, hit_scale=_hit_scale(plan.corrections), relax=_relax(analysis, plan),
+                   steps=step_limit(scene.settings.marcher.steps, plan.corrections))
+
+
+# marcher(steps: N) counts full steps. Near the surface a part corrected by 1/L steps L times
+# shorter than its raw field would, so a ray that grazes it (the twisted cube's silhouette: rays
+# that pass just outside the hit tolerance along a face) needs up to L times the steps to cross
+# the same stretch; with 128 of them 0.048 % of the twisted cube's rays stopped at the limit
+# (docs/accuracy.md, "what the analysis buys"). The march over corrected parts gets ceil(L) times
+# N, at most this many times: rays that converge stop long before, so only the grazing ones use it.
+STEP_LIMIT_MAX_SCALE = 8
+
+
+def step_limit(steps: int, corrections: Mapping[int, Correction]) -> int:
+    """The emitted step limit: ``steps`` times ceil(L) of the most corrected part (the L of a
+    factor that varies with time at its smallest, sup of the factor), at most
+    :data:`STEP_LIMIT_MAX_SCALE` times, and never more than the largest limit a scene may state."""
+    factors = [c.factor.value if isinstance(c.factor, Const) else c.value for c in corrections.values()]
+    factors = [f for f in factors if f > 0.0]
+    if not factors:
+        return steps
+    scale = min(STEP_LIMIT_MAX_SCALE, math.ceil(1.0 / min(factors) - 1e-9))
+    return min(MAX_STEPS, steps * max(1, scale))
 
 
 # marcher(relax: auto), chosen by measurement (docs/accuracy.md, "what the analysis buys"): where

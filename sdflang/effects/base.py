@@ -65,6 +65,13 @@ class Frame:
     def lights(self) -> tuple[Light, ...]:
         return self.scene.settings.lights
 
+    @property
+    def convex_bounds(self) -> bool:
+        """One convex region holds the solid: a ray that leaves it never meets the scene again, so
+        a march ends there instead of asking ``sceneSpan`` for a next part (inside the loop, a
+        call that a warp of the GPU repeats for each lane that leaves at another step)."""
+        return self.bounds is not None and len(self.bounds) == 1
+
 
 @dataclass(frozen=True)
 class LightLine:

@@ -89,7 +89,7 @@ class March(Effect):
         regions = frame.bounds
         return dict(step=frame.step, views="views" in frame.used, tolerance=frame.tolerance, hit_scale=frame.hit_scale, relax=frame.relax,
                     signed_hit=frame.scene.settings.marcher.hit == "signed",
-                    bounded=regions is not None,
+                    bounded=regions is not None, convex=frame.convex_bounds,
                     span_lines=span_lines(regions or ()))
 
     def span(self, frame: Frame):

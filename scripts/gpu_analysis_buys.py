@@ -1,14 +1,14 @@
 """GPU timings for docs/accuracy.md ("What the analysis buys"), in two steps so that the GPU machine
 needs nothing but moderngl:
 
-    python scripts/gpu_analysis_buys.py prepare BUNDLE --old OLD   # here: compile every case
+    python scripts/gpu_analysis_buys.py prepare BUNDLE --old OLD [--main MAIN]   # here: compile every case
     python BUNDLE/gpu_analysis_buys.py time BUNDLE [SECONDS]       # on the GPU: time them
 
 ``prepare`` writes BUNDLE/cases/NAME.glsl for each case (the thesis's own figure 4.5 shader,
 docs/accuracy/scenes/thesis_fig4_5.glsl; figure 4.5 and the twisted cube compiled by this copy
 of sdflang at several settings and by OLD, a folder holding an older sdflang/, templates/ and
 grammar/, e.g. ``git archive 96f8ef8 sdflang templates grammar``: the marcher before it used the
-analysis), plus probes: the default twisted-cube shader with one part changed, to find where its
+analysis; MAIN, optional, another copy, as main_*), plus probes: the default twisted-cube shader with one part changed, to find where its
 frame time goes. It copies itself and sdflang/gl.py beside them.
 
 ``time`` renders every case at 1920x1080 (SDF_SIZE=WxH to change), interleaved in one process
@@ -34,6 +34,15 @@ def _compile(code: str, text: str) -> str:
     return done.stdout
 
 
+def _before_look(text: str) -> str:
+    """The scene without its ``look(style: thesis)`` line, which the older copy does not know (its
+    only look was the thesis's)."""
+    kept = [line for line in text.splitlines(keepends=True) if not line.startswith("look(style: thesis)")]
+    if len(kept) == len(text.splitlines()):
+        raise SystemExit("the scene no longer states look(style: thesis)")
+    return "".join(kept)
+
+
 def _probe(glsl: str, old: str, new: str, what: str) -> str:
     if old not in glsl:
         raise SystemExit(f"probe {what}: the default shader no longer holds {old!r}")
@@ -46,12 +55,14 @@ PROBES = {
     # the box guard of the correction off: d / L alone (a bound too, slower in empty space)
     "probe_twist_noguard": ("return max(d * f, length(max(q, 0.0)) + min(max(q.x, max(q.y, q.z)), 0.0));",
                             "return d * f;"),
+    # the step limit of a raw march (the corrected march's is ceil(L) = 4 times it)
+    "probe_twist_steps128": ("const int STEPS = 512;", "const int STEPS = 128;"),
     # no shading work after the march: the normal's 4 evaluations replaced by the eye's direction
     "probe_twist_flatnormal": ("vec3 n = sceneNormal(p, max(0.5 * eps, 1e-6 * length(p)), rd);", "vec3 n = -rd;"),
 }
 
 
-def prepare(bundle: str, old: str) -> None:
+def prepare(bundle: str, old: str, main: str = None) -> None:
     cases = os.path.join(bundle, "cases")
     os.makedirs(cases, exist_ok=True)
     new = REPO
@@ -59,17 +70,20 @@ def prepare(bundle: str, old: str) -> None:
     twist = open(os.path.join(REPO, "examples", "fig5_27_twisted_cube.sdf")).read()
     glsl = {
         "thesis_fig45": open(os.path.join(REPO, "docs", "accuracy", "scenes", "thesis_fig4_5.glsl")).read(),
-        "old_fig45": _compile(old, fig45),
+        "old_fig45": _compile(old, _before_look(fig45)),
         "fig45": _compile(new, fig45),
         "fig45_relax15": _compile(new, "marcher(relax: 1.5)\n" + fig45),
         "fig45_footprint05": _compile(new, "marcher(footprint: 0.5)\n" + fig45),
-        "old_twist": _compile(old, twist),
-        "old_twist_factor1": _compile(old, "marcher(step_factor: 1)\n" + twist),
+        "old_twist": _compile(old, _before_look(twist)),
+        "old_twist_factor1": _compile(old, "marcher(step_factor: 1)\n" + _before_look(twist)),
         "twist": _compile(new, twist),
         "twist_relax1": _compile(new, "marcher(relax: 1)\n" + twist),
         "twist_bounds_off": _compile(new, "marcher(bounds: off)\n" + twist),
         "twist_factor1": _compile(new, "marcher(step_factor: 1)\n" + twist),
     }
+    if main:
+        glsl["main_fig45"] = _compile(main, fig45)
+        glsl["main_twist"] = _compile(main, twist)
     for name, (old_text, new_text) in PROBES.items():
         glsl[name] = _probe(glsl["twist"], old_text, new_text, name)
     glsl["probe_twist_factor1_flatnormal"] = _probe(glsl["twist_factor1"], *PROBES["probe_twist_flatnormal"],
@@ -131,7 +145,8 @@ def main(argv) -> int:
         old = argv[argv.index("--old") + 1] if "--old" in argv else None
         if old is None:
             raise SystemExit("prepare BUNDLE --old OLD")
-        prepare(argv[1], os.path.abspath(old))
+        main = argv[argv.index("--main") + 1] if "--main" in argv else None
+        prepare(argv[1], os.path.abspath(old), main and os.path.abspath(main))
         return 0
     if len(argv) >= 2 and argv[0] == "time":
         time_cases(argv[1], float(argv[2]) if len(argv) > 2 else 60.0)

@@ -101,6 +101,7 @@ def time_cases(bundle: str, seconds: float) -> None:
 
     spec = importlib.util.spec_from_file_location("sdf_gl", os.path.join(bundle, "sdf_gl.py"))
     gl = importlib.util.module_from_spec(spec)
+    sys.modules["sdf_gl"] = gl  # its dataclasses look their module up
     spec.loader.exec_module(gl)
     size = tuple(int(v) for v in os.environ.get("SDF_SIZE", "1920x1080").split("x"))
     cases = sorted(f[:-5] for f in os.listdir(os.path.join(bundle, "cases")) if f.endswith(".glsl"))

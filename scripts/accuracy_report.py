@@ -133,6 +133,12 @@ def _load(folder: Optional[str]) -> dict[str, dict]:
     return runs
 
 
+def _provenance(folder: Optional[str]) -> Optional[str]:
+    """What a device folder's runs measured and when (its provenance.txt, one line), if said."""
+    path = Path(folder) / "provenance.txt" if folder else None
+    return path.read_text(encoding="utf-8").strip() if path and path.exists() else None
+
+
 def _clock(run: dict) -> str:
     return "GL timer queries (GPU time)" if run["clock"] == "gl-timer-query" else \
         ("the wall clock around draw + glFinish (bench uses it on CPU renderers, since llvmpipe has been seen to "
@@ -547,23 +553,90 @@ def _analysis_section(folders: dict[str, Optional[str]]) -> list[str]:
         lines.append("")
     if gpu:
         lines += [f"GPU frame times (`scripts/gpu_analysis_buys.py`): {gpu['baseline']} against the shaders of "
-                  f"{gpu['before']} (`old_*`) and of this version (`new_*`), 1920x1080, medians of GL timer "
-                  "queries, interleaved in one process; ratios to the thesis's shader of the same run."
-                  + (f" {gpu['current_default'][0].upper()}{gpu['current_default'][1:]}." if gpu.get("current_default") else ""),
-                  ""]
+                  f"{gpu['cases']}, 1920x1080, medians (and 25th–75th percentiles) of GL timer queries, interleaved "
+                  "in one process; ratios to the thesis's shader of the same run.", ""]
         for run in gpu["runs"]:
             lines += [f"**{run['renderer']}** ({run['note']}; {run['rounds']} rounds):", "",
-                      "| case | ms/frame | × the thesis's shader |", "|---|---:|---:|"]
+                      "| case | ms/frame | p25–p75 | × the thesis's shader |", "|---|---:|---:|---:|"]
             for name, row in run["summary"].items():
-                lines.append(f"| `{name}` | {row['median_ms']:.3f} | {row['ratio_to_thesis']:.3f} |")
+                spread = f"{row['p25_ms']:.3f}–{row['p75_ms']:.3f}" if "p25_ms" in row else ""
+                lines.append(f"| `{name}` | {row['median_ms']:.3f} | {spread} | {row['ratio_to_thesis']:.3f} |")
             lines.append("")
+        if gpu.get("findings"):
+            lines += [gpu["findings"], ""]
     return lines
+
+
+# Shader Park's marcher on figure 4.5's field, with its own settings: issue 12's measurement (not
+# rerun here: it is another project's marcher, run once on the same field and camera).
+SHADER_PARK_FIG45 = {"evaluations_per_pixel": 58.6, "hole_share": 0.0225}
+
+
+def _goals_section(folders: dict[str, Optional[str]]) -> list[str]:
+    """Issue 12's goals, each met or not, from the analysis_buys.json of the CPU folder (counts) and
+    the last run of the GPU folder's (frame times): every figure of one run."""
+    def load(device):
+        folder = folders.get(device)
+        path = Path(folder) / "analysis_buys.json" if folder else None
+        return json.loads(path.read_text()) if path and path.exists() else None
+
+    cpu, gpu = load("CPU"), load("GPU")
+    lines = ["## The marcher's goals (issue 12)", ""]
+    if not cpu:
+        return lines + ["**Figures missing**: no CPU `analysis_buys.json` run was available.", ""]
+    fig45, twist = cpu["settings"]["fig45"]["default"], cpu["settings"]["twist"]["default"]
+    gallery = cpu["gallery"]
+    worst = max(gallery.items(), key=lambda item: item[1]["step_limit_share"])
+    rows = [
+        ("figure 4.5: ≤ 4 primary evaluations/px", f"{fig45['evaluations_per_pixel']:.2f}", fig45["evaluations_per_pixel"] <= 4),
+        ("figure 4.5: ≤ 0.1 % of pixels wrong against the analytic truth", _share(fig45["wrong_share"]),
+         fig45["wrong_share"] <= 0.001),
+        ("twisted cube: ≤ 9 evaluations/px", f"{twist['evaluations_per_pixel']:.2f}", twist["evaluations_per_pixel"] <= 9),
+        ("twisted cube: 0 holes (rays the strict render sees hit that miss, or stop at the step limit)",
+         f"{_share(twist['hole_share'])} holes, {_share(twist['step_limit_share'])} at the limit",
+         twist["hole_share"] == 0 and twist["step_limit_share"] == 0),
+        ("twisted cube: ≤ 0.15 % hit/miss differences against the strict render", _share(twist["differ_share"]),
+         twist["differ_share"] <= 0.0015),
+        ("every 3D example: ≤ 0.1 % of rays stopped by the step limit",
+         f"largest {_share(worst[1]['step_limit_share'])} (`{worst[0]}`, {len(gallery)} scenes)",
+         worst[1]["step_limit_share"] <= 0.001),
+        (f"figure 4.5: far ahead of Shader Park's marcher ({SHADER_PARK_FIG45['evaluations_per_pixel']} evaluations/px, "
+         f"{_share(SHADER_PARK_FIG45['hole_share'])} holes, issue 12's measurement)",
+         f"{fig45['evaluations_per_pixel']:.2f} evaluations/px, {_share(fig45['hole_share'])} holes",
+         fig45["evaluations_per_pixel"] < SHADER_PARK_FIG45["evaluations_per_pixel"] / 10
+         and fig45["hole_share"] < SHADER_PARK_FIG45["hole_share"] / 10),
+    ]
+    timed = gpu["runs"][-1] if gpu else None
+    if timed:
+        times = timed["summary"]
+        # The cases that are this version's defaults (a run may have timed the default as a probe).
+        defaults = {"fig45": "fig45", "twist": "twist", **timed.get("defaults", {})}
+        thesis, ours = times["thesis_fig45"]["median_ms"], times[defaults["fig45"]]["median_ms"]
+        rows.append(("figure 4.5 on the GPU at 1080p: ≤ 0.25x the thesis's own shader",
+                     f"{ours:.3f} ms against {thesis:.3f} ms: {ours / thesis:.3f}x", ours / thesis <= 0.25))
+        twist_ms = times[defaults["twist"]]["median_ms"]
+        for name, what in (("old_twist_factor1", "the raw field at step factor 1 as the marcher ran it before (issue 12's reference)"),
+                           ("twist_factor1", "this marcher at step factor 1 (clipped rays, unsafe steps)")):
+            if name in times:
+                other = times[name]["median_ms"]
+                rows.append((f"twisted cube on the GPU: no slower than {what}",
+                             f"{twist_ms:.3f} ms against {other:.3f} ms: {twist_ms / other:.2f}x", twist_ms <= other))
+    else:
+        rows.append(("the GPU goals", "no GPU run", False))
+    source = f"counts: `scripts/analysis_buys.py` ({cpu['device']}, {cpu['size'][0]}x{cpu['size'][1]}; gallery 320x180)"
+    if timed:
+        source += f"; GPU: `scripts/gpu_analysis_buys.py` ({timed['renderer']}, 1920x1080, one run, {timed['rounds']} rounds)"
+    lines += [f"Each goal of issue 12 against the figures of the sections above ({source}).", "",
+              "| goal | measured | met |", "|---|---|---|"]
+    lines += [f"| {goal} | {measured} | {'yes' if met else '**no**'} |" for goal, measured, met in rows]
+    return lines + [""]
 
 
 def command_report(args) -> int:
     docs = Path(args.docs)
     figures = docs / "accuracy"
     figures.mkdir(parents=True, exist_ok=True)
+    folders = {"CPU": args.cpu, "GPU": args.gpu}
     runs = {"CPU": _load(args.cpu), "GPU": _load(args.gpu)}
     runs = {device: r for device, r in runs.items() if r}
     lines = [
@@ -592,6 +665,9 @@ def command_report(args) -> int:
         if device in runs:
             run = next(iter(runs[device].values()))
             lines.append(f"- **{device}**: `{run['device']}`; times from {_clock(run)}.")
+            measured = _provenance(folders[device])
+            if measured:
+                lines.append(f"  Measured: {measured}")
             default = _default(run)
             if default:
                 lines.append(f"  Both clocks are kept in the JSON: for the default setting of `{run['scene']}` the "
@@ -620,6 +696,9 @@ def command_report(args) -> int:
         for device, run in present.items():
             lines += [f"### {device}: `{run['device']}`, {run['size'][0]}x{run['size'][1]}, "
                       f"{run['frames']} frames after {run['warmup']} warm-up", ""]
+            measured = _provenance(folders[device])
+            if measured:
+                lines += [f"Measured: {measured}", ""]
             lines += _table(run)
             lines.append("")
             budget = ", ".join(f"{k} ≤ {v:g}" for k, v in run["budget"].items())
@@ -640,7 +719,8 @@ def command_report(args) -> int:
                 lines += _size_table(run) + [""]
         if case.name == "many_primitives" and _size_plot(runs, figures / "scene_size.png"):
             lines += ["![cost against scene size](accuracy/scene_size.png)", ""]
-    lines += _analysis_section({"CPU": args.cpu, "GPU": args.gpu})
+    lines += _analysis_section(folders)
+    lines += _goals_section(folders)
     lines += _compiler_section({"CPU": args.cpu, "GPU": args.gpu})
     (docs / "accuracy.md").write_text("\n".join(lines))
     return 0

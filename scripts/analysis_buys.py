@@ -9,7 +9,9 @@ a strict render (step factor 0.25 < 1/L, epsilon 1e-5, 4096 steps). Writes JSON:
 
 ``--before PATH`` also measures another copy of sdflang (a folder holding ``sdflang/``,
 ``templates/`` and ``grammar/``, e.g. ``git archive`` of an older commit) on the plain scenes,
-in a subprocess, as the "before" rows.
+in a subprocess, as the "before" rows. ``--before-from OLD.json`` instead keeps the "before"
+rows of an earlier run (the older copy cannot compile scenes that use later language, such as
+today's examples' ``look(...)`` line and imports).
 """
 
 from __future__ import annotations
@@ -123,6 +125,7 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("output")
     parser.add_argument("--before", help="a folder with an older sdflang/, templates/, grammar/")
+    parser.add_argument("--before-from", help="keep the 'before' rows of this earlier JSON")
     parser.add_argument("--plain", action="store_true", help=argparse.SUPPRESS)  # the --before subprocess
     args = parser.parse_args(argv)
     if args.plain:
@@ -131,6 +134,11 @@ def main(argv=None) -> int:
     from sdflang import gl
 
     document = {"device": gl.renderer_name(), **measure_settings()}
+    if args.before_from:
+        earlier = json.loads(Path(args.before_from).read_text())
+        if "before" not in earlier:
+            parser.error(f"{args.before_from} holds no 'before' rows")
+        document["before"] = earlier["before"]
     if args.before:
         before = Path(args.output).with_suffix(".before.tmp")
         code = (f"import sys; sys.path.insert(0, {args.before!r}); sys.argv = ['x', {str(before)!r}, '--plain']; "

@@ -26,7 +26,7 @@ from typing import Mapping, Optional
 from .analysis import Policy, SceneAnalysis
 from .expr import Const
 from .options import MAX_STEPS, value_of
-from .corrections import Correction
+from .corrections import BoxedCorrection, Correction, ScaledCorrection
 from .ray_bounds import Region, scene_bounds
 
 
@@ -87,7 +87,30 @@ def plan_shadertoy(analysis: SceneAnalysis) -> MarchPlan:
     else:
         plan = _plan(analysis, setting, step.value, analysis.corrections(setting))
     return replace(plan, bounds=bounds, hit_scale=_hit_scale(plan.corrections), relax=_relax(analysis, plan),
-                   steps=step_limit(scene.settings.marcher.steps, plan.corrections))
+                   steps=step_limit(scene.settings.marcher.steps, plan.corrections),
+                   corrections=MappingProxyType(unguarded(plan.corrections, bounds)))
+
+
+def unguarded(corrections: Mapping[int, Correction], bounds: Optional[tuple[Region, ...]]) -> dict:
+    """The corrections with the box term of each :class:`BoxedCorrection` dropped where every ray
+    is clipped to regions inside its box: there the box's distance is negative, so
+    ``max(d / L, box distance)`` is ``d / L`` at every point the march reaches outside the solid,
+    and the box term only costs an evaluation's worth of arithmetic (the twisted cube on an H200
+    at 1920x1080: 2.29 ms with it, 1.98 without, docs/accuracy.md). ``d / L`` alone is the bound
+    :class:`ScaledCorrection` is; what the box buys, full steps far from the part, needs rays
+    that pass far from it, and clipped rays do not."""
+    if not bounds:
+        return dict(corrections)
+    return {key: ScaledCorrection(c.factor, c.value)
+            if isinstance(c, BoxedCorrection) and all(_region_within(r, c.lo, c.hi) for r in bounds) else c
+            for key, c in corrections.items()}
+
+
+def _region_within(region: Region, lo: tuple, hi: tuple) -> bool:
+    """Whether the region lies inside the box [lo, hi] (by its axis sides: a region bounded in
+    every axis; other half-spaces only cut it smaller)."""
+    slabs, _ = region.slabs()
+    return len(lo) == 3 and len(slabs) == 3 and all(lo[axis] <= a and b <= hi[axis] for axis, (a, b) in slabs.items())
 
 
 # marcher(steps: N) counts full steps. Near the surface a part corrected by 1/L steps L times

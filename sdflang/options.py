@@ -224,7 +224,8 @@ CONSTRUCTORS: dict[str, Constructor] = {
                to_ir=lambda s: s == "mouse"),
     )),
     "marcher": Constructor("marcher", (
-        Option("steps", COUNT, "the step limit", 128, sweep=(32, 64, 128, 256), strict=4096),
+        Option("steps", COUNT, "the step limit, in full steps (a march over parts corrected by 1/L gets "
+               "ceil(L) times it, at most 8)", 128, sweep=(32, 64, 128, 256), strict=4096),
         Option("epsilon", NUMBER, "hit tolerance at distance 1 (it grows with distance)", 0.001,
                minimum=0, exclusive=True, sweep=(1e-2, 1e-3, 1e-4), strict=1e-5),
         Option("far", NUMBER, "the far plane", 20.0, minimum=0, exclusive=True),

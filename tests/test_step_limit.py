@@ -54,3 +54,49 @@ def test_the_shader_states_both_limits():
     assert "const int STEPS = 512;" in glsl and "128 full steps, 4x" in glsl
     exact = sdflang.compile("sphere(0.3)").glsl
     assert "const int STEPS = 128;" in exact
+
+
+# --- the box term of a correction where rays are clipped inside its box (march_plan.unguarded) ---
+
+TWO_TWISTS = ("union(translate(twist(box(0.1), 10), (-1, 0, 0)), translate(twist(box(0.1), 10), (1, 0, 0)))\n")
+
+
+def _kinds(corrections):
+    return sorted(type(c).__name__ for c in corrections.values())
+
+
+def test_a_lone_corrected_part_inside_its_clip_box_drops_the_box_term():
+    result = sdflang.compile(TWIST)
+    assert _kinds(result.analysis.corrections("auto")) == ["BoxedCorrection"]
+    assert _kinds(result.plan.corrections) == ["ScaledCorrection"]
+    assert "dBoxed3(" not in result.glsl
+    # bounds: off marches from the eye: the box term is what crosses empty space at full speed
+    assert _kinds(sdflang.compile("marcher(bounds: off)\n" + TWIST).plan.corrections) == ["BoxedCorrection"]
+    # two parts far apart: a ray clipped to one part's box still evaluates the other part
+    assert _kinds(sdflang.compile(TWO_TWISTS).plan.corrections) == ["BoxedCorrection", "BoxedCorrection"]
+
+
+def test_where_the_march_runs_the_field_is_unchanged_and_a_bound():
+    from sdflang import ray_bounds, reference
+
+    result = sdflang.compile(TWIST)
+    scene, boxed, plain = result.scene, result.analysis.corrections("auto"), dict(result.plan.corrections)
+    rng = np.random.default_rng(12)
+    points = rng.uniform(-0.45, 0.45, size=(200000, 3))
+    tolerance = 0.5 * scene.settings.marcher.epsilon * (1.0 + scene.settings.marcher.far)  # the largest growth
+    reached = points[ray_bounds.inside(result.plan.bounds, points, tolerance)]
+    assert len(reached) > 50000
+    with_box = reference.distance(scene, reached, corrections=boxed)
+    without = reference.distance(scene, reached, corrections=plain)
+    outside = with_box > 0.0
+    assert outside.sum() > 10000
+    np.testing.assert_array_equal(without[outside], with_box[outside])  # the same march
+    assert np.all(np.sign(without) == np.sign(with_box))  # the same solid
+    # A bound: 1-Lipschitz between random close pairs (the raw twisted field is 3.7 times steeper).
+    step = rng.normal(size=reached.shape)
+    step *= rng.uniform(1e-4, 0.05, size=(len(reached), 1)) / np.linalg.norm(step, axis=1, keepdims=True)
+    change = np.abs(reference.distance(scene, reached + step, corrections=plain) - without)
+    assert np.all(change <= np.linalg.norm(step, axis=1) * (1 + 1e-9) + 1e-12)
+    raw = reference.distance(scene, reached)
+    raw_change = np.abs(reference.distance(scene, reached + step) - raw)
+    assert np.max(raw_change / np.linalg.norm(step, axis=1)) > 2.0  # the check can fail: the raw field is not a bound

@@ -328,13 +328,15 @@ def _prepare_period(dim: int) -> Callable[[dict], dict]:
 # correction).
 
 
-def _primitive_rules(bbox: R.Rule, symmetry: R.Rule, why_exact: str, exactness: R.RuleKind = R.EXACT_BY_FORMULA) -> R.Rules:
+def _primitive_rules(bbox: R.Rule, symmetry: R.Rule, why_exact: str, exactness: R.RuleKind = R.EXACT_BY_FORMULA,
+                     convex: bool = False) -> R.Rules:
     return R.Rules(
         exactness(why_exact),
         R.ONE_LIPSCHITZ("an exact distance changes by at most the distance moved"),
         bbox,
         R.NO_ANCHOR("a primitive reads no operand"),
         symmetry,
+        convex=convex,
     )
 
 
@@ -370,7 +372,7 @@ _add(
         (Param("r", NUMBER, "radius", constraint=NONNEG),),
         "A circle of radius r centred at the origin.",
         "circle(0.3)",
-        rules=_primitive_rules(R.BALL_BOX("the disc of radius r"), R.SYMMETRIC_AXES(_EVERY_AXIS), "length(p) - r is the distance to the circle"),
+        rules=_primitive_rules(R.BALL_BOX("the disc of radius r"), R.SYMMETRIC_AXES(_EVERY_AXIS), "length(p) - r is the distance to the circle", convex=True),
         primitive=Mapping(
             GlslFunction("sdCircle", """// Circle of radius r at the origin. Exact.
 float sdCircle(vec2 p, float r) {
@@ -385,7 +387,7 @@ float sdCircle(vec2 p, float r) {
         (Param("half_size", SIZE2, "half the side lengths (a number for a square)", constraint=NONNEG),),
         "An axis-aligned rectangle centred at the origin.",
         "rect((0.3, 0.1))",
-        rules=_primitive_rules(R.BOX_BOX("the rectangle itself"), R.SYMMETRIC_AXES("abs(p) makes it symmetric in both axes"), "the distance to the nearest edge outside, to the nearest side inside"),
+        rules=_primitive_rules(R.BOX_BOX("the rectangle itself"), R.SYMMETRIC_AXES("abs(p) makes it symmetric in both axes"), "the distance to the nearest edge outside, to the nearest side inside", convex=True),
         primitive=Mapping(
             GlslFunction("sdRect", """// Axis-aligned rectangle with half-size b at the origin. Exact.
 float sdRect(vec2 p, vec2 b) {
@@ -401,7 +403,7 @@ float sdRect(vec2 p, vec2 b) {
         (Param("a", VEC2, "first vertex"), Param("b", VEC2, "second vertex"), Param("c", VEC2, "third vertex")),
         "The triangle with vertices a, b, c (either orientation).",
         "triangle((-0.3, -0.2), (0.3, -0.2), (0, 0.3))",
-        rules=_primitive_rules(R.HULL_BOX("the box around the vertices", "a", "b", "c"), R.SYMMETRIC_POINTS("symmetric in an axis where mirroring the vertices gives the same vertices", "a", "b", "c"), "the distance to the nearest edge, signed by the winding test"),
+        rules=_primitive_rules(R.HULL_BOX("the box around the vertices", "a", "b", "c"), R.SYMMETRIC_POINTS("symmetric in an axis where mirroring the vertices gives the same vertices", "a", "b", "c"), "the distance to the nearest edge, signed by the winding test", convex=True),
         squared_params=("a", "b", "c"),
         primitive=Mapping(
             GlslFunction("sdTriangle", """// Triangle with vertices a, b, c, either orientation. Exact.
@@ -476,7 +478,7 @@ _add(
         (Param("r", NUMBER, "radius", constraint=NONNEG),),
         "A sphere of radius r centred at the origin.",
         "sphere(0.2)",
-        rules=_primitive_rules(R.BALL_BOX("the cube around the sphere"), R.SYMMETRIC_AXES(_EVERY_AXIS), "length(p) - r is the distance to the sphere"),
+        rules=_primitive_rules(R.BALL_BOX("the cube around the sphere"), R.SYMMETRIC_AXES(_EVERY_AXIS), "length(p) - r is the distance to the sphere", convex=True),
         primitive=Mapping(
             GlslFunction("sdSphere", """// Sphere of radius r at the origin. Exact.
 float sdSphere(vec3 p, float r) {
@@ -491,7 +493,7 @@ float sdSphere(vec3 p, float r) {
         (Param("half_size", SIZE3, "half the side lengths (a number for a cube)", constraint=NONNEG),),
         "An axis-aligned box centred at the origin.",
         "box((0.3, 0.2, 0.1))",
-        rules=_primitive_rules(R.BOX_BOX("the box itself"), R.SYMMETRIC_AXES("abs(p) makes it symmetric in every axis"), "the distance to the nearest face, edge or corner"),
+        rules=_primitive_rules(R.BOX_BOX("the box itself"), R.SYMMETRIC_AXES("abs(p) makes it symmetric in every axis"), "the distance to the nearest face, edge or corner", convex=True),
         primitive=Mapping(
             GlslFunction("sdBox", """// Axis-aligned box with half-size b at the origin. Exact.
 float sdBox(vec3 p, vec3 b) {
@@ -510,7 +512,7 @@ float sdBox(vec3 p, vec3 b) {
         ),
         "The half-space dot(p, normal) <= offset: the plane with that normal, solid behind it.",
         "plane((0, 1, 0), -0.3)",
-        rules=_primitive_rules(R.PLANE_BOX("a half-space: bounded on one side only when the normal is an axis"), R.SYMMETRIC_PLANE("symmetric in the axes the normal has no component along"), "dot(p, n) - offset with a unit normal is the signed distance to the plane"),
+        rules=_primitive_rules(R.PLANE_BOX("a half-space: bounded on one side only when the normal is an axis"), R.SYMMETRIC_PLANE("symmetric in the axes the normal has no component along"), "dot(p, n) - offset with a unit normal is the signed distance to the plane", convex=True),
         primitive=Mapping(
             GlslFunction("sdPlane", """// Half-space behind the plane dot(p, n) = offset, n of unit length. Exact.
 float sdPlane(vec3 p, vec3 n, float offset) {
@@ -526,7 +528,7 @@ float sdPlane(vec3 p, vec3 n, float offset) {
         (Param("a", VEC3, "one end of the axis"), Param("b", VEC3, "the other end"), Param("r", NUMBER, "radius", constraint=NONNEG)),
         "The segment a-b inflated by r: a cylinder with hemispherical caps.",
         "capsule((0, -0.2, 0), (0, 0.2, 0), 0.1)",
-        rules=_primitive_rules(R.HULL_BOX("the box around both ends grown by r", "a", "b", "r"), R.SYMMETRIC_POINTS("symmetric in an axis where mirroring the ends gives the same ends", "a", "b"), "the distance to the axis segment minus r"),
+        rules=_primitive_rules(R.HULL_BOX("the box around both ends grown by r", "a", "b", "r"), R.SYMMETRIC_POINTS("symmetric in an axis where mirroring the ends gives the same ends", "a", "b"), "the distance to the axis segment minus r", convex=True),
         squared_params=("a", "b"),
         primitive=Mapping(
             GlslFunction("sdCapsule", """// Capsule: the segment a-b inflated by r. Exact.
@@ -561,7 +563,7 @@ float sdTorus(vec3 p, float major, float minor) {
         (Param("r", NUMBER, "radius", constraint=NONNEG),),
         "An infinite cylinder of radius r along the Y axis.",
         "cylinder(0.1)",
-        rules=_primitive_rules(R.CYLINDER_BOX("radius r around Y, infinite along Y"), R.SYMMETRIC_AXES("a function of |p.xz|, symmetric in every axis"), "the distance to the axis minus r"),
+        rules=_primitive_rules(R.CYLINDER_BOX("radius r around Y, infinite along Y"), R.SYMMETRIC_AXES("a function of |p.xz|, symmetric in every axis"), "the distance to the axis minus r", convex=True),
         primitive=Mapping(
             GlslFunction("sdCylinder", """// Infinite cylinder of radius r along Y. Exact.
 float sdCylinder(vec3 p, float r) {
@@ -577,7 +579,7 @@ float sdCylinder(vec3 p, float r) {
          Param("half_height", NUMBER, "half its length along Y", constraint=NONNEG)),
         "A capped cylinder of radius r along Y, from -half_height to half_height.",
         "cylinder(0.1, 0.3)",
-        rules=_primitive_rules(R.CAPPED_CYLINDER_BOX("radius r around Y, height half_height"), R.SYMMETRIC_AXES("a function of |p.xz| and |p.y|, symmetric in every axis"), "the exact distance to a disc of radius r times a segment of half-length h"),
+        rules=_primitive_rules(R.CAPPED_CYLINDER_BOX("radius r around Y, height half_height"), R.SYMMETRIC_AXES("a function of |p.xz| and |p.y|, symmetric in every axis"), "the exact distance to a disc of radius r times a segment of half-length h", convex=True),
         primitive=Mapping(
             GlslFunction("sdCappedCylinder", """// Cylinder of radius r along Y, capped at y = -h and y = h. Exact.
 float sdCappedCylinder(vec3 p, float r, float h) {
@@ -1258,7 +1260,7 @@ _add(
         rules=_primitive_rules(
             R.FORMULA_BOX("the rectangle of the semi-axes", ("radii",), lambda c, r: ((-r[0] - c, -r[1] - c), (r[0] + c, r[1] + c))),
             R.SYMMETRIC_AXES(_EVERY_AXIS),
-            "the distance to the closest point of the curve, found by bisection on its angle parameter"),
+            "the distance to the closest point of the curve, found by bisection on its angle parameter", convex=True),
         primitive=Mapping(
             GlslFunction("sdEllipse", """// Ellipse with semi-axes r. Exact (to float precision): in the first quadrant the closest
 // point e(t) = (r.x cos t, r.y sin t) is where g(t) = (p - e) . e'(t) changes from + to - on
@@ -1288,7 +1290,7 @@ float sdEllipse(vec2 p, vec2 r) {
         "An axis-aligned rectangle with rounded corners, centred at the origin.",
         "rounded_rect((0.4, 0.2), 0.08)",
         rules=_primitive_rules(R.BOX_BOX("the rectangle itself"), R.SYMMETRIC_AXES("abs(p) makes it symmetric in both axes"),
-                               "the rectangle of half-size b - r inflated by r: a convex shape, exact on both sides"),
+                               "the rectangle of half-size b - r inflated by r: a convex shape, exact on both sides", convex=True),
         primitive=Mapping(
             GlslFunction("sdRoundedRect", """// Rectangle of half-size b with corners rounded by r (clamped to the smaller half side).
 // Exact: the rectangle of half-size b - r inflated by r.
@@ -1308,7 +1310,7 @@ float sdRoundedRect(vec2 p, vec2 b, float r) {
         "A regular polygon with n sides and circumradius r, a vertex pointing along +Y.",
         "regular_polygon(0.3, 5)",
         rules=_primitive_rules(R.BALL_BOX("the disc of the circumradius"), R.SYMMETRIC_AXES(_pointed_symmetry_reason("mirror-symmetric about the Y axis through a vertex"), 0),
-                               "the distance to the half edge of its chamber of the dihedral fold"),
+                               "the distance to the half edge of its chamber of the dihedral fold", convex=True),
         primitive=Mapping(_GLSL_REGULAR_POLYGON, lambda p, r, n: F.regular_polygon(p, r, n), ("r", "n")),
     ),
     Entry(
@@ -1317,7 +1319,7 @@ float sdRoundedRect(vec2 p, vec2 b, float r) {
         "An equilateral triangle centred at the origin with circumradius r, a vertex pointing along +Y.",
         "equilateral_triangle(0.3)",
         rules=_primitive_rules(R.BALL_BOX("the disc of the circumradius"), R.SYMMETRIC_AXES(_pointed_symmetry_reason("mirror-symmetric about the Y axis through a vertex"), 0),
-                               "the regular polygon with 3 sides"),
+                               "the regular polygon with 3 sides", convex=True),
         primitive=Mapping(
             GlslFunction("sdEquilateralTriangle", """// Equilateral triangle of circumradius r, a vertex on +Y: the regular 3-gon. Exact.
 float sdEquilateralTriangle(vec2 p, float r) {
@@ -1336,7 +1338,7 @@ float sdEquilateralTriangle(vec2 p, float r) {
         rules=_primitive_rules(
             R.FORMULA_BOX("the base's width, from the base up to the apex", ("half_base", "height"), lambda c, w, h: ((-w - c, -c), (w + c, h + c))),
             R.SYMMETRIC_AXES(_pointed_symmetry_reason("mirror-symmetric about the Y axis"), 0),
-            "a trapezoid with a top of width 0: the nearest of its edges, signed by the inside test"),
+            "a trapezoid with a top of width 0: the nearest of its edges, signed by the inside test", convex=True),
         primitive=Mapping(
             GlslFunction("sdIsoscelesTriangle", """// Isosceles triangle, base (-w, 0)-(w, 0), apex (0, h): the trapezoid (w, 0) of half-height
 // h/2 moved up by h/2. Exact.
@@ -1358,7 +1360,7 @@ float sdIsoscelesTriangle(vec2 p, float w, float h) {
             R.FORMULA_BOX("the wider edge's width, the height", ("r1", "r2", "half_height"),
                           lambda c, r1, r2, h: ((-max(r1, r2) - c, -h - c), (max(r1, r2) + c, h + c))),
             R.SYMMETRIC_AXES(_pointed_symmetry_reason("mirror-symmetric about the Y axis"), 0),
-            "the nearest of its edges, signed by the inside test"),
+            "the nearest of its edges, signed by the inside test", convex=True),
         primitive=Mapping(_GLSL_TRAPEZOID, lambda p, r1, r2, half_height: F.trapezoid(p, r1, r2, half_height), ("r1", "r2", "half_height")),
     ),
     Entry(
@@ -1369,7 +1371,7 @@ float sdIsoscelesTriangle(vec2 p, float w, float h) {
         rules=_primitive_rules(R.FORMULA_BOX("the rectangle of the half diagonals", ("half_diagonals",),
                                              lambda c, b: ((-b[0] - c, -b[1] - c), (b[0] + c, b[1] + c))),
                                R.SYMMETRIC_AXES("abs(p) makes it symmetric in both axes"),
-                               "in the first quadrant the distance to its one edge, signed by the side of that edge"),
+                               "in the first quadrant the distance to its one edge, signed by the side of that edge", convex=True),
         primitive=Mapping(
             _GLSL_RHOMBUS,
             lambda p, half_diagonals: F.rhombus(p, half_diagonals),
@@ -1449,7 +1451,7 @@ float sdArc(vec2 p, float r, float a, float t) {
         rules=_primitive_rules(R.FORMULA_BOX("the lens's width and its tips", ("r", "d"),
                                              lambda c, r, d: ((-max(r - d, 0.0) - c, -r - c), (max(r - d, 0.0) + c, r + c))),
                                R.SYMMETRIC_AXES(_EVERY_AXIS),
-                               "in the first quadrant the distance to one circle's arc, or to the tip beyond it"),
+                               "in the first quadrant the distance to one circle's arc, or to the tip beyond it", convex=True),
         primitive=Mapping(
             GlslFunction("sdVesica", """// Lens of the discs of radius r centred at (+-d, 0). Exact: in the first quadrant the boundary
 // is the arc of the disc centred at c = (-d, 0) up to the tip (0, h), h = sqrt(r^2 - d^2);
@@ -1576,7 +1578,7 @@ _add(
                           lambda c, r: (tuple(-v * (1.0 + c / min(r)) for v in r), tuple(v * (1.0 + c / min(r)) for v in r))),
             R.SYMMETRIC_AXES(_EVERY_AXIS),
             "(|p / r| - 1) min(r): |p / r| is 1/min(r)-Lipschitz and 1 on the surface, so this never exceeds the distance; exact only for a sphere",
-            R.BOUND_BY_FORMULA),
+            R.BOUND_BY_FORMULA, convex=True),
         primitive=Mapping(
             GlslFunction("sdEllipsoid", """// Ellipsoid with semi-axes r. A bound: |p / r| is 1/min(r)-Lipschitz and 1 on the surface, so
 // (|p / r| - 1) min(r) never exceeds the distance on either side (exact for a sphere).
@@ -1593,7 +1595,7 @@ float sdEllipsoid(vec3 p, vec3 r) {
         "The regular octahedron |x| + |y| + |z| <= r.",
         "octahedron(0.4)",
         rules=_primitive_rules(R.BALL_BOX("the cube through its vertices"), R.SYMMETRIC_AXES(_EVERY_AXIS),
-                               "in the first octant the distance to its one face, signed by x + y + z - r"),
+                               "in the first octant the distance to its one face, signed by x + y + z - r", convex=True),
         primitive=Mapping(
             GlslFunction("sdOctahedron", """// Octahedron |x| + |y| + |z| <= r. Exact: in the first octant the distance to the face with
 // vertices r e_x, r e_y, r e_z, signed by x + y + z - r.
@@ -1613,7 +1615,7 @@ float sdOctahedron(vec3 p, float r) {
         "An axis-aligned box with rounded edges and corners, centred at the origin.",
         "rounded_box((0.3, 0.2, 0.25), 0.05)",
         rules=_primitive_rules(R.BOX_BOX("the box itself"), R.SYMMETRIC_AXES("abs(p) makes it symmetric in every axis"),
-                               "the box of half-size b - r inflated by r: a convex shape, exact on both sides"),
+                               "the box of half-size b - r inflated by r: a convex shape, exact on both sides", convex=True),
         primitive=Mapping(
             GlslFunction("sdRoundedBox", """// Box of half-size b with edges rounded by r (clamped to the smallest half side).
 // Exact: the box of half-size b - r inflated by r.
@@ -1665,7 +1667,7 @@ float sdBoxFrame(vec3 p, vec3 b, float e) {
             R.FORMULA_BOX("the larger radius around Y, the height", ("r1", "r2", "half_height"),
                           _box3(lambda r1, r2, h: ((-max(r1, r2), -h, -max(r1, r2)), (max(r1, r2), h, max(r1, r2))))),
             R.SYMMETRIC_AXES("a function of |p.xz| and y: symmetric in X and Z", 0, 2),
-            "the trapezoid profile revolved about Y (a profile symmetric about the axis): its 2D distance is the 3D one"),
+            "the trapezoid profile revolved about Y (a profile symmetric about the axis): its 2D distance is the 3D one", convex=True),
         primitive=Mapping(
             _GLSL_CAPPED_CONE,
             lambda p, r1, r2, half_height: F.capped_cone(p, r1, r2, half_height),
@@ -1682,7 +1684,7 @@ float sdBoxFrame(vec3 p, vec3 b, float e) {
             R.FORMULA_BOX("radius r around Y, from the base up to the apex", ("r", "height"),
                           _box3(lambda r, h: ((-r, 0.0, -r), (r, h, r)))),
             R.SYMMETRIC_AXES("a function of |p.xz| and y: symmetric in X and Z", 0, 2),
-            "the triangle profile revolved about Y (a profile symmetric about the axis)"),
+            "the triangle profile revolved about Y (a profile symmetric about the axis)", convex=True),
         primitive=Mapping(
             GlslFunction("sdCone", """// Cone about Y: base disc of radius r at y = 0, apex (0, h, 0). Exact: the capped cone (r, 0) of
 // half-height h/2 moved up by h/2.
@@ -1704,7 +1706,7 @@ float sdCone(vec3 p, float r, float h) {
             R.FORMULA_BOX("the larger ball's radius around Y, from the lower ball's bottom to the upper ball's top", ("r1", "r2", "height"),
                           _box3(lambda r1, r2, h: ((-max(r1, r2), min(-r1, h - r2), -max(r1, r2)), (max(r1, r2), max(r1, h + r2), max(r1, r2))))),
             R.SYMMETRIC_AXES("a function of |p.xz| and y: symmetric in X and Z", 0, 2),
-            "the convex hull's profile: the nearest of the lower ball, the tangent line and the upper ball, by the normal lines at the tangent points"),
+            "the convex hull's profile: the nearest of the lower ball, the tangent line and the upper ball, by the normal lines at the tangent points", convex=True),
         primitive=Mapping(
             GlslFunction("sdRoundCone", """// Convex hull of the balls r1 at the origin and r2 at (0, h, 0). Exact: in (rho, y) the outer
 // tangent's unit normal is n = (sqrt(1 - s^2), s), s = (r1 - r2) / h; below the lower ball's normal
@@ -1734,7 +1736,7 @@ float sdRoundCone(vec3 p, float r1, float r2, float h) {
         rules=_primitive_rules(
             R.FORMULA_BOX("the hexagon's disc, the length", ("r", "half_height"), _box3(lambda r, h: ((-r, -r, -h), (r, r, h)))),
             R.SYMMETRIC_AXES("a hexagon with a vertex on +Y is symmetric in X and Y; |z| in Z"),
-            "the exact hexagon and the slab |z| <= h are orthogonal: their capped pair is exact"),
+            "the exact hexagon and the slab |z| <= h are orthogonal: their capped pair is exact", convex=True),
         primitive=Mapping(
             GlslFunction("sdHexPrism", """// Hexagonal prism: the regular hexagon of circumradius r in XY (vertex on +Y), |z| <= h. Exact.
 float sdHexPrism(vec3 p, float r, float h) {
@@ -1753,7 +1755,7 @@ float sdHexPrism(vec3 p, float r, float h) {
         rules=_primitive_rules(
             R.FORMULA_BOX("the triangle's disc, the length", ("r", "half_height"), _box3(lambda r, h: ((-r, -r, -h), (r, r, h)))),
             R.SYMMETRIC_AXES("symmetric in X (a vertex on +Y) and in Z", 0, 2),
-            "the exact triangle and the slab |z| <= h are orthogonal: their capped pair is exact"),
+            "the exact triangle and the slab |z| <= h are orthogonal: their capped pair is exact", convex=True),
         primitive=Mapping(
             GlslFunction("sdTriPrism", """// Triangular prism: the equilateral triangle of circumradius r in XY (vertex on +Y), |z| <= h. Exact.
 float sdTriPrism(vec3 p, float r, float h) {
@@ -1820,7 +1822,7 @@ float sdLink(vec3 p, float le, float R, float r) {
             R.FORMULA_BOX("the base's square, from the base up to the apex", ("half_base", "height"),
                           _box3(lambda b, h: ((-b, 0.0, -b), (b, h, b)))),
             R.SYMMETRIC_AXES("symmetric in X and Z (a square base about Y)", 0, 2),
-            "in the chamber 0 <= z <= x of its symmetries the nearest of the base's and a side's triangle, signed by the inside test"),
+            "in the chamber 0 <= z <= x of its symmetries the nearest of the base's and a side's triangle, signed by the inside test", convex=True),
         primitive=Mapping(
             GlslFunction("sdPyramid", """// Pyramid: square base of half-side b at y = 0, apex (0, h, 0). Exact: in the chamber 0 <= z <= x
 // of its symmetries (x -> -x, z -> -z, x <-> z) the nearest of the base's triangle (0, 0, 0),
@@ -1865,7 +1867,7 @@ float sdSolidAngle(vec3 p, float r, float a) {
             R.FORMULA_BOX("the rhombus grown by r, the height", ("half_diagonals", "half_height", "r"),
                           _box3(lambda b, h, r: ((-b[0] - r, -h, -b[1] - r), (b[0] + r, h, b[1] + r)))),
             R.SYMMETRIC_AXES(_EVERY_AXIS),
-            "the rhombus inflated by r (convex: exact both sides) and the slab |y| <= h are orthogonal: their capped pair is exact"),
+            "the rhombus inflated by r (convex: exact both sides) and the slab |y| <= h are orthogonal: their capped pair is exact", convex=True),
         primitive=Mapping(
             GlslFunction("sdRhombus3", """// Rhombus with half diagonals b along X and Z, vertical edges rounded by r, |y| <= h. Exact: the
 // 2D rhombus inflated by r capped by the slab.
@@ -1885,7 +1887,7 @@ float sdRhombus3(vec3 p, vec2 b, float h, float r) {
         rules=_primitive_rules(
             R.FORMULA_BOX("radius r around Y, the axis grown by r", ("half_height", "r"), _box3(lambda h, r: ((-r, -h - r, -r), (r, h + r, r)))),
             R.SYMMETRIC_AXES(_EVERY_AXIS),
-            "the distance to the axis segment minus r"),
+            "the distance to the axis segment minus r", convex=True),
         primitive=Mapping(
             GlslFunction("sdVerticalCapsule", """// Capsule along Y: the segment (0, -h, 0)-(0, h, 0) inflated by r. Exact.
 float sdVerticalCapsule(vec3 p, float h, float r) {
@@ -1972,7 +1974,7 @@ float dScaleVec@N(float d, @V k) {{
             "The shape cut at the origin's planes and pulled apart by h, the gap filled by the cut's extrusion: f(p - clamp(p, -h, h)).",
             "elongate(circle(0.1), (0.2, 0))" if dim == 2 else "elongate(sphere(0.1), (0.2, 0, 0.1))",
             rules=R.Rules(
-                R.ELONGATE_CLASS("p - clamp(p, -h, h) is 1-Lipschitz: a bound on both sides (exact outside for shapes that are convex and symmetric in the pulled axes, which the analysis cannot see)"),
+                R.ELONGATE_CLASS("p - clamp(p, -h, h) is 1-Lipschitz: a bound inside; outside the operand's class when it is a convex primitive symmetric in the pulled axes (its nearest point keeps their signs), else a bound"),
                 R.KEEP_LIPSCHITZ("p - clamp(p, -h, h) is 1-Lipschitz"),
                 R.ELONGATE_BOX("the operand's box grown by h"),
                 R.ELONGATE_ANCHOR("the region mapped by p - clamp(p, -h, h) (non-decreasing per axis)"),

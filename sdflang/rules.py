@@ -92,7 +92,9 @@ class Rule:
 @dataclass(frozen=True)
 class Rules:
     """The five rules of an entry; ``keeps_shape``: whether a positive factor on an operand's
-    distance leaves this node's shape unchanged (where a local correction may be placed)."""
+    distance leaves this node's shape unchanged (where a local correction may be placed);
+    ``convex``: a primitive whose solid is convex for every value of its parameters (elongate's
+    exactness reads it)."""
 
     exactness: Rule
     lipschitz: Rule
@@ -100,6 +102,7 @@ class Rules:
     anchor: Rule
     symmetry: Rule
     keeps_shape: bool = True
+    convex: bool = False
 
     def slots(self) -> tuple[tuple[str, Rule], ...]:
         return tuple((slot, getattr(self, slot)) for slot in SLOTS)
@@ -119,6 +122,8 @@ def check_entry(entry) -> None:
         operands = SOME_OPERANDS
     else:
         operands = ONE_OPERAND
+    if rules.convex and operands != NO_OPERAND:
+        raise CatalogueError(f"{where}: only a primitive is declared convex")
     names = {p.name for p in entry.params} | set(getattr(entry, "prepared_names", ()))
     for slot in SLOTS:
         rule = getattr(rules, slot, None)
@@ -878,18 +883,22 @@ def _exact_scale_vector(ctx, node, children, args):
     return worst(BOUND, child.inside), worst(BOUND, child.outside)
 
 
-def _exact_unless_zero(name: str):
-    """The operand's class where the parameter (a number or vector) is 0, else at best a bound."""
-    def rule(ctx, node, children, args):
-        value = node.prepared_argument(name)
-        items = value.items if hasattr(value, "items") else (value,)
-        if all(isinstance(i, Const) and i.value == 0.0 for i in items):
-            return _keep(ctx, node, children, args)
-        child = children[0]
-        return worst(BOUND, child.inside), worst(BOUND, child.outside)
-
-    rule.__name__ = f"_exact_unless_zero_{name}"
-    return rule
+def _exact_elongate(ctx, node, children, args):
+    # q = p - clamp(p, -h, h) is 1-Lipschitz, so f(q) never exceeds the distance on either side.
+    # Outside it is the distance when the operand is a convex primitive symmetric in every pulled
+    # axis: its nearest point s to q has s_i = 0 where q_i = 0 (a unique nearest point, mirrored
+    # into itself) and the sign of q_i elsewhere, so s moved back by +-h_i lies on the elongated
+    # shape at |q - s| from p. Inside it is only a bound (rect((0.1, 0.3)) pulled by 0.1 along X
+    # is 0.2 deep at its centre, f says 0.1).
+    pulled = [i for i, v in enumerate(vector(node, "h")) if not float(v.lo) == float(v.hi) == 0.0]
+    child = children[0]
+    if not pulled:
+        return _keep(ctx, node, children, args)
+    entry = getattr(node.children[0], "entry", None)
+    convex = entry is not None and entry.rules.convex
+    if convex and all(i in child.symmetric for i in pulled):
+        return worst(BOUND, child.inside), child.outside
+    return worst(BOUND, child.inside), worst(BOUND, child.outside)
 
 
 def _box_elongate(ctx, node, c, solid, args):
@@ -1193,7 +1202,7 @@ EXTRUDE_SYMMETRY = K("extrude", "symmetry", _symmetry_extrude, ONE_OPERAND)
 SCALE_VECTOR_CLASS = K("scale_vector", "exactness", _exact_scale_vector, ONE_OPERAND, ("factors",))
 SCALE_VECTOR_BOX = K("scale_vector", "bbox", _box_scale_vector, ONE_OPERAND, ("factors",))
 SCALE_VECTOR_ANCHOR = K("scale_vector", "anchor", _anchor_scale_vector, ONE_OPERAND, ("factors",))
-ELONGATE_CLASS = K("elongate", "exactness", _exact_unless_zero("h"), ONE_OPERAND, ("h",))
+ELONGATE_CLASS = K("elongate", "exactness", _exact_elongate, ONE_OPERAND, ("h",))
 ELONGATE_BOX = K("elongate", "bbox", _box_elongate, ONE_OPERAND, ("h",))
 ELONGATE_ANCHOR = K("elongate", "anchor", _anchor_elongate, ONE_OPERAND, ("h",))
 FOLD_CLASS = K("fold", "exactness", _exact_fold, ONE_OPERAND, check_args=_axes_list)

@@ -386,14 +386,52 @@ def rotated_copies(truth: Truth, n: int) -> Truth:
     return union_of([affine(truth, rotation(2, 0, 1, 2 * math.pi * k / n)) for k in range(n)])
 
 
+def cone_pulled_along_x(r: float, h: float, e: float) -> Truth:
+    """cone(r, h) cut at x = 0, its halves moved to x = +-e and the gap filled by its section there
+    (the triangle |z| <= r (1 - y / h), 0 <= y <= h) extruded from -e to e."""
+    def in_cone(q):
+        return (q[:, 1] >= 0) & (q[:, 1] <= h) & (np.hypot(q[:, 0], q[:, 2]) <= r * (1 - q[:, 1] / h))
+
+    cone = revolved_curve(*cone_profile(r, 0.0, 0.0, h))
+    samples = cone.surface.points
+    halves = samples + np.where(samples[:, :1] >= 0, e, -e) * np.array([1.0, 0.0, 0.0])
+    section = polyline([(0.0, -r), (0.0, r), (h, 0.0)], STEP3 / 2, closed=True)  # (y, z)
+    along = np.linspace(-e, e, int(math.ceil(2 * e / STEP3)) + 1)
+    gap = np.stack([np.repeat(along, len(section.points)), np.tile(section.points[:, 0], len(along)),
+                    np.tile(section.points[:, 1], len(along))], axis=-1)
+
+    def inside(q):
+        return in_cone(np.stack([q[:, 0] - np.clip(q[:, 0], -e, e), q[:, 1], q[:, 2]], axis=-1))
+
+    return Truth(Sampled(np.concatenate([halves, gap]), max(cone.surface.delta, section.delta + STEP3 / 2)), inside)
+
+
+def sector_piece(profile: Profile, n: int, reach: float) -> Truth:
+    """The part of a 2D shape within pi / n of +X (its boundary there and the sector's two edges
+    inside it). A point on an edge counts as in the sector despite rounding: the edges' samples
+    lie inside the neighbouring copies, and the union drops them."""
+    def in_sector(q):
+        return np.abs(np.arctan2(q[:, 1], q[:, 0])) <= math.pi / n + 1e-9
+
+    edges = [polyline([(0.0, 0.0), (reach * math.cos(a), reach * math.sin(a))], STEP2).points for a in (-math.pi / n, math.pi / n)]
+    edges = np.concatenate(edges)
+    boundary = profile.boundary.points
+    points = np.concatenate([boundary[in_sector(boundary)], edges[profile.inside(edges)]])
+    return Truth(Sampled(points, profile.boundary.delta), lambda q: in_sector(q) & profile.inside(q))
+
+
 TRUTH_CASES_OPERATORS = [
     ("round rect", "round(rect((0.2, 0.1)), 0.05)", lambda: rounded_rect((0.2, 0.1), 0.05), ("bound", "exact")),
     ("round box", "round(box((0.2, 0.1, 0.15)), 0.05)", lambda: rounded_box((0.2, 0.1, 0.15), 0.05), ("bound", "exact")),
     ("scale vector 2D", "scale(circle(0.2), (2, 1))", lambda: ellipse_truth(0.4, 0.2), ("bound", "bound")),
     ("scale vector uniform", "scale(rect(0.1), (1.5, 1.5))", lambda: rect_profile((0, 0), (0.15, 0.15)).truth, ("exact", "exact")),
     ("scale vector 3D", "scale(sphere(0.2), (1, 2, 1.5))", lambda: ellipsoid_truth((0.2, 0.4, 0.3)), ("bound", "bound")),
-    ("elongate 2D", "elongate(circle(0.1), (0.2, 0))", lambda: rounded_rect((0.2, 0.0), 0.1), ("bound", "bound")),
-    ("elongate 3D", "elongate(sphere(0.1), (0.2, 0, 0.1))", lambda: rounded_box((0.2, 0.0, 0.1), 0.1), ("bound", "bound")),
+    # A convex primitive symmetric in the pulled axes: exact outside; inside a bound (see below).
+    ("elongate 2D", "elongate(circle(0.1), (0.2, 0))", lambda: rounded_rect((0.2, 0.0), 0.1), ("bound", "exact")),
+    ("elongate 3D", "elongate(sphere(0.1), (0.2, 0, 0.1))", lambda: rounded_box((0.2, 0.0, 0.1), 0.1), ("bound", "exact")),
+    ("elongate cone sideways", "elongate(cone(0.2, 0.3), (0.1, 0, 0))", lambda: cone_pulled_along_x(0.2, 0.3, 0.1), ("bound", "exact")),
+    ("elongate two balls", "elongate(union(translate(sphere(0.1), (0, 0.3, 0)), translate(sphere(0.1), (0, -0.3, 0))), (0, 0.05, 0))",
+     lambda: union_of([sphere_truth((0, 0.35, 0), 0.1), sphere_truth((0, -0.35, 0), 0.1)]), ("bound", "bound")),
     ("repeat finite 2D", "repeat(circle(0.05), 0.2, 3)",
      lambda: union_of([circle_profile(c, 0.05).truth for c in grid_centres((0.2, 0.2), (3, 3))]), ("exact", "exact")),
     ("repeat finite 2D even", "repeat(rect((0.04, 0.03)), (0.2, 0.15), (2, 4))",
@@ -407,6 +445,9 @@ TRUTH_CASES_OPERATORS = [
      lambda: union_of([circle_profile(c, 0.08).truth for c in polar_centres(0.3, 6, 2)]), ("exact", "exact")),
     ("repeat_polar 2D rect", "repeat_polar(translate(rect((0.05, 0.1)), (0.3, 0)), 5)",
      lambda: rotated_copies(rect_profile((0.3, 0), (0.05, 0.1)).truth, 5), ("exact", "exact")),
+    # Symmetric about +X but wider than its sector: each copy is cut by the sector's edges.
+    ("repeat_polar 2D cut by its sector", "repeat_polar(translate(rect((0.1, 0.1)), (0.12, 0)), 6)",
+     lambda: rotated_copies(sector_piece(rect_profile((0.12, 0), (0.1, 0.1)), 6, 0.3), 6), ("bound", "bound")),
     ("repeat_polar 3D", "repeat_polar(translate(sphere(0.08), (0.3, 0, 0)), 5)",
      lambda: union_of([sphere_truth(c, 0.08) for c in polar_centres(0.3, 5, 3)]), ("exact", "exact")),
     ("fold_x 2D", "fold_x(translate(circle(0.2), (0.3, 0)))",
@@ -439,7 +480,7 @@ CHAMBERS = {
     "hex_prism": "xyz", "tri_prism": "xz", "capped_torus": "yz", "capped_torus short": "yz", "link": "xyz",
     "pyramid": "xz, x>=z", "pyramid flat": "xz, x>=z", "solid_angle": "xz, x>=z", "solid_angle wide": "xz, x>=z",
     "rhombus 3D": "xyz", "rhombus 3D sharp": "xyz", "vertical_capsule": "xyz, x>=z",
-    "round box": "xyz", "scale vector 3D": "xyz", "elongate 3D": "xyz", "repeat finite 3D": "xyz", "repeat finite one copy along x": "xyz",
+    "round box": "xyz", "scale vector 3D": "xyz", "elongate 3D": "xyz", "elongate cone sideways": "xz", "elongate two balls": "xyz, x>=z", "repeat finite 3D": "xyz", "repeat finite one copy along x": "xyz",
     "repeat_polar 3D": "yz", "fold_x 3D": "xyz", "fold_y 3D": "xy", "fold_z 3D": "xyz",
 }
 _AXES = "xyz"
@@ -541,6 +582,26 @@ def test_an_overestimate_is_one_and_stays_within_its_factor(name, text, build, f
         assert np.max(np.abs(values) - factor * brute) <= ROUNDING, text
 
 
+@pytest.mark.parametrize("text, build, side", [
+    # The balls' nearest points to the cut plane's points are off it: 0.2 at the origin, against 0.25.
+    ("elongate(union(translate(sphere(0.1), (0, 0.3, 0)), translate(sphere(0.1), (0, -0.3, 0))), (0, 0.05, 0))",
+     lambda: union_of([sphere_truth((0, 0.35, 0), 0.1), sphere_truth((0, -0.35, 0), 0.1)]), "outside"),
+    # Pulled along X, the rectangle's centre is 0.2 deep; f reads it at the origin, 0.1 deep.
+    ("elongate(rect((0.1, 0.3)), (0.1, 0))", lambda: rect_profile((0, 0), (0.2, 0.3)).truth, "inside"),
+])
+def test_where_elongate_is_only_a_bound(text, build, side):
+    """The sides elongate's rule calls a bound: the field falls short of the distance there."""
+    result = sdflang.compile(text, target="sdf")
+    assert getattr(result.analysis.root, side) == "bound"
+    truth = build()
+    queries = query_points(truth, result.scene.dim)
+    values = reference.distance(result.scene, queries)
+    inside = truth.inside(queries)
+    where = inside if side == "inside" else ~inside
+    short = distance_to_samples(truth.surface, queries[where]) - np.abs(values[where])
+    assert np.max(short) > 10 * truth.surface.delta, text
+
+
 def _new_entry_examples() -> list[str]:
     """The examples of the entries these cases cover (one L check per entry)."""
     from sdflang.catalogue import ENTRIES
@@ -549,7 +610,17 @@ def _new_entry_examples() -> list[str]:
     return [e.example for e in ENTRIES if id(e) in covered or e.name == "bend"]
 
 
-@pytest.mark.parametrize("text", _new_entry_examples())
+# Scenes composing the new operators, whose L is checked too.
+COMPOSED = [
+    "repeat_polar(translate(rect((0.1, 0.1)), (0.12, 0)), 6)",
+    "scale(repeat_polar(translate(circle(0.08), (0.3, 0)), 6), (1, 2))",
+    "bend(union(box((0.3, 0.05, 0.1)), translate(sphere(0.1), (0.3, 0, 0))), 2)",
+    "elongate(fold_x(translate(box(0.1), (0.2, 0, 0))), (0, 0.1, 0))",
+    "repeat(box((0.2, 0.03, 0.03)), 0.1, (1, 3, 1))",
+]
+
+
+@pytest.mark.parametrize("text", _new_entry_examples() + COMPOSED)
 def test_lipschitz_holds_on_a_million_pairs_and_is_tight(text):
     result = sdflang.compile(text, target="sdf")
     scene = result.scene
@@ -569,3 +640,15 @@ def test_lipschitz_holds_on_a_million_pairs_and_is_tight(text):
     assert np.isfinite(lipschitz), text
     assert np.max(ratio) <= lipschitz * (1 + 1e-6) + ROUNDING, f"{text}: {np.max(ratio)} > L = {lipschitz}"
     assert np.max(ratio) >= lipschitz / 3, f"{text}: L = {lipschitz} is more than 3x loose ({np.max(ratio)})"
+
+
+def test_only_a_primitive_is_declared_convex():
+    """Elongate reads convexity off its operand's entry; an operator cannot claim it."""
+    from dataclasses import replace
+
+    from sdflang import rules
+    from sdflang.catalogue import variants
+
+    operator = variants("elongate")[0]
+    with pytest.raises(rules.CatalogueError, match="only a primitive is declared convex"):
+        rules.check_entry(replace(operator, rules=replace(operator.rules, convex=True)))

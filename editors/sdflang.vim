@@ -13,11 +13,11 @@ syntax keyword sdflangShape arc bend bezier blend_intersect blend_subtract blend
 syntax keyword sdflangShape capped_cone capped_torus capsule circle cone cylinder deform ellipse
 syntax keyword sdflangShape ellipsoid elongate equilateral_triangle extrude fold_x fold_y fold_z hex_prism
 syntax keyword sdflangShape inflate intersect invert isosceles_triangle line link mirror octahedron
-syntax keyword sdflangShape onion pie plane pyramid rect regular_polygon repeat repeat_polar
-syntax keyword sdflangShape revolve rhombus rotXY rotXZ rotYZ rotate round round_cone
-syntax keyword sdflangShape rounded_box rounded_rect scale segment smooth_intersect smooth_subtract smooth_union solid_angle
-syntax keyword sdflangShape sphere star subtract torus translate trapezoid tri_prism triangle
-syntax keyword sdflangShape twist union vertical_capsule vesica
+syntax keyword sdflangShape onion pie plane polygon pyramid rect regular_polygon repeat
+syntax keyword sdflangShape repeat_polar revolve rhombus rotXY rotXZ rotYZ rotate round
+syntax keyword sdflangShape round_cone rounded_box rounded_rect scale segment smooth_intersect smooth_subtract smooth_union
+syntax keyword sdflangShape solid_angle sphere star subtract torus translate trapezoid tri_prism
+syntax keyword sdflangShape triangle twist union vertical_capsule vesica
 syntax keyword sdflangFunction abs acos asin atan clamp cos cross distance
 syntax keyword sdflangFunction dot exp floor fract length log max min
 syntax keyword sdflangFunction mix normalize pow sin smoothstep sqrt tan

@@ -30,6 +30,7 @@ Each helper's comment says whether the function is an exact distance or a bound.
 
 from __future__ import annotations
 
+import functools
 import math
 from contextlib import contextmanager
 from dataclasses import dataclass, field, replace
@@ -38,6 +39,7 @@ from typing import Callable, Iterator, Optional
 import numpy as np
 
 from . import formulas as F
+from . import polygon as P
 from . import rules as R
 from .expr import EXPRESSION_HELPERS, Const, Vec, apply
 
@@ -53,9 +55,10 @@ SHAPES2 = "shapes2"  # one or more 2D shapes (variadic)
 SHAPES3 = "shapes3"
 MAP2 = "map2"  # a vec2 expression in the coordinates x, y
 MAP3 = "map3"  # a vec3 expression in x, y, z
+POINTS2 = "points2"  # one or more vec2 points (variadic); in the IR one vector of their coordinates
 
 SHAPE_TYPES = {SHAPE2: 2, SHAPE3: 3, SHAPES2: 2, SHAPES3: 3}
-VARIADIC_TYPES = {SHAPES2, SHAPES3}
+VARIADIC_TYPES = {SHAPES2, SHAPES3, POINTS2}
 MAP_TYPES = {MAP2: 2, MAP3: 3}
 
 # Constraints on constant argument values, checked at compile time.
@@ -77,7 +80,7 @@ class Param:
     default: object = REQUIRED
     constraint: Optional[str] = None
     named_only: bool = False
-    minimum_count: int = 1  # for variadic shape parameters
+    minimum_count: int = 1  # for variadic parameters (shapes, points)
     # An angle: the helpers use it only through sin and cos, so the generator may reduce a
     # value linear in time modulo its period (float32 precision at large time).
     angle: bool = False
@@ -153,6 +156,9 @@ class Entry:
     distinct: tuple[Distinct, ...] = ()
     # For operators whose GLSL is generated per use (deform): builds the point mapping.
     custom_point: Optional[Callable[[dict, str], Mapping]] = None
+    # For primitives whose GLSL depends on the arguments (polygon: one helper per vertex count):
+    # builds the primitive's mapping from the prepared arguments.
+    custom_primitive: Optional[Callable[[dict], Mapping]] = None
     notes: str = ""
     # The analysis rules (exactness, Lipschitz, bounding box, anchor, symmetry: sdflang.rules),
     # checked when the entry is added.
@@ -175,6 +181,14 @@ class Entry:
     @property
     def shape_params(self) -> tuple[Param, ...]:
         return tuple(p for p in self.params if p.is_shape)
+
+    @property
+    def is_primitive(self) -> bool:
+        return self.primitive is not None or self.custom_primitive is not None
+
+    def primitive_mapping(self, prepared: dict) -> Mapping:
+        """A primitive's mapping for a node's prepared arguments (the same for every node but polygon's)."""
+        return self.custom_primitive(prepared) if self.custom_primitive is not None else self.primitive
 
 
 def _format_default(value) -> str:
@@ -2125,6 +2139,36 @@ vec3 pBend(vec3 p, float k) {
     ),
 )
 
+
+# --- polygon from a point list (issue 17; the derivation in sdflang.polygon) ---------------------
+
+
+@functools.lru_cache(maxsize=None)
+def _polygon_helper(count: int) -> Mapping:
+    glsl = GlslFunction(f"sdPolygon{count}", P.glsl_source(count), (_GLSL_SEGMENT_H,))
+    return Mapping(glsl, P.reference, P.vertex_names(count))
+
+
+def _polygon_mapping(prepared: dict) -> Mapping:
+    return _polygon_helper(len(prepared["points"].items) // 2)
+
+
+_add(
+    Entry(
+        "polygon", 2, "primitive",
+        (Param("points", POINTS2, "the vertices in order", minimum_count=P.MINIMUM_POINTS),),
+        "The polygon through the points in order, either orientation, convex or not (a chain that crosses "
+        "itself is filled by the even-odd rule).",
+        "polygon((-0.3, -0.25), (0.3, -0.25), (0.05, 0), (0.3, 0.25), (-0.3, 0.25))",
+        rules=_primitive_rules(R.POLYGON_BOX("the box around the vertices"),
+                               R.SYMMETRIC_POLYGON("symmetric in an axis where the mirrored vertices are the same "
+                                                   "chain, from any vertex, in either direction"),
+                               "the distance to the nearest edge, negative where the crossing number is odd"),
+        squared_params=("points",),
+        custom_primitive=_polygon_mapping,
+        prepare=P.prepare,
+    ),
+)
 
 # --- lookups -------------------------------------------------------------------------------------
 

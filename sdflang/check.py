@@ -19,6 +19,7 @@ from . import catalogue as cat
 from . import check_settings
 from . import params as scene_params
 from . import functions as fn
+from . import polygon
 from . import syntax as sx
 from . import vectors
 from .catalogue import Entry, Param
@@ -1097,7 +1098,8 @@ class Checker:
                 if param.name not in by_name:
                     if param.required and param.type in cat.VARIADIC_TYPES:
                         needed = param.minimum_count
-                        errors.append((f"{entry.name}() needs at least {needed} shape{'s' if needed != 1 else ''}", node.span, 1))
+                        what = "point" if param.type == cat.POINTS2 else "shape"
+                        errors.append((f"{entry.name}() needs at least {needed} {what}{'s' if needed != 1 else ''}", node.span, 1))
                     elif param.required and not misnamed:
                         errors.append((f"{entry.name}() is missing argument '{param.name}' ({_short(param.doc)}); it takes {entry.signature}", node.span, 1))
                     elif param.required:
@@ -1172,6 +1174,8 @@ class Checker:
             if type(value) is Vec and len(value.items) == _VECTOR_KINDS[kind]:
                 return self._value_errors(entry, param, value, span)
         what = f"argument '{param.name}' of {entry.name}()"
+        if kind == cat.POINTS2:
+            return self._point_errors(entry, param, value, span)
         if kind in cat.VARIADIC_TYPES:
             dim = cat.SHAPE_TYPES[kind]
             if len(value) < param.minimum_count:
@@ -1217,6 +1221,18 @@ class Checker:
             return self._value_errors(entry, param, value, span)
         raise AssertionError(f"unknown parameter type {kind}")
 
+    def _point_errors(self, entry: Entry, param: Param, value: list, span: list) -> list[tuple[str, Span]]:
+        """A point list (polygon): at least ``minimum_count`` points, each a vec2."""
+        if len(value) < param.minimum_count:
+            return [(f"{entry.name}() needs at least {param.minimum_count} points, got {len(value)}", entry_span(span))]
+        errors = []
+        for item, item_span in zip(value, span):
+            if isinstance(item, Vec) and item.dim == 2:
+                continue
+            shown = f"a vec{item.dim}" if isinstance(item, Vec) else f"a {type_name(item)}"
+            errors.append((f"{entry.name}() takes vec2 points, e.g. (0.1, 0.2), not {shown}", item_span))
+        return errors
+
     def _value_errors(self, entry: Entry, param: Param, value, span) -> list[tuple[str, Span]]:
         constraint = param.constraint
         if constraint is None:
@@ -1261,7 +1277,9 @@ class Checker:
         arguments: dict = {}
         for param in entry.params:
             value = bound.values[param.name]
-            if param.type in cat.VARIADIC_TYPES:
+            if param.type == cat.POINTS2:
+                arguments[param.name] = polygon.flatten(value)
+            elif param.type in cat.VARIADIC_TYPES:
                 children.extend(value)
             elif param.is_shape:
                 children.append(value)

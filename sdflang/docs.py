@@ -51,6 +51,7 @@ _TYPE_NAMES = {
     cat.SHAPES3: "3D shapes",
     cat.MAP2: "vec2 expression in x, y",
     cat.MAP3: "vec3 expression in x, y, z",
+    cat.POINTS2: "vec2 points",
 }
 
 _CONSTRAINTS = {cat.NONNEG: ">= 0", cat.POSITIVE: "> 0", cat.NONZERO: "nonzero", cat.WHOLE: "whole number >= 1",
@@ -113,6 +114,8 @@ def glsl_helpers(entry: cat.Entry) -> list[str]:
             add(mapping.glsl)
     if entry.custom_point is not None:
         names.append("pDeformN (generated for each use)")
+    if entry.custom_primitive is not None:
+        names.append("sdPolygonN (one for each vertex count N)")
     return names
 
 

@@ -192,7 +192,7 @@ class SdfEmitter:
         if isinstance(node, Material):
             return self._material(node, point, with_ids)
         entry = node.entry
-        if entry.primitive is not None:
+        if entry.is_primitive:
             distance, material = self._primitive(node, point)
         elif entry.combine is not None:
             distance, material = self._combinator(node, point, with_ids)
@@ -232,7 +232,8 @@ class SdfEmitter:
 
     def _primitive(self, node: ShapeNode, point: str) -> tuple[str, str]:
         variable = self._fresh("d")
-        self._emit(f"float {variable} = {self._call(node.entry.primitive, node, [point])};", node)
+        mapping = node.entry.primitive_mapping(dict(node.prepared))
+        self._emit(f"float {variable} = {self._call(mapping, node, [point])};", node)
         return variable, self._leaf("0.0")
 
     def _operator(self, node: ShapeNode, point: str, with_ids: bool) -> tuple[str, str]:

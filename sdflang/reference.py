@@ -65,8 +65,8 @@ def _evaluate_node(node: SceneNode, points: np.ndarray, time: float, with_ids: b
         distance, _ = _evaluate(node.shape, points, time, False, corrections)
         return distance, (np.full(distance.shape, float(node.material_id)) if with_ids else None)
     entry = node.entry
-    if entry.primitive is not None:
-        mapping = entry.primitive
+    if entry.is_primitive:
+        mapping = entry.primitive_mapping(dict(node.prepared))
         distance = np.asarray(mapping.reference(points, **_argument_values(node, mapping.args, time)), dtype=np.float64)
         return distance, (np.zeros(distance.shape) if with_ids else None)
     if entry.combine is not None:

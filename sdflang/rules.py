@@ -1221,4 +1221,38 @@ BEND_LIPSCHITZ = K("bend", "lipschitz", _lipschitz_bend, ONE_OPERAND, ("k",))
 BEND_BOX = K("bend", "bbox", _box_bend, ONE_OPERAND)
 BEND_ANCHOR = K("bend", "anchor", _anchor_bend, ONE_OPERAND)
 
+
+def _polygon_corners(node) -> list[list]:
+    """The vertices of a polygon (its flattened ``points``) as intervals, [x, y] each."""
+    items = vector(node, "points")
+    return [items[i:i + 2] for i in range(0, len(items), 2)]
+
+
+def _box_polygon(ctx, node, c, solid, args):
+    corners = _polygon_corners(node)
+    lo = tuple(min(float(p[i].lo) for p in corners) - c for i in range(2))
+    top = tuple(max(float(p[i].hi) for p in corners) + c for i in range(2))
+    return Box(lo, top)
+
+
+def _symmetric_polygon(ctx, node, children, args):
+    """Axes in which the mirrored constant vertices are the same closed chain (any start, either direction)."""
+    values = constant_vector(node, "points")
+    if values is None:
+        return frozenset()
+    corners = [values[i:i + 2] for i in range(0, len(values), 2)]
+    count = len(corners)
+    chains = {tuple(corners[(start + k) % count] for k in range(count)) for start in range(count)}
+    chains |= {chain[::-1] for chain in chains}
+    out = set()
+    for axis in range(2):
+        mirrored = tuple(tuple(-v if k == axis else v for k, v in enumerate(p)) for p in corners)
+        if mirrored in chains:
+            out.add(axis)
+    return frozenset(out)
+
+
+POLYGON_BOX = K("polygon", "bbox", _box_polygon, NO_OPERAND, ("points",))
+SYMMETRIC_POLYGON = K("polygon", "symmetry", _symmetric_polygon, NO_OPERAND, ("points",))
+
 KINDS: tuple[RuleKind, ...] = tuple(value for value in list(globals().values()) if isinstance(value, RuleKind))

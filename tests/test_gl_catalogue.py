@@ -36,6 +36,11 @@ CASES: dict[str, list] = {
     # 2D primitives
     "2D circle(r)": ["circle(r: 0.25)", "circle(0.1 + 0.1 * time)", "circle(0)"],
     "2D rect(half_size)": ["rect(0.2)", "rect(half_size: (0.1, 0.3))", "rect((0.1 * time, 0.2))"],
+    "2D polygon(points...)": [
+        "polygon((-0.4, -0.3), (0.4, -0.3), (0.4, 0.3), (0.1, -0.1), (-0.1, -0.1), (-0.4, 0.3))",
+        "polygon((0.3, 0), (0, 0.3), (-0.3, 0), (0, -0.3 * time))",
+        "polygon((-0.4, -0.3), (0.4, 0.3), (0.4, -0.3), (-0.4, 0.3))",  # a chain crossing itself: even-odd
+    ],
     "2D triangle(a, b, c)": [
         "triangle((0, 0.3), (0.3, -0.2), (-0.3, -0.2))",  # clockwise
         "triangle((-0.5, 0), (0.4, 0.05), (0.5, 0.3))",  # obtuse

@@ -509,6 +509,16 @@ _TRIANGLE = ((-0.3, -0.2), (0.3, -0.2), (0.0, 0.3))
 _BOX = (0.2, 0.1, 0.05)
 
 
+_ARROW = ((-0.4, 0.1), (0.1, 0.1), (0.1, 0.3), (0.45, 0.0), (0.1, -0.3), (0.1, -0.1), (-0.4, -0.1))
+
+
+def polygon_truth(vertices, step: float = STEP2) -> Truth:
+    """The closed chain sampled; inside by matplotlib's point-in-polygon test."""
+    from matplotlib.path import Path as PlanePath
+
+    return Truth(polyline(vertices, step, closed=True), PlanePath(np.asarray(vertices)).contains_points)
+
+
 def _tri() -> Truth:
     return triangle_profile(*_TRIANGLE).truth
 
@@ -534,6 +544,7 @@ def _exact_cases():
         ("line 2D", "line((0.1, -0.2), (0.4, 0.3))", lambda: line_truth((0.1, -0.2), (0.4, 0.3), STEP2)),
         ("segment 2D", "segment((-0.3, -0.2), (0.4, 0.3))", lambda: segment_truth((-0.3, -0.2), (0.4, 0.3), STEP2)),
         ("segment 2D point", "segment((0.1, 0.1), (0.1, 0.1))", lambda: segment_truth((0.1, 0.1), (0.1, 0.1), STEP2)),
+        ("polygon not convex", f"polygon{_ARROW}", lambda: polygon_truth(_ARROW)),  # 10^5 points: tests/test_polygon.py
         # 3D primitives
         ("sphere", "sphere(0.3)", lambda: sphere_truth((0, 0, 0), 0.3)),
         ("box vec3", "box((0.3, 0.2, 0.1))", lambda: box_truth((0, 0, 0), (0.3, 0.2, 0.1))),

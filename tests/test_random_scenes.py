@@ -10,6 +10,7 @@ unconstrained numbers are animated (linear in time inside sin/cos, or plain time
 
 from __future__ import annotations
 
+import math
 import os
 
 import numpy as np
@@ -104,7 +105,12 @@ def shapes(draw, dim: int, depth: int = 0):
     texts: list[str] = []
     values: dict[str, str] = {}
     for param in entry.params:
-        if param.type in cat.VARIADIC_TYPES:
+        if param.type == cat.POINTS2:  # a polygon: points on a circle at increasing angles (a simple chain)
+            count = draw(st.integers(param.minimum_count, 7))
+            angles = sorted(draw(st.lists(st.floats(0.0, 6.2), min_size=count, max_size=count, unique=True)))
+            radii = [draw(st.floats(0.1, 0.5)) for _ in range(count)]
+            texts.extend(f"({_number(r * math.cos(a))}, {_number(r * math.sin(a))})" for a, r in zip(angles, radii))
+        elif param.type in cat.VARIADIC_TYPES:
             count = draw(st.integers(max(2, param.minimum_count), 3))
             texts.extend(draw(shapes(cat.SHAPE_TYPES[param.type], depth + 1)) for _ in range(count))
         elif param.is_shape:

@@ -31,6 +31,14 @@ from sdflang.watch.browser import Page
 
 ROOT = Path(__file__).resolve().parent.parent
 DEFAULT_SCENE = ROOT / "examples" / "soft_shadows.sdf"
+STAGES = {  # where a save's latency goes, in order
+    "event": "the rename to the build's start (the file event and the wait that gathers a save's changes)",
+    "compile": "sdflang's compile",
+    "push": "the build's end to the page having it (JSON, the event stream, the page's busy main thread)",
+    "gl_compile": "the browser's shader compile and link",
+    "wait": "the program ready to its first frame asked for (the next animation frame)",
+    "first_frame": "the first frame: drawn and read back (SwiftShader's pipeline compile and the render)",
+}
 
 
 def percentile(values: list[float], fraction: float) -> float:
@@ -56,6 +64,7 @@ def measure(scene: Path, saves: int, size: tuple[int, int], pause_s: float) -> d
         with Watch(path) as watch, Page(watch.url, size=size, timeout_s=120) as page:
             page.wait_for("window.sdfWatch && sdfWatch.drawn[1] !== undefined")
             latencies, compiles, arrivals, programs = [], [], [], []
+            stages: dict[str, list[float]] = {name: [] for name in STAGES}
             for save in range(1, saves + 1):
                 time.sleep(pause_s)
                 version = save + 1
@@ -66,9 +75,20 @@ def measure(scene: Path, saves: int, size: tuple[int, int], pause_s: float) -> d
                 os.replace(temporary, path)
                 frame_ms = page.wait_for(f"sdfWatch.drawn[{version}]", timeout_s=60, poll_s=0.01)
                 latencies.append(frame_ms - start_ms)
-                arrivals.append(page.evaluate(f"sdfWatch.received[{version}]") - start_ms)
-                programs.append(page.evaluate(f"sdfWatch.compiled[{version}] - sdfWatch.received[{version}]"))
-                compiles.append(watch.state.build.seconds * 1000.0)
+                stamps = page.evaluate(f"[sdfWatch.received[{version}], sdfWatch.compiled[{version}], "
+                                       f"sdfWatch.issued[{version}], sdfWatch.drawn[{version}]]")
+                build = watch.state.build
+                received, compiled, issued, drawn = stamps
+                built_ms = (build.started + build.seconds) * 1000.0
+                stages["event"].append(build.started * 1000.0 - start_ms)
+                stages["compile"].append(build.seconds * 1000.0)
+                stages["push"].append(received - built_ms)
+                stages["gl_compile"].append(compiled - received)
+                stages["wait"].append(issued - compiled)
+                stages["first_frame"].append(drawn - issued)
+                arrivals.append(received - start_ms)
+                programs.append(compiled - received)
+                compiles.append(build.seconds * 1000.0)
                 if watch.state.builds != version:
                     raise RuntimeError(f"save {save} made {watch.state.builds - save} builds, not one")
             fps = page.evaluate("sdfWatch.fps")
@@ -83,6 +103,8 @@ def measure(scene: Path, saves: int, size: tuple[int, int], pause_s: float) -> d
         "arrival_p50_ms": percentile(arrivals, 0.5), "arrival_p95_ms": percentile(arrivals, 0.95),
         "browser_compile_p50_ms": percentile(programs, 0.5), "browser_compile_p95_ms": percentile(programs, 0.95),
         "mean_ms": statistics.fmean(latencies),
+        "stages_ms": {name: {"p50": percentile(values, 0.5), "p95": percentile(values, 0.95)}
+                      for name, values in stages.items()},
     }
 
 
@@ -98,14 +120,16 @@ def main(argv=None) -> int:
     result = measure(args.scene, args.saves, (width, height), args.pause)
     print(f"{result['scene']}: {result['saves']} saves, canvas {result['canvas'][0]}x{result['canvas'][1]}, "
           f"{result['machine']}, load average {result['load_average'][0]:.1f} before, {result['load_average'][1]:.1f} after, "
-          f"{result['fps_at_end']:.1f} fps at the end")
+          + (f"{result['fps_at_end']:.1f} fps at the end" if result["fps_at_end"] else "a still picture (not redrawn between saves)"))
     print(f"save to new frame: p50 {result['p50_ms']:.0f} ms, p95 {result['p95_ms']:.0f} ms, "
           f"max {result['max_ms']:.0f} ms (mean {result['mean_ms']:.0f} ms)")
     print(f"save to the page having the build (watch, debounce, compile, push): "
           f"p50 {result['arrival_p50_ms']:.0f} ms, p95 {result['arrival_p95_ms']:.0f} ms")
     print(f"  of which sdflang's compile: p50 {result['compile_p50_ms']:.0f} ms, p95 {result['compile_p95_ms']:.0f} ms")
-    print(f"the browser's shader compile: p50 {result['browser_compile_p50_ms']:.0f} ms, "
-          f"p95 {result['browser_compile_p95_ms']:.0f} ms; the rest is the first frame")
+    print("where it goes (p50 / p95 ms of each stage):")
+    for name, text in STAGES.items():
+        stage = result["stages_ms"][name]
+        print(f"  {name:12s} {stage['p50']:6.0f} / {stage['p95']:4.0f}  {text}")
     if args.json:
         args.json.write_text(json.dumps(result, indent=2) + "\n", encoding="utf-8")
     return 0

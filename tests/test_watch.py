@@ -149,6 +149,27 @@ def test_a_slider_changes_the_picture_without_a_compile(tmp_path):
 
 
 @needs_chromium
+def test_a_still_picture_is_drawn_again_only_on_a_change(tmp_path):
+    """A scene that does not read the time is not redrawn while nothing changes (the CPU
+    renderer is left free for the next save); one that moves with time is redrawn."""
+    with started(tmp_path, SCENE) as watch, Page(watch.url) as page:
+        drawn(page, 1)
+        assert page.evaluate("sdfWatch.moving") is False
+        page.wait_for("sdfWatch.dirty === false")
+        frames = page.evaluate("sdfWatch.frame")
+        time.sleep(SETTLE_S)
+        assert page.evaluate("sdfWatch.frame") == frames
+        page.evaluate("document.getElementById('scale').value = '0.5'; "
+                      "document.getElementById('scale').dispatchEvent(new Event('change')); 0")
+        page.wait_for(f"sdfWatch.frame > {frames}")
+        save_by_rename(watch.state.path, SCENE.replace("sphere(0.2)", "translate(sphere(0.2), (0.1 * sin(time), 0, 0))"))
+        drawn(page, 2)
+        assert page.evaluate("sdfWatch.moving") is True
+        frames = page.evaluate("sdfWatch.frame")
+        page.wait_for(f"sdfWatch.frame > {frames + 2}")
+
+
+@needs_chromium
 def test_the_view_menu_recompiles_in_the_browser_only(tmp_path):
     with started(tmp_path, SCENE) as watch, Page(watch.url) as page:
         color = drawn(page, 1)

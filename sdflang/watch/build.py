@@ -39,6 +39,7 @@ class Build:
     files: tuple[str, ...]  # the files the build read: the scene (and the files it imports)
     seconds: float
     inputs: tuple = ()  # (path, sha256 of its bytes or None where unreadable) of each file read
+    started: float = 0.0  # when the build began (time.time(), seconds): where a save's latency splits
 
     @property
     def ok(self) -> bool:
@@ -100,6 +101,7 @@ def build_scene(path: str, version: int, known: tuple[str, ...] = ()) -> Build:
     of one during the compile is seen as a change after it (a file first imported by this
     build is digested after the compile).
     """
+    started = time.time()
     start = time.perf_counter()
     before = {file: file_digest(file) for file in known}
     try:
@@ -108,7 +110,7 @@ def build_scene(path: str, version: int, known: tuple[str, ...] = ()) -> Build:
     except OSError as error:
         problem = Diagnostic(ERROR, f"cannot read {path}: {error.strerror or error}", _FIRST)
         return Build(version, SourceFile("", path), (problem,), None, None, (), None, (path,),
-                     time.perf_counter() - start, ((path, None),))
+                     time.perf_counter() - start, ((path, None),), started)
     result = library.compile_preview(library.SceneText.from_bytes(data, path))
     imported = tuple(file for file in result.dependencies if os.path.realpath(file) != os.path.realpath(path))
     inputs = ((path, hashlib.sha256(data).hexdigest()),
@@ -117,6 +119,7 @@ def build_scene(path: str, version: int, known: tuple[str, ...] = ()) -> Build:
     compiled = result.compiled
     if compiled is None:
         return Build(version, result.source, result.diagnostics, None, None, (), None, files,
-                     time.perf_counter() - start, inputs)
+                     time.perf_counter() - start, inputs, started)
     return Build(version, result.source, result.diagnostics, compiled.glsl, compiled.source_map,
-                 tuple(compiled.scene.params), compiled.scene.dim, files, time.perf_counter() - start, inputs)
+                 tuple(compiled.scene.params), compiled.scene.dim, files, time.perf_counter() - start, inputs,
+                 started)

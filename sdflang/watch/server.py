@@ -33,7 +33,8 @@ from urllib.parse import urlsplit
 
 from .build import Build, build_scene, file_digest
 
-QUIET_MS = 50  # a batch of changes ends after this long without another one
+QUIET_MS = 10  # a batch of changes ends after this long without another one (the watcher's poll step)
+SETTLE_MS = 50  # how long a file that a save left missing must stay the same before it is read
 MAX_BATCH_MS = 1600  # a batch never waits longer than this
 KEEP_ALIVE_S = 15.0  # a comment line on idle event streams, so that dead ones are noticed
 MAX_POST_BYTES = 1 << 20
@@ -178,7 +179,7 @@ def watched_folders(state: WatchState) -> list[str]:
 def settle(path: str, limit_s: float = REAPPEAR_S) -> None:
     """Wait (up to ``limit_s``) for a scene file that a save left missing: a save that moves the
     old file away first (Vim's backup) is read once the new file is there and has stayed the
-    same for ``QUIET_MS``, instead of as a missing or half-written file. A file that is there
+    same for ``SETTLE_MS``, instead of as a missing or half-written file. A file that is there
     is read at once: the batch of changes came after ``QUIET_MS`` without another one."""
     if os.path.exists(path):
         return
@@ -193,7 +194,7 @@ def settle(path: str, limit_s: float = REAPPEAR_S) -> None:
         if now is not None and now == last:
             return
         last = now
-        time.sleep(QUIET_MS / 1000.0 if now is not None else 0.01)
+        time.sleep(SETTLE_MS / 1000.0 if now is not None else 0.01)
 
 
 class WatchServer(ThreadingHTTPServer):

@@ -9,6 +9,9 @@
   const state = {
     scene: null,       // the build being drawn (as /scene.json gives it)
     program: null,     // its WebGL program and uniform locations
+    pending: null,     // a build whose program is being compiled, to be drawn once it is ready
+    moving: false,     // whether its picture changes with time (else it is drawn again only on a change)
+    dirty: true,       // a change since the last frame: a slider, the mouse, a texture, the size
     version: 0,        // the version drawn
     latest: 0,         // the latest version received
     params: {},        // param name -> slider value
@@ -19,6 +22,7 @@
     drawn: {},         // version -> Date.now() when its first frame was finished
     received: {},      // version -> Date.now() when its build arrived
     compiled: {},      // version -> Date.now() when its program was ready
+    issued: {},        // version -> Date.now() when its first frame was asked for
     overlay: "",
     fps: 0,
   };
@@ -29,35 +33,49 @@
 
   // --- programs -------------------------------------------------------------------------------
 
-  function compile(type, source) {
-    const shader = gl.createShader(type);
-    gl.shaderSource(shader, source);
-    gl.compileShader(shader);
-    if (gl.getShaderParameter(shader, gl.COMPILE_STATUS)) return {shader: shader};
-    const log = gl.getShaderInfoLog(shader) || "";
-    gl.deleteShader(shader);
-    return {log: log};
-  }
-
   function fragmentFor(scene, view) {
     const id = scene.views.indexOf(view);
     const source = scene.program.fragment;
     return id > 0 ? source.replace(scene.view_define, "#define SDF_VIEW " + id) : source;
   }
 
-  function makeProgram(scene, view) {
-    const vertex = compile(gl.VERTEX_SHADER, scene.program.vertex);
-    const fragment = compile(gl.FRAGMENT_SHADER, fragmentFor(scene, view));
-    if (!vertex.shader || !fragment.shader) return {log: (vertex.log || "") + (fragment.log || "")};
+  // Compiling and linking are only asked for here; whether they worked is read in finish(),
+  // once the program is ready. With KHR_parallel_shader_compile the browser compiles in the
+  // background and the page asks COMPLETION_STATUS_KHR each animation frame instead of
+  // blocking in getProgramParameter.
+  const parallel = gl.getExtension("KHR_parallel_shader_compile");
+
+  function startProgram(scene, view) {
+    const shaders = [[gl.VERTEX_SHADER, scene.program.vertex], [gl.FRAGMENT_SHADER, fragmentFor(scene, view)]]
+      .map(([type, source]) => {
+        const shader = gl.createShader(type);
+        gl.shaderSource(shader, source);
+        gl.compileShader(shader);
+        return shader;
+      });
     const program = gl.createProgram();
-    gl.attachShader(program, vertex.shader);
-    gl.attachShader(program, fragment.shader);
+    shaders.forEach(shader => gl.attachShader(program, shader));
     gl.bindAttribLocation(program, 0, "position");
     gl.linkProgram(program);
-    gl.deleteShader(vertex.shader);
-    gl.deleteShader(fragment.shader);
-    if (!gl.getProgramParameter(program, gl.LINK_STATUS)) {
-      const log = gl.getProgramInfoLog(program) || "";
+    return {program: program, shaders: shaders};
+  }
+
+  function drop(started) {
+    started.shaders.forEach(shader => gl.deleteShader(shader));
+    gl.deleteProgram(started.program);
+  }
+
+  function ready(started) {
+    return !parallel || gl.getProgramParameter(started.program, parallel.COMPLETION_STATUS_KHR);
+  }
+
+  function finish(started) {
+    const program = started.program;
+    const linked = gl.getProgramParameter(program, gl.LINK_STATUS);
+    const log = linked ? "" : started.shaders.map(s => gl.getShaderInfoLog(s) || "").join("") +
+                              (gl.getProgramInfoLog(program) || "");
+    started.shaders.forEach(shader => gl.deleteShader(shader));
+    if (!linked) {
       gl.deleteProgram(program);
       return {log: log};
     }
@@ -70,28 +88,53 @@
     return {program: program, locations: locations};
   }
 
-  function reportGlslError(scene, log) {
+  function reportGlslError(scene, log, view) {
     fetch("/glsl-error", {method: "POST", headers: {"Content-Type": "application/json"},
-                          body: JSON.stringify({version: scene.version, log: log, view: state.view})})
+                          body: JSON.stringify({version: scene.version, log: log, view: view})})
       .then(r => r.ok ? r.json() : {formatted: []})
       .then(answer => show("the browser's GLSL compiler rejected build " + scene.version +
                            " (a bug in sdflang; the last good picture keeps running):\n\n" +
                            (answer.formatted.length ? answer.formatted.join("\n") : log)));
   }
 
-  // Draw ``scene`` from now on; false (and the error shown) when the browser rejects its shader.
-  function install(scene) {
-    const made = makeProgram(scene, state.view);
-    if (!made.program) { reportGlslError(scene, made.log); return false; }
+  // Draw ``scene`` once its program is ready (the one being compiled before is dropped). While
+  // it compiles, the last picture stays on the canvas but no frame of the old program is
+  // drawn: on a CPU renderer they would take the processor the compile needs. A shader the
+  // browser rejects is shown as an error and the old program goes on.
+  function install(scene, clears) {
+    if (state.pending) drop(state.pending.started);
+    state.pending = {scene: scene, view: state.view, clears: clears, started: startProgram(scene, state.view)};
+    poll();
+  }
+
+  function poll() {
+    const pending = state.pending;
+    if (!pending || !ready(pending.started)) return false;
+    state.pending = null;
+    const made = finish(pending.started);
+    if (!made.program) { reportGlslError(pending.scene, made.log, pending.view); return false; }
     if (state.program) gl.deleteProgram(state.program.program);
     state.program = made;
-    state.scene = scene;
-    state.version = scene.version;
+    state.scene = pending.scene;
+    state.version = pending.scene.version;
     state.compiles += 1;
-    if (!(scene.version in state.compiled)) state.compiled[scene.version] = Date.now();
-    sliders(scene.params);
-    views(scene.views);
+    if (!(pending.scene.version in state.compiled)) state.compiled[pending.scene.version] = Date.now();
+    state.moving = moves(made.locations, pending.scene.glsl);
+    sliders(pending.scene.params);
+    views(pending.scene.views);
+    if (pending.clears && pending.scene.version === state.latest) show("");  // not a later build's errors
+    frame(performance.now());  // the new program's first frame at once, not at the next animation frame
     return true;
+  }
+
+  // Whether a program's picture changes from frame to frame by itself: it reads the time or
+  // the date, or iFrame other than in the compiler's loop guards (min(iFrame, 0), which is 0).
+  // A still picture is drawn again only when something changes, so that between saves the
+  // processor is free (on a CPU renderer a redraw of the same picture takes all of it).
+  function moves(locations, glsl) {
+    if (["iTime", "iTimeDelta", "iFrameRate", "iDate"].some(name => locations[name])) return true;
+    const code = glsl.replace(/\/\*[\s\S]*?\*\//g, "").replace(/\/\/.*$/gm, "");
+    return (code.match(/\biFrame\b/g) || []).length > (code.match(/\bmin\(iFrame, 0\)/g) || []).length;
   }
 
   function receive(doc) {
@@ -100,10 +143,10 @@
     state.received[doc.version] = Date.now();
     if (!doc.ok) {
       show(doc.formatted.join("\n") + "\n\n(the last good picture keeps running)");
-      if (!state.program && doc.last_good) install(doc.last_good);
+      if (!state.program && !state.pending && doc.last_good) install(doc.last_good, false);
       return;
     }
-    if (install(doc)) show("");
+    install(doc, true);
   }
 
   // --- sliders and menus ----------------------------------------------------------------------
@@ -130,6 +173,7 @@
       shown.textContent = Number(value).toPrecision(4);
       input.addEventListener("input", () => {
         state.params[p.name] = parseFloat(input.value);
+        state.dirty = true;
         shown.textContent = Number(input.value).toPrecision(4);
       });
       label.append(p.name, input, shown);
@@ -149,19 +193,25 @@
 
   document.getElementById("view-menu").addEventListener("change", event => {
     state.view = event.target.value;
-    if (state.scene) install(state.scene);
+    if (state.pending) install(state.pending.scene, state.pending.clears);
+    else if (state.scene) install(state.scene, false);
   });
-  document.getElementById("scale").addEventListener("change", event => { state.scale = parseFloat(event.target.value); });
+  document.getElementById("scale").addEventListener("change", event => {
+    state.scale = parseFloat(event.target.value);
+    state.dirty = true;
+  });
   const pause = document.getElementById("pause");
   const scrub = document.getElementById("time");
   pause.addEventListener("click", () => {
     state.paused = !state.paused;
     pause.textContent = state.paused ? "play" : "pause";
     state.start = performance.now() - state.time * 1000;
+    state.dirty = true;
   });
   scrub.addEventListener("input", () => {
     state.time = parseFloat(scrub.value);
     state.start = performance.now() - state.time * 1000;
+    state.dirty = true;
   });
 
   // Shadertoy's iMouse: xy the pointer while a button is down, zw where it went down
@@ -175,16 +225,19 @@
     const [x, y] = mousePixel(event);
     state.mouse = [x, y, x, y];
     state.dragging = true;
+    state.dirty = true;
     canvas.setPointerCapture(event.pointerId);
   });
   canvas.addEventListener("pointermove", event => {
     if (!state.dragging) return;
     const [x, y] = mousePixel(event);
     state.mouse[0] = x; state.mouse[1] = y;
+    state.dirty = true;
   });
   canvas.addEventListener("pointerup", () => {
     state.dragging = false;
     state.mouse[2] = -Math.abs(state.mouse[2]); state.mouse[3] = -Math.abs(state.mouse[3]);
+    state.dirty = true;
   });
 
   // --- textures -------------------------------------------------------------------------------
@@ -204,6 +257,7 @@
       gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_WRAP_S, gl.REPEAT);
       gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_WRAP_T, gl.REPEAT);
       channels[unit] = {texture: texture, width: image.width, height: image.height};
+      state.dirty = true;
     };
     image.src = "/channels/" + unit + ".png";
   });
@@ -219,12 +273,24 @@
 
   let counted = 0, since = performance.now();
 
+  function size() {
+    const scale = (window.devicePixelRatio || 1) * state.scale;
+    return [Math.max(1, Math.round(canvas.clientWidth * scale)), Math.max(1, Math.round(canvas.clientHeight * scale))];
+  }
+
   function draw(now) {
     requestAnimationFrame(draw);
-    const width = Math.max(1, Math.round(canvas.clientWidth * (window.devicePixelRatio || 1) * state.scale));
-    const height = Math.max(1, Math.round(canvas.clientHeight * (window.devicePixelRatio || 1) * state.scale));
+    if (state.pending) { poll(); return; }  // poll() draws the new program's first frame when ready
+    const [width, height] = size();
+    if (state.program && (state.moving || state.dirty || canvas.width !== width || canvas.height !== height)) frame(now);
+    count(now);
+  }
+
+  function frame(now) {
+    const [width, height] = size();
     if (canvas.width !== width || canvas.height !== height) { canvas.width = width; canvas.height = height; }
     if (!state.program) return;
+    state.dirty = false;
     if (!state.paused) {
       state.time = (now - state.start) / 1000;
       scrub.value = state.time % 60;
@@ -252,18 +318,23 @@
     set("iChannelResolution", l => gl.uniform3fv(l, new Float32Array(resolutions)));
     for (const p of state.scene.params) set(p.uniform, l => gl.uniform1f(l, state.params[p.name]));
     gl.viewport(0, 0, width, height);
+    const first = !(state.version in state.drawn);
+    if (first) state.issued[state.version] = Date.now();
     gl.drawArrays(gl.TRIANGLES, 0, 6);
     state.frame += 1;
-    if (!(state.version in state.drawn)) {
+    if (first) {
       gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, new Uint8Array(4));  // waits for the frame
       state.drawn[state.version] = Date.now();
     }
     counted += 1;
-    if (now - since >= 1000) {
-      state.fps = counted * 1000 / (now - since);
-      document.getElementById("fps").textContent = state.fps.toFixed(1) + " fps";
-      counted = 0; since = now;
-    }
+  }
+
+  // Frames drawn per second; "still" while a picture that does not move is not redrawn.
+  function count(now) {
+    if (now - since < 1000) return;
+    state.fps = counted * 1000 / (now - since);
+    document.getElementById("fps").textContent = state.fps > 0 || state.moving ? state.fps.toFixed(1) + " fps" : "still";
+    counted = 0; since = now;
   }
   requestAnimationFrame(draw);
 

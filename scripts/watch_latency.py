@@ -91,7 +91,7 @@ def measure(scene: Path, saves: int, size: tuple[int, int], pause_s: float) -> d
                 compiles.append(build.seconds * 1000.0)
                 if watch.state.builds != version:
                     raise RuntimeError(f"save {save} made {watch.state.builds - save} builds, not one")
-            fps = page.evaluate("sdfWatch.fps")
+            fps = page.evaluate("sdfWatch.moving ? sdfWatch.fps : 0")
             canvas = page.evaluate("[document.getElementById('view').width, document.getElementById('view').height]")
     return {
         "scene": scene.name, "saves": saves, "canvas": canvas, "fps_at_end": fps,

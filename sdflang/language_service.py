@@ -554,10 +554,7 @@ def _bound_hover(document: Document, symbol: Symbol, bound: Bound) -> list[str]:
     def, the analysis of the node the call made (``check --json``'s nodes at the call)."""
     node = bound.node
     if bound.owner is not None:
-        text = f"{node.name}" + (f": {node.type_name}" if node.type_name else "")
-        if node.default is not None:
-            text += f" = {format_module_expression(node.default)}"
-        return [f"```sdflang\n{_shorten(text)}\n```", f"parameter of `{_def_signature(bound.owner)}`"]
+        return [f"```sdflang\n{_shorten(_parameter_text(node))}\n```", f"parameter of `{_def_signature(bound.owner)}`"]
     if isinstance(node, sx.Import):
         return [f'```sdflang\nimport "{node.path}" as {node.alias}\n```',
                 f"the names `{node.path}` binds, as `{node.alias}.NAME`"]
@@ -692,6 +689,7 @@ class OpenCall:
     argument_index: int  # top-level commas since the '('
     named: Optional[str]  # the name of the argument being written, 'NAME:' (None: positional)
     names_given: tuple[str, ...]  # named arguments already written in this call
+    target: Optional[str] = None  # the name before a '.' before the callee (``s`` of ``s.ball(``)
 
 
 _WORD_BEFORE = re.compile(r"([A-Za-z_][A-Za-z0-9_]*)\s*$")
@@ -743,7 +741,8 @@ def open_calls(text_before: str) -> list[OpenCall]:
         current = inside[last_comma + 1:]
         named = re.match(r"\s*([A-Za-z_][A-Za-z0-9_]*)\s*:", current)
         given = tuple(re.findall(r"(?:^|,)\s*([A-Za-z_][A-Za-z0-9_]*)\s*:", _top_level(inside)))
-        calls.append(OpenCall(callee, light, commas, named[1] if named else None, given))
+        dotted = re.search(r"([A-Za-z_][A-Za-z0-9_]*)\s*\.\s*$", code[:word.start()]) if word else None
+        calls.append(OpenCall(callee, light, commas, named[1] if named else None, given, dotted[1] if dotted else None))
     return calls
 
 
@@ -893,12 +892,15 @@ def _option_of(calls: list[OpenCall]) -> Optional[Option]:
     return None
 
 
+def _parameter_text(parameter: sx.Parameter) -> str:
+    """A def's parameter as written: ``NAME``, ``NAME: TYPE``, ``NAME = DEFAULT`` or both."""
+    return (parameter.name + (f": {parameter.type_name}" if parameter.type_name else "")
+            + (f" = {format_module_expression(parameter.default)}" if parameter.default is not None else ""))
+
+
 def _def_signature(definition) -> str:
     """``def NAME(PARAMETERS)`` with each parameter's type and default as written."""
-    parameters = ", ".join(p.name + (f": {p.type_name}" if p.type_name else "")
-                           + (f" = {format_module_expression(p.default)}" if p.default is not None else "")
-                           for p in definition.parameters)
-    return f"def {definition.name}({parameters})"
+    return f"def {definition.name}({', '.join(_parameter_text(p) for p in definition.parameters)})"
 
 
 def _binding_item(binding, where: str) -> CompletionItem:
@@ -985,12 +987,47 @@ class SignatureHelp:
     active_parameter: int
 
 
+def _called_def(document: Document, call: OpenCall) -> Optional[tuple[sx.Def, str]]:
+    """The def an open call calls, and where it is defined: ``s.ball(`` in the file imported
+    as ``s``, ``ball(`` in the document or a file imported without ``as``."""
+    if call.callee is None:
+        return None
+    if call.target is not None:
+        imported = _import_of(document, call.target)
+        found = _bound_in(imported.module, call.callee, True) if imported else None
+        return (found, f"defined in {imported.statement.path}") if found else None
+    found = _bound_in(document.module, call.callee, True) if document.module else None
+    if found is not None:
+        return found, "defined in this file"
+    for imported in document.imported:
+        found = _bound_in(imported.module, call.callee, True) if imported.alias is None else None
+        if found is not None:
+            return found, f"defined in {imported.statement.path}"
+    return None
+
+
+def _def_signature_help(definition_: sx.Def, where: str, call: OpenCall) -> SignatureHelp:
+    labels = tuple(_parameter_text(p) for p in definition_.parameters)
+    names = [p.name for p in definition_.parameters]
+    if call.named in names:
+        active = names.index(call.named)
+    else:
+        active = min(call.argument_index, max(len(names) - 1, 0))
+    return SignatureHelp((Signature(f"{definition_.name}({', '.join(labels)})", where, labels),), 0, active)
+
+
 def signature_help(document: Document, line: int, column: int) -> Optional[SignatureHelp]:
     source = document.source
     calls = open_calls(source.text[:_offset(source, line, column)])
-    call = next((c for c in reversed(calls) if c.callee and (cat.variants(c.callee) or c.callee in CONSTRUCTORS
-                                                              or c.callee in FUNCTIONS)), None)
-    if call is None:
+    for open_call in reversed(calls):
+        called = _called_def(document, open_call)
+        if called is not None:
+            return _def_signature_help(*called, open_call)
+        if open_call.callee and open_call.target is None and (
+                cat.variants(open_call.callee) or open_call.callee in CONSTRUCTORS or open_call.callee in FUNCTIONS):
+            call = open_call
+            break
+    else:
         return None
     entries = cat.variants(call.callee)
     if entries:

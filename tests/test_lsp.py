@@ -289,3 +289,18 @@ def test_a_def_s_parameters_inside_its_body(client, tmp_path):
                                                  at(closed, *_position(done, "thickness)", offset=0)))["items"]}
     after = {i["label"] for i in client.request("textDocument/completion", at(closed, 1, 0))["items"]}
     assert {"radius", "thickness"} <= inside and not {"radius", "thickness"} & after
+
+
+def test_signature_help_inside_calls_of_defs_and_imported_defs(client, tmp_path):
+    (tmp_path / "parts.sdf").write_text(PARTS)
+    text = "import \"parts.sdf\" as s\ndef ring(r, t = 0.02) = torus(r, t)\nunion(ring(0.3, t: 0.1), s.pair(0.5))\n"
+    uri = client.open(tmp_path / "scene.sdf", text)
+    assert client.diagnostics_for(uri) == []
+    ring = client.request("textDocument/signatureHelp", at(uri, *_position(text, "t: 0.1", offset=3)))
+    assert ring["signatures"][0]["label"] == "ring(r, t = 0.02)" and ring["activeParameter"] == 1
+    assert ring["signatures"][0]["documentation"] == "defined in this file"
+    pair = client.request("textDocument/signatureHelp", at(uri, *_position(text, "0.5)", offset=1)))
+    assert pair["signatures"][0]["label"] == "pair(d)" and pair["activeParameter"] == 0
+    assert pair["signatures"][0]["documentation"] == "defined in parts.sdf"
+    inner = client.request("textDocument/signatureHelp", at(uri, *_position(text, "torus(r", offset=7)))
+    assert inner["signatures"][0]["label"] == "torus(major, minor)"

@@ -1407,20 +1407,29 @@ _DISPATCH: dict[type, object] = {}
 
 
 def check(module: sx.Module, sink: Optional[DiagnosticSink] = None,
-          params: scene_params.ParamMode = scene_params.CONSTANT, dependencies: Optional[list] = None) -> Scene:
+          params: scene_params.ParamMode = scene_params.CONSTANT, dependencies: Optional[list] = None,
+          missing: Optional[list] = None) -> Scene:
     """Check a parsed module; raise :class:`CompileError` listing every error found.
     ``params``: the params as constants (their values, or those given) or over their ranges.
     ``dependencies``, when given, gets the paths of the files the module imports (those not
-    in it already), also when checking fails: what a watcher of the scene must watch."""
+    in it already), also when checking fails: what a watcher of the scene must watch;
+    ``missing`` those of the files its imports name that do not exist (to watch for)."""
     checker = Checker(module, sink, params)
     try:
         return checker.check()
     finally:
-        if dependencies is not None:
-            dependencies.extend(f for f in checker.session.imports.files if f not in dependencies)
+        _files_read(checker, dependencies, missing)
 
 
-def with_checker_errors(failure: SyntaxErrors, dependencies: Optional[list] = None) -> list[Diagnostic]:
+def _files_read(checker: "Checker", dependencies: Optional[list], missing: Optional[list]) -> None:
+    imports = checker.session.imports
+    for found, into in ((imports.files, dependencies), (imports.missing, missing)):
+        if into is not None:
+            into.extend(f for f in found if f not in into)
+
+
+def with_checker_errors(failure: SyntaxErrors, dependencies: Optional[list] = None,
+                        missing: Optional[list] = None) -> list[Diagnostic]:
     """The syntax errors and the checker's errors in the statements recovered around them,
     in file order; warnings are left out (a name used only in a broken statement is not unused).
 
@@ -1437,8 +1446,7 @@ def with_checker_errors(failure: SyntaxErrors, dependencies: Optional[list] = No
         checker.check_statements()
     except CompileError:  # an expression nested too deeply stops the checker
         pass
-    if dependencies is not None:
-        dependencies.extend(f for f in checker.session.imports.files if f not in dependencies)
+    _files_read(checker, dependencies, missing)
     errors = [
         d for d in sink.items
         if d.severity == ERROR and (d.source is not None or not any(_holds(d.span, patched) for patched in failure.patched))

@@ -81,23 +81,26 @@ def deep_recursion() -> Iterator[None]:
         sys.setrecursionlimit(previous)
 
 
-def front_end(source: SourceFile, params: ParamMode = CONSTANT, dependencies: Optional[list] = None) -> Scene:
+def front_end(source: SourceFile, params: ParamMode = CONSTANT, dependencies: Optional[list] = None,
+              missing: Optional[list] = None) -> Scene:
     """Parse and check; raise :class:`CompileError` with every diagnostic on bad input.
 
     ``params``: the file's params as constants (the default) or over their ranges
     (:mod:`sdflang.params`). A file with params is checked over their ranges first, so that
     what cannot vary is an error whichever way it is compiled. ``dependencies``, when given,
-    gets the paths of the files the scene imports, also on bad input.
+    gets the paths of the files the scene imports, also on bad input; ``missing`` those its
+    imports name that do not exist.
     """
     try:
         with deep_recursion():
             try:
                 module = parse_source(source)
             except SyntaxErrors as failure:
-                raise CompileError(with_checker_errors(failure, dependencies)) from None
+                raise CompileError(with_checker_errors(failure, dependencies, missing)) from None
             if not params.vary and declares_params(module):
-                check(module, params=ParamMode(vary=True, values=params.values), dependencies=dependencies)
-            return check(module, params=params, dependencies=dependencies)
+                check(module, params=ParamMode(vary=True, values=params.values), dependencies=dependencies,
+                      missing=missing)
+            return check(module, params=params, dependencies=dependencies, missing=missing)
     except RecursionError:
         raise CompileError(
             [Diagnostic("error", "the scene is nested too deeply to compile", Span(1, 1, 1, 2))]

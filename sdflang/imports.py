@@ -94,6 +94,7 @@ class Imports:
     def __init__(self, root: SourceFile, check_library: Callable[..., Exports]):
         self.check_library = check_library
         self.files: list[str] = []
+        self.missing: list[str] = []  # the files imports name that do not exist (real paths), for a watcher
         self._modules: dict[str, Optional[Exports]] = {}
         self._root_folder = self._folder(root.filename)
         self._chain: list[_Open] = []
@@ -137,6 +138,8 @@ class Imports:
             with open(resolved, "rb") as handle:
                 data = handle.read()
         except FileNotFoundError:
+            if real not in self.missing:
+                self.missing.append(real)
             report(self._missing(path, resolved), statement.path_span)
             return None
         except IsADirectoryError:

@@ -76,13 +76,15 @@ def read_scene(path: str) -> SceneText:
 class Report:
     """What checking a scene found: its diagnostics in file order and, when it has no
     errors, the checked scene and its exactness/Lipschitz analysis. ``dependencies``: the
-    files the scene imports (real paths, each once, also when there are errors)."""
+    files the scene imports (real paths, each once, also when there are errors);
+    ``missing``: the files its imports name that do not exist (what a watcher waits for)."""
 
     source: SourceFile
     diagnostics: tuple[Diagnostic, ...]
     scene: Optional[Scene] = None
     analysis: Optional[SceneAnalysis] = None
     dependencies: tuple[str, ...] = ()
+    missing: tuple[str, ...] = ()
 
     @property
     def ok(self) -> bool:
@@ -119,13 +121,14 @@ def check_scene_text(scene_text: SceneText) -> Report:
     if scene_text.problem is not None:
         return Report(source, (scene_text.problem,))
     dependencies: list[str] = []
+    missing: list[str] = []
     try:
-        scene = compiler.front_end(source, OVER_RANGES, dependencies)
+        scene = compiler.front_end(source, OVER_RANGES, dependencies, missing)
     except CompileError as error:
-        return Report(source, in_order(error.diagnostics), dependencies=tuple(dependencies))
+        return Report(source, in_order(error.diagnostics), dependencies=tuple(dependencies), missing=tuple(missing))
     analysis = compiler.analyse_scene(scene)
     return Report(source, in_order(tuple(scene.diagnostics) + tuple(analysis.diagnostics)), scene, analysis,
-                  tuple(dependencies))
+                  tuple(dependencies), tuple(missing))
 
 
 def check_source(text: str, filename: str = "<input>") -> Report:
@@ -164,7 +167,8 @@ class Result:
 
     ``internal_errors``: with ``validate=True``, glslangValidator's errors on the generated
     GLSL, located in the .sdf file; each is a bug in sdflang, not in the scene.
-    ``dependencies``: the files the scene imports, as in :class:`Report`.
+    ``dependencies``, ``missing``: the files the scene imports and those its imports name that
+    do not exist, as in :class:`Report`.
     """
 
     source: SourceFile
@@ -172,6 +176,7 @@ class Result:
     compiled: Optional[CompileResult] = None
     internal_errors: tuple[Diagnostic, ...] = ()
     dependencies: tuple[str, ...] = ()
+    missing: tuple[str, ...] = ()
 
     @property
     def ok(self) -> bool:
@@ -224,10 +229,11 @@ def _compile(scene_text: SceneText, target: str, quality: Optional[str], view_of
         return Result(source, (scene_text.problem,))
     values = dict(params or {})
     dependencies: list[str] = []
+    missing: list[str] = []
     try:
-        scene = compiler.front_end(source, ParamMode(vary=vary_params, values=values), dependencies)
+        scene = compiler.front_end(source, ParamMode(vary=vary_params, values=values), dependencies, missing)
     except CompileError as error:
-        return Result(source, in_order(error.diagnostics), dependencies=tuple(dependencies))
+        return Result(source, in_order(error.diagnostics), dependencies=tuple(dependencies), missing=tuple(missing))
     found = tuple(dependencies)
     unknown = unknown_names(values, scene.params)
     if unknown is not None:
@@ -238,7 +244,8 @@ def _compile(scene_text: SceneText, target: str, quality: Optional[str], view_of
     try:
         compiled = compiler.compile_scene(scene, target, view)
     except CompileError as error:  # a scene of the wrong kind for the request (a 2D scene's --view)
-        return Result(source, in_order(tuple(scene.diagnostics) + tuple(error.diagnostics)), dependencies=found)
+        return Result(source, in_order(tuple(scene.diagnostics) + tuple(error.diagnostics)), dependencies=found,
+                      missing=tuple(missing))
     internal: tuple[Diagnostic, ...] = ()
     if validate:
         from . import validate as validation

@@ -258,6 +258,16 @@ def test_the_watched_files_follow_the_imports(tmp_path):
         assert watch.state.builds == 4, "a file no longer imported must not be watched"
 
 
+def test_an_imported_file_that_does_not_exist_yet_is_watched_for(tmp_path):
+    with started(tmp_path, IMPORTING) as watch:
+        parts = tmp_path / "parts.sdf"
+        assert not watch.state.build.ok and "cannot import \"parts.sdf\"" in watch.state.build.formatted()[0]
+        assert os.path.realpath(parts) in watch.state.watched_files()
+        save_by_rename(parts, PARTS)
+        _wait_builds(watch, 2)
+        assert watch.state.build.ok
+
+
 def test_scene_json_is_the_build_with_check_json_diagnostics(tmp_path):
     with started(tmp_path, BROKEN) as watch:
         status, data = request(watch, "/scene.json")

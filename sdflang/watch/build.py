@@ -36,7 +36,7 @@ class Build:
     source_map: Optional[SourceMap]
     params: tuple[ParamDeclaration, ...]
     dimension: Optional[int]
-    files: tuple[str, ...]  # the files the build read: the scene (and the files it imports)
+    files: tuple[str, ...]  # the files the build read: the scene, the files it imports, those missing
     seconds: float
     inputs: tuple = ()  # (path, sha256 of its bytes or None where unreadable) of each file read
     started: float = 0.0  # when the build began (time.time(), seconds): where a save's latency splits
@@ -95,8 +95,9 @@ def file_digest(path: str) -> Optional[str]:
 def build_scene(path: str, version: int, known: tuple[str, ...] = ()) -> Build:
     """Compile the scene file at ``path``; an unreadable file is a build with one error.
 
-    The build's ``files`` are the scene and the files it imports (the library seam's
-    ``dependencies``), which the watcher watches. ``known``: the imported files of the
+    The build's ``files`` are the scene, the files it imports (the library seam's
+    ``dependencies``) and those its imports name that do not exist (``missing``): what the
+    watcher watches, so that a save of an imported file, or its creation, rebuilds. ``known``: the imported files of the
     build before, whose digests are taken before the compile reads them, so that a save
     of one during the compile is seen as a change after it (a file first imported by this
     build is digested after the compile).
@@ -112,7 +113,8 @@ def build_scene(path: str, version: int, known: tuple[str, ...] = ()) -> Build:
         return Build(version, SourceFile("", path), (problem,), None, None, (), None, (path,),
                      time.perf_counter() - start, ((path, None),), started)
     result = library.compile_preview(library.SceneText.from_bytes(data, path))
-    imported = tuple(file for file in result.dependencies if os.path.realpath(file) != os.path.realpath(path))
+    imported = tuple(file for file in (*result.dependencies, *result.missing)
+                     if os.path.realpath(file) != os.path.realpath(path))
     inputs = ((path, hashlib.sha256(data).hexdigest()),
               *((file, before[file] if file in before else file_digest(file)) for file in imported))
     files = (path, *imported)

@@ -172,8 +172,9 @@ def watch_changes(state: WatchState, stop: threading.Event, ready: threading.Eve
 
 
 def watched_folders(state: WatchState) -> list[str]:
-    """The folders of the files the current build read (watched, not the files: see the module)."""
-    return sorted({os.path.dirname(f) or "." for f in state.watched_files()})
+    """The folders of the files the current build read (watched, not the files: see the module);
+    a missing file's folder that does not exist either is left out."""
+    return sorted({os.path.dirname(f) or "." for f in state.watched_files() if os.path.isdir(os.path.dirname(f) or ".")})
 
 
 def settle(path: str, limit_s: float = REAPPEAR_S) -> None:

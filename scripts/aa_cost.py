@@ -9,8 +9,8 @@ sizes asked, with the share of pixels the adaptive mode supersamples.
 so that ``time`` needs only moderngl and numpy (a GPU machine without sdflang). ``--old CODE``
 (a folder holding sdflang/, templates/, grammar/ of another version, e.g. ``git archive``) adds
 that version's adaptive shader as the case ``adaptive_old``. The case ``adaptive_no_corner_normal``
-is a what-if: the adaptive shader whose corner ray compares depth and material id but takes no
-normal (4 evaluations fewer a pixel; a crease between two blocks goes unseen).
+is a what-if: the adaptive shader whose corner ray compares depth but takes no normal (4
+evaluations fewer a pixel; a crease between two blocks goes unseen).
 """
 
 from __future__ import annotations
@@ -47,11 +47,11 @@ def _compile(text: str, code: str | None = None) -> str:
 
 
 def _without_corner_normal(glsl: str) -> str:
-    normal = "    key = vec4(sceneNormal(p, max(0.5 * eps, 1e-6 * length(p)), rd), 1.0 / (1.0 + t));\n    return"
-    compare = "abs(key - cornerKey)"
+    normal = "    return vec4(sceneNormal(p, max(0.5 * eps, 1e-6 * length(p)), rd), 1.0 / (1.0 + t));"
+    compare = "abs(key - rayKey(fragCoord + outward))"
     assert glsl.count(normal) == 1 and glsl.count(compare) == 1
-    glsl = glsl.replace(normal, "    key = vec4(0.0, 0.0, 0.0, 1.0 / (1.0 + t));\n    return")
-    return glsl.replace(compare, "vec4(0.0, 0.0, 0.0, abs(key.w - cornerKey.w))")
+    glsl = glsl.replace(normal, "    return vec4(0.0, 0.0, 0.0, 1.0 / (1.0 + t));")
+    return glsl.replace(compare, "vec4(0.0, 0.0, 0.0, abs(key.w - rayKey(fragCoord + outward).w))")
 
 
 def bundle(folder: str, old: str | None) -> None:

@@ -101,6 +101,6 @@ def test_no_sampling_loop_unless_asked():
     assert "vec3 rayColor(vec2 fragCoord)" in uniform and "i < 9;" in uniform and "dFdx" not in uniform
     adaptive = sdflang.compile("look(aa: 2, aa_mode: adaptive)\n" + SCENE).glsl
     assert "vec3 rayColor(vec2 fragCoord, out vec4 key, out float id)" in adaptive and "dFdx(key)" in adaptive
-    assert "float rayKey(vec2 fragCoord, out vec4 key)" in adaptive and "rayKey" not in uniform
+    assert "vec4 rayKey(vec2 fragCoord)" in adaptive and "rayKey" not in uniform
     # A debug view shows one ray per pixel.
     assert "rayColor" not in sdflang.compile("look(aa: 2)\n" + SCENE, view="steps").glsl

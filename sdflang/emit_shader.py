@@ -476,7 +476,7 @@ def _image_chunk(frame: Frame, effects) -> Chunk:
     view_id = "sceneMaterial(p)" if surfaces.lookup else glsl_float(float(surfaces.materials[0].material_id))
     main_image = antialias_effect.EFFECT.main_image(frame, encode) if count > 1 else ""
     # Adaptive: most pixels take the centre ray alone, so a pattern is filtered over the whole pixel.
-    adaptive = count > 1 and settings.look.aa_mode == "adaptive"
+    adaptive = antialias_effect.adaptive(frame)
     text = render("image3d.glsl.j2", camera=_camera_lines(settings.camera),
                   background="skyColor(rd)" if modern else vec3_literal(settings.marcher.background),
                   views="views" in frame.used, view_id=view_id, modern=modern, samples=count, encode=encode,

@@ -104,3 +104,16 @@ def test_no_sampling_loop_unless_asked():
     assert "vec4 rayKey(vec2 fragCoord)" in adaptive and "rayKey" not in uniform
     # A debug view shows one ray per pixel.
     assert "rayColor" not in sdflang.compile("look(aa: 2)\n" + SCENE, view="steps").glsl
+
+
+def test_adaptive_extra_rays_take_the_centres_occlusion():
+    """With look(ao: on), occlusion adds to each pixel whose centre ray hits exactly the centre's
+    samples, in adaptive mode as with one ray: an edge pixel's extra rays reuse the centre's term."""
+    size = (96, 72)
+    count = lambda look: evaluations(sdflang.compile(look + "\n" + SCENE).glsl, size=size)
+    one = count("look(ao: on)") - count("look(ao: off)")
+    adaptive = count("look(aa: 2, aa_mode: adaptive, ao: on)") - count("look(aa: 2, aa_mode: adaptive, ao: off)")
+    hit = one > 0
+    assert hit.mean() > 0.5
+    assert np.array_equal(adaptive[hit], one[hit])
+    assert "sdfPixelOcclusion" not in sdflang.compile("look(aa: 2, ao: on)\n" + SCENE).glsl

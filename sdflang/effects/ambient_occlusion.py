@@ -7,6 +7,10 @@ samples there read the field as written, ``sceneSDFAsWritten``: the corrected pa
 undivided by the L the analysis divided them by, every other part as it is. Occlusion needs
 no bound (nothing marches on it), only distances to the surfaces nearby, and the field as
 written overestimates those by at most L, the bound the analysis proved.
+
+With adaptive anti-aliasing the extra rays of an edge pixel take the occlusion of its
+centre ray (the edge error against 8 x 8 supersampling barely changes: 2.74x to 2.71x on
+the gems showcase scene at 160 x 90), which saves each of them the samples.
 """
 
 from __future__ import annotations
@@ -15,6 +19,7 @@ from dataclasses import dataclass
 
 from ..expr import glsl_float
 from ..options import value_of
+from . import antialias
 from .base import Effect, Frame
 
 SAMPLES = 5
@@ -49,7 +54,7 @@ class AmbientOcclusion(Effect):
         return dict(samples=SAMPLES, first=glsl_float(hs[0]), spacing=glsl_float(hs[1] - hs[0]),
                     radius=glsl_float(radius), decay=glsl_float(DECAY), total=glsl_float(round(total, 6)),
                     corrected=corrected, lipschitz_text=f"{frame.correction_lipschitz:.4g}",
-                    field=AS_WRITTEN if corrected else "sceneSDF")
+                    field=AS_WRITTEN if corrected else "sceneSDF", shared=antialias.adaptive(frame))
 
 
 EFFECT = AmbientOcclusion("ambient_occlusion", "ambient occlusion: the field's shortfall along the normal darkens the "

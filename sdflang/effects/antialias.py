@@ -25,6 +25,11 @@ def samples(frame: Frame) -> int:
     return 1 if frame.view is not None else frame.scene.settings.look.aa
 
 
+def adaptive(frame: Frame) -> bool:
+    """Whether the shader anti-aliases adaptively (only edge pixels take the N x N rays)."""
+    return samples(frame) > 1 and frame.scene.settings.look.aa_mode == "adaptive"
+
+
 @dataclass(frozen=True)
 class Antialias(Effect):
     def used(self, frame: Frame) -> bool:
@@ -40,7 +45,8 @@ class Antialias(Effect):
         look = frame.scene.settings.look
         count = samples(frame)
         return self.macro("main_image", {}, samples=count, samples_float=f"{count}.0",
-                          edge_key=look.aa_mode == "adaptive", modern=not look.thesis, encode=encode)
+                          edge_key=look.aa_mode == "adaptive", modern=not look.thesis, encode=encode,
+                          shared_occlusion=look.ao)
 
 
 EFFECT = Antialias("antialias", "anti-aliasing: aa x aa rays per pixel averaged, on every pixel or (adaptive) only "

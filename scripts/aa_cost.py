@@ -4,6 +4,11 @@ sizes asked, with the share of pixels the adaptive mode supersamples.
 
     python scripts/aa_cost.py bundle DIR [--old CODE]   # compile the shaders into DIR
     python scripts/aa_cost.py time DIR [--sizes 1920x1080,1280x720] [--seconds 60] [--json FILE]
+    python scripts/aa_cost.py count [--sizes 1920x1080,1280x720] [--json FILE]   # scene evaluations
+
+``count`` counts the scene evaluations per pixel of aa 1, adaptive and uniform 2 x 2 on this
+machine's GL (tests/look_counts.py's instrument): a cost that does not depend on the machine,
+but that leaves out what a GPU pays for the edge pixels' rays in the lanes beside them.
 
 ``bundle`` needs sdflang; it writes DIR/shaders/*.glsl, DIR/cases.json and a copy of sdflang/gl.py,
 so that ``time`` needs only moderngl and numpy (a GPU machine without sdflang). ``--old CODE``
@@ -139,6 +144,25 @@ def time_cases(folder: str, sizes, seconds: float, frames: int, out_json: str | 
     return result
 
 
+def count_cases(sizes, out_json: str | None) -> dict:
+    sys.path.insert(0, os.path.join(REPO, "tests"))
+    from look_counts import evaluations
+
+    rows = {}
+    for scene in SCENES:
+        text = _scene_text(scene)
+        for size in sizes:
+            for name, head in VARIANTS.items():
+                glsl = _compile(text.replace("look(aa: 2", head))
+                rows[f"{scene}.{name}@{size[0]}x{size[1]}"] = float(evaluations(glsl, size=size).mean())
+                print(json.dumps({"case": f"{scene}.{name}@{size[0]}x{size[1]}", "evaluations_per_pixel":
+                                  round(rows[f"{scene}.{name}@{size[0]}x{size[1]}"], 3)}), flush=True)
+    if out_json:
+        with open(out_json, "w") as f:
+            json.dump({"evaluations_per_pixel": rows}, f, indent=1)
+    return rows
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -151,11 +175,17 @@ def main() -> None:
     t.add_argument("--seconds", type=float, default=60.0)
     t.add_argument("--frames", type=int, default=3, help="frames of each case per round")
     t.add_argument("--json")
+    c = sub.add_parser("count")
+    c.add_argument("--sizes", default="1920x1080,1280x720")
+    c.add_argument("--json")
     args = parser.parse_args()
     if args.command == "bundle":
         bundle(args.folder, args.old)
+        return
+    sizes = [tuple(int(v) for v in s.split("x")) for s in args.sizes.split(",")]
+    if args.command == "count":
+        count_cases(sizes, args.json)
     else:
-        sizes = [tuple(int(v) for v in s.split("x")) for s in args.sizes.split(",")]
         time_cases(args.folder, sizes, args.seconds, args.frames, args.json)
 
 

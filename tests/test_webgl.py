@@ -183,6 +183,10 @@ SHADERTOY_SCENES = [
     ("soft_shadows.sdf", None, gl.ShadertoyInputs()),
     ("blend_materials.sdf", None, gl.ShadertoyInputs()),  # materials mixed by blend_union
     ("features", FEATURES, gl.ShadertoyInputs(mouse=(30.0, 40.0, 30.0, 40.0))),
+    # adaptive anti-aliasing (derivatives, the corner ray) with occlusion, an orbit camera moving with time
+    ("adaptive aa", "look(aa: 2, aa_mode: adaptive, ao: on)\n" + FEATURES.replace(
+        "camera(eye: (0.5, 0.6, -1.5), orbit: mouse)", "camera(eye: (0.5 + 0.3 * sin(time), 0.6, -1.5), orbit: mouse)"),
+     gl.ShadertoyInputs(time=0.8, mouse=(30.0, 40.0, 30.0, 40.0))),
 ]
 
 

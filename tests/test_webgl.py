@@ -94,6 +94,7 @@ def compare(browser: np.ndarray, native: np.ndarray) -> tuple[float, float, int]
 SDF_SCENES = [
     ("fig5_27_twisted_cube.sdf", 0.0),
     ("deform_2d.sdf", 0.0),
+    ("polygon_2d.sdf", 0.0),  # sdPolygon7: a constant array indexed in a loop
 ]
 
 

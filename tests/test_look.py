@@ -94,3 +94,12 @@ def test_the_look_options_are_bench_sweep_dimensions():
     assert all("skyColor" not in shader for shader in shaders.values())  # style: thesis
     names = {s.label() for s in bench.default_sweep(backend, source)}
     assert any("ao=on" in name for name in names) and any("aa=2" in name for name in names)
+
+
+def test_the_exponential_fog_is_written_only_where_the_look_asks_for_it():
+    plain = sdflang.compile("sphere(0.2)").glsl
+    assert "float fogAmount(float t)" in plain and "exp(" not in plain  # the fade to the sky at FAR only
+    fogged = sdflang.compile("look(fog: 0.2)\nsphere(0.2)").glsl
+    assert "return max(fade, 1.0 - exp(-(0.2) * t));" in fogged
+    assert "exp(" not in sdflang.compile("look(fog: 0)\nsphere(0.2)").glsl
+    assert "fogAmount" not in sdflang.compile("look(style: thesis, fog: 0.2)\nsphere(0.2)").glsl

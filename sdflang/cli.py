@@ -147,8 +147,8 @@ def _build_parser() -> argparse.ArgumentParser:
     mesh_parser = commands.add_parser(
         "mesh", help="write a watertight mesh (STL, OBJ, PLY) of a 3D scene, or an SVG outline of a 2D one",
         description="Sample the scene's float64 field on a grid, skipping the cells the analysis proves empty "
-                    "(its Lipschitz bound holds for twists and deforms too), and triangulate it by marching "
-                    "cubes (marching squares for a 2D scene's SVG outline). The format follows -o's extension.")
+                    "(its Lipschitz bound holds for twists and deforms too), and triangulate it by dual "
+                    "contouring or marching cubes (marching squares for a 2D scene's SVG outline). The format follows -o's extension.")
     mesh_parser.add_argument("scene", help="the .sdf file, or - for standard input")
     mesh_parser.add_argument("-o", "--output", required=True, help="OUT.stl, OUT.obj, OUT.ply (3D) or OUT.svg (2D)")
     size = mesh_parser.add_mutually_exclusive_group()
@@ -158,6 +158,12 @@ def _build_parser() -> argparse.ArgumentParser:
     mesh_parser.add_argument("--bounds", default="auto", metavar="auto|x0,y0,z0,x1,y1,z1",
                              help="the region to mesh (default auto: the analysis's bounding box); "
                                   "write --bounds=-1,-1,-1,1,1,1 when a number starts with a minus")
+    mesh_parser.add_argument("--method", choices=("mc", "dc"), default=None,
+                             help="dc: dual contouring, which keeps sharp edges and corners; mc: marching cubes "
+                                  "(default: see docs/mesh.md)")
+    mesh_parser.add_argument("--evaluator", choices=("numpy", "gl", "auto"), default=None,
+                             help="what samples the field: numpy (the float64 reference), gl (the sdf target's "
+                                  "GLSL, float32), auto (gl where a driver is found; default: see docs/mesh.md)")
     mesh_parser.add_argument("--time", default=0.0, type=float, help="the time at which to mesh (default 0)")
     mesh_parser.add_argument("--param", action="append", default=[], type=_param, metavar="NAME=VALUE",
                              help="a value in its range for the scene's param NAME (repeatable)")
@@ -586,6 +592,12 @@ def _command_render(args) -> int:
     return 0
 
 
+def _mesh_method_name(dim: int, method: str) -> str:
+    if dim == 2:
+        return "marching squares"
+    return "dual contouring" if method == "dc" else "marching cubes"
+
+
 def _command_mesh(args) -> int:
     _refuse_clashing_outputs(args.scene, [("-o", args.output)])
     from . import mesh, mesh_files
@@ -622,7 +634,9 @@ def _command_mesh(args) -> int:
 
         progress = tqdm(desc="mesh", unit=" points", file=sys.stderr, leave=False)
     try:
-        shape = mesh.mesh_scene(scene, analysis, bounds, args.resolution, args.voxel, args.time, progress)
+        shape = mesh.mesh_scene(scene, analysis, bounds, args.resolution, args.voxel, args.time, progress,
+                                method=args.method or mesh.DEFAULT_METHOD,
+                                evaluator=args.evaluator or mesh.DEFAULT_EVALUATOR)
     except mesh.MeshRequestError as error:
         raise _UsageError(str(error)) from None
     finally:
@@ -639,7 +653,9 @@ def _command_mesh(args) -> int:
                 else f"{len(shape.loops)} closed outlines")
         print(f"sdflang: wrote {args.output}: {made}; grid {' x '.join(map(str, sampled.grid.shape))} points, "
               f"voxel {sampled.grid.voxel:.4g}; {100 * sampled.skipped_fraction:.1f} % of cells skipped "
-              f"(field: {sampled.field}); {sampled.seconds:.2f} s sampling", file=sys.stderr)
+              f"(field: {sampled.field}); {sampled.seconds:.2f} s sampling; "
+              f"{_mesh_method_name(scene.dim, args.method or mesh.DEFAULT_METHOD)}",
+              file=sys.stderr)
     return 0
 
 

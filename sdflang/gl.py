@@ -242,6 +242,55 @@ void main() {{
 """
 
 
+class PointEvaluator:
+    """A GLSL expression compiled once and evaluated at many batches of points, in float32
+    (:func:`evaluate_points` is the one-batch form). ``functions`` is GLSL defining what
+    ``call`` uses; ``call`` reads the point as ``q.xy`` or ``q.xyz`` (e.g.
+    ``"sceneSDF(q.xyz)"``); ``uniforms`` (name -> float) sets uniforms that ``functions``
+    declares (a scene's params)."""
+
+    def __init__(self, functions: str, call: str, time: float = 0.0, uniforms: Optional[dict] = None):
+        self._ctx = context()
+        self._program = _program(_POINTS_SHADER.format(functions=functions, call=call))
+        self._buffer = self._ctx.buffer(_FULLSCREEN_TRIANGLES.tobytes())
+        self._vao = self._ctx.vertex_array(self._program, [(self._buffer, "2f", "position")])
+        if "points" in self._program:
+            self._program["points"].value = 0
+        _set_uniform(self._program, "iTime", float(time))
+        for name, value in (uniforms or {}).items():
+            _set_uniform(self._program, name, float(value))
+
+    def evaluate(self, points: np.ndarray) -> np.ndarray:
+        """The expression at each of ``points`` (N, 2|3), as float32."""
+        points = np.asarray(points, dtype=np.float32)
+        count, dim = points.shape
+        if count == 0:
+            return np.zeros(0, dtype=np.float32)
+        width = min(count, 1024)
+        height = -(-count // width)
+        padded = np.zeros((width * height, 4), dtype=np.float32)
+        padded[:count, :dim] = points
+        ctx = self._ctx
+        source = ctx.texture((width, height), 4, padded.tobytes(), dtype="f4")
+        source.filter = (0x2600, 0x2600)  # GL_NEAREST: texelFetch ignores it, but be explicit
+        target = ctx.texture((width, height), 4, dtype="f4")
+        framebuffer = ctx.framebuffer(color_attachments=[target])
+        try:
+            source.use(location=0)
+            framebuffer.use()
+            ctx.viewport = (0, 0, width, height)
+            self._vao.render()
+            data = np.frombuffer(framebuffer.read(components=4, dtype="f4"), dtype=np.float32)
+            return data.reshape(height * width, 4)[:count, 0].copy()
+        finally:
+            for item in (framebuffer, target, source):
+                item.release()
+
+    def release(self) -> None:
+        for item in (self._vao, self._buffer, self._program):
+            item.release()
+
+
 def evaluate_points(functions: str, call: str, points: np.ndarray, time: float = 0.0,
                     uniforms: Optional[dict] = None) -> np.ndarray:
     """Evaluate a GLSL expression at each point on the GPU, in float32.
@@ -250,32 +299,8 @@ def evaluate_points(functions: str, call: str, points: np.ndarray, time: float =
     ``q.xy`` or ``q.xyz`` (e.g. ``"sceneSDF(q.xyz)"``). ``points`` is (N, 2|3).
     ``uniforms`` (name -> float) sets uniforms that ``functions`` declares (a scene's params).
     """
-    points = np.asarray(points, dtype=np.float32)
-    count, dim = points.shape
-    width = min(count, 1024)
-    height = -(-count // width)
-    padded = np.zeros((width * height, 4), dtype=np.float32)
-    padded[:count, :dim] = points
-    ctx = context()
-    program = _program(_POINTS_SHADER.format(functions=functions, call=call))
-    source = ctx.texture((width, height), 4, padded.tobytes(), dtype="f4")
-    source.filter = (0x2600, 0x2600)  # GL_NEAREST: texelFetch ignores it, but be explicit
-    target = ctx.texture((width, height), 4, dtype="f4")
-    framebuffer = ctx.framebuffer(color_attachments=[target])
-    buffer = ctx.buffer(_FULLSCREEN_TRIANGLES.tobytes())
-    vao = ctx.vertex_array(program, [(buffer, "2f", "position")])
+    evaluator = PointEvaluator(functions, call, time, uniforms)
     try:
-        source.use(location=0)
-        if "points" in program:
-            program["points"].value = 0
-        _set_uniform(program, "iTime", float(time))
-        for name, value in (uniforms or {}).items():
-            _set_uniform(program, name, float(value))
-        framebuffer.use()
-        ctx.viewport = (0, 0, width, height)
-        vao.render()
-        data = np.frombuffer(framebuffer.read(components=4, dtype="f4"), dtype=np.float32).reshape(height * width, 4)
-        return data[:count, 0].copy()
+        return evaluator.evaluate(points)
     finally:
-        for item in (vao, buffer, framebuffer, target, source, program):
-            item.release()
+        evaluator.release()

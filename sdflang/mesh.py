@@ -1,67 +1,31 @@
 """Meshes from a scene: ``sdflang mesh`` (watertight triangle meshes of 3D scenes, SVG outlines
 of 2D ones).
 
-The field is the float64 reference (:mod:`sdflang.reference`), evaluated by numpy in
-batches. Empty space is skipped soundly with what the analysis proved: the field the mesher
-samples is a *bound* — it never exceeds the distance to the surface — so a cell whose centre
-has ``|f| > r``, r the cell's half-diagonal, holds no surface and is not refined. Which field
-is a bound depends on the scene (:func:`sound_field`): the field as written when it is exact or a
-bound, the analysis's locally corrected field when the scene needs a correction, and the field
-divided by the scene's L otherwise. Meshers that assume every field is 1-Lipschitz skip cells of
-a twist or a deform that hold surface, and leave holes; this one does not.
+The field is sampled on a grid (:mod:`sdflang.mesh_sampling`), by the float64 reference in
+numpy or on GL (:mod:`sdflang.mesh_gl`), skipping soundly what the analysis proves empty:
+meshers that assume every field is 1-Lipschitz skip cells of a twist or a deform that hold
+surface, and leave holes; this one does not.
 
-The kept cells' grid points get their true values; every other grid point gets a value of the
-sign its skipped cell was proved to have. One run of marching cubes (scikit-image's Lewiner
-variant) over the whole grid then gives one indexed mesh whose vertices are shared between
-neighbouring cells: closed and consistently oriented (outward) when the shape lies inside the
-bounds, and closed by a cap where the bounds cut it (the grid's outer layer counts as outside).
+The grid is then triangulated by dual contouring (:mod:`sdflang.mesh_dual`, the default) or
+by one run of marching cubes (scikit-image's Lewiner variant) over the whole grid; either
+gives one indexed mesh whose vertices are shared between neighbouring cells: closed and
+consistently oriented (outward) when the shape lies inside the bounds, and closed by a cap
+where the bounds cut it (the grid's outer layer counts as outside).
 """
 
 from __future__ import annotations
 
 import math
-import time as _time
 from dataclasses import dataclass
-from typing import Callable, Optional, Sequence
+from typing import Optional
 
 import numpy as np
 
-from . import reference
 from .analysis import SceneAnalysis
 from .boxes import Box
+# What the command and its tests use, from where it lives.
+from .mesh_sampling import BATCH, Grid, Mesh, Sampled, SoundField, sample, sound_field  # noqa: F401
 from .scene import Scene, ShapeNode, walk
-
-# Octree leaves are cubes of LEAF voxels a side; coarser cells are refined until they are.
-LEAF = 2
-# Grid points outside the bounding box on each side, so that a shape touching its box is closed.
-PADDING = 2
-# Points per numpy batch of the reference evaluator (bounds its memory: ~100 bytes a point a node).
-BATCH = 1 << 18
-DEFAULT_RESOLUTION = 128
-
-
-@dataclass(frozen=True)
-class SoundField:
-    """A field that never exceeds the distance to the scene's surface, and how it was made."""
-
-    evaluate: Callable[[np.ndarray], np.ndarray]
-    how: str  # "exact", "bound", "corrected", "divided by L = ..." or "no skipping (L unbounded)"
-    skips: bool  # False: the field bounds nothing, so no cell may be skipped
-
-
-def sound_field(scene: Scene, analysis: SceneAnalysis, time: float = 0.0) -> SoundField:
-    """The field to sample: a bound of the distance wherever the analysis can make one."""
-    kind = analysis.sdf_exactness("auto")
-    if kind in ("exact", "bound"):
-        return SoundField(lambda p: reference.distance(scene, p, time), kind, True)
-    if kind == "corrected":
-        corrections = analysis.corrections("auto")
-        return SoundField(lambda p: reference.distance(scene, p, time, corrections), kind, True)
-    lipschitz = analysis.lipschitz
-    if math.isfinite(lipschitz) and lipschitz > 0:
-        return SoundField(lambda p: reference.distance(scene, p, time) / lipschitz,
-                          f"divided by L = {lipschitz:.4g}", True)
-    return SoundField(lambda p: reference.distance(scene, p, time), "no skipping (L unbounded)", False)
 
 
 def unbounded_part(scene: Scene, analysis: SceneAnalysis) -> Optional[ShapeNode]:
@@ -70,171 +34,6 @@ def unbounded_part(scene: Scene, analysis: SceneAnalysis) -> Optional[ShapeNode]
         if isinstance(node, ShapeNode) and not node.children and not analysis.node(node).bbox.is_bounded:
             return node
     return None
-
-
-@dataclass(frozen=True)
-class Grid:
-    """The sampling lattice: ``shape`` points per axis from ``origin``, ``voxel`` apart."""
-
-    origin: np.ndarray
-    voxel: float
-    shape: tuple[int, ...]
-
-    @staticmethod
-    def around(box: Box, resolution: Optional[int] = None, voxel: Optional[float] = None) -> "Grid":
-        """A grid over ``box`` (plus :data:`PADDING` voxels a side): ``resolution`` voxels along
-        its longest side, or voxels of the given size."""
-        lo, hi = np.array(box.lo, dtype=np.float64), np.array(box.hi, dtype=np.float64)
-        extent = hi - lo
-        if voxel is None:
-            voxel = float(np.max(extent)) / float(resolution or DEFAULT_RESOLUTION)
-        cells = np.maximum(np.ceil(extent / voxel - 1e-9).astype(int), 1)
-        # Centre the grid on the box, so that the padding is the same on both sides.
-        origin = lo - (cells * voxel - extent) / 2 - PADDING * voxel
-        return Grid(origin, float(voxel), tuple(int(c) + 2 * PADDING + 1 for c in cells))
-
-    def points(self, index: np.ndarray) -> np.ndarray:
-        return self.origin + index * self.voxel
-
-
-@dataclass(frozen=True)
-class Sampled:
-    """The grid's values and what sampling them cost."""
-
-    grid: Grid
-    values: np.ndarray  # float32, one per grid point: true where a kept cell needs it, else a sign
-    field: str
-    cells: int  # voxels in the grid
-    cells_skipped: int  # voxels inside cells proved empty, whose points were never evaluated
-    evaluations: int  # field evaluations (cell centres and grid points)
-    seconds: float
-
-    @property
-    def skipped_fraction(self) -> float:
-        return self.cells_skipped / self.cells if self.cells else 0.0
-
-
-def _evaluate(field: SoundField, points: np.ndarray, progress=None) -> np.ndarray:
-    out = np.empty(len(points), dtype=np.float64)
-    for start in range(0, len(points), BATCH):
-        chunk = points[start:start + BATCH]
-        out[start:start + len(chunk)] = field.evaluate(chunk)
-        if progress is not None:
-            progress.update(len(chunk))
-    return out
-
-
-def sample(field: SoundField, grid: Grid, progress=None) -> Sampled:
-    """Sample ``field`` on ``grid``, refining an octree (a quadtree in 2D) from cells that
-    cover the grid down to leaves of :data:`LEAF` voxels, and skipping every cell whose centre
-    value proves it empty."""
-    started = _time.perf_counter()
-    dim = len(grid.shape)
-    cells_per_axis = np.array(grid.shape) - 1
-    size = LEAF * (1 << max(0, math.ceil(math.log2(max(1, int(np.max(-(-cells_per_axis // LEAF))))))))
-    # The proved sign of each cell of the current level (+1 outside, -1 inside, 0 undecided).
-    signs = np.zeros(tuple(-(-cells_per_axis // size)), dtype=np.int8)
-    corners = np.zeros((1, dim), dtype=np.int64)
-    evaluations = 0
-    while True:
-        if field.skips:
-            centres = grid.points(corners + size / 2.0)
-            values = _evaluate(field, centres)
-            evaluations += len(centres)
-            radius = math.sqrt(dim) * size * grid.voxel / 2.0
-            empty = np.abs(values) > radius * (1.0 + 1e-9) + 1e-12
-            signs[tuple((corners[empty] // size).T)] = np.where(values[empty] > 0, 1, -1)
-            corners = corners[~empty]
-            if progress is not None:
-                progress.set_postfix_str(f"cells of {size} voxels: {len(corners)} kept of {len(values)}")
-        if size == LEAF:
-            break
-        size //= 2
-        signs = _refine(signs, -(-cells_per_axis // size))
-        corners = _children(corners, size, dim)
-        corners = corners[np.all(corners < cells_per_axis, axis=1)]
-    values = _upsample(signs, grid.shape).astype(np.float32) * np.float32(LEAF * grid.voxel)
-    kept = np.zeros(signs.shape, dtype=bool)
-    kept[tuple((corners // LEAF).T)] = True
-    points = np.argwhere(_closed_cells(_upsample(kept, grid.shape)))
-    if progress is not None:
-        progress.reset(total=len(points))
-    true_values = _evaluate(field, grid.points(points.astype(np.float64)), progress)
-    evaluations += len(points)
-    true_values[true_values == 0.0] = np.finfo(np.float32).tiny  # no vertex exactly on a grid point
-    values[tuple(points.T)] = true_values
-    _outer_layer_outside(values, grid.voxel)
-    cells = int(np.prod(cells_per_axis))
-    return Sampled(grid, values, field.how, cells, cells - _kept_voxels(corners, cells_per_axis), evaluations,
-                   _time.perf_counter() - started)
-
-
-def _refine(cells: np.ndarray, shape) -> np.ndarray:
-    """A level's per-cell array at the next level's resolution (each cell split in 2 per axis)."""
-    for axis in range(cells.ndim):
-        cells = np.repeat(cells, 2, axis=axis)
-    return cells[tuple(slice(0, int(n)) for n in shape)]
-
-
-def _upsample(leaves: np.ndarray, shape) -> np.ndarray:
-    """Per grid point, the value of the leaf the point starts (the last leaf for the last points)."""
-    index = [np.minimum(np.arange(n) // LEAF, leaves.shape[axis] - 1) for axis, n in enumerate(shape)]
-    return leaves[np.ix_(*index)]
-
-
-def _closed_cells(starts: np.ndarray) -> np.ndarray:
-    """Points of kept leaves, from the points that start one: a point on a leaf boundary
-    (index a multiple of LEAF) also belongs to the leaf before it."""
-    needed = starts.copy()
-    for axis in range(needed.ndim):
-        boundary = [slice(None)] * needed.ndim
-        before = [slice(None)] * needed.ndim
-        boundary[axis] = slice(LEAF, None, LEAF)
-        before[axis] = slice(LEAF - 1, -1, LEAF)
-        target = needed[tuple(boundary)]
-        source = needed[tuple(before)]
-        count = min(target.shape[axis], source.shape[axis])
-        part = [slice(None)] * needed.ndim
-        part[axis] = slice(0, count)
-        target[tuple(part)] |= source[tuple(part)]
-    return needed
-
-
-def _children(corners: np.ndarray, half: int, dim: int) -> np.ndarray:
-    offsets = np.array(np.meshgrid(*[[0, half]] * dim, indexing="ij")).reshape(dim, -1).T
-    return (corners[:, None, :] + offsets[None, :, :]).reshape(-1, dim)
-
-
-def _kept_voxels(kept: np.ndarray, cells_per_axis: np.ndarray) -> int:
-    if len(kept) == 0:
-        return 0
-    extent = np.minimum(kept + LEAF, cells_per_axis) - kept
-    return int(np.sum(np.prod(extent, axis=1)))
-
-
-def _outer_layer_outside(values: np.ndarray, voxel: float) -> None:
-    """The grid's outer layer counts as outside: a shape cut by the bounds is closed by a cap."""
-    for axis in range(values.ndim):
-        for end in (0, -1):
-            face = [slice(None)] * values.ndim
-            face[axis] = end
-            layer = values[tuple(face)]
-            layer[layer <= 0] = np.float32(voxel * 1e-3)
-
-
-@dataclass(frozen=True)
-class Mesh:
-    """An indexed triangle mesh, faces wound so that their normals point out of the shape."""
-
-    vertices: np.ndarray  # (V, 3) float64
-    faces: np.ndarray  # (F, 3) int64
-    sampled: Sampled
-
-    @property
-    def volume(self) -> float:
-        """The enclosed volume (divergence theorem; positive when the faces face outwards)."""
-        a, b, c = (self.vertices[self.faces[:, i]] for i in range(3))
-        return float(np.sum(np.einsum("ij,ij->i", a, np.cross(b, c))) / 6.0)
 
 
 def triangulate(sampled: Sampled) -> Mesh:
@@ -338,11 +137,25 @@ def unbounded_message(node: ShapeNode, dim: int) -> str:
             f"its bounds: give them with --bounds={_corners(dim)}")
 
 
+METHODS = ("mc", "dc")
+DEFAULT_METHOD = "dc"
+EVALUATORS = ("numpy", "gl", "auto")
+DEFAULT_EVALUATOR = "numpy"
+
+
 def mesh_scene(scene: Scene, analysis: SceneAnalysis, bounds: Optional[Box] = None,
                resolution: Optional[int] = None, voxel: Optional[float] = None, time: float = 0.0,
-               progress=None):
+               progress=None, method: str = DEFAULT_METHOD, evaluator: str = DEFAULT_EVALUATOR):
     """The scene's :class:`Mesh` (3D) or :class:`Outline` (2D) within ``bounds`` (default: the
-    analysis's box, which must be finite: see :func:`unbounded_part`)."""
+    analysis's box, which must be finite: see :func:`unbounded_part`), by marching cubes
+    (``method="mc"``) or dual contouring (``"dc"``, :mod:`sdflang.mesh_dual`), the grid sampled
+    by the float64 reference (``evaluator="numpy"``) or on GL (``"gl"``, :mod:`sdflang.mesh_gl`;
+    ``"auto"``: GL where a driver is found, else numpy). :class:`sdflang.gl.GLUnavailable`
+    when ``"gl"`` finds no driver."""
+    if method not in METHODS:
+        raise MeshRequestError(f"--method takes {' or '.join(METHODS)}, not {method!r}")
+    if evaluator not in EVALUATORS:
+        raise MeshRequestError(f"--evaluator takes {', '.join(EVALUATORS)}, not {evaluator!r}")
     box = bounds if bounds is not None else analysis.bbox
     if box.is_empty:
         raise MeshRequestError("the scene is empty (its bounding box holds nothing): there is nothing to mesh")
@@ -354,5 +167,31 @@ def mesh_scene(scene: Scene, analysis: SceneAnalysis, bounds: Optional[Box] = No
     if math.prod(grid.shape) > MAX_GRID_POINTS:
         raise MeshRequestError(f"a grid of {' x '.join(map(str, grid.shape))} points is too large to sample "
                                f"(at most {MAX_GRID_POINTS:,}): choose a smaller --resolution or a larger --voxel")
-    sampled = sample(sound_field(scene, analysis, time), grid, progress)
-    return triangulate(sampled) if scene.dim == 3 else trace_outline(sampled)
+    field = sound_field(scene, analysis, time)
+    sampled = _sample_with(evaluator, scene, analysis, field, grid, time, progress)
+    if scene.dim == 2:
+        return trace_outline(sampled)
+    if method == "dc":
+        from .mesh_dual import dual_contour
+
+        return dual_contour(sampled, field.evaluate, progress)
+    return triangulate(sampled)
+
+
+def _sample_with(evaluator: str, scene: Scene, analysis: SceneAnalysis, field: SoundField, grid: Grid,
+                 time: float, progress) -> Sampled:
+    if evaluator == "numpy":
+        return sample(field, grid, progress)
+    from . import gl
+    from .mesh_gl import GLField
+
+    try:
+        on_gl = GLField(scene, analysis, field, grid, time)
+    except gl.GLUnavailable:
+        if evaluator == "gl":
+            raise
+        return sample(field, grid, progress)
+    try:
+        return sample(on_gl.field, grid, progress)
+    finally:
+        on_gl.release()

@@ -361,7 +361,7 @@ def _find(run: dict, **setting) -> Optional[dict]:
     return next((row for row in _rows(run) if row["setting"] == wanted), None)
 
 
-def _summary(device: str, runs: dict[str, dict]) -> list[str]:
+def _summary(device: str, runs: dict[str, dict], measured: Optional[str] = None) -> list[str]:
     """A few headline ratios of one device's runs, each from the rows of one run."""
     out = []
 
@@ -402,7 +402,8 @@ def _summary(device: str, runs: dict[str, dict]) -> list[str]:
             line(f"Scene size: 1000 primitives against 1 make the frame {rows[1000]['time_ms']['median'] / rows[1]['time_ms']['median']:.0f}x "
                  f"as long and the driver's compile (link + first frame) {rows[1000]['link_s'] + rows[1000]['first_frame_s']:.1f} s.")
     if out:
-        out.insert(0, f"**{device}** (`{next(iter(runs.values()))['device']}`):")
+        out.insert(0, f"**{device}** (`{next(iter(runs.values()))['device']}`)"
+                      + (f"; measured {measured[0].lower()}{measured[1:]}" if measured else ":"))
         out.insert(1, "")
         out.append("")
     return out
@@ -511,7 +512,11 @@ def _analysis_section(folders: dict[str, Optional[str]]) -> list[str]:
         "before); a corrected part is never below the distance to its box (`dBoxed`); the hit test on a corrected "
         "field is EPSILON / L, the true field's EPSILON (no L-fold fattening of silhouettes); where the analysis "
         "certifies the marched field as a bound the march may over-relax (`marcher(relax: ...)`, Keinert et al. with "
-        "their fallback); `marcher(footprint: k)` makes the hit tolerance k pixels' width at every distance.",
+        "their fallback); `marcher(footprint: k)` makes the hit tolerance k pixels' width at every distance. A march "
+        "over corrected parts gets ceil(L) times the step limit (its steps near the surface are L times shorter: with 128 "
+        "the twisted cube's rays that graze a face just outside the tolerance stopped at the limit); where every ray is "
+        "clipped inside a corrected part's box the box term is dropped (it is negative wherever such a march runs); a "
+        "march in one convex region ends where it leaves it.",
         "",
     ]
     if cpu:
@@ -677,7 +682,8 @@ def command_report(args) -> int:
             lines.append(f"- **{device}**: **figures missing** — no {device} run was available when this report "
                          "was generated. Nothing here estimates them.")
     lines.append("")
-    summary = [text for device, device_runs in runs.items() for text in _summary(device, device_runs)]
+    summary = [text for device, device_runs in runs.items()
+               for text in _summary(device, device_runs, _provenance(folders[device]))]
     if summary:
         lines += ["## Summary", "", "Headline ratios; every figure is from one run on one device (the sections below "
                   "hold the full tables).", ""] + summary

@@ -43,16 +43,19 @@ def _before_look(text: str) -> str:
     return "".join(kept)
 
 
-def _probe(glsl: str, old: str, new: str, what: str) -> str:
+def _probe(glsl: str, old: str, new: str, what: str):
+    """The shader with ``old`` replaced, or None (with a note) where the shader no longer holds it."""
     if old not in glsl:
-        raise SystemExit(f"probe {what}: the default shader no longer holds {old!r}")
+        print(f"probe {what} left out: the default shader no longer holds {old!r}", file=sys.stderr)
+        return None
     return glsl.replace(old, new)
 
 
 # Probes on the default twisted-cube shader: each changes one part (they measure, they are not
-# pictures anyone should use; "noguard" and "flatnormal" draw a different picture).
+# pictures anyone should use; "flatnormal" draws a different picture).
 PROBES = {
-    # the box guard of the correction off: d / L alone (a bound too, slower in empty space)
+    # the box term of the correction off: d / L alone (a bound too, slower in empty space; where
+    # every ray is clipped inside the box sdflang now emits this itself, and the probe is left out)
     "probe_twist_noguard": ("return max(d * f, length(max(q, 0.0)) + min(max(q.x, max(q.y, q.z)), 0.0));",
                             "return d * f;"),
     # the step limit of a raw march (the corrected march's is ceil(L) = 4 times it)
@@ -88,6 +91,7 @@ def prepare(bundle: str, old: str, main: str = None) -> None:
         glsl[name] = _probe(glsl["twist"], old_text, new_text, name)
     glsl["probe_twist_factor1_flatnormal"] = _probe(glsl["twist_factor1"], *PROBES["probe_twist_flatnormal"],
                                                     "probe_twist_factor1_flatnormal")
+    glsl = {name: text for name, text in glsl.items() if text is not None}
     for name, text in glsl.items():
         with open(os.path.join(cases, name + ".glsl"), "w") as f:
             f.write(text)

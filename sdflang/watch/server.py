@@ -178,12 +178,16 @@ def watched_folders(state: WatchState) -> list[str]:
 
 
 def settle(path: str, limit_s: float = REAPPEAR_S) -> None:
-    """Wait (up to ``limit_s``) for a scene file that a save left missing: a save that moves the
-    old file away first (Vim's backup) is read once the new file is there and has stayed the
-    same for ``SETTLE_MS``, instead of as a missing or half-written file. A file that is there
-    is read at once: the batch of changes came after ``QUIET_MS`` without another one."""
-    if os.path.exists(path):
-        return
+    """Wait (up to ``limit_s``) for a scene file that a save left missing or empty: a save that
+    moves the old file away first (Vim's backup), or that creates the file before it writes
+    it, is read once the file is there and has stayed the same for ``SETTLE_MS``, instead of
+    as a missing or half-written file. A file with bytes in it is read at once: the batch of
+    changes came after ``QUIET_MS`` without another one."""
+    try:
+        if os.stat(path).st_size > 0:
+            return
+    except OSError:
+        pass
     deadline = time.monotonic() + limit_s
     last = None
     while time.monotonic() < deadline:

@@ -219,9 +219,11 @@ def drawn_scenes(count: int, seed: int = 19):
 
 
 def test_the_grammar_reaches_every_entry():
-    """Over the drawn scenes (and a longer run of the same generator) every entry appears."""
+    """Over the drawn scenes (and a longer run of the same generator) every entry appears. With
+    about a hundred entries the seeded run covers them all by its 677th scene; 1,500 leaves room
+    for entries to come."""
     names = set()
-    for _, text in drawn_scenes(400):
+    for _, text in drawn_scenes(1500):
         names.update(e.name for e in cat.ENTRIES if e.name + "(" in text)
     assert names == {e.name for e in cat.ENTRIES}
 

@@ -159,11 +159,11 @@ def _build_parser() -> argparse.ArgumentParser:
                              help="the region to mesh (default auto: the analysis's bounding box); "
                                   "write --bounds=-1,-1,-1,1,1,1 when a number starts with a minus")
     mesh_parser.add_argument("--method", choices=("mc", "dc"), default=None,
-                             help="dc: dual contouring, which keeps sharp edges and corners; mc: marching cubes "
-                                  "(default: see docs/mesh.md)")
+                             help="dc (the default): dual contouring, which keeps sharp edges and corners; "
+                                  "mc: marching cubes, about 3x faster (docs/mesh.md measures both)")
     mesh_parser.add_argument("--evaluator", choices=("numpy", "gl", "auto"), default=None,
-                             help="what samples the field: numpy (the float64 reference), gl (the sdf target's "
-                                  "GLSL, float32), auto (gl where a driver is found; default: see docs/mesh.md)")
+                             help="what samples the field: numpy (the default: the float64 reference), gl (the "
+                                  "sdf target's GLSL, float32), auto (gl where a driver is found)")
     mesh_parser.add_argument("--time", default=0.0, type=float, help="the time at which to mesh (default 0)")
     mesh_parser.add_argument("--param", action="append", default=[], type=_param, metavar="NAME=VALUE",
                              help="a value in its range for the scene's param NAME (repeatable)")

@@ -384,7 +384,9 @@ class _Layout:
             return (*head, " ", after_high, "]") if after_high else (*head, "]")
         if isinstance(node, sx.Def):
             body = (" = ", gap(node, len(node.parameters)), self.expression(node.body))
-            return ("def ", node.name, self.listing(node, node.parameters, self.parameter), *body)
+            # With parameters, gap 0 is before the name (a comment in the parentheses is a parameter's).
+            before_name = gap(node, 0) if node.parameters else ""
+            return ("def ", before_name, node.name, self.listing(node, node.parameters, self.parameter), *body)
         if isinstance(node, sx.Import):
             alias = (" as ", node.alias) if node.alias is not None else ""
             return ("import ", gap(node, 0), f'"{node.path}"', alias)
@@ -401,8 +403,8 @@ class _Layout:
 
     def parameter(self, node: sx.Parameter) -> Doc:
         kind = (": ", node.type_name) if node.type_name is not None else ""
-        if node.default is None:
-            return (node.name, kind)
+        if node.default is None:  # a comment inside it (r /* c */ : number) goes before it
+            return (self.placement.gap(node, 0), node.name, kind)
         return (node.name, kind, " = ", self.placement.gap(node, 0), self.expression(node.default))
 
     def argument(self, node: sx.Argument) -> Doc:
@@ -455,7 +457,8 @@ class _Layout:
         if isinstance(node, sx.Member):
             return (self.operand(node.target, _ATOM), ".", gap(node, 1), node.name)
         if isinstance(node, sx.MemberCall):
-            return (self.operand(node.target, _ATOM), ".", node.callee, self.listing(node, node.arguments, self.argument))
+            return (self.operand(node.target, _ATOM), ".", gap(node, 1), node.callee,
+                    self.listing(node, node.arguments, self.argument))
         if isinstance(node, sx.TagId):
             return (self.operand(node.shape, _TAG), " @ id ", gap(node, 1), self.operand(node.material_id, _UNARY))
         if isinstance(node, sx.TagMaterial):

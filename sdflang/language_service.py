@@ -43,7 +43,7 @@ from .options import CONSTRUCTORS, LIGHT_KINDS, Option
 from .parse import SyntaxErrors, parse_source
 from .source import SourceFile, Span
 
-SETTING_CALLS = ("camera", "marcher")
+SETTING_CALLS = ("camera", "marcher", "look")
 
 
 # --- a checked document ----------------------------------------------------------------------------
@@ -822,6 +822,10 @@ def statement_items() -> list[CompletionItem]:
                        "param ${1:name} = ${2:0.5} in [${3:0}, ${4:1}]"),
         CompletionItem("material", "keyword", "material NAME = material(...)", "a named material for `shape @ NAME`",
                        "material ${1:name} = material(color: (${2:1}, ${3:1}, ${4:1}))"),
+        CompletionItem("def", "keyword", "def NAME(PARAMETERS) = EXPR", "a function, called like the catalogue's names",
+                       "def ${1:name}(${2:r}) = $0"),
+        CompletionItem("import", "keyword", 'import "FILE" as NAME', "the lets and defs of another file",
+                       'import "${1:shapes.sdf}" as ${2:s}'),
         *lights,
         *[CompletionItem(name, "keyword", CONSTRUCTORS[name].signature, f"the scene's {name} settings", f"{name}($0)")
           for name in SETTING_CALLS],

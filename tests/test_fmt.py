@@ -77,14 +77,16 @@ def diagnostics_seen(diagnostics, text: str) -> list[tuple[str, str, str]]:
     return seen
 
 
-def assert_same_meaning(original: str) -> str:
-    """Format ``original`` and check everything the module docstring says; the formatted text."""
+def assert_same_meaning(original: str, filename: str = "scene.sdf", compiles: bool = False) -> str:
+    """Format ``original`` and check everything the module docstring says; the formatted text.
+    ``filename`` is where its imports are resolved from; with ``compiles`` it must compile."""
     once = formatted(original)
     assert formatted(once) == once, f"not idempotent:\n{once}"
     assert comment_texts(once) == comment_texts(original)
     for target in ("sdf", "shadertoy"):
-        before = sdflang.compile_text(original, "scene.sdf", target=target)
-        after = sdflang.compile_text(once, "scene.sdf", target=target)
+        before = sdflang.compile_text(original, filename, target=target)
+        after = sdflang.compile_text(once, filename, target=target)
+        assert before.ok or not compiles, [d.message for d in before.diagnostics]
         assert diagnostics_seen(before.diagnostics, original) == diagnostics_seen(after.diagnostics, once)
         assert before.ok == after.ok
         if before.ok:
@@ -94,7 +96,7 @@ def assert_same_meaning(original: str) -> str:
 
 @pytest.mark.parametrize("path", EXAMPLES, ids=lambda p: str(p.relative_to(ROOT)))
 def test_examples_format_to_the_same_glsl(path):
-    once = assert_same_meaning(path.read_text(encoding="utf-8"))
+    once = assert_same_meaning(path.read_text(encoding="utf-8"), str(path), compiles=True)
     assert all(len(line) <= WIDTH for line in once.splitlines() if not line.lstrip().startswith("//"))
 
 
@@ -140,8 +142,12 @@ def numeric_expressions(draw, names: list[str], depth: int = 0):
 
 @st.composite
 def scenes(draw):
-    """A valid scene file (one space between tokens): lets, settings, the scene, maybe tagged."""
+    """A valid scene file (one space between tokens): lets (a vector read by swizzles), a def,
+    settings, the scene (maybe through the def, maybe tagged)."""
     lines, names = [], []
+    if draw(st.booleans()):
+        lines.append(f"let v = ({draw(NUMBERS)}, {draw(NUMBERS)}, {draw(NUMBERS)})")
+        names += ["v.x", "v.zy.y", "length(v.xz)"]
     if draw(st.booleans()):
         step = draw(st.sampled_from(["", " step 0.05", " step (0.1)"]))
         lines.append(f"param p0 = 0.2 in [{draw(st.sampled_from(['0.1', '-0.5', '0']))}, 0.5]{step}")
@@ -159,6 +165,10 @@ def scenes(draw):
     if dim == 3 and draw(st.booleans()):
         lines.append(draw(st.sampled_from(["camera(fov: 50)", "marcher()", "marcher(steps: 64, epsilon: 0.001)"])))
     shape = draw(shapes(dim))
+    if draw(st.booleans()):
+        offset = "(d, 0)" if dim == 2 else "(d, 0, d / 2)"
+        lines.append(f"def moved(s, d: number = {draw(NUMBERS)}) = translate(s, {offset})")
+        shape = f"moved({shape}, d: {draw(numeric_expressions(names))})" if draw(st.booleans()) else f"moved({shape})"
     if dim == 3 and draw(st.booleans()):
         shape = f"{shape} @ {draw(st.sampled_from(tags))}"
     lines.append(shape)
@@ -232,6 +242,16 @@ def test_a_long_call_breaks_one_argument_per_line_and_nested_calls_that_fit_stay
         + "".join(f"  translate(sphere(0.1), ({i}, 0.25, -0.5)){',' if i < 3 else ''}\n" for i in range(4))
         + ")\n"
     )
+
+
+@pytest.mark.parametrize("text, expected", [
+    ("def /* c */ f(r) = sphere(r)\nf(1)", "def /* c */ f(r) = sphere(r)\nf(1)\n"),
+    ("def f(r /* c */ : number) = sphere(r)\nf(1)", "def f(/* c */ r: number) = sphere(r)\nf(1)\n"),
+    ("def f(r: /* c */ number) = sphere(r)\nf(1)", "def f(/* c */ r: number) = sphere(r)\nf(1)\n"),
+    ('import "lib.sdf" as s\ns./* c */ball(1)', 'import "lib.sdf" as s\ns./* c */ ball(1)\n'),
+])
+def test_comments_inside_a_def_head_or_a_member_call_are_kept(text, expected):
+    assert assert_same_meaning(text) == expected
 
 
 def test_comments_stay_next_to_their_items():

@@ -121,7 +121,11 @@ def test_completion_of_names_in_scope_options_and_statements(client, tmp_path):
     statements = client.open(tmp_path / "other.sdf", "let a = 1\n\n")
     client.diagnostics_for(statements)
     items = client.request("textDocument/completion", at(statements, 1, 0))["items"]
-    assert {"let", "param", "material", "light point", "camera", "marcher", "a", "sphere"} <= {i["label"] for i in items}
+    assert {"let", "param", "def", "import", "material", "light point", "camera", "marcher", "look", "a",
+            "sphere"} <= {i["label"] for i in items}
+    snippets = {i["label"]: i["insertText"] for i in items}
+    assert snippets["look"] == "look($0)" and snippets["def"] == "def ${1:name}(${2:r}) = $0"
+    assert snippets["import"] == 'import "${1:shapes.sdf}" as ${2:s}'
     light = next(i for i in items if i["label"] == "light point")
     assert light["insertText"] == "light point(position: (${1:0}, ${2:1}, ${3:0}))"
 

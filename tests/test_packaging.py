@@ -138,6 +138,16 @@ def test_installed_command_compiles_an_example_outside_the_repo(installed, tmp_p
     assert "float sceneSDF(vec3 p)" in glsl
 
 
+def test_installed_command_imports_the_standard_library(installed, tmp_path):
+    """``import "std/..."`` reads the library shipped inside the installed package."""
+    scene = tmp_path / "std_scene.sdf"
+    scene.write_text('import "std/shapes.sdf" as shapes\nimport "std/math.sdf"\n'
+                     "rotXZ(shapes.table(0.3, 0.2, 0.25), radians(30))\n")
+    result = run([installed / "sdflang", "compile", scene.name, "-o", "out.glsl"], cwd=tmp_path)
+    assert result.stderr == ""
+    assert "pRotXZ(p, 0.5235988)" in (tmp_path / "out.glsl").read_text()
+
+
 def test_installed_command_reports_errors(installed, tmp_path):
     scene = tmp_path / "bad.sdf"
     scene.write_text("sphre(0.2)\n")

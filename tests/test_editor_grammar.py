@@ -167,9 +167,18 @@ def test_the_language_configuration_pairs_brackets_and_knows_the_comments():
     assert configuration["comments"] == {"lineComment": "//", "blockComment": ["/*", "*/"]}
     assert ["(", ")"] in configuration["brackets"] and ["[", "]"] in configuration["brackets"]
     assert {"open": "(", "close": ")"} in configuration["autoClosingPairs"]
+    assert {"open": '"', "close": '"', "notIn": ["string", "comment"]} in configuration["autoClosingPairs"]  # import "x"
     word = re.compile(configuration["wordPattern"])
     assert [m[0] for m in word.finditer("smooth_union(k: 0.5e-1)")] == ["smooth_union", "k", "0.5e-1"]
     assert set(keyword_groups()["keywords"]) <= {m[0] for m in word.finditer(" ".join(keyword_groups()["keywords"]))}
+
+
+def test_the_vsix_script_says_what_it_needs_without_npm(tmp_path):
+    """Where npm is missing the build script exits 2 naming it, before installing anything."""
+    (tmp_path / "dirname").symlink_to(shutil.which("dirname"))
+    result = subprocess.run([shutil.which("bash"), str(VSCODE / "scripts" / "build-vsix.sh")], capture_output=True,
+                            text=True, timeout=60, env={"PATH": str(tmp_path)})
+    assert result.returncode == 2 and "npm is not installed" in result.stderr, result.stderr
 
 
 def test_the_client_is_valid_javascript():

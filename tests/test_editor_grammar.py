@@ -27,7 +27,7 @@ ROOT = Path(__file__).resolve().parent.parent
 VSCODE = ROOT / "editors" / "vscode"
 GRAMMAR_PATH = VSCODE / "syntaxes" / "sdflang.tmLanguage.json"
 GRAMMAR = json.loads(GRAMMAR_PATH.read_text(encoding="utf-8"))
-EXAMPLES = sorted((ROOT / "examples").rglob("*.sdf"))
+EXAMPLES = sorted((ROOT / "examples").rglob("*.sdf")) + sorted((ROOT / "sdflang" / "std").glob("*.sdf"))  # and the std library
 FUNCTION = "support.function.sdflang"
 
 

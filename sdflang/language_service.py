@@ -401,7 +401,7 @@ def references(document: Document, line: int, column: int, include_declaration: 
 class OutlineItem:
     name: str
     detail: str
-    kind: str  # "binding", "material", "light", "setting", "scene"
+    kind: str  # "binding", "function", "import", "material", "light", "setting", "scene"
     span: Span
     name_span: Span
 
@@ -423,6 +423,13 @@ def outline(document: Document) -> list[OutlineItem]:
             items.append(OutlineItem(f"light {kind}", "light", "light", statement.span, where))
         elif isinstance(statement, sx.SettingStatement):
             items.append(OutlineItem(statement.keyword, "settings", "setting", statement.span, statement.keyword_span))
+        elif isinstance(statement, sx.Def):
+            items.append(OutlineItem(statement.name, _def_signature(statement), "function", statement.span,
+                                     statement.name_span))
+        elif isinstance(statement, sx.Import):
+            name = statement.alias if statement.alias is not None else f'"{statement.path}"'
+            items.append(OutlineItem(name, f'import "{statement.path}"', "import", statement.span,
+                                     statement.alias_span or statement.path_span))
         elif isinstance(statement, sx.SceneStatement):
             expression = statement.expression
             name = expression.callee if isinstance(expression, sx.Call) else "scene"

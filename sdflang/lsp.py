@@ -43,6 +43,8 @@ COMPLETION_KINDS = {
 
 SYMBOL_KINDS = {
     "binding": types.SymbolKind.Variable,
+    "function": types.SymbolKind.Function,
+    "import": types.SymbolKind.Namespace,
     "material": types.SymbolKind.Object,
     "light": types.SymbolKind.Event,
     "setting": types.SymbolKind.Property,

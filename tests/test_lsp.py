@@ -155,6 +155,11 @@ def test_definition_references_and_symbols(client, tmp_path):
         [(1, 4), (4, 13), (4, 41), (4, 46)]
     symbols = client.request("textDocument/documentSymbol", {"textDocument": {"uri": uri}})
     assert [(s["name"], s["kind"]) for s in symbols] == [("r", 13), ("gold", 19), ("union", 2)]
+    with_defs = client.open(tmp_path / "defs.sdf", 'import "parts.sdf" as s\ndef ring(r, t = 0.02) = torus(r, t)\nring(0.3)\n')
+    client.diagnostics_for(with_defs)
+    symbols = client.request("textDocument/documentSymbol", {"textDocument": {"uri": with_defs}})
+    assert [(s["name"], s["kind"], s["detail"]) for s in symbols] == [
+        ("s", 3, 'import "parts.sdf"'), ("ring", 12, "def ring(r, t = 0.02)"), ("ring", 2, "the scene")]
 
 
 def test_formatting_is_fmt_s(client, tmp_path):

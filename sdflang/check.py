@@ -410,7 +410,9 @@ class Checker:
         function.used = True
         if function.broken or any(v is INVALID for v in values):
             return INVALID
-        bound, errors = fn.bind(function, node, values, shown)
+        source = function.owner.module.source
+        bound, errors = fn.bind(function, node, values, shown,
+                                "" if source is self.module.source else f"{source.filename}:")
         for message, span in errors:
             self.sink.error(message, span)
         if errors or any(v is INVALID for v in bound.values()):

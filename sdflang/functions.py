@@ -98,9 +98,12 @@ def _shown(value) -> str:
     return "..."
 
 
-def bind(function: Function, call, values: list, shown_name: str) -> tuple[dict, list[tuple[str, Span]]]:
+def bind(function: Function, call, values: list, shown_name: str,
+         defined_in: str = "") -> tuple[dict, list[tuple[str, Span]]]:
     """Match a call's arguments (``call.arguments`` with their checked ``values``) to the
-    function's parameters: (parameter -> value in parameter order, errors as (message, span))."""
+    function's parameters: (parameter -> value in parameter order, errors as (message, span)).
+    An argument of the wrong type is located at the call, and its message names where the
+    parameter is declared (``defined_in``: ``"lib.sdf:"`` for a def of another file)."""
     parameters = function.definition.parameters
     names = [p.name for p in parameters]
     bound: dict[str, Value] = {}
@@ -148,8 +151,10 @@ def bind(function: Function, call, values: list, shown_name: str) -> tuple[dict,
         if kind is None or value is INVALID or parameter.name not in spans or fits(kind, value):
             continue
         stated = "" if parameter.type_name is not None else " (the type of its default)"
+        declared = parameter.name_span
         errors.append((
-            f"argument '{parameter.name}' of {shown_name}() must be {PARAMETER_TYPES[kind]}{stated}, not a {type_name(value)}",
+            f"argument '{parameter.name}' of {shown_name}() must be {PARAMETER_TYPES[kind]}{stated}, not a "
+            f"{type_name(value)} (the parameter of def {function.name} at {defined_in}{declared.line}:{declared.column})",
             spans[parameter.name],
         ))
     return {p.name: bound.get(p.name, INVALID) for p in parameters}, errors

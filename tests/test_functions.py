@@ -220,3 +220,15 @@ def test_a_def_written_as_a_binding_is_one_error_and_still_binds():
     [error] = caught.value.diagnostics
     assert (error.span.line, error.span.column) == (1, 1)
     assert error.message == "a def takes its parameters in parentheses, def a(...) = ...; a value is bound with let a = ..."
+
+
+def test_an_argument_of_the_wrong_type_is_located_at_the_call_and_names_the_parameter(tmp_path):
+    (tmp_path / "lib").mkdir()
+    (tmp_path / "lib" / "parts.sdf").write_text("let k = 2\ndef ball(r: number) = sphere(r)\n")
+    (tmp_path / "scene.sdf").write_text('import "lib/parts.sdf" as p\nunion(sphere(0.1),\n  p.ball(box(0.1)))\n')
+    result = subprocess.run([sys.executable, "-m", "sdflang", "check", "scene.sdf"], cwd=tmp_path,
+                            capture_output=True, text=True, timeout=120)
+    assert result.returncode == 1
+    assert result.stderr.splitlines()[0] == (
+        "scene.sdf:3:10: error: argument 'r' of p.ball() must be a number, not a 3D shape "
+        "(the parameter of def ball at lib/parts.sdf:2:10)")

@@ -590,7 +590,45 @@ def _call_analysis(document: Document, call, definition_: sx.Def) -> list[dict]:
     body = definition_.body
     root = body.callee if isinstance(body, (sx.Call, sx.MemberCall)) else None
     rooted = [n for n in at_call if n["op"] == root]
-    return rooted or at_call[:1]
+    return rooted or at_call[:1] or _local_call_analysis(document, call, body)
+
+
+def _local_call_analysis(document: Document, call, body) -> list[dict]:
+    """The node a call of a def of this file made. Its nodes carry the def body's positions
+    (so that the GLSL's source tags point into the def), not the call's, and every call of
+    the def makes its own; so the call is checked on its own, as the scene of this file with
+    its scene statements taken out (the lets, params, defs, imports and settings kept). The
+    node of the whole file's analysis at the body's position with that exactness, L and box
+    is the one (with its correction, which depends on the scene around it); without one,
+    the call's own analysis, less the correction. A call inside a def's body reads that
+    def's parameters and is not analysed alone."""
+    module = document.module
+    if module is None or document.report.analysis is None:
+        return []
+    if any(isinstance(s, sx.Def) and _within(call.span, s.span) for s in module.statements):
+        return []
+    source = document.source
+    kept = source.text
+    for statement in reversed(module.statements):
+        if isinstance(statement, sx.SceneStatement):
+            span = statement.span
+            kept = kept[:_offset(source, span.line, span.column)] + kept[_offset(source, span.end_line, span.end_column):]
+    call_text = source.text[_offset(source, call.span.line, call.span.column):
+                            _offset(source, call.span.end_line, call.span.end_column)]
+    alone = check_source(kept.rstrip() + "\n" + call_text + "\n", source.filename).to_json()
+    if not alone.get("ok") or not alone.get("nodes"):
+        return []
+    made = dict(alone["nodes"][0], line=call.span.line, column=call.span.column)
+    key = (made["exactness"], made["lipschitz"], made["bbox"])
+    same = [n for n in document.analysed_nodes().get((body.span.line, body.span.column), [])
+            if (n["exactness"], n["lipschitz"], n["bbox"]) == key]
+    return same[:1] or [dict(made, correction=None)]
+
+
+def _within(inner: Span, outer: Span) -> bool:
+    return ((outer.line, outer.column) <= (inner.line, inner.column)
+            and (inner.end_line, inner.end_column) <= (outer.end_line, outer.end_column))
+
 
 
 def _call_hover(document: Document, symbol: Symbol) -> list[str]:

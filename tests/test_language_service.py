@@ -4,11 +4,13 @@ definitions point at bindings of the name asked about."""
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import pytest
 
 from sdflang import language_service as service
+from sdflang.library import check_source
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = sorted((ROOT / "examples").rglob("*.sdf"))
@@ -67,6 +69,29 @@ def test_no_analysis_is_claimed_for_a_file_with_errors():
     text = service.hover(document, 1, 2).markdown
     assert "L =" not in text and "no analysis" in text
 
+
+
+def test_hover_on_each_call_of_a_def_of_the_file_shows_the_node_that_call_made():
+    """Two calls of one def make two nodes, both tagged at the def's body; each call's hover
+    shows its own: the twist of a box of half-size r has the box's xz half-diagonal r sqrt 2,
+    and check --json's node with that box has the L the hover shows."""
+    text = ("let k = 4\ndef ball(r) = twist(box(r), k)\n// the scene\nunion(ball(0.2),\n"
+            "      translate(ball(0.3), (1, 0, 0)))\ncamera(eye: (0, 1, 3))\n")
+    document = service.open_document(text)
+    twists = [n for n in check_source(text).to_json()["nodes"] if n["op"] == "twist"]
+    for (line, column), r in (((4, 8), 0.2), ((5, 18), 0.3)):
+        (node,) = [n for n in twists if n["bbox"][1][0] == pytest.approx(r * 2 ** 0.5, rel=1e-6)]
+        hover = service.hover(document, line, column).markdown
+        shown = re.search(r"L = ([0-9.]+)\n.*\ndistances scaled by ([0-9.]+) in sceneSDF", hover)
+        assert shown, hover
+        assert (float(shown[1]), float(shown[2])) == (node["lipschitz"], node["correction"])
+    assert node["lipschitz"] != twists[0]["lipschitz"]  # the two calls' nodes differ
+
+
+def test_a_call_inside_a_def_body_is_not_analysed_alone():
+    text = "def ball(r) = sphere(r)\ndef pair(d) = union(ball(d), sphere(0.1))\npair(0.2)\n"
+    hover = service.hover(service.open_document(text), 2, 22).markdown
+    assert "def ball(r) = sphere(r)" in hover and "L =" not in hover
 
 def test_a_def_of_the_file_is_completed_defined_referenced_and_hovered():
     text = "def ring(r, t = 0.02) = torus(r, t)\nunion(ring(0.3), ring(0.2, 0.05))\n\n"

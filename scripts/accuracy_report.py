@@ -493,15 +493,17 @@ def _share(value: float) -> str:
     return f"{100 * value:.3f} %"
 
 
+def _analysis_buys(folders: dict[str, Optional[str]], device: str) -> Optional[dict]:
+    """The analysis_buys.json of a device's folder, or None where there is none."""
+    folder = folders.get(device)
+    path = Path(folder) / "analysis_buys.json" if folder else None
+    return json.loads(path.read_text()) if path and path.exists() else None
+
+
 def _analysis_section(folders: dict[str, Optional[str]]) -> list[str]:
     """What the analysis buys the marcher: from analysis_buys.json in the CPU folder (counts, by
     scripts/analysis_buys.py) and the GPU folder (frame times, by scripts/gpu_analysis_buys.py)."""
-    def load(device):
-        folder = folders.get(device)
-        path = Path(folder) / "analysis_buys.json" if folder else None
-        return json.loads(path.read_text()) if path and path.exists() else None
-
-    cpu, gpu = load("CPU"), load("GPU")
+    cpu, gpu = _analysis_buys(folders, "CPU"), _analysis_buys(folders, "GPU")
     lines = ["## What the analysis buys", ""]
     if not cpu and not gpu:
         return lines + ["**Figures missing**: no `analysis_buys.json` run was available when this report was generated.", ""]
@@ -580,12 +582,7 @@ SHADER_PARK_FIG45 = {"evaluations_per_pixel": 58.6, "hole_share": 0.0225}
 def _goals_section(folders: dict[str, Optional[str]]) -> list[str]:
     """Issue 12's goals, each met or not, from the analysis_buys.json of the CPU folder (counts) and
     the last run of the GPU folder's (frame times): every figure of one run."""
-    def load(device):
-        folder = folders.get(device)
-        path = Path(folder) / "analysis_buys.json" if folder else None
-        return json.loads(path.read_text()) if path and path.exists() else None
-
-    cpu, gpu = load("CPU"), load("GPU")
+    cpu, gpu = _analysis_buys(folders, "CPU"), _analysis_buys(folders, "GPU")
     lines = ["## The marcher's goals (issue 12)", ""]
     if not cpu:
         return lines + ["**Figures missing**: no CPU `analysis_buys.json` run was available.", ""]

@@ -13,9 +13,7 @@ but that leaves out what a GPU pays for the edge pixels' rays in the lanes besid
 ``bundle`` needs sdflang; it writes DIR/shaders/*.glsl, DIR/cases.json and a copy of sdflang/gl.py,
 so that ``time`` needs only moderngl and numpy (a GPU machine without sdflang). ``--old CODE``
 (a folder holding sdflang/, templates/, grammar/ of another version, e.g. ``git archive``) adds
-that version's adaptive shader as the case ``adaptive_old``. The case ``adaptive_no_corner_normal``
-is a what-if: the adaptive shader whose corner ray compares depth but takes no normal (4
-evaluations fewer a pixel; a crease between two blocks goes unseen).
+that version's adaptive shader as the case ``adaptive_old``.
 """
 
 from __future__ import annotations
@@ -51,14 +49,6 @@ def _compile(text: str, code: str | None = None) -> str:
     return run.stdout
 
 
-def _without_corner_normal(glsl: str) -> str:
-    normal = "    return vec4(sceneNormal(p, max(0.5 * eps, 1e-6 * length(p)), rd), 1.0 / (1.0 + t));"
-    compare = "abs(key - rayKey(fragCoord + outward))"
-    assert glsl.count(normal) == 1 and glsl.count(compare) == 1
-    glsl = glsl.replace(normal, "    return vec4(0.0, 0.0, 0.0, 1.0 / (1.0 + t));")
-    return glsl.replace(compare, "vec4(0.0, 0.0, 0.0, abs(key.w - rayKey(fragCoord + outward).w))")
-
-
 def bundle(folder: str, old: str | None) -> None:
     os.makedirs(os.path.join(folder, "shaders"), exist_ok=True)
     cases = []
@@ -66,7 +56,6 @@ def bundle(folder: str, old: str | None) -> None:
         text = _scene_text(scene)
         variants = {name: text.replace("look(aa: 2", head) for name, head in VARIANTS.items()}
         shaders = {name: _compile(variant) for name, variant in variants.items()}
-        shaders["adaptive_no_corner_normal"] = _without_corner_normal(shaders["adaptive"])
         if old:
             shaders["adaptive_old"] = _compile(variants["adaptive"], old)
         for name, glsl in shaders.items():

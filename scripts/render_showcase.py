@@ -127,17 +127,30 @@ def _ratio(rows: dict, key: str, field: str) -> str:
     return "" if row is None else f"{row[field]:.2f} ms ({row[field] / rows[key.split('.')[0] + '.aa1@' + key.split('@')[1]][field]:.2f}x)"
 
 
-def _time_rows(rows: dict, field: str) -> list[str]:
+# (heading, variant, whether the share of pixels it supersampled follows)
+GPU_COLUMNS = (("adaptive 2 x 2", "adaptive", True), ("uniform 2 x 2", "uniform", False),
+               ("adaptive, quad only", "adaptive_old", False), ("no corner normal", "adaptive_no_corner_normal", False))
+CPU_COLUMNS = (("adaptive 2 x 2", "adaptive", True), ("uniform 2 x 2", "uniform", False),
+               ("adaptive, corner normal (before)", "adaptive_old", True))
+
+
+def _time_table(rows: dict, field: str, columns) -> list[str]:
+    """A table of frame times: aa 1, then each column's variant with its ratio to aa 1."""
+    head, rule = ["scene", "size", "aa 1"], ["---", "---", "---:"]
+    for label, _, edges in columns:
+        head += [label] + (["its edge pixels"] if edges else [])
+        rule += ["---:"] * (2 if edges else 1)
+    lines = ["| " + " | ".join(head) + " |", "|" + "|".join(rule) + "|"]
     keys = sorted({key.split(".")[0] + "@" + key.split("@")[1] for key in rows}, key=lambda k: (k.split("@")[1], k))
-    lines = []
     for key in keys:
         scene, size = key.split("@")
-        base = rows[f"{scene}.aa1@{size}"]
-        adaptive = rows[f"{scene}.adaptive@{size}"]
-        lines.append(f"| {scene} | {size} | {base[field]:.2f} ms | {_ratio(rows, f'{scene}.adaptive@{size}', field)} | "
-                     f"{100 * adaptive['edge_share']:.2f} % | {_ratio(rows, f'{scene}.uniform@{size}', field)} | "
-                     f"{_ratio(rows, f'{scene}.adaptive_old@{size}', field)} | "
-                     f"{_ratio(rows, f'{scene}.adaptive_no_corner_normal@{size}', field)} |")
+        cells = [scene, size, f"{rows[f'{scene}.aa1@{size}'][field]:.2f} ms"]
+        for _, variant, edges in columns:
+            case = f"{scene}.{variant}@{size}"
+            cells.append(_ratio(rows, case, field))
+            if edges:
+                cells.append(f"{100 * rows[case]['edge_share']:.2f} %" if case in rows else "")
+        lines.append("| " + " | ".join(cells) + " |")
     return lines
 
 
@@ -156,22 +169,20 @@ def costs_section() -> list[str]:
         "scene and size in the same run. The shaders are those of commit cdd0a5a, the first version that finds the "
         "edges between 2 x 2 blocks; since then the corner ray no longer reads the material id and an edge "
         "pixel's extra rays take the centre's occlusion (cheaper; not timed on the GPU: the session's device "
-        "time ran out). *quad only* is the adaptive mode before cdd0a5a (derivatives within the 2 x 2 block, "
+        "time ran out), and the corner ray takes no normal (the CPU table below times that). *quad only* is the adaptive mode before cdd0a5a (derivatives within the 2 x 2 block, "
         "which miss every edge between blocks, and a colour test that also supersampled the filtered patterns); "
         "*no corner normal* a what-if that compares only the corner's depth.", "",
-        "| scene | size | aa 1 | adaptive 2 x 2 | its edge pixels | uniform 2 x 2 | adaptive, quad only | no corner normal |",
-        "|---|---|---:|---:|---:|---:|---:|---:|",
     ]
-    lines += _time_rows(rows, "gpu_ms")
+    lines += _time_table(rows, "gpu_ms", GPU_COLUMNS)
     if CPU_COSTS.exists():
         cpu = json.loads(CPU_COSTS.read_text(encoding="utf-8"))
         lines += [
             "", f"The same on the CPU renderer (`{cpu['renderer']}`, 2 cores shared with other work), this version's "
-            f"shaders, wall clock around draw and glFinish, medians of {cpu['rounds'] * cpu['frames_per_round']} "
+            "shaders (the corner ray finds a crease by its hit point's distance from the centre's tangent plane, "
+            "without a normal) and, as *corner normal (before)*, those of the version before (the corner ray's "
+            "normal compared with the centre's), wall clock around draw and glFinish, medians of {cpu['rounds'] * cpu['frames_per_round']} "
             "frames of each case, interleaved:", "",
-            "| scene | size | aa 1 | adaptive 2 x 2 | its edge pixels | uniform 2 x 2 | adaptive, quad only | no corner normal |",
-            "|---|---|---:|---:|---:|---:|---:|---:|",
-        ] + _time_rows(cpu["summary"], "wall_ms")
+        ] + _time_table(cpu["summary"], "wall_ms", CPU_COLUMNS)
     lines += [
         "", "Scene evaluations per pixel, counted (this version; `python scripts/aa_cost.py count`): they do not "
         "depend on the machine, but leave out what a GPU pays for an edge pixel's extra rays in the lanes of its "
@@ -187,17 +198,19 @@ def costs_section() -> list[str]:
     lines += [
         "", "- Uniform 2 x 2 costs about 4x aa 1 on the GPU (3.9x to 4.15x), as it should (4.2x to 4.8x on the CPU).",
         "- The goal for adaptive 2 x 2, at most 1.8x the frame of aa 1, is **not met** on this GPU: 1.83x to "
-        "2.12x at 1920x1080 and 1.91x to 2.39x at 1280x720, against 1.31x to 1.41x in counted evaluations. Two "
+        "2.12x at 1920x1080 and 1.91x to 2.39x at 1280x720, against 1.31x to 1.41x in counted evaluations for those shaders (1.11x to 1.23x for this "
+        "version's, whose corner ray takes no normal). Two "
         "costs make the difference: the corner ray (a march and a normal for every pixel: the *no corner normal* "
         "column shows the normal's share) and the edge pixels' extra rays, which a GPU runs for the 32 pixels of "
         "a warp whenever one of them is an edge (0.4 % to 1.7 % of the pixels are, but a warp is 8 x 4 pixels). "
-        "On the CPU renderer, with this version's shaders, adaptive 2 x 2 is 1.9x to 2.1x at 480 x 270 (more of "
-        "its pixels are edges at that size) and the corner's normal 0.1x to 0.2x of it.",
+        "On the CPU renderer, with this version's shaders, adaptive 2 x 2 is 1.82x to 1.99x at 480 x 270 (more of "
+        "its pixels are edges at that size), against 1.90x to 2.07x with the corner's normal in the same run: the "
+        "tangent-plane test saves the 4 evaluations of that normal but supersamples up to an eighth more pixels.",
         "- The quad-only mode was no cheaper (2.2x to 2.5x but on the twisted tower, 1.8x to 2.1x) and left the "
         "edges between blocks unsmoothed: tests/test_antialias.py measures, against an 8 x 8 supersampled "
-        "render, the edge error cut 3.41x by adaptive 2 x 2 (uniform 3.45x), and 2.31x on the edge pixels "
+        "render, the edge error cut 3.43x by adaptive 2 x 2 (uniform 3.45x), and 2.36x on the edge pixels "
         "between blocks (uniform 2.31x; the quad-only mode 1.00x). On the gems scene at 160 x 90, with shadows "
-        "and occlusion, the cut is 2.71x adaptive and 3.33x uniform (its edge pixels, found as the test finds "
+        "and occlusion (measured with the corner's normal), the cut is 2.71x adaptive and 3.33x uniform (its edge pixels, found as the test finds "
         "them, include the small shapes' curved surfaces, whose normals turn within a pixel without an edge).", "",
     ]
     return lines

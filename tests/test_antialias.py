@@ -100,7 +100,7 @@ def test_no_sampling_loop_unless_asked():
     uniform = sdflang.compile("look(aa: 3)\n" + SCENE).glsl
     assert "vec3 rayColor(vec2 fragCoord)" in uniform and "i < 9;" in uniform and "dFdx" not in uniform
     adaptive = sdflang.compile("look(aa: 2, aa_mode: adaptive)\n" + SCENE).glsl
-    assert "vec3 rayColor(vec2 fragCoord, out vec4 key, out float id)" in adaptive and "dFdx(key)" in adaptive
+    assert "vec3 rayColor(vec2 fragCoord, out vec4 key, out float id, out vec3 point)" in adaptive and "dFdx(key)" in adaptive
     assert "vec4 rayKey(vec2 fragCoord)" in adaptive and "rayKey" not in uniform
     # A debug view shows one ray per pixel.
     assert "rayColor" not in sdflang.compile("look(aa: 2)\n" + SCENE, view="steps").glsl
@@ -117,3 +117,13 @@ def test_adaptive_extra_rays_take_the_centres_occlusion():
     assert hit.mean() > 0.5
     assert np.array_equal(adaptive[hit], one[hit])
     assert "sdfPixelOcclusion" not in sdflang.compile("look(aa: 2, ao: on)\n" + SCENE).glsl
+
+
+def test_adaptive_corner_ray_takes_no_normal():
+    """The corner ray finds a crease by its hit point's distance from the centre's tangent plane: it pays
+    a march and no normal (4 scene evaluations fewer a pixel than comparing the corner's normal)."""
+    adaptive = sdflang.compile("look(aa: 2, aa_mode: adaptive)\n" + SCENE).glsl
+    corner = adaptive[adaptive.index("vec4 rayKey(vec2 fragCoord)"):]
+    corner = corner[:corner.index("\n}\n")]
+    assert "march(ro, rd)" in corner and "sceneNormal" not in corner and "sceneSDF" not in corner
+    assert "dot(key.xyz, apart)" in adaptive

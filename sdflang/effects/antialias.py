@@ -5,12 +5,15 @@ pixel; ``mainImage`` averages it over an N x N grid of points spread evenly over
 (in linear light in the modern style, so that an edge blends as light does). The adaptive
 mode shoots the centre ray first and the N x N grid only where the pixel's area holds an
 edge: the centre's normal, depth or material id differs from a neighbour's in the 2 x 2
-block of pixels a GPU shades together (``dFdx``/``dFdy``), or its normal or depth from those
-of an unshaded ray through the pixel's outer corner (the corner away from the block's middle,
-which the next blocks share). Derivatives alone miss every edge that falls between two
-blocks; the corner ray costs a march and a normal, no shading (a material boundary between
-blocks is a crease or a depth jump in a union, which the normal or depth shows). The cost is that ray plus the edge pixels'
-share (docs/showcase.md gives frame times).
+block of pixels a GPU shades together (``dFdx``/``dFdy``), or an unshaded ray through the
+pixel's outer corner (the corner away from the block's middle, which the next blocks share)
+misses where the centre hits (or hits where it misses), lands at another depth, or lands off
+the centre's tangent plane by more than 0.25 of its distance from the centre's hit (a crease;
+templates/antialias.glsl.j2 derives the fraction from the normal test's 0.3). Derivatives
+alone miss every edge that falls between two blocks; the corner ray costs a march, no normal
+and no shading (a material boundary between blocks is a crease or a depth jump in a union,
+which the tangent plane or the depth shows). The cost is that ray plus the edge pixels' share
+(docs/showcase.md gives frame times).
 """
 
 from __future__ import annotations
@@ -51,5 +54,5 @@ class Antialias(Effect):
 
 EFFECT = Antialias("antialias", "anti-aliasing: aa x aa rays per pixel averaged, on every pixel or (adaptive) only "
                    "where the depth, normal or material id jumps between the pixel's centre and its "
-                   "neighbours' or its depth or normal to its outer corner", "antialias.glsl.j2",
+                   "neighbours' or its outer corner's ray misses, jumps in depth or leaves its tangent plane", "antialias.glsl.j2",
                    summary="anti-aliasing", when="look(aa: N) with N > 1")

@@ -213,24 +213,8 @@ def _containers_in(node) -> list[_Container]:
         elif isinstance(item, sx.VectorLiteral):
             found.append(_Container(item, item.items, _start(item.span), _end(item.span)))
         else:
-            stack.extend(child for child in reversed(_children(item)))
+            stack.extend(child for child in reversed(sx.children(item)))
     return found
-
-
-def _children(node) -> list:
-    """The syntax nodes directly below ``node`` (in source order)."""
-    out = []
-    for f in dataclasses.fields(node):
-        value = getattr(node, f.name)
-        if isinstance(value, tuple):
-            out.extend(v for v in value if _is_node(v))
-        elif _is_node(value):
-            out.append(value)
-    return out
-
-
-def _is_node(value) -> bool:
-    return dataclasses.is_dataclass(value) and not isinstance(value, (Span, SourceFile))
 
 
 class _Placement:
@@ -298,7 +282,7 @@ class _Placement:
         the deepest node around it (``a /* c */ + b``: between ``a`` and ``b``)."""
         where = _start(comment.span)
         while True:
-            children = _children(node)
+            children = sx.children(node)
             inside = next((c for c in children if _start(c.span) <= where < _end(c.span)), None)
             if inside is None:
                 gap = sum(1 for c in children if _end(c.span) <= where)
@@ -553,7 +537,7 @@ def tree_shape(module: sx.Module) -> list:
     stack: list = list(reversed(module.statements))
     while stack:
         node = stack.pop()
-        if not _is_node(node):
+        if not sx.is_node(node):
             out.append(node)
             continue
         out.append(type(node).__name__)

@@ -25,7 +25,6 @@ other binding statements), so a new kind of binding is found without a change he
 
 from __future__ import annotations
 
-import dataclasses
 import re
 from dataclasses import dataclass
 from typing import Optional
@@ -125,28 +124,13 @@ def _imported_files(source: SourceFile, module: Optional[sx.Module]) -> tuple[Im
 # --- walking the tree ----------------------------------------------------------------------------
 
 
-def _is_node(value) -> bool:
-    return dataclasses.is_dataclass(value) and not isinstance(value, (Span, SourceFile))
-
-
-def _children(node) -> list:
-    out = []
-    for f in dataclasses.fields(node):
-        value = getattr(node, f.name)
-        if isinstance(value, tuple):
-            out.extend(v for v in value if _is_node(v))
-        elif _is_node(value):
-            out.append(value)
-    return out
-
-
 def walk(module: sx.Module):
     """Every node of the module, parents before children (no recursion)."""
     stack = list(reversed(module.statements))
     while stack:
         node = stack.pop()
         yield node
-        stack.extend(reversed(_children(node)))
+        stack.extend(reversed(sx.children(node)))
 
 
 def _inside(span: Span, line: int, column: int) -> bool:
@@ -163,7 +147,7 @@ def path_at(module: sx.Module, line: int, column: int) -> list:
         if inner is None:
             return path
         path.append(inner)
-        candidates = _children(inner)
+        candidates = sx.children(inner)
 
 
 def bindings(module: sx.Module) -> list:
@@ -353,7 +337,7 @@ def _uses_in(module: sx.Module, name: str, function: bool, within=None) -> list[
                 found.append(node.span)
             elif function and isinstance(node, sx.Call) and node.callee == name:
                 found.append(node.callee_span)
-        stack.extend((child, hidden) for child in reversed(_children(node)))
+        stack.extend((child, hidden) for child in reversed(sx.children(node)))
     return found
 
 
@@ -712,7 +696,7 @@ def format_module_expression(node) -> str:
         item = stack.pop()
         if isinstance(item, sx.Broken):
             return "..."
-        stack.extend(_children(item))
+        stack.extend(sx.children(item))
     source = SourceFile("", "<hover>")
     text = format_module(sx.Module((sx.SceneStatement(node, node.span),), source))
     return re.sub(r"([(\[]) | ([)\]])", r"\1\2", " ".join(text.split()))

@@ -6,6 +6,7 @@ ever sees a lark object. The checker (check.py) turns them into the typed scene 
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import Optional, Union
 
@@ -225,3 +226,21 @@ class Module:
 
     statements: tuple[Statement, ...]
     source: SourceFile
+
+
+def is_node(value) -> bool:
+    """Whether ``value`` is a syntax node (spans and source files are dataclasses too, not nodes)."""
+    return dataclasses.is_dataclass(value) and not isinstance(value, (Span, SourceFile))
+
+
+def children(node) -> list:
+    """The syntax nodes directly below ``node``, in source order: every field that holds a node,
+    or a tuple of them (arguments, items, statements)."""
+    out = []
+    for f in dataclasses.fields(node):
+        value = getattr(node, f.name)
+        if isinstance(value, tuple):
+            out.extend(v for v in value if is_node(v))
+        elif is_node(value):
+            out.append(value)
+    return out

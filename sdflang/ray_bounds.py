@@ -24,12 +24,14 @@ intersection's arithmetic (a few units in the last place of the origin's coordin
 from __future__ import annotations
 
 import math
+import operator
 from dataclasses import dataclass
 from typing import Optional
 
 from .analysis import SceneAnalysis
 from .boxes import Box
 from .expr import Const, Vec
+from .fast_init import fast_frozen_init
 from .scene import Material, SceneNode, ShapeNode
 
 # How much every emitted offset grows, relative to (1 + its size): above float32's rounding
@@ -106,23 +108,93 @@ class Region:
         return dict(sorted(slabs.items())), others
 
 
-def box_region(box: Box) -> Region:
-    """The finite sides of a 3D box as half-spaces (an empty box is never passed)."""
+def _box_halfspaces(lo, hi) -> tuple[HalfSpace, ...]:
+    """The finite sides of a 3D box [lo, hi] as half-spaces, axis by axis, low side first."""
     halfspaces = []
     for axis in range(3):
-        unit = tuple(1.0 if i == axis else 0.0 for i in range(3))
-        negative = tuple(-1.0 if i == axis else 0.0 for i in range(3))
-        if math.isfinite(box.lo[axis]):
-            halfspaces.append(HalfSpace(negative, -box.lo[axis]))
-        if math.isfinite(box.hi[axis]):
-            halfspaces.append(HalfSpace(unit, box.hi[axis]))
-    return Region(tuple(halfspaces))
+        if math.isfinite(lo[axis]):
+            halfspaces.append(HalfSpace(_NEGATIVE[axis], -lo[axis]))
+        if math.isfinite(hi[axis]):
+            halfspaces.append(HalfSpace(_UNIT[axis], hi[axis]))
+    return tuple(halfspaces)
+
+
+_UNIT = tuple(tuple(1.0 if i == axis else 0.0 for i in range(3)) for axis in range(3))
+_NEGATIVE = tuple(tuple(-1.0 if i == axis else 0.0 for i in range(3)) for axis in range(3))
+
+
+def box_region(box: Box) -> Region:
+    """The finite sides of a 3D box as half-spaces (an empty box is never passed)."""
+    return Region(_box_halfspaces(box.lo, box.hi))
+
+
+# A union of more regions than this has its finite boxes grouped into GROUPS hulls (each the
+# smallest box holding its members): the shader tests every region of every span, and a
+# union of thousands of small primitives made one region each (thousands of lines of GLSL,
+# most of the compile's analysis time) where a few hulls clip its rays nearly as well.
+MAX_REGIONS = 32
+GROUPS = 8
+
+
+@fast_frozen_init
+@dataclass(frozen=True)
+class _AxisBox:
+    """A region that is an axis-aligned box while the regions are collected (the common case:
+    every primitive's), its sides possibly infinite; ``thin`` where it holds a thin region."""
+
+    lo: tuple[float, float, float]
+    hi: tuple[float, float, float]
+    thin: bool = False
+
+    @property
+    def is_finite(self) -> bool:
+        return all(map(math.isfinite, self.lo)) and all(map(math.isfinite, self.hi))
+
+    def moved(self, v) -> "_AxisBox":
+        lo, hi = self.lo, self.hi
+        return _AxisBox((lo[0] + v[0], lo[1] + v[1], lo[2] + v[2]), (hi[0] + v[0], hi[1] + v[1], hi[2] + v[2]),
+                        self.thin)
+
+    def region(self) -> Region:
+        return Region(_box_halfspaces(self.lo, self.hi), self.thin)
+
+
+def _hull(members: list[_AxisBox], widest: float) -> _AxisBox:
+    """The smallest box holding ``members``; thin where one of them is (its solid's surface may
+    be the tolerance itself, which only all of the tolerance covers)."""
+    lo = tuple(min(m.lo[axis] for m in members) for axis in range(3))
+    hi = tuple(max(m.hi[axis] for m in members) for axis in range(3))
+    thin = any(m.thin or min(map(operator.sub, m.hi, m.lo)) < widest for m in members)
+    return _AxisBox(lo, hi, thin)
+
+
+def grouped(boxes: list[_AxisBox], groups: int, widest: float) -> list[_AxisBox]:
+    """``boxes`` (finite) as at most ``groups`` hulls: the most numerous group is split at the
+    median of its members' centres along the axis where those centres spread widest, until
+    there are ``groups`` (a deterministic top-down split, as a bounding volume hierarchy's
+    first levels are built)."""
+    centres = [((m.lo[0] + m.hi[0]) * 0.5, (m.lo[1] + m.hi[1]) * 0.5, (m.lo[2] + m.hi[2]) * 0.5) for m in boxes]
+    parts = [list(range(len(boxes)))]
+    while len(parts) < groups:
+        index = max(range(len(parts)), key=lambda i: len(parts[i]))
+        part = parts[index]
+        if len(part) < 2:
+            break
+        spread = []
+        for axis in range(3):
+            values = [centres[i][axis] for i in part]
+            spread.append(max(values) - min(values))
+        axis = spread.index(max(spread))
+        order = sorted(part, key=lambda i: centres[i][axis])
+        half = len(order) // 2
+        parts[index:index + 1] = [order[:half], order[half:]]
+    return [_hull([boxes[i] for i in sorted(part)], widest) for part in parts]
 
 
 def _constant_vector(node: ShapeNode, name: str) -> Optional[tuple[float, ...]]:
     value = node.prepared_argument(name)
-    if isinstance(value, Vec) and value.is_constant:
-        return tuple(float(v) for v in value.values())
+    if type(value) is Vec and all(type(item) is Const for item in value.items):
+        return tuple([float(item.value) for item in value.items])
     return None
 
 
@@ -131,41 +203,60 @@ def _constant(node: ShapeNode, name: str) -> Optional[float]:
     return float(value.value) if isinstance(value, Const) else None
 
 
-class _Collector:
-    def __init__(self, analysis: SceneAnalysis):
-        self.analysis = analysis
+def _halfspaces(item) -> tuple[HalfSpace, ...]:
+    return item.region().halfspaces if isinstance(item, _AxisBox) else item.halfspaces
 
-    def regions(self, node: SceneNode) -> Optional[tuple[Region, ...]]:
+
+class _Collector:
+    """The regions of the nodes, each a :class:`Region` or, while it is an axis-aligned box, an
+    :class:`_AxisBox` (turned into half-spaces at the end: most regions are a primitive's box,
+    moved by translations and gathered by unions)."""
+
+    def __init__(self, analysis: SceneAnalysis, widest: float):
+        self.by_id = analysis.by_id
+        self.widest = widest
+
+    def regions(self, node: SceneNode) -> Optional[tuple]:
         """Regions whose union holds the node's solid; None: unbounded (no clipping)."""
-        if isinstance(node, Material):
-            return self.regions(node.shape)
-        box = self.analysis.node(node).bbox
-        if box.is_empty:
-            return ()
+        while isinstance(node, Material):
+            node = node.shape
+        box = self.by_id[id(node)].bbox
+        lo, hi = box.lo, box.hi
+        if lo[0] > hi[0] or lo[1] > hi[1] or lo[2] > hi[2]:
+            return ()  # empty
         name = node.entry.name
-        if name == "union":
-            found = [self.regions(child) for child in node.children]
-            if any(f is None for f in found):
-                return None
-            return tuple(region for f in found for region in f)
-        if name == "intersect":
-            found = [self.regions(child) for child in node.children]
-            single = [f for f in found if f is not None]
-            if single and all(len(f) == 1 for f in single):
-                merged = Region(tuple(h for f in single for h in f[0].halfspaces)
-                                + box_region(box).halfspaces)
-                return (merged,) if not merged.bounds_nothing else None
-        if name == "plane":
-            normal, offset = _constant_vector(node, "normal"), _constant(node, "offset")
-            if normal is not None and offset is not None:
-                return (Region((HalfSpace(normal, offset),)),)
         if name == "translate":
             v = _constant_vector(node, "v")
             inner = self.regions(node.children[0])
             if v is not None and inner is not None:
-                return tuple(region.moved(v) for region in inner)
-        region = box_region(box)
-        return None if region.bounds_nothing else (region,)
+                return tuple([region.moved(v) for region in inner])
+        elif name == "union":
+            regions = self.regions
+            gathered = []
+            for child in node.children:
+                found = regions(child)
+                if found is None:
+                    return None
+                gathered += found
+            if len(gathered) > MAX_REGIONS:
+                boxes = [r for r in gathered if type(r) is _AxisBox and r.is_finite]
+                others = [r for r in gathered if not (type(r) is _AxisBox and r.is_finite)]
+                if len(boxes) > GROUPS:
+                    gathered = others + grouped(boxes, GROUPS, self.widest)
+            return tuple(gathered)
+        elif name == "intersect":
+            found = [self.regions(child) for child in node.children]
+            single = [f for f in found if f is not None]
+            if single and all(len(f) == 1 for f in single):
+                merged = Region(tuple(h for f in single for h in _halfspaces(f[0])) + _box_halfspaces(lo, hi))
+                return (merged,) if not merged.bounds_nothing else None
+        elif name == "plane":
+            normal, offset = _constant_vector(node, "normal"), _constant(node, "offset")
+            if normal is not None and offset is not None:
+                return (Region((HalfSpace(normal, offset),)),)
+        if not any(map(math.isfinite, lo)) and not any(map(math.isfinite, hi)):
+            return None  # no finite side: nothing bounded
+        return (_AxisBox(lo, hi),)
 
 
 def inside(regions: Optional[tuple[Region, ...]], points, tolerance=0.0, margin: float = 0.0):
@@ -193,9 +284,10 @@ def scene_bounds(analysis: SceneAnalysis) -> Optional[tuple[Region, ...]]:
     """The regions that hold the scene's solid (3D scenes), or None where they bound nothing."""
     if analysis.scene.dim != 3:
         return None
-    regions = _Collector(analysis).regions(analysis.scene.root)
-    if regions is None:
-        return None
     marcher = analysis.scene.settings.marcher
     widest = 2.0 * marcher.epsilon * max(1.0, marcher.far)  # the hit tolerance at the far plane, both sides
-    return tuple(Region(region.halfspaces, region.thinner_than(widest)) for region in regions)
+    regions = _Collector(analysis, widest).regions(analysis.scene.root)
+    if regions is None:
+        return None
+    regions = [item.region() if isinstance(item, _AxisBox) else item for item in regions]
+    return tuple(Region(region.halfspaces, region.thin or region.thinner_than(widest)) for region in regions)

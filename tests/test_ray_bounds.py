@@ -21,6 +21,7 @@ import pytest
 import sdflang
 from hard_case import CASES, load_case
 from sdflang import gl, ray_bounds, reference, views
+from sdflang.compile_bench import scene_of_nodes
 
 ROOT = Path(__file__).parent.parent
 EXAMPLES = sorted((ROOT / "examples").rglob("*.sdf"))
@@ -35,6 +36,9 @@ AWKWARD = {
     "moving": "union(translate(sphere(0.2), (sin(time), 0, 0)), plane((0, 1, 0), -0.3))",
     "twist_over_plane": "union(twist(box(0.2), 6), translate(plane((0, 1, 0)), (0, -0.25, 0)))",
     "repeat": "intersect(repeat(sphere(0.1), (0.3, 0.3, 0.3)), box((0.6, 0.2, 0.6)))",
+    # More operands than ray_bounds.MAX_REGIONS: their boxes are grouped into hulls (small ones thin).
+    "many_primitives": scene_of_nodes(2 * 60 + 2),
+    "many_moving": "union(translate(sphere(0.05), (sin(time), 0.3, 0)),\n" + scene_of_nodes(2 * 40 + 2)[6:],
 }
 
 
@@ -94,6 +98,25 @@ def test_awkward_scenes_are_bounded_where_they_can_be():
     assert any(len(region.halfspaces) == 1 and region.halfspaces[0].axis is None for region in bounded["tilted_plane"])
 
 
+def test_a_union_of_many_operands_is_clipped_to_a_few_hulls_of_their_boxes():
+    few = ray_bounds.scene_bounds(_compiled(scene_of_nodes(2 * 20 + 2)).analysis)
+    assert len(few) == 21  # the plane's half-space and each primitive's box
+    many = _compiled(scene_of_nodes(2 * 60 + 2))
+    regions = ray_bounds.scene_bounds(many.analysis)
+    assert len(regions) == 1 + ray_bounds.GROUPS
+    assert len(regions[0].halfspaces) == 1  # the ground plane stays an analytic floor
+    # Each primitive's box lies in a hull: its corners are inside the regions without any growth.
+    for node in many.scene.root.children[1:]:
+        box = many.analysis.node(node).bbox
+        corners = np.array([[box.lo[0] if i & 1 else box.hi[0], box.lo[1] if i & 2 else box.hi[1],
+                             box.lo[2] if i & 4 else box.hi[2]] for i in range(8)])
+        assert ray_bounds.inside(regions[1:], corners).all()
+    # The hulls hold a grid of primitives small against the far plane's tolerance: all of it is theirs.
+    assert all(region.thin for region in regions[1:])
+    # The shader tests a handful of regions, not one per primitive.
+    assert many.glsl.count(" = clipSlab(") == 3 * ray_bounds.GROUPS
+
+
 # The chain of spans as the march walks it, written again for the test: 1.0 where t lies in a
 # span, 0.0 where the chain passes it by.
 _COVERS = """
@@ -114,7 +137,7 @@ _UNIFORMS = ("uniform vec3 iResolution;\nuniform int iFrame;\nuniform vec4 iMous
 
 @pytest.mark.parametrize("name", ["fig4_5_shadows", "fig5_27_twisted_cube", "hero", "tilted_plane", "translated_plane",
                                   "intersected_planes", "subtract", "empty_intersection", "twist_over_plane", "repeat",
-                                  "hard_far_from_origin", "hard_camera_inside"])
+                                  "hard_far_from_origin", "hard_camera_inside", "many_primitives"])
 def test_the_shader_spans_cover_the_solid_along_rays(name):
     text = dict(SCENES)[name]
     result = _compiled(text)

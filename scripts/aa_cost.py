@@ -2,7 +2,7 @@
 of showcase scenes, timed interleaved in one process (GL timer queries and wall time), at the
 sizes asked, with the share of pixels the adaptive mode supersamples.
 
-    python scripts/aa_cost.py bundle DIR [--old CODE]   # compile the shaders into DIR
+    python scripts/aa_cost.py bundle DIR [--old CODE] [--what-if]   # compile the shaders into DIR
     python scripts/aa_cost.py time DIR [--sizes 1920x1080,1280x720] [--seconds 60] [--json FILE]
     python scripts/aa_cost.py count [--sizes 1920x1080,1280x720] [--json FILE]   # scene evaluations
 
@@ -13,7 +13,8 @@ but that leaves out what a GPU pays for the edge pixels' rays in the lanes besid
 ``bundle`` needs sdflang; it writes DIR/shaders/*.glsl, DIR/cases.json and a copy of sdflang/gl.py,
 so that ``time`` needs only moderngl and numpy (a GPU machine without sdflang). ``--old CODE``
 (a folder holding sdflang/, templates/, grammar/ of another version, e.g. ``git archive``) adds
-that version's adaptive shader as the case ``adaptive_old``.
+that version's adaptive shader as the case ``adaptive_old``; ``--what-if`` adds variants of this
+version's adaptive shader that split its cost (no extra rays; no corner ray), timed, never shipped.
 """
 
 from __future__ import annotations
@@ -49,7 +50,7 @@ def _compile(text: str, code: str | None = None) -> str:
     return run.stdout
 
 
-def bundle(folder: str, old: str | None) -> None:
+def bundle(folder: str, old: str | None, what_if: bool = False) -> None:
     os.makedirs(os.path.join(folder, "shaders"), exist_ok=True)
     cases = []
     for scene in SCENES:
@@ -58,6 +59,8 @@ def bundle(folder: str, old: str | None) -> None:
         shaders = {name: _compile(variant) for name, variant in variants.items()}
         if old:
             shaders["adaptive_old"] = _compile(variants["adaptive"], old)
+        if what_if:
+            shaders.update(_what_ifs(shaders["adaptive"]))
         for name, glsl in shaders.items():
             path = os.path.join("shaders", f"{scene}.{name}.glsl")
             with open(os.path.join(folder, path), "w") as f:
@@ -71,10 +74,25 @@ def bundle(folder: str, old: str | None) -> None:
 
 def _edge_flag_shader(glsl: str) -> str:
     """The adaptive shader writing 1 where it supersampled, 0 elsewhere (for the edge share)."""
+    if "int edges = " in glsl:  # the block traces its edge pixels' rays together: a bit per pixel
+        glsl, count = re.subn(r"fragColor = vec4\(([^;]*), 1\.0\);\n}\s*$", "fragColor = vec4(float((edges >> own) & 1));\n}\n", glsl)
+        assert count == 1
+        return glsl
     assert glsl.count("color /= 4.0;\n    }") == 1
     glsl = glsl.replace("color /= 4.0;\n    }", "color /= 4.0;\n        sdfEdge = 1.0;\n    }")
     glsl = re.sub(r"fragColor = vec4\(([^;]*), 1\.0\);\n}\s*$", "fragColor = vec4(sdfEdge);\n}\n", glsl)
     return glsl.replace("void mainImage(", "float sdfEdge = 0.0;\nvoid mainImage(", 1)
+
+
+def _what_ifs(glsl: str) -> dict:
+    """Variants of this version's adaptive shader that split its cost (timed, never shipped):
+    ``no_rounds`` takes no extra rays (what the centre ray, the corner ray and the edge tests cost);
+    ``no_corner`` traces no corner ray (the corner reads as the centre: only the derivatives find edges)."""
+    rounds = "for (int rest = edges + min(iFrame, 0); rest != 0;"
+    corner = "vec4 corner = rayKey(fragCoord + outward);"
+    assert glsl.count(rounds) == 1 and glsl.count(corner) == 1
+    return {"adaptive_no_rounds": glsl.replace(rounds, "for (int rest = fragCoord.x < -1.0 ? edges : 0; rest != 0;"),
+            "adaptive_no_corner": glsl.replace(corner, "vec4 corner = vec4(point, key.w);")}
 
 
 def time_cases(folder: str, sizes, seconds: float, frames: int, out_json: str | None) -> dict:
@@ -158,6 +176,7 @@ def main() -> None:
     b = sub.add_parser("bundle")
     b.add_argument("folder")
     b.add_argument("--old")
+    b.add_argument("--what-if", action="store_true", help="add the cost-splitting variants of the adaptive shader")
     t = sub.add_parser("time")
     t.add_argument("folder")
     t.add_argument("--sizes", default="1920x1080,1280x720")
@@ -169,7 +188,7 @@ def main() -> None:
     c.add_argument("--json")
     args = parser.parse_args()
     if args.command == "bundle":
-        bundle(args.folder, args.old)
+        bundle(args.folder, args.old, args.what_if)
         return
     sizes = [tuple(int(v) for v in s.split("x")) for s in args.sizes.split(",")]
     if args.command == "count":

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 import sdflang
+from sdflang import gl
 from sdflang.render import render_result
 
 from look_counts import evaluations
@@ -43,6 +44,14 @@ def _hidden_from_the_block(edges: np.ndarray) -> np.ndarray:
         seen |= np.abs(normal - np.take(normal, partner, axis=axis)).max(axis=-1) > 0.1
         seen |= np.abs(ident - np.take(ident, partner, axis=axis)).max(axis=-1) > 0.5
     return edges & ~seen
+
+
+def _edge_flags(glsl: str, size) -> np.ndarray:
+    """(H, W) 1 where the adaptive shader took a pixel's extra rays (its block's edge bits), else 0."""
+    end = "    fragColor = vec4(linearToSrgb(color), 1.0);\n}"
+    assert glsl.count(end) == 1 and "int edges = " in glsl
+    flags = glsl.replace(end, "    fragColor = vec4(float((edges >> own) & 1));\n}")
+    return gl.render_shadertoy(flags, size, gl.ShadertoyInputs(), float_output=True)[..., 0].astype(np.int64)
 
 
 @pytest.fixture(scope="module")
@@ -107,15 +116,20 @@ def test_no_sampling_loop_unless_asked():
 
 
 def test_adaptive_extra_rays_take_the_centres_occlusion():
-    """With look(ao: on), occlusion adds to each pixel whose centre ray hits exactly the centre's
-    samples, in adaptive mode as with one ray: an edge pixel's extra rays reuse the centre's term."""
+    """With look(ao: on), an edge pixel's extra rays reuse its centre ray's occlusion. The four pixels of
+    a 2 x 2 block share the tracing of their edge pixels' rays, so the evaluations are counted per block:
+    in every block whose four centre rays hit, occlusion costs exactly what it costs with one ray a
+    pixel, also in the blocks that traced extra rays."""
     size = (96, 72)
     count = lambda look: evaluations(sdflang.compile(look + "\n" + SCENE).glsl, size=size)
+    blocks = lambda values: values.reshape(size[1] // 2, 2, size[0] // 2, 2).sum(axis=(1, 3))
     one = count("look(ao: on)") - count("look(ao: off)")
-    adaptive = count("look(aa: 2, aa_mode: adaptive, ao: on)") - count("look(aa: 2, aa_mode: adaptive, ao: off)")
-    hit = one > 0
-    assert hit.mean() > 0.5
-    assert np.array_equal(adaptive[hit], one[hit])
+    glsl = sdflang.compile("look(aa: 2, aa_mode: adaptive, ao: on)\n" + SCENE).glsl
+    adaptive = evaluations(glsl, size=size) - count("look(aa: 2, aa_mode: adaptive, ao: off)")
+    all_hit = blocks(one > 0) == 4
+    assert all_hit.mean() > 0.4
+    assert (all_hit & (blocks(_edge_flags(glsl, size)) > 0)).sum() > 20  # blocks that traced extra rays
+    assert np.array_equal(blocks(adaptive)[all_hit], blocks(one)[all_hit])
     assert "sdfPixelOcclusion" not in sdflang.compile("look(aa: 2, ao: on)\n" + SCENE).glsl
 
 

@@ -12,8 +12,11 @@ the centre's tangent plane by more than 0.25 of its distance from the centre's h
 templates/antialias.glsl.j2 derives the fraction from the normal test's 0.3). Derivatives
 alone miss every edge that falls between two blocks; the corner ray costs a march, no normal
 and no shading (a material boundary between blocks is a crease or a depth jump in a union,
-which the tangent plane or the depth shows). The cost is that ray plus the edge pixels' share
-(docs/showcase.md gives frame times).
+which the tangent plane or the depth shows). The four pixels of a block trace their edge pixels'
+rays together, one edge pixel after another, each pixel a quarter of its rays, and add them up
+through the derivatives (``blockSum``): a GPU runs a warp's pixels in step, so a warp waits for as
+many rays as its busiest block has edge pixels rather than for N x N whenever one pixel is an edge.
+The cost is the corner ray plus those rounds (docs/showcase.md gives frame times).
 """
 
 from __future__ import annotations

@@ -133,6 +133,21 @@ def test_adaptive_extra_rays_take_the_centres_occlusion():
     assert "sdfPixelOcclusion" not in sdflang.compile("look(aa: 2, ao: on)\n" + SCENE).glsl
 
 
+def test_the_block_traces_its_edge_pixels_rays_together():
+    """Each pixel of a 2 x 2 block that holds an edge pixel traces one of that pixel's four rays (here,
+    where dFdx is fine), also the block's pixels that are no edge; a block without one traces none."""
+    size = (96, 72)
+    glsl = sdflang.compile("look(aa: 2, aa_mode: adaptive)\n" + SCENE).glsl
+    rounds = "for (int rest = edges + min(iFrame, 0); rest != 0;"
+    assert glsl.count(rounds) == 1
+    extra = evaluations(glsl, size=size) - evaluations(glsl.replace(rounds, "for (int rest = 0; rest != 0;"), size=size)
+    flags = _edge_flags(glsl, size)
+    in_edge_block = np.repeat(np.repeat(flags.reshape(size[1] // 2, 2, size[0] // 2, 2).max(axis=(1, 3)), 2, 0), 2, 1) > 0
+    assert (in_edge_block & (flags == 0)).sum() > 50
+    assert (extra[in_edge_block] > 0).all()
+    assert (extra[~in_edge_block] == 0).all()
+
+
 def test_adaptive_corner_ray_takes_no_normal():
     """The corner ray finds a crease by its hit point's distance from the centre's tangent plane: it pays
     a march and no normal (4 scene evaluations fewer a pixel than comparing the corner's normal)."""

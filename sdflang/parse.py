@@ -276,24 +276,28 @@ def _fast_append_last(children) -> list:
     return items
 
 
-def _fast_argument(value) -> sx.Argument:
-    return value if type(value) is sx.Argument else sx.Argument(None, value, value.span)
-
-
 def _fast_arguments(children) -> list:
+    value = children[-1]
+    if type(value) is not sx.Argument:
+        value = sx.Argument(None, value, value.span)
     if len(children) == 1:
-        return [_fast_argument(children[0])]
+        return [value]
     items = children[0]
-    items.append(_fast_argument(children[-1]))
+    items.append(value)
     return items
 
 
 def _fast_number(token: tuple) -> sx.Number:
+    text = token[1]
     try:
-        value = float(token[1])
+        value = float(text)
     except OverflowError:
         value = math.inf
-    return sx.Number(value, token[1], _fast_span(token))
+    return sx.Number(value, text, Span(token[2], token[3], token[4], token[5]))
+
+
+def _fast_number_rule(children) -> sx.Number:
+    return _fast_number(children[0])
 
 
 def _fast_material_stmt(children):
@@ -336,9 +340,26 @@ def _fast_setting_stmt(children):
 
 
 def _fast_call(children):
-    callee = children[0]
+    # NAME "(" [arguments [","]] ")": the call's span runs from its name to its ")".
+    callee, closing = children[0], children[-1]
     arguments = children[2] if len(children) > 3 else ()
-    return sx.Call(callee[1], _fast_span(callee), tuple(arguments), _fast_whole(children))
+    line, column = callee[2], callee[3]
+    return sx.Call(callee[1], Span(line, column, callee[4], callee[5]), tuple(arguments),
+                   Span(line, column, closing[4], closing[5]))
+
+
+def _fast_vector(children):
+    # "(" expr "," vector_items [","] ")"
+    opening, closing = children[0], children[-1]
+    return sx.VectorLiteral((children[1], *children[3]), Span(opening[2], opening[3], closing[4], closing[5]))
+
+
+def _fast_sign(op):
+    def build(children):
+        sign, operand = children
+        end = operand.span
+        return sx.Unary(op, operand, Span(sign[2], sign[3], end.end_line, end.end_column))
+    return build
 
 
 def _fast_binary(op):
@@ -372,14 +393,14 @@ _BUILDERS = {
     "sub": _fast_binary("-"),
     "mul": _fast_binary("*"),
     "div": _fast_binary("/"),
-    "neg": lambda c: sx.Unary("-", c[1], _fast_span(c[0]).to(c[1].span)),
-    "pos": lambda c: sx.Unary("+", c[1], _fast_span(c[0]).to(c[1].span)),
-    "number": lambda c: _fast_number(c[0]),
+    "neg": _fast_sign("-"),
+    "pos": _fast_sign("+"),
+    "number": _fast_number_rule,
     "name": lambda c: sx.Name(c[0][1], _fast_span(c[0])),
     "call": _fast_call,
     # "(" expr ")": the parentheses only group; the node keeps the inner expression's span.
     "paren": lambda c: c[1],
-    "vector": lambda c: sx.VectorLiteral((c[1], *c[3]), _fast_whole(c)),
+    "vector": _fast_vector,
     "named_argument": lambda c: sx.Argument(c[0][1], c[2], _fast_span(c[0]).to(c[2].span)),
 }
 

@@ -49,8 +49,10 @@ class TableParser:
         self._end = table.end_states["start"]
         rules: dict = {}
         self._rules: list[_Rule] = []
-        # Actions as ints: >= 0 shift to (or go to) that state, < 0 reduce by rule ~action.
-        self._states: dict[int, dict[str, int]] = {}
+        # Per state (a list indexed by state), its actions: an int shifts to (or goes to) that
+        # state; a reduction is the tuple (size, origin, build, rule index) of its rule (build
+        # None: the rule passes its one child on).
+        self._states: list[dict[str, object]] = [{} for _ in range(max(table.states) + 1)]
         for state, actions in table.states.items():
             coded = {}
             for symbol, (action, arg) in actions.items():
@@ -62,11 +64,12 @@ class TableParser:
                 if arg not in rules:
                     rules[arg] = len(self._rules)
                     self._rules.append(self._rule(arg, builders))
-                coded[symbol] = ~rules[arg]
+                rule = self._rules[rules[arg]]
+                coded[symbol] = (rule.size, rule.origin, rule.build, rules[arg])
             self._states[state] = coded
         self._passes_on: dict[tuple[int, int, str], int] = {}
         self._ignore = frozenset(str(name) for name in lark.lexer_conf.ignore)
-        self._keywords, self._pattern = self._lexer(lark)
+        self._keywords, self._pattern, self._punctuation = self._lexer(lark)
 
     @staticmethod
     def _rule(rule, builders) -> _Rule:
@@ -80,7 +83,13 @@ class TableParser:
 
     @staticmethod
     def _lexer(lark: Lark):
-        """(keyword text -> type, the pattern of every other terminal) as lark orders them."""
+        """(keyword text -> type, the pattern of every other terminal as lark orders them, the
+        one-character terminals' text -> type).
+
+        The one-character terminals (punctuation) come last in lark's order; they are one
+        character class of the pattern, typed by their text, so a ``(`` is not tried against
+        the ten other punctuation patterns first. Groups inside a terminal's pattern do not
+        capture (the match's last group names its terminal)."""
         terminals = list(lark.terminals)
         regexps = [t for t in terminals if t.pattern.type == "re"]
         keywords = {}
@@ -93,27 +102,38 @@ class TableParser:
                 others.append(terminal)
         # lark's order: priority, then the longest possible match, then the longest pattern.
         others.sort(key=lambda t: (-t.priority, -t.pattern.max_width, -len(t.pattern.value), t.name))
-        alternatives = [f"(?P<{t.name}>{t.pattern.to_regexp()})" for t in others]
-        return keywords, re.compile("|".join(alternatives + ["(?P<_UNKNOWN>.)"]), re.DOTALL)
+        single = [t for t in others if t.pattern.type == "str" and len(t.pattern.value) == 1]
+        if single and others[-len(single):] == single:
+            others = others[:-len(single)]
+        else:
+            single = []  # not last in lark's order: each keeps its own place
+        alternatives = [f"(?P<{t.name}>{_non_capturing(t.pattern.to_regexp())})" for t in others]
+        if single:
+            alternatives.append("(?P<_PUNCTUATION>[" + "".join(re.escape(t.pattern.value) for t in single) + "])")
+        pattern = re.compile("|".join(alternatives + ["(?P<_UNKNOWN>.)"]), re.DOTALL)
+        assert pattern.groups == len(alternatives) + 1, "a terminal's pattern kept a capturing group"
+        return keywords, pattern, {str(t.pattern.value): str(t.name) for t in single}
 
     def tokens(self, text: str) -> Optional[list[Token]]:
         """The tokens of the text (ignored ones dropped), or None at a character no terminal matches."""
         out = []
         append = out.append
         ignore = self._ignore
+        punctuation = self._punctuation
         line, line_start = 1, 0
         for match in self._pattern.finditer(text):
             kind = match.lastgroup
-            if kind in ignore:
-                value = match.group()
+            value = match.group()
+            if kind == "_PUNCTUATION":
+                kind = punctuation[value]
+            elif kind in ignore:
                 if "\n" in value:
                     start = match.start()
                     line += value.count("\n")
                     line_start = start + value.rindex("\n") + 1
                 continue
-            if kind == "_UNKNOWN":
+            elif kind == "_UNKNOWN":
                 return None
-            value = match.group()
             column = match.start() - line_start + 1
             append((kind, value, line, column, line, column + len(value)))
         return out
@@ -125,6 +145,8 @@ class TableParser:
         line, line_start = 1, 0
         for match in self._pattern.finditer(text):
             kind, value = match.lastgroup, match.group()
+            if kind == "_PUNCTUATION":
+                kind = self._punctuation[value]
             if kind in kinds:
                 column = match.start() - line_start + 1
                 if "\n" in value:
@@ -143,12 +165,13 @@ class TableParser:
         tokens = self.tokens(text)
         if tokens is None:
             return None
-        states, rules, keywords = self._states, self._rules, self._keywords
+        states, keywords = self._states, self._keywords
         passes_on = self._passes_on
         state_stack = [self._start]
         value_stack: list = []
         end = self._end
         tokens.append(("$END", "", 0, 0, 0, 0))
+        push_state, push_value = state_stack.append, value_stack.append
         for token in tokens:
             kind = token[0]
             actions = states[state_stack[-1]]
@@ -157,14 +180,14 @@ class TableParser:
                 token = (kind, *token[1:])
             while True:
                 action = actions.get(kind)
+                if type(action) is int:
+                    push_state(action)
+                    push_value(token)
+                    break
                 if action is None:
                     return None
-                if action >= 0:
-                    state_stack.append(action)
-                    value_stack.append(token)
-                    break
-                rule = rules[~action]
-                if rule.build is None:
+                size, origin, build, _ = action
+                if build is None:
                     # A chain of rules that pass their child on (atom -> unary -> ... -> expr):
                     # one look-up of where it ends, by the states below and on top and the token.
                     key = (state_stack[-2], state_stack[-1], kind)
@@ -173,15 +196,14 @@ class TableParser:
                         top = passes_on[key] = self._pass_on(key)
                     state_stack[-1] = top
                 else:
-                    size = rule.size
                     if size:
                         children = value_stack[-size:]
                         del state_stack[-size:]
                         del value_stack[-size:]
-                        value_stack.append(rule.build(children))
+                        push_value(build(children))
                     else:
-                        value_stack.append(rule.build([]))
-                    state_stack.append(states[state_stack[-1]][rule.origin])
+                        push_value(build([]))
+                    push_state(states[state_stack[-1]][origin])
                 if kind == "$END" and state_stack[-1] == end:
                     return value_stack[-1]
                 actions = states[state_stack[-1]]
@@ -192,6 +214,34 @@ class TableParser:
         below, top, kind = key
         while True:
             action = self._states[top].get(kind)
-            if action is None or action >= 0 or self._rules[~action].build is not None or top == self._end:
+            if type(action) is not tuple or action[2] is not None or top == self._end:
                 return top
-            top = self._states[below][self._rules[~action].origin]
+            top = self._states[below][action[1]]
+
+
+def _non_capturing(pattern: str) -> str:
+    """A regular expression's groups made non-capturing (escapes and character classes kept)."""
+    out = []
+    index, in_class = 0, False
+    while index < len(pattern):
+        character = pattern[index]
+        if character == "\\":
+            out.append(pattern[index:index + 2])
+            index += 2
+            continue
+        if in_class:
+            in_class = character != "]"
+        elif character == "[":
+            in_class = True
+            if pattern.startswith("[]", index) or pattern.startswith("[^]", index):
+                step = 2 if pattern[index + 1] == "]" else 3  # a ']' first in a class is the character
+                out.append(pattern[index:index + step])
+                index += step
+                continue
+        elif character == "(" and not pattern.startswith("(?", index):
+            out.append("(?:")
+            index += 1
+            continue
+        out.append(character)
+        index += 1
+    return "".join(out)

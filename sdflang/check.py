@@ -542,6 +542,12 @@ class Checker:
             )
             raise CompileError(self.sink.items)
         kind = type(node)
+        if kind is sx.Number:
+            # The commonest expression, inline: a number in float32's range is its constant
+            # (what _Number gives, and _limit passes on); any other goes there to be reported.
+            value = node.value
+            if -FLOAT32_MAX <= value <= FLOAT32_MAX:
+                return Const(value)
         method = _DISPATCH.get(kind)
         if method is None:
             method = _DISPATCH[kind] = getattr(Checker, "_" + kind.__name__)
@@ -943,6 +949,17 @@ class Checker:
         for value in values:
             if value is INVALID:
                 return INVALID
+        given_dims = set(shape_dims)
+        if all(argument.name is None for argument in arguments):
+            # The common call: the first variant that can bind, bound and built by its plan
+            # (_FastPlan), unless the plan finds anything that needs the full binding below.
+            for entry in entries:
+                if given_dims and _takes_other_dimension(entry, given_dims):
+                    continue
+                built = self._fast_call(entry, node, values)
+                if built is not None:
+                    return built
+                break
         seen_names: dict[str, Span] = {}
         for argument in arguments:
             if argument.name is not None:
@@ -957,7 +974,6 @@ class Checker:
         # The first variant that binds without errors. A variant whose shape parameters take
         # another dimension than a shape given cannot bind: it is bound (and its messages, one
         # per shape, written) only when no variant binds, to report the closest in order.
-        given_dims = set(shape_dims)
         hopeless = [given_dims and _takes_other_dimension(entry, given_dims) for entry in entries]
         attempts_at: dict[int, tuple] = {}
         for index, entry in enumerate(entries):
@@ -1072,6 +1088,51 @@ class Checker:
             return self.expression(node, depth)
         finally:
             self.coordinates = saved
+
+    def _fast_call(self, entry: Entry, node: sx.Call, values: list[Value]) -> Optional[Value]:
+        """The shape node of a call whose arguments are all positional, bound by the entry's
+        :class:`_FastPlan`: what :meth:`_bind` then :meth:`_build` give when they find no
+        error. None where the plan does not apply or anything is not the common case (a value
+        of another type, one that breaks a constraint, a fold error): then the full binding
+        runs and reports."""
+        plan = _fast_plan(entry)
+        if plan is None or len(values) > len(plan.steps):
+            return None
+        children: list = []
+        arguments: dict = {}
+        count = len(values)
+        for index, (name, kind, dim, constraint, default, param) in enumerate(plan.steps):
+            if index < count:
+                value = values[index]
+            elif default is None:
+                return None  # a required parameter is missing
+            else:
+                value = default
+            if kind is _SHAPE_STEP:
+                if type(value) not in _SHAPE_CLASSES or value.dim != dim:
+                    return None
+                children.append(value)
+                continue
+            if type(value) is Vec:
+                if kind is _NUMBER_STEP or len(value.items) != dim:
+                    return None
+                components = value.items
+            elif type(value) in _NUMBER_CLASSES and kind is not _VECTOR_STEP:
+                components = (value,)
+            else:
+                return None
+            if constraint is not None and not _meets(constraint, components):
+                if self._value_errors(entry, param, value, node.span):
+                    return None
+            if kind is _SIZE_STEP and type(value) is not Vec:
+                value = Vec((value,) * dim)
+            arguments[name] = value
+        try:
+            prepared = entry.prepare(dict(arguments))
+        except FoldError:
+            return None
+        return ShapeNode(entry, tuple(arguments.items()), tuple(prepared.items()), tuple(children),
+                         self._node_span(node.span))
 
     def _bind(self, entry: Entry, node: sx.Call, values: list[Value]):
         """Match the call's arguments to one variant. Returns (bound, errors).
@@ -1307,6 +1368,65 @@ class Checker:
         analysis's warnings and every later stage stay in the scene's file."""
         override = self.session.span_override
         return span if override is None else override
+
+
+_SHAPE_STEP, _NUMBER_STEP, _VECTOR_STEP, _SIZE_STEP = "shape", "number", "vector", "size"
+
+
+@dataclass(frozen=True)
+class _FastPlan:
+    """How :meth:`Checker._fast_call` binds an entry's parameters: per parameter, in order,
+    (name, step kind, dimension, constraint, default as a Const or None, the Param)."""
+
+    entry: Entry
+    steps: tuple
+
+
+# id(entry) -> its _FastPlan, or (entry, None) where none applies (it holds the entry: an id
+# reused by another entry is not taken).
+_FAST_PLANS: dict[int, tuple] = {}
+
+
+def _fast_plan(entry: Entry) -> Optional[_FastPlan]:
+    known = _FAST_PLANS.get(id(entry))
+    if known is not None and known[0] is entry:
+        return known[1]
+    plan = None
+    if _entry_shape(entry).all_positional_plain and not entry.distinct:
+        steps = []
+        for param in entry.params:
+            kind = param.type
+            if kind in _SHAPE_KINDS:
+                step = (_SHAPE_STEP, _SHAPE_KINDS[kind])
+            elif kind == cat.NUMBER:
+                step = (_NUMBER_STEP, 1)
+            elif kind in (cat.SIZE2, cat.SIZE3):
+                step = (_SIZE_STEP, _VECTOR_KINDS[kind])
+            elif kind in _VECTOR_KINDS:
+                step = (_VECTOR_STEP, _VECTOR_KINDS[kind])
+            else:
+                break
+            if not param.required and not isinstance(param.default, (int, float)):
+                break
+            default = None if param.required else Const(float(param.default))
+            steps.append((param.name, step[0], step[1], param.constraint, default, param))
+        else:
+            plan = _FastPlan(entry, tuple(steps))
+    _FAST_PLANS[id(entry)] = (entry, plan)
+    return plan
+
+
+def _meets(constraint: str, components) -> bool:
+    """Whether constant components surely meet a simple constraint (False: not known here)."""
+    if not all(type(c) is Const for c in components):
+        return False
+    if constraint == cat.NONNEG:
+        return all(c.value >= 0.0 for c in components)
+    if constraint == cat.POSITIVE:
+        return all(c.value > 0.0 for c in components)
+    if constraint == cat.NONZERO:
+        return any(c.value != 0.0 for c in components)
+    return False
 
 
 def _takes_other_dimension(entry: Entry, given_dims: set[int]) -> bool:

@@ -315,9 +315,14 @@ class _Analyser:
         rules: Rules = node.entry.rules
         keeps = rules.keeps_shape
         key = id(node)
-        child_anchor = self._child_anchor(node, anchor) if node.children else None
-        analyse = self.analyse
-        children = [analyse(child, child_anchor, scalable and keeps) for child in node.children]
+        if node.children:
+            # (No anchor reaches the operands of a node that keeps its shape and is read nowhere else.)
+            child_anchor = self._child_anchor(node, anchor) if anchor is not None or not keeps else None
+            analyse = self.analyse
+            children = [analyse(child, child_anchor, scalable and keeps) for child in node.children]
+            limited = any(c.region_limited for c in children)
+        else:
+            children, limited = [], False
         rule = rules.exactness
         inside, outside = rule.rule_kind.implementation(self, node, children, rule.args)
         rule = rules.lipschitz
@@ -325,7 +330,7 @@ class _Analyser:
         rule = rules.symmetry
         symmetric = frozenset(rule.rule_kind.implementation(self, node, children, rule.args))
         region = self.regions.get(key)
-        limited = any(c.region_limited for c in children) or (region is not None and raw is not None)
+        limited = limited or (region is not None and raw is not None)
         result = NodeAnalysis(node, inside, outside, raw, self.solid(node, 0.0), factor, explanation, symmetric,
                               region, limited)
         self.results[key] = result

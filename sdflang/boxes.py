@@ -66,12 +66,14 @@ class Box:
         ``[lo, hi] + [v, v]`` on each axis (rounded outwards as :mod:`sdflang.interval` rounds),
         on plain floats. (Moving by -v gives ``[lo, hi] - [v, v]``: IEEE subtraction is the
         addition of the negated number.)"""
-        outward = iv.outward
-        lo, hi = [], []
+        ulp = iv.ULP_FLOAT  # iv.outward, written out: a box moved per node of a big scene
+        lo = []
+        hi = []
         for a, b, v in zip(self.lo, self.hi, offsets):
-            low, high = outward(a + v, b + v)
-            lo.append(low)
-            hi.append(high)
+            x = a + v
+            lo.append(-INF if x != x else (x - abs(x) * ulp - 1e-300 if -INF < x < INF else x))
+            x = b + v
+            hi.append(INF if x != x else (x + abs(x) * ulp + 1e-300 if -INF < x < INF else x))
         return Box(tuple(lo), tuple(hi))
 
     def union(self, other: "Box") -> "Box":
@@ -157,14 +159,13 @@ def constant(node: ShapeNode, name: str) -> Optional[float]:
 
 def constant_vector(node: ShapeNode, name: str) -> Optional[tuple[float, ...]]:
     value = node.prepared_argument(name)
-    if not isinstance(value, Vec):
+    if type(value) is not Vec:
         return None
-    values = []
-    for item in value.items:
-        if not isinstance(item, Const):
+    items = value.items
+    for item in items:
+        if type(item) is not Const:
             return None
-        values.append(item.value)
-    return tuple(values)
+    return tuple([item.value for item in items])
 
 
 def hi(i: iv.Interval) -> float:

@@ -100,8 +100,23 @@ def _visit(node: SceneNode, region: Box, reach: float, out: list, warned_region:
     entry = node.entry
     judged = _judged(entry)
     largest_squared = 0.0
+    skipped, nonzero, squared = judged.skipped, judged.nonzero, entry.squared_params
     for name, value in node.prepared:
-        if name in judged.skipped:
+        if name in skipped:
+            continue
+        if type(value) is Const:
+            # One number (most parameters): what the general case below does with its one range.
+            size = abs(value.value)
+            if size == math.inf or size != size:
+                continue
+            if size > FLOAT32_MAX:
+                out.append(_warning(node, f"{entry.name}: {name} = {size:.3g} is beyond float32's range "
+                                          f"(largest {FLOAT32_MAX:.3g}): the GLSL reads it as infinity"))
+            elif 0.0 < size < FLOAT32_TINY and name in nonzero:
+                out.append(_warning(node, f"{entry.name}: {name} = {size:.3g} is below the smallest normal "
+                                          f"float32 ({FLOAT32_TINY:.3g}): GPUs read it as 0"))
+            if size > largest_squared and name in squared:
+                largest_squared = size
             continue
         ranges = [(smallest, largest) for smallest, largest in _magnitudes(value) if math.isfinite(largest)]
         huge = [largest for _, largest in ranges if largest > FLOAT32_MAX]
@@ -125,7 +140,7 @@ def _visit(node: SceneNode, region: Box, reach: float, out: list, warned_region:
     rule = entry.rules.anchor
     inner = rule.implementation(None, node, region, rule.args) if bounded else None
     inner = Box.everything(node.children[0].dim) if inner is None else inner
-    reach_inside = _reach(inner)
+    reach_inside = reach if inner is region else _reach(inner)
     if not warned_region and reach <= SQUARE_LIMIT < reach_inside < math.inf:
         out.append(_warning(node, f"{entry.name}: its operand is read at coordinates up to {reach_inside:.3g} "
                                   f"(from a view of |coordinates| <= {reach:.3g}); float32 squares of them "

@@ -42,6 +42,7 @@ from .fast_init import fast_frozen_init
 INF = math.inf
 _ULP = 4.0 * np.finfo(np.float64).eps
 _ULP_FLOAT = float(_ULP)
+ULP_FLOAT = _ULP_FLOAT  # for the modules that round outwards on plain floats themselves (sdflang.boxes)
 
 
 def _down(x: np.ndarray) -> np.ndarray:

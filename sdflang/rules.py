@@ -628,6 +628,9 @@ def _exact_repeat(ctx, node, children, args):
 
 
 def _largest(items: Sequence[Optional[Expr]]) -> Optional[Expr]:
+    if len(items) == 1:  # an operator of one operand (translate, rotate, ...): its L as it is
+        item = items[0]
+        return item if item is None or type(item) is Const else bounded_over_time(item)
     if any(i is None for i in items):
         return None
     if all(type(i) is Const for i in items):

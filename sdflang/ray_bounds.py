@@ -13,7 +13,10 @@ field is <= 0, its surface included) lies in the union of the regions:
 * ``translate`` by a constant vector moves its operand's regions;
 * anything else lies in the analysis's solid box (:attr:`NodeAnalysis.bbox`, interval
   arithmetic, infinite where the shape is); a box with no finite side bounds nothing, and
-  then neither does any union above it: the ray is not clipped.
+  then neither does any union above it: the ray is not clipped;
+* a union of more than :data:`MAX_REGIONS` regions lies in fewer: its finite boxes (an
+  operand's analysed solid box where it has more than that many operands) are grouped into
+  :data:`GROUPS` hulls, each the smallest box holding its members.
 
 Float32 rounding must never cut a region: every offset is grown by :data:`RELATIVE_SLACK`
 of its size at compile time, and the shader grows each test by the same fraction of the
@@ -162,9 +165,12 @@ class _AxisBox:
 def _hull(members: list[_AxisBox], widest: float) -> _AxisBox:
     """The smallest box holding ``members``; thin where one of them is (its solid's surface may
     be the tolerance itself, which only all of the tolerance covers)."""
-    lo = tuple(min(m.lo[axis] for m in members) for axis in range(3))
-    hi = tuple(max(m.hi[axis] for m in members) for axis in range(3))
-    thin = any(m.thin or min(map(operator.sub, m.hi, m.lo)) < widest for m in members)
+    los = list(zip(*(m.lo for m in members)))
+    his = list(zip(*(m.hi for m in members)))
+    lo = (min(los[0]), min(los[1]), min(los[2]))
+    hi = (max(his[0]), max(his[1]), max(his[2]))
+    thin = any(m.thin for m in members) or any(
+        b - a < widest for axis in range(3) for a, b in zip(los[axis], his[axis]))
     return _AxisBox(lo, hi, thin)
 
 
@@ -173,7 +179,7 @@ def grouped(boxes: list[_AxisBox], groups: int, widest: float) -> list[_AxisBox]
     median of its members' centres along the axis where those centres spread widest, until
     there are ``groups`` (a deterministic top-down split, as a bounding volume hierarchy's
     first levels are built)."""
-    centres = [((m.lo[0] + m.hi[0]) * 0.5, (m.lo[1] + m.hi[1]) * 0.5, (m.lo[2] + m.hi[2]) * 0.5) for m in boxes]
+    centres = [[(m.lo[axis] + m.hi[axis]) * 0.5 for m in boxes] for axis in range(3)]
     parts = [list(range(len(boxes)))]
     while len(parts) < groups:
         index = max(range(len(parts)), key=lambda i: len(parts[i]))
@@ -182,10 +188,9 @@ def grouped(boxes: list[_AxisBox], groups: int, widest: float) -> list[_AxisBox]
             break
         spread = []
         for axis in range(3):
-            values = [centres[i][axis] for i in part]
+            values = [centres[axis][i] for i in part]
             spread.append(max(values) - min(values))
-        axis = spread.index(max(spread))
-        order = sorted(part, key=lambda i: centres[i][axis])
+        order = sorted(part, key=centres[spread.index(max(spread))].__getitem__)
         half = len(order) // 2
         parts[index:index + 1] = [order[:half], order[half:]]
     return [_hull([boxes[i] for i in sorted(part)], widest) for part in parts]
@@ -233,14 +238,26 @@ class _Collector:
         elif name == "union":
             regions = self.regions
             gathered = []
+            # Operands enough to be grouped: one whose analysed solid box is finite is that box
+            # (its own regions would go into a hull of boxes anyway), without looking inside it.
+            by_box = len(node.children) > MAX_REGIONS
+            by_id = self.by_id
             for child in node.children:
+                if by_box:
+                    box = by_id[id(child)].bbox
+                    if box.is_empty:
+                        continue
+                    if all(map(math.isfinite, box.lo)) and all(map(math.isfinite, box.hi)):
+                        gathered.append(_AxisBox(box.lo, box.hi))
+                        continue
                 found = regions(child)
                 if found is None:
                     return None
                 gathered += found
             if len(gathered) > MAX_REGIONS:
-                boxes = [r for r in gathered if type(r) is _AxisBox and r.is_finite]
-                others = [r for r in gathered if not (type(r) is _AxisBox and r.is_finite)]
+                boxes, others = [], []
+                for region in gathered:
+                    (boxes if type(region) is _AxisBox and region.is_finite else others).append(region)
                 if len(boxes) > GROUPS:
                     gathered = others + grouped(boxes, GROUPS, self.widest)
             return tuple(gathered)

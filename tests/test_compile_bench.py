@@ -61,3 +61,17 @@ def test_bad_counts_are_bad_usage():
     done = subprocess.run([sys.executable, "-m", "sdflang", "bench", "--compile-time", "ten"],
                           capture_output=True, text=True, timeout=60)
     assert done.returncode == 2 and "--compile-time" in done.stderr
+
+
+def test_the_interleaved_runs_gather_each_trees_rows_and_the_baselines_commit(tmp_path):
+    from project_scripts import load_script
+
+    runs = load_script("compile_time_runs")
+    assert runs.main(["--baseline", str(runs.ROOT), "--counts", "10,12", "--repeat", "1", "--no-check-time",
+                      "--out", str(tmp_path)]) == 0
+    this = json.loads((tmp_path / "compiler.json").read_text())
+    baseline = json.loads((tmp_path / "compiler-baseline.json").read_text())
+    assert [row["nodes"] for row in this["compile_time"]] == [row["nodes"] for row in baseline["compile_time"]] == [10, 12]
+    head = subprocess.run(["git", "-C", str(runs.ROOT), "rev-parse", "--short", "HEAD"], capture_output=True,
+                          text=True).stdout.strip()
+    assert baseline["commit"] == head and "commit" not in this

@@ -279,7 +279,12 @@ class _Analyser:
         key = (id(node), c)
         box = self._solid.get(key)
         if box is None:
-            box = self._solid[key] = widen(self._box(node, c, solid=True))
+            if isinstance(node, Material):
+                box = self.solid(node.shape, c)
+            else:
+                rule = node.entry.rules.bbox
+                box = rule.implementation(self, node, c, True, rule.args)
+            box = self._solid[key] = widen(box)
         return box
 
     def band(self, node: SceneNode, c: float) -> Box:
@@ -352,11 +357,11 @@ class _Analyser:
             else:
                 self.local[id(node)] = ScaledCorrection(factor, sup(factor))
             self.corrected_l[id(node)] = ONE
-        elif id(node) in self.guards and not scalable:
+        elif key in self.guards and not scalable:
             # No guard where an operator above reads the values: the bound holds near the surface.
             self.warn(f"deform: an operator above it reads its distances, so its bound holds only within "
                       f"{self.regions[id(node)]}", node)
-        budget = self.budgets.get(id(node))
+        budget = self.budgets.get(key)
         if budget is not None and budget.exhausted:
             self.warn("deform: " + deform_search.budget_words(node.prepared_argument("map").items), node)
         return result

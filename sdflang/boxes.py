@@ -118,10 +118,12 @@ class Box:
 
 
 def union_all(boxes: Sequence[Box], dim: int) -> Box:
-    out = Box.empty(dim)
-    for box in boxes:
-        out = out.union(box)
-    return out
+    """The smallest box holding every box (what folding :meth:`Box.union` gives, in one pass:
+    a union of thousands of shapes)."""
+    present = [box for box in boxes if not box.is_empty]
+    if len(present) <= 1:
+        return present[0] if present else Box.empty(dim)
+    return Box(tuple(map(min, *(box.lo for box in present))), tuple(map(max, *(box.hi for box in present))))
 
 
 def intersect_all(boxes: Sequence[Box], dim: int) -> Box:
@@ -133,9 +135,17 @@ def intersect_all(boxes: Sequence[Box], dim: int) -> Box:
 
 def widen(box: Box) -> Box:
     """Outward rounding of a computed box (relative 1e-9): float64 errors never make it unsound."""
+    lo, hi = box.lo, box.hi
+    if len(lo) == 3:  # written out for the common case (a box per node of a 3D scene)
+        a, b, c = lo
+        d, e, f = hi
+        if a > d or b > e or c > f:
+            return box
+        return Box((a - 1e-9 * (1.0 + abs(a)), b - 1e-9 * (1.0 + abs(b)), c - 1e-9 * (1.0 + abs(c))),
+                   (d + 1e-9 * (1.0 + abs(d)), e + 1e-9 * (1.0 + abs(e)), f + 1e-9 * (1.0 + abs(f))))
     if box.is_empty:
         return box
-    return Box(tuple([v - 1e-9 * (1.0 + abs(v)) for v in box.lo]), tuple([v + 1e-9 * (1.0 + abs(v)) for v in box.hi]))
+    return Box(tuple([v - 1e-9 * (1.0 + abs(v)) for v in lo]), tuple([v + 1e-9 * (1.0 + abs(v)) for v in hi]))
 
 
 # --- a node's parameters as intervals ----------------------------------------------------------

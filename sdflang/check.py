@@ -548,6 +548,10 @@ class Checker:
             value = node.value
             if -FLOAT32_MAX <= value <= FLOAT32_MAX:
                 return Const(value)
+        elif kind is sx.Unary and node.op == "-" and type(node.operand) is sx.Number and depth < MAX_NESTING:
+            value = node.operand.value  # a negative number: what _Unary folds it to
+            if -FLOAT32_MAX <= value <= FLOAT32_MAX:
+                return Const(-value)
         method = _DISPATCH.get(kind)
         if method is None:
             method = _DISPATCH[kind] = getattr(Checker, "_" + kind.__name__)

@@ -22,6 +22,7 @@ judged (their range is the whole line).
 from __future__ import annotations
 
 import math
+import operator
 from dataclasses import dataclass
 
 from . import interval as iv
@@ -89,7 +90,12 @@ def check(scene: Scene) -> list[Diagnostic]:
 
 def _reach(region: Box) -> float:
     """The largest |coordinate| of the region; inf when unbounded (so finite exactly when bounded)."""
-    return region.largest_magnitude() if region.is_bounded else math.inf
+    lo, hi = region.lo, region.hi
+    if any(map(operator.gt, lo, hi)):
+        return 0.0  # empty: bounded, and no point in it (Box.largest_magnitude)
+    if all(map(math.isfinite, lo)) and all(map(math.isfinite, hi)):
+        return max(map(abs, lo + hi))
+    return math.inf
 
 
 def _visit(node: SceneNode, region: Box, reach: float, out: list, warned_region: bool) -> None:

@@ -666,6 +666,10 @@ def _lipschitz_one(ctx, node, children, anchor, args):
 
 
 def _lipschitz_largest(ctx, node, children, anchor, args):
+    if len(children) == 1:  # an operator of one operand: its L as it is (what _largest gives)
+        raw, corrected = children[0].lipschitz_expr, ctx.corrected_l[id(children[0].node)]
+        return (raw if raw is None or type(raw) is Const else bounded_over_time(raw),
+                corrected if corrected is None or type(corrected) is Const else bounded_over_time(corrected), None, "")
     raw = [c.lipschitz_expr for c in children]
     corrected = [ctx.corrected_l[id(c.node)] for c in children]
     return _largest(raw), _largest(corrected), None, ""

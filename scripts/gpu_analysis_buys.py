@@ -60,6 +60,11 @@ PROBES = {
                             "return d * f;"),
     # the step limit of a raw march (the corrected march's is ceil(L) = 4 times it)
     "probe_twist_steps128": ("const int STEPS = 512;", "const int STEPS = 128;"),
+    # the twist's local correction without its bound along the ray: sigma(k rho) in every direction
+    "probe_twist_isotropic": ("dot(sdfRay, sdfRay) > 0.0 ?", "false ?"),
+    # the twist's correction as before its local bound: the global 1/L (d / L alone)
+    "probe_twist_global": ("return d / (dot(sdfRay, sdfRay) > 0.0 ? min(l, 1.0 + s * abs(dot(sdfRay, a))) : l);",
+                           "return d * 0.2679492;"),
     # no shading work after the march: the normal's 4 evaluations replaced by the eye's direction
     "probe_twist_flatnormal": ("vec3 n = sceneNormal(p, max(0.5 * eps, 1e-6 * length(p)), rd);", "vec3 n = -rd;"),
 }
@@ -81,6 +86,7 @@ def prepare(bundle: str, old: str, main: str = None) -> None:
         "old_twist_factor1": _compile(old, "marcher(step_factor: 1)\n" + _before_look(twist)),
         "twist": _compile(new, twist),
         "twist_relax1": _compile(new, "marcher(relax: 1)\n" + twist),
+        "twist_relax15": _compile(new, "marcher(relax: 1.5)\n" + twist),
         "twist_bounds_off": _compile(new, "marcher(bounds: off)\n" + twist),
         "twist_factor1": _compile(new, "marcher(step_factor: 1)\n" + twist),
     }

@@ -66,7 +66,7 @@ from typing import Mapping, Optional, Union
 
 from . import deform_search, float32_range
 from .boxes import Box, sup, vector, widen
-from .corrections import BoxedCorrection, Correction, GuardedCorrection, ScaledCorrection
+from .corrections import BoxedCorrection, Correction, GuardedCorrection, ScaledCorrection, TwistCorrection
 from .deform_search import Budget, DeformRegion
 from .diagnostics import Diagnostic
 from .expr import Const, Expr, apply
@@ -344,6 +344,10 @@ class _Analyser:
         if scalable and corrected_in is not None and (corrected_in.value if type(corrected_in) is Const
                                                       else sup(corrected_in)) > 1.0:
             factor = _reciprocal(corrected_in)
+            # A Lipschitz bound that depends on the point (the entry's local rule), divided by
+            # instead of the global L where the entry has one and it applies.
+            bound = (rules.local.implementation(self, node, children, anchor, rules.local.args)
+                     if rules.local is not None and id(node) not in self.guards else None)
             if id(node) in self.guards:
                 box, margin = self.guards[id(node)]
                 self.local[id(node)] = GuardedCorrection(factor, sup(factor), box.lo, box.hi, margin)
@@ -353,9 +357,11 @@ class _Analyser:
                 # by a margin, so that near the surface (where normals and hit tests read the field)
                 # the value is d / L alone, never a mix of it and a face of the box.
                 grown = result.bbox.expand(_box_margin(result.bbox))
-                self.local[id(node)] = BoxedCorrection(factor, sup(factor), grown.lo, grown.hi)
+                self.local[id(node)] = (BoxedCorrection(factor, sup(factor), grown.lo, grown.hi) if bound is None
+                                        else TwistCorrection(factor, sup(factor), bound, grown.lo, grown.hi))
             else:
-                self.local[id(node)] = ScaledCorrection(factor, sup(factor))
+                self.local[id(node)] = (ScaledCorrection(factor, sup(factor)) if bound is None
+                                        else TwistCorrection(factor, sup(factor), bound))
             self.corrected_l[id(node)] = ONE
         elif key in self.guards and not scalable:
             # No guard where an operator above reads the values: the bound holds near the surface.

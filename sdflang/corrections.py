@@ -10,7 +10,7 @@ hold numbers and expressions (:mod:`sdflang.expr`), never GLSL: the GLSL generat
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Union
+from typing import Optional, Union
 
 from .expr import Expr
 
@@ -87,4 +87,62 @@ class BoxedCorrection:
         return _centre_half(self.lo, self.hi)
 
 
-Correction = Union[ScaledCorrection, GuardedCorrection, BoxedCorrection]
+@dataclass(frozen=True)
+class TwistBound:
+    """A twist's local Lipschitz bound (its catalogue entry's ``local`` rule): the twist about Y
+    at ``rate`` k (radians per unit of height, an expression that may read time), its surface
+    within ``radius`` R of the Y axis.
+
+    The untwisting map's Jacobian at a point at distance rho from the axis is a rotation times
+    the shear [[I, k w], [0, 1]] with |w| = rho, of largest singular value
+    sigma(k rho) = (k rho + sqrt(4 + (k rho)^2)) / 2, and along a unit direction v it stretches
+    by |J v| <= 1 + k rho |v_y|. Let D be the distance from p to the twist's surface, reached at
+    x (rho(x) <= R). On the segment from p to x, rho <= rho(p) + D and, rho being convex,
+    rho <= max(rho(p), R). The operand's field f is a bound (|f(q)| <= its distance to its
+    surface), so |d(p)| = |f(T p)| <= |T p - T x| <= sigma(k m(D)) D with
+    m(D) = min(rho(p) + D, max(rho(p), R)). If D >= |d| then D >= |d| / sigma(...) as sigma >= 1;
+    else m(D) <= m(|d|). Either way D >= |d| / sigma(k m(|d|)): a bound at every point, never
+    more than the global 1/L where rho(p) <= R. Along a marched ray the same argument with the
+    first crossing of the ray (either way) in place of x and |J v| in place of sigma gives the
+    distance along the ray, which is all a sphere tracer's step (and Keinert's overlap test, on
+    intervals of the ray) needs.
+    """
+
+    rate: Expr
+    radius: float
+
+
+@dataclass(frozen=True)
+class TwistCorrection:
+    """A twist's distance over its local Lipschitz bound (:class:`TwistBound`) at the point.
+
+    ``factor`` and ``value`` are the global 1/L over the twist's radius (the step limit and the
+    hit tolerance read them; the local bound is never larger where the surface can be). With a
+    box [lo, hi] (the twist's solid, grown), the value is never below the signed distance to it,
+    as :class:`BoxedCorrection`'s. ``ray_axis``: the twist's Y axis in the scene's coordinates
+    where the twist's point is the scene's point moved rigidly (a unit vector), so that a march
+    may bound the field along its ray alone (1 + k rho |v . axis|); None: the bound in every
+    direction only.
+    """
+
+    factor: Expr
+    value: float
+    bound: TwistBound
+    lo: Optional[tuple] = None
+    hi: Optional[tuple] = None
+    ray_axis: Optional[tuple] = None
+
+    @property
+    def dim(self) -> int:
+        return 3
+
+    @property
+    def boxed(self) -> bool:
+        return self.lo is not None
+
+    def centre_half(self) -> tuple[tuple, tuple]:
+        """The box as centre and half-sizes, grown as a guard box's are (:meth:`GuardedCorrection.centre_half`)."""
+        return _centre_half(self.lo, self.hi)
+
+
+Correction = Union[ScaledCorrection, GuardedCorrection, BoxedCorrection, TwistCorrection]

@@ -17,7 +17,7 @@ from typing import Optional
 
 from .version import __version__
 from .catalogue import GlslFunction, Mapping, expression_helpers
-from .corrections import BoxedCorrection, Correction, GuardedCorrection, ScaledCorrection
+from .corrections import GUARD_ABSOLUTE_SLACK, GUARD_RELATIVE_SLACK, BoxedCorrection, Correction, GuardedCorrection, ScaledCorrection, TwistCorrection
 from .expr import Const, Vec, glsl_float, to_glsl, vec_glsl
 from .march_plan import MarchPlan
 from .output_name import output_name
@@ -217,6 +217,14 @@ class SdfEmitter:
             self._emit(f"float {corrected} = {boxed_call(correction, distance, point)};", node,
                        "(Lipschitz correction: 1/L, never below the distance to its box)")
             return corrected
+        if isinstance(correction, TwistCorrection):
+            for helper in twist_helpers(correction):
+                self.helpers.add(helper, node.span)
+            corrected = self._fresh("d")
+            self._emit(f"float {corrected} = {twist_call(correction, distance, point)};", node,
+                       "(Lipschitz correction: 1/L at the point's radius" + (", never below the distance to its box)"
+                                                                              if correction.boxed else ")"))
+            return corrected
         if not isinstance(correction, ScaledCorrection):
             raise TypeError(f"not a correction (sdflang.corrections): {correction!r}")
         if isinstance(correction.factor, Const) and correction.factor.value == 1.0:
@@ -367,6 +375,56 @@ def boxed_call(correction: BoxedCorrection, distance: str, point: str) -> str:
     dim = correction.dim
     vec = lambda values: f"vec{dim}({', '.join(glsl_float(v) for v in values)})"  # noqa: E731
     return f"dBoxed{dim}({distance}, {point}, {_factor_glsl(correction.factor)}, {vec(centre)}, {vec(half)})"
+
+
+# The marched ray's direction, for the local corrections that bound the field along it.
+RAY_DIRECTION = GlslFunction("sdfRay", """// The unit direction of the ray that march() follows while it runs, vec3(0.0) while sceneSDF
+// is read for anything else (normals, shadows, occlusion): a local correction may then bound
+// the field along that ray alone, the distance to the surface along it (all that a sphere
+// tracer's step and its over-relaxation's overlap test need).
+vec3 sdfRay = vec3(0.0);""")
+
+TWIST_HELPER = GlslFunction("dTwist", """// Twist's local Lipschitz correction (about Y at rate k, its surface within radius r of the
+// axis; sdflang.corrections.TwistBound): d over sigma(k rho) = (k rho + sqrt(4 + (k rho)^2)) / 2,
+// the untwisting map's largest stretch on the way from p to the surface, where
+// rho = min(|p.xz| + |d|, max(|p.xz|, r)). A bound; at rho = r it is the global 1/L.
+float dTwist(float d, vec3 p, float k, float r) {
+    float rho = length(p.xz);
+    float s = abs(k) * min(rho + abs(d), max(rho, r));
+    return 2.0 * d / (s + sqrt(4.0 + s * s));
+}""")
+
+TWIST_RAY_HELPER = GlslFunction("dTwistRay", """// dTwist where march() follows the ray sdfRay: the smaller of sigma(k rho) and the stretch
+// along the ray, 1 + k rho |v.a| (a: the twist's Y axis), a bound on the distance along it.
+float dTwistRay(float d, vec3 p, float k, float r, vec3 a) {
+    float rho = length(p.xz);
+    float s = abs(k) * min(rho + abs(d), max(rho, r));
+    float l = 0.5 * (s + sqrt(4.0 + s * s));
+    return d / (dot(sdfRay, sdfRay) > 0.0 ? min(l, 1.0 + s * abs(dot(sdfRay, a))) : l);
+}""", (RAY_DIRECTION,))
+
+
+def twist_helpers(correction: TwistCorrection) -> list[GlslFunction]:
+    """The helpers of :class:`sdflang.corrections.TwistCorrection`'s GLSL."""
+    helpers = [TWIST_HELPER if correction.ray_axis is None else TWIST_RAY_HELPER]
+    if correction.boxed:
+        helpers.append(boxed_helper(3))
+    return helpers
+
+
+def twist_call(correction: TwistCorrection, distance: str, point: str) -> str:
+    bound = correction.bound
+    rate = glsl_float(bound.rate.value) if isinstance(bound.rate, Const) else f"({to_glsl(bound.rate)})"
+    radius = glsl_float(bound.radius * (1 + GUARD_RELATIVE_SLACK) + GUARD_ABSOLUTE_SLACK)  # float32 never shrinks it
+    if correction.ray_axis is None:
+        call = f"dTwist({distance}, {point}, {rate}, {radius})"
+    else:
+        call = f"dTwistRay({distance}, {point}, {rate}, {radius}, vec3({', '.join(glsl_float(v) for v in correction.ray_axis)}))"
+    if not correction.boxed:
+        return call
+    centre, half = correction.centre_half()
+    vec = lambda values: f"vec3({', '.join(glsl_float(v) for v in values)})"  # noqa: E731
+    return f"dBoxed3({call}, {point}, 1.0, {vec(centre)}, {vec(half)})"
 
 
 def emit_scene_functions(scene: Scene, with_material: bool = False, corrections: Optional[dict] = None):

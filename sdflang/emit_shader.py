@@ -386,7 +386,7 @@ def generate_shadertoy(scene: Scene, plan: MarchPlan, view: Optional[str] = None
     lipschitz = max((1.0 / c.value for c in plan.corrections.values() if c.value > 0), default=1.0)
     frame = Frame(scene, surfaces, step, view, default_span, bounds=plan.bounds,
                   tolerance=_tolerance(scene, plan), hit_scale=plan.hit_scale != 1.0, relax=plan.relax != 1.0,
-                  correction_lipschitz=lipschitz)
+                  correction_lipschitz=lipschitz, ray_field=plan.ray_field)
     effects = [effect for effect in shader_effects.EFFECTS if effect.used(frame)]
     frame = replace(frame, used=frozenset(effect.name for effect in effects))
     textured = texture_effect.textured(frame)

@@ -23,11 +23,14 @@ from dataclasses import dataclass, replace
 from types import MappingProxyType
 from typing import Mapping, Optional
 
+import numpy as np
+
 from .analysis import Policy, SceneAnalysis
 from .expr import Const
 from .options import MAX_STEPS, value_of
-from .corrections import BoxedCorrection, Correction, ScaledCorrection
+from .corrections import BoxedCorrection, Correction, ScaledCorrection, TwistCorrection
 from .ray_bounds import Region, scene_bounds
+from .scene import Material, Scene
 
 
 @dataclass(frozen=True)
@@ -63,6 +66,11 @@ class MarchPlan:
     def lipschitz_is_finite(self) -> bool:
         return math.isfinite(self.lipschitz)
 
+    @property
+    def ray_field(self) -> bool:
+        """Whether a correction bounds the field along the marched ray (``sdfRay``, set by march())."""
+        return any(isinstance(c, TwistCorrection) and c.ray_axis is not None for c in self.corrections.values())
+
 
 def _plan(analysis: SceneAnalysis, policy: Policy, step_factor: float, corrections: dict) -> MarchPlan:
     return MarchPlan(policy, step_factor, MappingProxyType(dict(corrections)), analysis.sdf_exactness(policy),
@@ -86,9 +94,9 @@ def plan_shadertoy(analysis: SceneAnalysis) -> MarchPlan:
         plan = _plan(analysis, "auto", 1.0, analysis.corrections("auto"))
     else:
         plan = _plan(analysis, setting, step.value, analysis.corrections(setting))
-    return replace(plan, bounds=bounds, hit_scale=_hit_scale(plan.corrections), relax=_relax(analysis, plan),
-                   steps=step_limit(scene.settings.marcher.steps, plan.corrections),
-                   corrections=MappingProxyType(unguarded(plan.corrections, bounds)))
+    marched = replace(plan, corrections=MappingProxyType(with_ray_axes(scene, unguarded(plan.corrections, bounds))))
+    return replace(marched, bounds=bounds, hit_scale=_hit_scale(plan.corrections), relax=_relax(analysis, marched),
+                   steps=step_limit(scene.settings.marcher.steps, plan.corrections))
 
 
 def unguarded(corrections: Mapping[int, Correction], bounds: Optional[tuple[Region, ...]]) -> dict:
@@ -101,9 +109,79 @@ def unguarded(corrections: Mapping[int, Correction], bounds: Optional[tuple[Regi
     that pass far from it, and clipped rays do not."""
     if not bounds:
         return dict(corrections)
-    return {key: ScaledCorrection(c.factor, c.value)
-            if isinstance(c, BoxedCorrection) and all(_region_within(r, c.lo, c.hi) for r in bounds) else c
-            for key, c in corrections.items()}
+    out = {}
+    for key, c in corrections.items():
+        if isinstance(c, (BoxedCorrection, TwistCorrection)) and c.lo is not None and all(
+                _region_within(r, c.lo, c.hi) for r in bounds):
+            c = ScaledCorrection(c.factor, c.value) if isinstance(c, BoxedCorrection) else replace(c, lo=None, hi=None)
+        out[key] = c
+    return out
+
+
+# --- the marched ray in a twist's coordinates (TwistCorrection.ray_axis) -------------------------
+
+
+def with_ray_axes(scene: Scene, corrections: dict) -> dict:
+    """The corrections with each :class:`TwistCorrection`'s ``ray_axis`` set where the twist's point
+    is the scene's point moved by a constant similarity (translations, rotations, uniform scales,
+    and the combinators and distance-only operators that pass the point on): q = c Q p + b, with
+    Q a rotation. A ray p + t v is then the line q + t c Q v, of unit direction Q v, whose Y
+    component is v . (Q^T e_y): the axis. Elsewhere (mirrors, repeats, deforms, another twist,
+    anything on time) the twist keeps its bound in every direction."""
+    if not any(isinstance(c, TwistCorrection) for c in corrections.values()) or scene.dim != 3:
+        return corrections
+    out = dict(corrections)
+    stack = [(scene.root, np.eye(3))]
+    while stack:
+        node, linear = stack.pop()
+        if isinstance(node, Material):
+            stack.append((node.shape, linear))
+            continue
+        found = out.get(id(node))
+        if isinstance(found, TwistCorrection) and linear is not None:
+            axis = linear.T @ np.array([0.0, 1.0, 0.0])
+            out[id(node)] = replace(found, ray_axis=tuple(float(v) for v in axis / np.linalg.norm(axis)))
+        entry = node.entry
+        if entry.is_primitive:
+            continue
+        if entry.combine is None and linear is not None:
+            own = _similarity(node)
+            linear = None if own is None else own @ linear
+        for child in node.children:
+            stack.append((child, linear))
+    return out
+
+
+def _similarity(node) -> Optional[np.ndarray]:
+    """The linear part A of the node's point map where it is q = A p + b with A a constant multiple
+    of a rotation (checked on the map's float64 reference at random points), else None; the
+    identity for an operator that passes the point on."""
+    from .expr import uses_time_value
+    from .reference import _argument_values
+
+    entry = node.entry
+    if entry.custom_point is not None:
+        return None
+    if entry.point is None:
+        return np.eye(3)
+    if any(uses_time_value(dict(node.prepared)[name]) for name in entry.point.args):
+        return None
+    values = _argument_values(node, entry.point.args, 0.0)
+    points = np.random.default_rng(7).normal(size=(16, 3))
+    try:
+        origin = np.asarray(entry.point.reference(np.zeros((1, 3)), **values), dtype=np.float64)[0]
+        linear = np.asarray(entry.point.reference(np.eye(3), **values), dtype=np.float64) - origin
+        mapped = np.asarray(entry.point.reference(points, **values), dtype=np.float64)
+    except (TypeError, ValueError):
+        return None
+    linear = linear.T  # columns: the images of the unit vectors
+    if not np.allclose(mapped, points @ linear.T + origin, rtol=1e-9, atol=1e-9):
+        return None
+    gram = linear.T @ linear
+    scale = gram[0, 0]
+    if not (scale > 0.0 and np.allclose(gram, scale * np.eye(3), rtol=1e-9, atol=1e-12)):
+        return None
+    return linear
 
 
 def _region_within(region: Region, lo: tuple, hi: tuple) -> bool:
@@ -137,9 +215,12 @@ def step_limit(steps: int, corrections: Mapping[int, Correction]) -> int:
 # marcher(relax: auto), chosen by measurement (docs/accuracy.md, "what the analysis buys"): where
 # the march crosses a corrected field its steps are 1/L short and over-relaxing them pays (the
 # twisted cube, 1920x1080 on an H100: 2.45 ms at omega 1, 2.53 at 1.2, 2.21 at 1.5); where the
-# field is exact or a bound, clipped rays hit within a step or two and a relaxed step's fallback
-# costs more than it saves (figure 4.5: 1.37 ms at 1, 1.40 at 1.2, 1.49 at 1.5).
+# corrections bound the field along the ray (sdfRay) its steps are nearly full and a smaller omega
+# pays (the twisted cube, 480x270: 3.49 evaluations/px at 1, 2.99 at 1.2, 3.04 at 1.35, 3.29 at
+# 1.5); where the field is exact or a bound, clipped rays hit within a step or two and a relaxed
+# step's fallback costs more than it saves (figure 4.5: 1.37 ms at 1, 1.40 at 1.2, 1.49 at 1.5).
 RELAX_AUTO_CORRECTED = 1.5
+RELAX_AUTO_RAY = 1.2
 RELAX_AUTO_EXACT = 1.0
 
 
@@ -148,6 +229,8 @@ def _relax(analysis: SceneAnalysis, plan: MarchPlan) -> float:
     if plan.step_factor != 1.0 or not analysis.relax_certified(plan.policy):
         return 1.0
     if setting == "auto":
+        if plan.ray_field:
+            return RELAX_AUTO_RAY
         return RELAX_AUTO_CORRECTED if plan.corrections else RELAX_AUTO_EXACT
     return float(setting)
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .corrections import BoxedCorrection, GuardedCorrection, ScaledCorrection
+from .corrections import BoxedCorrection, GuardedCorrection, ScaledCorrection, TwistCorrection
 from .expr import Vec, evaluate
 from .scene import Material, Scene, SceneNode, ShapeNode
 
@@ -37,6 +37,8 @@ def _evaluate(node: SceneNode, points: np.ndarray, time: float, with_ids: bool, 
         distance = _guarded(correction, distance, points, time)
     elif isinstance(correction, BoxedCorrection):
         distance = _boxed(correction, distance, points, time)
+    elif isinstance(correction, TwistCorrection):
+        distance = _twisted(correction, distance, points, time)
     elif correction is not None:
         raise TypeError(f"not a correction (sdflang.corrections): {correction!r}")
     return distance, ids
@@ -58,6 +60,30 @@ def _boxed(correction: BoxedCorrection, distance: np.ndarray, points: np.ndarray
     box = np.sqrt(np.sum(np.maximum(q, 0.0) ** 2, axis=-1)) + np.minimum(np.max(q, axis=-1), 0.0)
     factor = float(np.asarray(evaluate(correction.factor, time)))
     return np.maximum(distance * factor, box)
+
+
+def twist_lipschitz(correction: TwistCorrection, distance: np.ndarray, points: np.ndarray, time: float,
+                    ray: np.ndarray | None = None) -> np.ndarray:
+    """The local Lipschitz bound of :class:`sdflang.corrections.TwistBound` at the points: sigma(k rho)
+    in every direction, or where ``ray`` (unit directions, one a point, in the scene's coordinates)
+    is given and the correction has a ray axis, the smaller stretch along the ray."""
+    rho = np.hypot(points[..., 0], points[..., 2])
+    k = abs(float(np.asarray(evaluate(correction.bound.rate, time))))
+    s = k * np.minimum(rho + np.abs(distance), np.maximum(rho, correction.bound.radius))
+    bound = 0.5 * (s + np.sqrt(4.0 + s * s))
+    if ray is not None and correction.ray_axis is not None:
+        bound = np.minimum(bound, 1.0 + s * np.abs(ray @ np.asarray(correction.ray_axis, dtype=np.float64)))
+    return bound
+
+
+def _twisted(correction: TwistCorrection, distance: np.ndarray, points: np.ndarray, time: float) -> np.ndarray:
+    """The distance over the twist's local bound in every direction, never below the signed distance to the box."""
+    out = distance / twist_lipschitz(correction, distance, points, time)
+    if correction.boxed:
+        centre, half = correction.centre_half()
+        q = np.abs(points - np.asarray(centre)) - np.asarray(half)
+        out = np.maximum(out, np.sqrt(np.sum(np.maximum(q, 0.0) ** 2, axis=-1)) + np.minimum(np.max(q, axis=-1), 0.0))
+    return out
 
 
 def _evaluate_node(node: SceneNode, points: np.ndarray, time: float, with_ids: bool, corrections: dict):

@@ -9,7 +9,9 @@ in one line (printed in ``docs/analysis.md``) and its arguments:
 * ``bbox``: a box containing the node's solid (or a band around its surface) at a level c;
 * ``anchor``: the region its operands are read in, in their coordinates, given the region the
   node is read in (the analysis of twist and deform depends on it);
-* ``symmetry``: the axes i with f(p) = f(p with p_i negated) (repeat's rule reads it).
+* ``symmetry``: the axes i with f(p) = f(p with p_i negated) (repeat's rule reads it);
+* ``local`` (optional): a Lipschitz bound that depends on the point, which a local correction
+  divides by instead of the global L (twist's, :class:`sdflang.corrections.TwistBound`).
 
 Nothing is inferred from a rule's name: a new primitive that reuses the ``ball`` box states its
 own symmetry. :func:`check_entry` runs when an entry is added to the catalogue; a missing rule,
@@ -32,6 +34,7 @@ import numpy as np
 from . import interval as iv
 from .boxes import (INF, Box, constant, constant_vector, hi, intersect_all, mag, number, reflect, rotate, sup,
                     union_all, vector)
+from .corrections import TwistBound
 from .expr import Const, Expr, apply, to_glsl, uses_time
 
 EXACT = "exact"
@@ -103,6 +106,7 @@ class Rules:
     symmetry: Rule
     keeps_shape: bool = True
     convex: bool = False
+    local: Optional[Rule] = None
 
     def slots(self) -> tuple[tuple[str, Rule], ...]:
         return tuple((slot, getattr(self, slot)) for slot in SLOTS)
@@ -149,6 +153,16 @@ def check_entry(entry) -> None:
                 raise CatalogueError(f"{where}: its {slot} rule '{kind.name}': {problem}")
         if not isinstance(rule.reason, str) or len(rule.reason) < 10:
             raise CatalogueError(f"{where}: its {slot} rule '{kind.name}' needs a reason of a few words")
+    local = rules.local
+    if local is not None:
+        if not isinstance(local, Rule) or local.rule_kind not in KINDS or local.rule_kind.slot != "local":
+            raise CatalogueError(f"{where}: its local rule is {local!r}, not a local rule of sdflang.rules "
+                                 f"(one of: {', '.join(k.name for k in KINDS if k.slot == 'local')})")
+        if local.rule_kind.operands not in (ANY_OPERANDS, operands):
+            raise CatalogueError(f"{where}: its local rule '{local.kind}' is for entries with "
+                                 f"{_OPERAND_WORDS[local.rule_kind.operands]}, and this one has {_OPERAND_WORDS[operands]}")
+        if not isinstance(local.reason, str) or len(local.reason) < 10:
+            raise CatalogueError(f"{where}: its local rule '{local.kind}' needs a reason of a few words")
 
 
 _OPERAND_WORDS = {NO_OPERAND: "no shape operand (a primitive)", ONE_OPERAND: "one shape operand",
@@ -689,12 +703,16 @@ def sigma_shear(s: float) -> float:
     return (s + math.sqrt(4.0 + s * s)) / 2.0
 
 
-def _lipschitz_twist(ctx, node, children, anchor, args):
-    # The surface of the twist lies within the operand's radius (turning about Y keeps it).
+def _twist_radius(ctx, node, anchor) -> float:
+    """The surface of the twist lies within the operand's radius (turning about Y keeps it)."""
     region = ctx.band(node.children[0], 0.0)
     if anchor is not None:
         region = region.union(anchor)
-    radius = region.radius_y()
+    return region.radius_y()
+
+
+def _lipschitz_twist(ctx, node, children, anchor, args):
+    radius = _twist_radius(ctx, node, anchor)
     k_expr = node.prepared_argument("k")
     k = mag(number(node, "k"))
     if not math.isfinite(radius):
@@ -713,6 +731,21 @@ def _lipschitz_twist(ctx, node, children, anchor, args):
     return _with_factor(ctx, children, value,
                         f"twist(k={to_glsl(k_expr, time='time')}): k is unbounded over time; it can overestimate "
                         f"distances by (kR + sqrt(4 + (kR)^2))/2 with R = {radius:.2g}, computed at run time")
+
+
+# ==== local Lipschitz bounds: f(ctx, node, children, anchor, args) -> bound or None ===============
+
+
+def _local_twist(ctx, node, children, anchor, args):
+    """The twist's bound at the point's radius (:class:`sdflang.corrections.TwistBound`), where its
+    operand's field as corrected is a bound (L <= 1) and its surface's radius is finite."""
+    operand = ctx.corrected_l[id(children[0].node)]
+    if not (isinstance(operand, Const) and operand.value <= 1.0 + ROUNDING):
+        return None
+    radius = _twist_radius(ctx, node, anchor)
+    if not math.isfinite(radius):
+        return None
+    return TwistBound(node.prepared_argument("k"), radius)
 
 
 def _lipschitz_deform(ctx, node, children, anchor, args):
@@ -1144,6 +1177,9 @@ LARGEST_LIPSCHITZ = K("max", "lipschitz", _lipschitz_largest, SOME_OPERANDS)
 TWIST_LIPSCHITZ = K("twist", "lipschitz", _lipschitz_twist, ONE_OPERAND, ("k",))
 DEFORM_LIPSCHITZ = K("deform", "lipschitz", _lipschitz_deform, ONE_OPERAND, ("map",))
 REPEAT_LIPSCHITZ = K("repeat", "lipschitz", _lipschitz_repeat, ONE_OPERAND, ("period",))
+
+# local Lipschitz bounds
+TWIST_LOCAL = K("twist", "local", _local_twist, ONE_OPERAND, ("k",))
 
 # bounding boxes
 BALL_BOX = K("ball", "bbox", _box_ball, NO_OPERAND, ("r",))

@@ -30,10 +30,10 @@ SCENE = "\n".join(line for line in (ROOT / "examples" / "fig5_27_twisted_cube.sd
 SIZE = "160x120"
 
 
-def render(tmp_path: Path, step_factor: str, steps: int, relax: str = "auto") -> np.ndarray:
-    scene = tmp_path / f"twisted_{step_factor}_{relax}.sdf"
-    scene.write_text(f"marcher(step_factor: {step_factor}, steps: {steps}, relax: {relax})\n{SCENE}\n")
-    raw = tmp_path / f"twisted_{step_factor}_{relax}.npy"
+def render(tmp_path: Path, step_factor: str, steps: int, relax: str = "auto", epsilon: float = 0.001) -> np.ndarray:
+    scene = tmp_path / f"twisted_{step_factor}_{relax}_{epsilon}.sdf"
+    scene.write_text(f"marcher(step_factor: {step_factor}, steps: {steps}, relax: {relax}, epsilon: {epsilon})\n{SCENE}\n")
+    raw = tmp_path / f"twisted_{step_factor}_{relax}_{epsilon}.npy"
     process = subprocess.run([sys.executable, "-m", "sdflang", "render", str(scene), "--view", "steps", "--raw", str(raw),
                               "--size", SIZE, "-o", str(tmp_path / f"twisted_{step_factor}.png")],
                              capture_output=True, text=True, cwd=ROOT)
@@ -65,7 +65,14 @@ def test_twisted_cube_has_holes_at_full_steps_and_none_with_the_correction(tmp_p
     # to that box) and its hit test on the true field (eps / L on the corrected field) do not.
     inside = binary_erosion(truth)
     assert not (inside & ~hit).any(), f"the corrected render misses {(inside & ~hit).sum()} pixels inside the cube"
-    assert (truth & ~hit).sum() <= 0.005 * truth.sum(), f"the corrected render misses {(truth & ~hit).sum()} silhouette pixels"
+    assert (truth & ~hit).sum() <= 0.01 * truth.sum(), f"the corrected render misses {(truth & ~hit).sum()} silhouette pixels"
+    # Those silhouette misses are the reference's tolerance, not holes: a strict render (epsilon
+    # 1e-5, 100 times finer) hits none of them. (The corrected field's local bound, tighter than
+    # 1/L, makes its hit test |d / l| < eps / L a test of the field as written at eps l / L < eps.)
+    strict = render(tmp_path, "global", 4000, epsilon=0.00001)
+    assert not (strict[..., 2] > 0.5).any()
+    strict_hit = strict[..., 1] > 0.5
+    assert not (strict_hit & ~hit).any(), f"the corrected render misses {(strict_hit & ~hit).sum()} pixels the strict render hits"
     relaxed = render(tmp_path, "auto", 1000)[..., 1] > 0.5  # the default: over-relaxed (Keinert)
     assert not (inside & ~relaxed).any(), f"the over-relaxed render misses {(inside & ~relaxed).sum()} pixels inside"
     extra = hit & ~truth

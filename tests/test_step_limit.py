@@ -62,18 +62,22 @@ TWO_TWISTS = ("union(translate(twist(box(0.1), 10), (-1, 0, 0)), translate(twist
 
 
 def _kinds(corrections):
-    return sorted(type(c).__name__ for c in corrections.values())
+    """The corrections' types, "+box" where they keep a box term."""
+    return sorted(type(c).__name__ + ("+box" if getattr(c, "lo", None) is not None else "") for c in corrections.values())
 
 
 def test_a_lone_corrected_part_inside_its_clip_box_drops_the_box_term():
     result = sdflang.compile(TWIST)
-    assert _kinds(result.analysis.corrections("auto")) == ["BoxedCorrection"]
-    assert _kinds(result.plan.corrections) == ["ScaledCorrection"]
+    assert _kinds(result.analysis.corrections("auto")) == ["TwistCorrection+box"]
+    assert _kinds(result.plan.corrections) == ["TwistCorrection"]
     assert "dBoxed3(" not in result.glsl
     # bounds: off marches from the eye: the box term is what crosses empty space at full speed
-    assert _kinds(sdflang.compile("marcher(bounds: off)\n" + TWIST).plan.corrections) == ["BoxedCorrection"]
+    assert _kinds(sdflang.compile("marcher(bounds: off)\n" + TWIST).plan.corrections) == ["TwistCorrection+box"]
     # two parts far apart: a ray clipped to one part's box still evaluates the other part
-    assert _kinds(sdflang.compile(TWO_TWISTS).plan.corrections) == ["BoxedCorrection", "BoxedCorrection"]
+    assert _kinds(sdflang.compile(TWO_TWISTS).plan.corrections) == ["TwistCorrection+box", "TwistCorrection+box"]
+    # a part without a local rule keeps the global 1/L (a deform's over its guard box)
+    assert _kinds(sdflang.compile("deform(box(0.2), (x, y + 0.3 * sin(8 * x), z))").plan.corrections) == [
+        "ScaledCorrection"]
 
 
 def test_where_the_march_runs_the_field_is_unchanged_and_a_bound():

@@ -88,6 +88,7 @@ class March(Effect):
     def context(self, frame: Frame) -> dict:
         regions = frame.bounds
         return dict(step=frame.step, views="views" in frame.used, tolerance=frame.tolerance, hit_scale=frame.hit_scale, relax=frame.relax,
+                    ray_field=frame.ray_field,
                     signed_hit=frame.scene.settings.marcher.hit == "signed",
                     bounded=regions is not None, convex=frame.convex_bounds,
                     span_lines=span_lines(regions or ()))

@@ -30,6 +30,16 @@ float sdBox(vec3 p, vec3 b) {
     return length(max(q, 0.0)) + min(max(q.x, max(q.y, q.z)), 0.0);
 }
 
+// Twist's local Lipschitz correction (about Y at rate k, its surface within radius r of the
+// axis; sdflang.corrections.TwistBound): d over sigma(k rho) = (k rho + sqrt(4 + (k rho)^2)) / 2,
+// the untwisting map's largest stretch on the way from p to the surface, where
+// rho = min(|p.xz| + |d|, max(|p.xz|, r)). A bound; at rho = r it is the global 1/L.
+float dTwist(float d, vec3 p, float k, float r) {
+    float rho = length(p.xz);
+    float s = abs(k) * min(rho + abs(d), max(rho, r));
+    return 2.0 * d / (s + sqrt(4.0 + s * s));
+}
+
 // Local Lipschitz correction that stays local: d times f = 1/L, never below the signed
 // distance to the box (centre c, half-size h) that holds the solid. Both are bounds, so
 // their maximum is one; far from the box it is the box's distance (full steps there).
@@ -42,6 +52,6 @@ float sceneSDF(vec3 p) {
     vec3 p1 = pRotYZ(p, -0.7853982);                // 9:1 rotYZ
     vec3 p2 = pTwist(p1, 10.0);                     // 9:7 twist
     float d3 = sdBox(p2, vec3(0.2));                // 9:13 box
-    float d4 = dBoxed3(d3, p1, 0.31783724, vec3(0.0, 0.0, 0.0), vec3(0.33284315, 0.25000036, 0.33284315)); // 9:7 twist (Lipschitz correction: 1/L, never below the distance to its box)
+    float d4 = dBoxed3(dTwist(d3, p1, 10.0, 0.28284308), p1, 1.0, vec3(0.0, 0.0, 0.0), vec3(0.33284315, 0.25000036, 0.33284315)); // 9:7 twist (Lipschitz correction: 1/L at the point's radius, never below the distance to its box)
     return d4;
 }

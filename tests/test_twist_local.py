@@ -1,0 +1,181 @@
+"""The twist's local Lipschitz correction (sdflang.corrections.TwistCorrection) against independent truth.
+
+A twist about Y by k is read through the untwisting map, whose stretch at distance rho from the
+axis is sigma(k rho) = (k rho + sqrt(4 + (k rho)^2)) / 2 in the worst direction and at most
+1 + k rho |v_y| along a unit direction v. The correction divides by these at the point's radius
+(grown by |d|, capped by the surface's radius where the point lies inside it) instead of by the
+global L over the surface's radius. Two claims are checked, each against a truth that shares no
+formula with the bound:
+
+* in every direction (what normals, shadows and occlusion read, and the ``sdf`` target): |d| never
+  exceeds the distance to the surface, a point cloud of the raw float64 field's zero set found by
+  grid sign changes and bisection (tests/analysis_truth.py; cloud distances never undercut the
+  true distance);
+* along the marched ray (sdfRay set, on real GL): no zero of the raw float64 field on the ray
+  within |d| either way, by brute force on a grid of the ray finer than the field can change sign
+  between (spacing h, field Lipschitz at most Lh there: every zero lies within h/2 of a sample
+  whose |value| is <= Lh/2).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import sdflang
+from analysis_truth import surface
+from sdflang import gl, reference
+from sdflang.corrections import TwistCorrection
+from sdflang.emit_sdf import emit_scene_functions
+from sdflang.march_plan import plan_shadertoy
+
+TWISTED_CUBE = "twist(rotYZ(box(0.2), pi/4), 10)"
+MOVED = "translate(rotXY(scale(twist(box((0.15, 0.2, 0.1)), 6), 1.5), 0.5), (0.2, -0.1, 0.05))"
+
+
+def _sigma(s):
+    return (s + np.sqrt(4.0 + s * s)) / 2.0
+
+
+def _twist(result) -> TwistCorrection:
+    found = [c for c in result.plan.corrections.values() if isinstance(c, TwistCorrection)]
+    assert len(found) == 1
+    return found[0]
+
+
+@pytest.mark.parametrize("text", [TWISTED_CUBE, "twist(box((0.3, 0.2, 0.05)), -7)", MOVED,
+                                  "union(twist(rotYZ(torus(0.25, 0.06), pi/2), 8), translate(sphere(0.1), (0.5, 0, 0)))"])
+def test_the_local_bound_never_exceeds_the_distance_to_the_surface(text):
+    result = sdflang.compile(text, target="sdf")
+    corrections = result.analysis.corrections("auto")
+    assert any(isinstance(c, TwistCorrection) for c in corrections.values())
+    lo, hi = np.full(3, -0.75), np.full(3, 0.75)
+    truth = surface(result.scene.root, lo, hi, 150)
+    assert len(truth.cloud) > 1000
+    rng = np.random.default_rng(len(text))
+    picks = truth.cloud[rng.integers(0, len(truth.cloud), 30000)]
+    near = picks + rng.normal(size=picks.shape) * rng.uniform(1e-3, 0.2, (len(picks), 1))
+    points = np.concatenate([rng.uniform(lo, hi, (30000, 3)), near])
+    distance = truth.distance(points)
+    local = reference.distance(result.scene, points, corrections=corrections)
+    assert np.all(np.abs(local) <= distance + 1e-9), np.max(np.abs(local) - distance)
+    # what it buys: the global 1/L is the bound at the surface's radius; near the axis the
+    # local one steps further (up to L times), and never less far where the surface can be
+    global_factor = 1.0 / result.analysis.lipschitz
+    raw = reference.distance(result.scene, points)
+    assert np.all(np.sign(local) == np.sign(raw))
+    inside = np.abs(raw) * global_factor > 1e-6
+    gain = np.abs(local[inside]) / (np.abs(raw[inside]) * global_factor)
+    assert np.max(gain) > 1.4
+    # the check can fail: the raw field is no bound
+    assert np.any(np.abs(raw) > distance + 1e-3)
+
+
+def test_the_local_bound_holds_while_k_changes_over_time():
+    result = sdflang.compile("twist(box(0.2), 8 * sin(time))", target="sdf")
+    corrections = result.analysis.corrections("auto")
+    assert any(isinstance(c, TwistCorrection) for c in corrections.values())
+    lo, hi = np.full(3, -0.6), np.full(3, 0.6)
+    for time in (0.4, 1.3, 4.0):
+        truth = surface(result.scene.root, lo, hi, 120, time=time)
+        points = np.random.default_rng(int(time * 10)).uniform(lo, hi, (20000, 3))
+        local = reference.distance(result.scene, points, time, corrections=corrections)
+        assert np.all(np.abs(local) <= truth.distance(points) + 1e-9)
+
+
+def _ray_field(result, points: np.ndarray, directions: np.ndarray) -> np.ndarray:
+    """The shader's sceneSDF on real GL, float32, with sdfRay set to each point's direction."""
+    helpers, functions = emit_scene_functions(result.scene, corrections=result.plan.corrections)
+    glsl = "\n\n".join(helpers.sources() + [f.text() for f in functions])
+    glsl += "\nfloat alongRay(vec3 p, vec3 v) {\n    sdfRay = v;\n    float d = sceneSDF(p);\n    sdfRay = vec3(0.0);\n    return d;\n}\n"
+    out = np.zeros(len(points), dtype=np.float64)
+    # one batch per horizontal heading; q.w carries v_y
+    headings = np.arctan2(directions[:, 2], directions[:, 0])
+    for heading in np.unique(headings):
+        pick = headings == heading
+        c, s = math.cos(heading), math.sin(heading)
+        call = f"alongRay(q.xyz, vec3({c!r} * sqrt(1.0 - q.w * q.w), q.w, {s!r} * sqrt(1.0 - q.w * q.w)))"
+        packed = np.concatenate([points[pick], directions[pick, 1:2]], axis=1)
+        out[pick] = gl.evaluate_points(glsl, call, packed)
+    return out
+
+
+def _free_along_ray(scene, points, directions, reach, k, rho_of, h=3e-4) -> np.ndarray:
+    """Whether the raw float64 field has no zero on p + tau v, |tau| < reach, by brute force: samples
+    every h, and along the ray the field changes by at most sigma(k rho_max) per unit, with rho_max
+    the largest radius (in the twist's coordinates, ``rho_of``) on the stretch."""
+    free = np.ones(len(points), dtype=bool)
+    for start in range(0, len(points), 400):
+        p, v, r = points[start:start + 400], directions[start:start + 400], reach[start:start + 400]
+        steps = np.ceil(r / h).astype(int)
+        count = int(steps.max()) + 1
+        tau = np.linspace(-1.0, 1.0, 2 * count + 1)[None, :] * r[:, None]
+        samples = p[:, None, :] + tau[..., None] * v[:, None, :]
+        raw = reference.distance(scene, samples.reshape(-1, 3)).reshape(tau.shape)
+        rho = rho_of(samples.reshape(-1, 3)).reshape(tau.shape).max(axis=1)
+        spacing = 2 * r / (2 * count)
+        slope = _sigma(k * (rho + spacing))
+        free[start:start + 400] = np.all(np.abs(raw) > slope[:, None] * spacing[:, None] / 2, axis=1)
+    return free
+
+
+@pytest.mark.parametrize("text,k,frame,gain", [
+    (TWISTED_CUBE, 10.0, lambda p: p, 1.3),
+    # the twist's point is the scene's moved by a similarity: rotated, scaled 1.5, translated (the
+    # rays' small slopes are slopes in the scene, not in the twist's tilted frame: less gain)
+    (MOVED, 6.0, lambda p: (p - np.array([0.2, -0.1, 0.05])) / 1.5, 1.1),
+])
+def test_along_the_marched_ray_no_surface_lies_within_the_value(text, k, frame, gain):
+    result = sdflang.compile(text)
+    correction = _twist(result)
+    assert correction.ray_axis is not None and result.plan.ray_field
+    rng = np.random.default_rng(5)
+    count = 3000
+    points = rng.uniform(-0.5, 0.5, (count, 3))
+    headings = rng.integers(0, 12, count) * (2 * math.pi / 12) - math.pi + 0.1
+    vy = np.where(rng.uniform(size=count) < 0.7, rng.uniform(-0.35, 0.35, count), rng.uniform(-1.0, 1.0, count))
+    vy = vy.astype(np.float32).astype(np.float64)  # as GL reads it
+    horizontal = np.sqrt(1.0 - vy * vy)
+    directions = np.stack([np.cos(headings) * horizontal, vy, np.sin(headings) * horizontal], axis=1)
+    along = _ray_field(result, points, directions)
+    reach = np.abs(along) * (1 - 1e-5)  # float32's rounding of the value
+    keep = reach > 2e-3
+    assert keep.sum() > 1500
+    points, directions, reach = points[keep], directions[keep], reach[keep]
+    rho_of = lambda p: np.linalg.norm(frame(p), axis=1)  # noqa: E731 (>= the radius in the twist's frame)
+    free = _free_along_ray(result.scene, points, directions, reach, k, rho_of)
+    assert free.all(), f"{(~free).sum()} rays meet the surface within the value"
+    # along the ray the value steps further than the bound in every direction does
+    every = np.abs(reference.distance(result.scene, points, corrections=result.plan.corrections))
+    assert np.median(reach / every) > gain
+    # the check can fail: a quarter more than the value meets the surface on some rays
+    assert not _free_along_ray(result.scene, points, directions, reach * 1.25, k, rho_of).all()
+
+
+def test_without_sdf_ray_the_shader_reads_the_bound_in_every_direction():
+    result = sdflang.compile(TWISTED_CUBE)
+    points = np.random.default_rng(9).uniform(-0.5, 0.5, (20000, 3))
+    helpers, functions = emit_scene_functions(result.scene, corrections=result.plan.corrections)
+    glsl = "\n\n".join(helpers.sources() + [f.text() for f in functions])
+    on_gl = gl.evaluate_points(glsl, "sceneSDF(q.xyz)", points)
+    expected = reference.distance(result.scene, points, corrections=result.plan.corrections)
+    np.testing.assert_allclose(on_gl, expected, rtol=1e-4, atol=2e-6)
+
+
+def test_only_a_similarity_above_the_twist_gives_a_ray_axis():
+    def axis(text):
+        return _twist(sdflang.compile(text)).ray_axis
+
+    assert axis(TWISTED_CUBE) == (0.0, 1.0, 0.0)
+    assert axis("rotXZ(twist(box(0.2), 5), 0.7)") == pytest.approx((0.0, 1.0, 0.0))
+    # rotXY(s, a) reads s at R(-a) p: the twist's Y is (-sin a, cos a, 0) . p
+    assert axis("rotXY(twist(box(0.2), 5), 0.5)") == pytest.approx((-math.sin(0.5), math.cos(0.5), 0.0))
+    for text in ("repeat(twist(box(0.1), 5), (1, 1, 1))", "rotXY(twist(box(0.2), 5), time)",
+                 "deform(twist(box(0.2), 5), (x, y + 0.1 * x * x, z))"):
+        corrections = [c for c in sdflang.compile(text).plan.corrections.values() if isinstance(c, TwistCorrection)]
+        assert all(c.ray_axis is None for c in corrections), text
+    # the sdf target marches nothing: no ray, the bound in every direction
+    sdf = sdflang.compile(TWISTED_CUBE, target="sdf")
+    assert "sdfRay" not in sdf.glsl and "dTwist(" in sdf.glsl

@@ -518,7 +518,14 @@ def _analysis_section(folders: dict[str, Optional[str]]) -> list[str]:
         "over corrected parts gets ceil(L) times the step limit (its steps near the surface are L times shorter: with 128 "
         "the twisted cube's rays that graze a face just outside the tolerance stopped at the limit); where every ray is "
         "clipped inside a corrected part's box the box term is dropped (it is negative wherever such a march runs); a "
-        "march in one convex region ends where it leaves it.",
+        "march in one convex region ends where it leaves it. A twist divides by its local Lipschitz bound instead of "
+        "the global L (its catalogue entry's local rule, `sdflang.corrections.TwistBound`): the untwisting map's "
+        "stretch sigma(k rho) = (k rho + sqrt(4 + (k rho)^2)) / 2 at the largest radius rho on the way from the point to "
+        "the surface (rho <= min(|p.xz| + |d|, max(|p.xz|, R))), and while `march()` follows a ray (`sdfRay`) the "
+        "stretch along it, 1 + k rho |v_y|, where smaller: a bound on the distance along the ray, which is what a "
+        "step and the over-relaxation's overlap test need (normals, shadows and occlusion read the bound in every "
+        "direction). tests/test_twist_local.py checks both against the raw field's zero set, by a point cloud and by "
+        "brute force along rays.",
         "",
     ]
     if cpu:

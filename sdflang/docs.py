@@ -181,6 +181,9 @@ def _entry_section(entry: cat.Entry) -> list[str]:
     for column in COLUMNS:
         if column.in_sections:
             lines.append(f"- {column.header}: {column.cell(entry) or 'none'}")
+    local = entry.rules.local
+    if local is not None:
+        lines.append(f"- local Lipschitz rule (divided by instead of L where it applies): {local.kind}: {local.reason}")
     conditions = constraints_text(entry)
     if conditions:
         lines.append(f"- conditions: {conditions}")

@@ -179,3 +179,25 @@ def test_only_a_similarity_above_the_twist_gives_a_ray_axis():
     # the sdf target marches nothing: no ray, the bound in every direction
     sdf = sdflang.compile(TWISTED_CUBE, target="sdf")
     assert "sdfRay" not in sdf.glsl and "dTwist(" in sdf.glsl
+
+
+def test_a_local_rule_is_checked_like_the_other_rules():
+    import dataclasses
+
+    from sdflang import rules as R
+    from sdflang.catalogue import ENTRIES
+
+    twist = next(e for e in ENTRIES if e.name == "twist")
+    assert twist.rules.local is not None and twist.rules.local.rule_kind is R.TWIST_LOCAL
+    R.check_entry(twist)
+
+    def with_local(entry, rule):
+        return dataclasses.replace(entry, rules=dataclasses.replace(entry.rules, local=rule))
+
+    with pytest.raises(R.CatalogueError, match="local rule"):
+        R.check_entry(with_local(twist, R.TWIST_LIPSCHITZ("a Lipschitz rule in the local slot")))
+    with pytest.raises(R.CatalogueError, match="needs a reason"):
+        R.check_entry(with_local(twist, R.TWIST_LOCAL("short")))
+    sphere = next(e for e in ENTRIES if e.name == "sphere")
+    with pytest.raises(R.CatalogueError, match="one shape operand"):
+        R.check_entry(with_local(sphere, R.TWIST_LOCAL("a twist's rule on a primitive")))

@@ -131,6 +131,7 @@ def with_ray_axes(scene: Scene, corrections: dict) -> dict:
     if not any(isinstance(c, TwistCorrection) for c in corrections.values()) or scene.dim != 3:
         return corrections
     out = dict(corrections)
+    leading = _above_twists(scene.root, corrections)
     stack = [(scene.root, np.eye(3))]
     while stack:
         node, linear = stack.pop()
@@ -147,9 +148,24 @@ def with_ray_axes(scene: Scene, corrections: dict) -> dict:
         if entry.combine is None and linear is not None:
             own = _similarity(node)
             linear = None if own is None else own @ linear
-        for child in node.children:
-            stack.append((child, linear))
+        stack.extend((child, linear) for child in node.children if id(child) in leading)
     return out
+
+
+def _above_twists(root, corrections: Mapping[int, Correction]) -> set:
+    """The ids of the nodes that are, or lie above, a :class:`TwistCorrection`'s node (the walk of
+    :func:`with_ray_axes` goes down these alone: a big scene's other parts cost no map checks)."""
+    order, stack = [], [root]
+    while stack:
+        node = stack.pop()
+        order.append(node)
+        stack.extend((node.shape,) if isinstance(node, Material) else node.children)
+    leading: set = set()
+    for node in reversed(order):  # children before their parents
+        children = (node.shape,) if isinstance(node, Material) else node.children
+        if isinstance(corrections.get(id(node)), TwistCorrection) or any(id(c) in leading for c in children):
+            leading.add(id(node))
+    return leading
 
 
 def _similarity(node) -> Optional[np.ndarray]:
@@ -169,10 +185,13 @@ def _similarity(node) -> Optional[np.ndarray]:
     values = _argument_values(node, entry.point.args, 0.0)
     points = np.random.default_rng(7).normal(size=(16, 3))
     try:
-        origin = np.asarray(entry.point.reference(np.zeros((1, 3)), **values), dtype=np.float64)[0]
-        linear = np.asarray(entry.point.reference(np.eye(3), **values), dtype=np.float64) - origin
-        mapped = np.asarray(entry.point.reference(points, **values), dtype=np.float64)
-    except (TypeError, ValueError):
+        with np.errstate(all="ignore"):
+            origin = np.asarray(entry.point.reference(np.zeros((1, 3)), **values), dtype=np.float64)[0]
+            linear = np.asarray(entry.point.reference(np.eye(3), **values), dtype=np.float64) - origin
+            mapped = np.asarray(entry.point.reference(points, **values), dtype=np.float64)
+    except (TypeError, ValueError, IndexError, KeyError, ArithmeticError):  # a map this probe cannot read: no axis
+        return None
+    if mapped.shape != points.shape or not (np.all(np.isfinite(mapped)) and np.all(np.isfinite(linear))):
         return None
     linear = linear.T  # columns: the images of the unit vectors
     if not np.allclose(mapped, points @ linear.T + origin, rtol=1e-9, atol=1e-9):

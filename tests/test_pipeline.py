@@ -15,7 +15,7 @@ import pytest
 
 import sdflang
 from sdflang import analysis, compiler
-from sdflang.corrections import BoxedCorrection, GuardedCorrection
+from sdflang.corrections import GuardedCorrection, TwistCorrection
 from sdflang.march_plan import MarchPlan
 
 ROOT = Path(__file__).parent.parent
@@ -62,7 +62,8 @@ def test_a_scene_with_a_marcher_policy_is_analysed_once(analyses):
 def test_corrections_are_typed_and_the_plan_is_frozen():
     result = sdflang.compile(CORRECTED, target="sdf")
     kinds = {type(c) for c in result.analysis.corrections("auto").values()}
-    assert kinds == {BoxedCorrection, GuardedCorrection}  # the twists' boxes are bounded: their corrections stay local
+    assert kinds == {TwistCorrection, GuardedCorrection}  # twists: their local bound; the deform: 1/L within its guard
+    assert all(c.boxed for c in result.analysis.corrections("auto").values() if isinstance(c, TwistCorrection))  # stays local
     assert isinstance(result.plan, MarchPlan)
     assert result.plan.corrections == result.analysis.corrections("auto")
     for product in (result, result.plan, result.analysis, *result.plan.corrections.values()):
@@ -70,7 +71,7 @@ def test_corrections_are_typed_and_the_plan_is_frozen():
             setattr(product, dataclasses.fields(product)[0].name, None)
     with pytest.raises(TypeError):
         result.plan.corrections[0] = None  # a read-only mapping
-    assert "dGuard3(" in result.glsl and "dBoxed3(" in result.glsl and "iTime" in result.glsl
+    assert "dGuard3(" in result.glsl and "dBoxed3(dTwist(" in result.glsl and "iTime" in result.glsl
 
 
 def test_the_analysis_writes_no_glsl():

@@ -628,8 +628,15 @@ def _goals_section(folders: dict[str, Optional[str]]) -> list[str]:
                            ("twist_factor1", "this marcher at step factor 1 (clipped rays, unsafe steps)")):
             if name in times:
                 other = times[name]["median_ms"]
-                rows.append((f"twisted cube on the GPU: no slower than {what}",
-                             f"{twist_ms:.3f} ms against {other:.3f} ms: {twist_ms / other:.2f}x", twist_ms <= other))
+                measured = f"{twist_ms:.3f} ms against {other:.3f} ms: {twist_ms / other:.2f}x"
+                untimed = gpu.get("untimed_twist")
+                if untimed:
+                    # The twisted cube's default changed after this run: its figures are the earlier default's.
+                    rows.append((f"twisted cube on the GPU: no slower than {what}",
+                                 f"not timed for this version ({untimed}); the last run's earlier default: {measured}",
+                                 None))
+                else:
+                    rows.append((f"twisted cube on the GPU: no slower than {what}", measured, twist_ms <= other))
     else:
         rows.append(("the GPU goals", "no GPU run", False))
     source = f"counts: `scripts/analysis_buys.py` ({cpu['device']}, {cpu['size'][0]}x{cpu['size'][1]}; gallery 320x180)"
@@ -637,7 +644,8 @@ def _goals_section(folders: dict[str, Optional[str]]) -> list[str]:
         source += f"; GPU: `scripts/gpu_analysis_buys.py` ({timed['renderer']}, 1920x1080, one run, {timed['rounds']} rounds)"
     lines += [f"Each goal of issue 12 against the figures of the sections above ({source}).", "",
               "| goal | measured | met |", "|---|---|---|"]
-    lines += [f"| {goal} | {measured} | {'yes' if met else '**no**'} |" for goal, measured, met in rows]
+    verdicts = {True: "yes", False: "**no**", None: "not measured"}
+    lines += [f"| {goal} | {measured} | {verdicts[met]} |" for goal, measured, met in rows]
     return lines + [""]
 
 

@@ -26,13 +26,14 @@ syntax keyword sdflangCoordinate x y z
 syntax keyword sdflangSetting aa aa_mode absolute adaptive ambient ao ao_radius attenuation
 syntax keyword sdflangSetting auto background blend bounds central checker clean color
 syntax keyword sdflangSetting diffuse direction directional epsilon exponent eye far field
-syntax keyword sdflangSetting fill fog footprint forward fov global grid hard
-syntax keyword sdflangSetting hit horizon iChannel0 iChannel1 iChannel2 iChannel3 intensity mask_gain
-syntax keyword sdflangSetting mask_scale modern mouse none normals off on orbit
-syntax keyword sdflangSetting outline outline_color pattern pattern_color pattern_scale planar planar_xz planar_yz
-syntax keyword sdflangSetting point position projection relax shadow shininess signed sky
-syntax keyword sdflangSetting soft softness specular specular_color spherical step_factor steps style
-syntax keyword sdflangSetting target tetrahedron texture thesis triplanar uniform view
+syntax keyword sdflangSetting fill flat fog footprint form forward fov global
+syntax keyword sdflangSetting grid hard hit horizon iChannel0 iChannel1 iChannel2 iChannel3
+syntax keyword sdflangSetting intensity loop mask_gain mask_scale modern mouse none normals
+syntax keyword sdflangSetting off on orbit outline outline_color pattern pattern_color pattern_scale
+syntax keyword sdflangSetting planar planar_xz planar_yz point position projection relax shadow
+syntax keyword sdflangSetting shininess signed sky soft softness specular specular_color spherical
+syntax keyword sdflangSetting step_factor steps style target tetrahedron texture thesis tree
+syntax keyword sdflangSetting triplanar uniform view
 syntax match sdflangNumber /\v<(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?>/
 syntax match sdflangTag /@/
 syntax match sdflangComment +//.*$+ contains=@Spell

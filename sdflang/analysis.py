@@ -634,6 +634,25 @@ The marcher setting `step_factor` chooses:
 `analysis.analyse(scene)` returns a `SceneAnalysis`; the shader calls
 `step_factor(policy)` and `corrections(policy)` (see the module's docstring).
 
+## Culling: what a bounding volume hierarchy does to the field
+
+With `marcher(form: tree)` a `union` or `smooth_union` of 8 or more operands is evaluated
+through a bounding volume hierarchy built from the operands' boxes (`sdflang/bvh.py`): a group
+of operands is skipped where the distance to its box is at least the distance found so far
+(plus the blend radius k for a smooth union, whose groups keep the order written). The boxes
+hold the operands' surfaces, so:
+
+- outside every solid, an exact operand is at least as far as its box: a skipped group could
+  not have lowered the result, and the culled field equals the flat one (tested to 1e-5 at
+  10^5 points against the flat GLSL and the float64 reference);
+- inside a solid, groups are skipped once the value so far is negative: the sign stays, the
+  depth can be smaller, which is what the union's interior already is (a bound);
+- a bound or corrected operand can be below its box distance: the culled field then lies
+  between the flat field and the true distance, still a bound with the same surface.
+
+The classes reported above stay true for the culled field. The form changes no reported value;
+operands with an infinite box (planes) are evaluated first, outside the hierarchy.
+
 ## The rules that need a derivation
 
 **Union, intersection, subtraction, inversion.** The union of exact shapes is exact outside

@@ -1,18 +1,31 @@
-"""GLSL generation of the scene's distance function (and its material function).
+"""GLSL generation of the scene's distance function (and its material id, in the same pass).
 
-The generator walks the checked IR and writes straight-line GLSL: one local variable
-per node, each line tagged with the .sdf position that produced it. Every node role
-of the catalogue has one method (primitive, operator, combinator, material tag);
-the GLSL of each helper comes from the catalogue, and only the helpers the scene
-uses are emitted, dependencies first, in order of first use.
+The generator walks the checked IR and writes straight-line GLSL in a form whose size and
+driver compile time grow linearly with the scene: a combinator accumulates into one
+variable (``d1 = opUnion(d1, ...);``, one line per operand), and an operand that is a
+primitive, perhaps under one operator, is written inline in that line rather than as a
+named temporary per node (Mesa's link time grows as N^2 to N^3 with the number of named
+temporaries). Each line is tagged with the .sdf position of the node that produced it and
+the names of the nodes it holds. Every node role of the catalogue has one method
+(primitive, operator, combinator, material tag); the GLSL of each helper comes from the
+catalogue, and only the helpers the scene uses are emitted, dependencies first, in order of
+first use.
+
+Materials: where the scene's parts have several ids, the scene is written once, as
+``vec2 sceneMap(p)`` (distance, id) in Quilez's style: a combinator over operands of
+different ids accumulates a ``vec2`` through an ``op*Id`` helper that picks the id with the
+distance. ``sceneSDF`` and ``sceneMaterial`` read its two components (a driver drops the id
+work where only the distance is used). Where a blending combinator (blend_union, ...) joins
+parts of different materials, the surface at the hit is written the same way
+(``sceneBlendedSurface(p, n)``: a distance and a surface accumulated side by side, the surfaces
+mixed by the blend's weight). Large unions are evaluated through a bounding volume hierarchy
+(:mod:`sdflang.bvh`) or as data and loops (:mod:`sdflang.instances`).
 """
 
 from __future__ import annotations
 
 import math
-import re
-
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Optional
 
 from .version import __version__
@@ -25,6 +38,7 @@ from .scene import Material, Scene, SceneNode, ShapeNode, walk
 from .source import Span
 from .params import uniform_chunks
 from .source_map import Chunk, Generated, assemble
+from .instances import chain as instance_chain
 from .template_loader import comment_safe, render
 
 COMMENT_COLUMN = 52
@@ -59,6 +73,7 @@ class HelperSet:
 class EmittedFunction:
     name: str
     lines: list[_Line]
+    default_span: Optional[Span] = None  # where its untagged lines map, when none is tagged
 
     def text(self) -> str:
         out = []
@@ -72,7 +87,7 @@ class EmittedFunction:
 
     @property
     def first_span(self) -> Optional[Span]:
-        return next((line.span for line in self.lines if line.span is not None), None)
+        return next((line.span for line in self.lines if line.span is not None), self.default_span)
 
     def chunk(self) -> Chunk:
         """The function after a blank line, each line with the span of the node that wrote it
@@ -81,51 +96,96 @@ class EmittedFunction:
         return Chunk("\n" + self.text(), first, (first,) + tuple(line.span or first for line in self.lines))
 
 
-_DEFINITION = re.compile(r"^\s*\w+\s+(\w+)\s*=\s*(.*)$")
-_LOCAL = re.compile(r"\b[pdms]\d+\b")
+# Combinators whose helper is a GLSL builtin expression of the operands a and b.
+BUILTIN_COMBINE = {"opUnion": "min({a}, {b})", "opIntersect": "max({a}, {b})", "opSubtract": "max({a}, -{b})"}
+
+# An operand written inline (a primitive's call, perhaps under one operator) may be this long
+# before its point or its distance gets a line of its own.
+INLINE_LIMIT = 72
 
 
-def _live_lines(lines: list[_Line], result: str) -> list[_Line]:
-    """The lines whose variable the result needs, directly or through other lines.
+@dataclass(frozen=True)
+class _Value:
+    """What a node's GLSL evaluates to: ``text`` is an expression (``inline``: a primitive's call,
+    perhaps inside an operator's, that holds the nodes ``names`` from ``span`` on) or a variable;
+    a ``vec2`` of (distance, id) where ``pair``, else a distance of constant id ``material``.
+    In a surface function a pair is two variables: the distance ``text`` and its ``surface``."""
 
-    The material function needs the operands' distances for its picks but not, for
-    example, the union of the last two: that line is dropped rather than left dead.
-    """
-    needed = set(_LOCAL.findall(result))
-    kept: list[_Line] = []
-    for line in reversed(lines):
-        definition = _DEFINITION.match(line.text)
-        if definition and definition.group(1) not in needed:
+    text: str
+    inline: bool = False
+    pair: bool = False
+    material: str = "0.0"
+    names: tuple[str, ...] = ()
+    span: Optional[Span] = None
+    surface: str = ""
+
+
+def _label(node: SceneNode) -> str:
+    return node.entry.name if isinstance(node, ShapeNode) else "@ id"
+
+
+def _is_primitive(node: SceneNode) -> bool:
+    while isinstance(node, Material):
+        node = node.shape
+    return node.entry.is_primitive
+
+
+def _primitive_count(node: SceneNode) -> int:
+    return sum(1 for part in walk(node) if isinstance(part, ShapeNode) and part.entry.is_primitive)
+
+
+def _mixed_ids(root: SceneNode) -> set[int]:
+    """``id(node)`` of the nodes whose parts have more than one material id (post-order, no recursion)."""
+    ids: dict[int, frozenset] = {}
+    stack = [(root, False)]
+    while stack:
+        node, visited = stack.pop()
+        if isinstance(node, Material):
+            ids[id(node)] = frozenset((node.material_id,))
             continue
-        if definition:
-            needed.update(_LOCAL.findall(definition.group(2)))
-        kept.append(line)
-    return kept[::-1]
+        if not node.children:
+            ids[id(node)] = frozenset((0,))
+        elif visited:
+            ids[id(node)] = frozenset().union(*(ids[id(child)] for child in node.children))
+        else:
+            stack.append((node, True))
+            stack.extend((child, False) for child in node.children)
+    return {key for key, value in ids.items() if len(value) > 1}
 
 
 class SdfEmitter:
-    """Writes ``float NAME(vecN p)`` for a scene: its distance, or its material id; or
-    ``TYPE NAME(vec3 p, vec3 n)``, its blended surface (see :meth:`surface_function`).
+    """Writes ``float NAME(vecN p)`` for a scene (its distance), or ``vec2 NAME(vecN p)`` (its
+    distance and material id); or ``TYPE NAME(vec3 p, vec3 n)``, its blended surface (see
+    :meth:`surface_function`).
 
     ``corrections`` maps ``id(node)`` to the analysis's local Lipschitz correction of that
     node's distance (:data:`sdflang.corrections.Correction`: a factor 1/L, constant or on
     ``time``, or a factor within a guard box); nodes absent from it are emitted as they are.
+    ``hierarchies`` maps ``id(node)`` of large unions to their :class:`sdflang.bvh.Hierarchy`.
     """
 
-    def __init__(self, scene: Scene, helpers: Optional[HelperSet] = None, corrections: Optional[dict] = None):
+    def __init__(self, scene: Scene, helpers: Optional[HelperSet] = None, corrections: Optional[dict] = None,
+                 hierarchies: Optional[dict] = None, count_cost: bool = False, instances: Optional[dict] = None):
         self.scene = scene
+        # Unions whose like operands are rows of a constant array and a loop (sdflang.instances).
+        self.instances = instances or {}
+        self._array_names: set[str] = set()
         self.helpers = helpers if helpers is not None else HelperSet()
         self.corrections = corrections or {}
+        self.hierarchies = hierarchies or {}
+        # The cost view: add the primitives each evaluation computes to the global int sdfCost.
+        self.count_cost = count_cost
         self._deform_names: dict[int, str] = {}
         self._surface_type: Optional[str] = None
         self.mixes = 0  # the materials mixed by the last surface function (blend_union, ...)
 
     def function(self, name: str, with_ids: bool) -> EmittedFunction:
         self._surface_type = None
-        return self._function(f"float {name}(vec{self.scene.dim} p)", name, with_ids)
+        kind = "vec2" if with_ids else "float"
+        return self._function(f"{kind} {name}(vec{self.scene.dim} p) {{", name, with_ids)
 
     def surface_function(self, name: str, surface_type: str) -> EmittedFunction:
-        """``TYPE NAME(vec3 p, vec3 n)``: the surface at the hit, where each leaf is its material's
+        """``TYPE NAME(vec3 p, vec3 n)``: the surface at the hit, where each part's is its material's
         ``sceneSurface(id, p, n)``, a combinator picks one side's as ``sceneMaterial`` does (``?:``, or
         ``pickSurface`` for a structure), and a blending combinator mixes both sides' by its weight
         (``mixSurface``, or ``mix`` for colours).
@@ -134,24 +194,45 @@ class SdfEmitter:
         self._surface_type = surface_type
         self.mixes = 0
         try:
-            comment = ["// The surface at the hit: each part's material, mixed by the blend's weight where a blending",
-                       "// combinator (blend_union, ...) joins parts of different materials."]
-            return self._function(f"{surface_type} {name}(vec3 p, vec3 n)", name, True, comment)
+            function = self._function(f"{surface_type} {name}(vec3 p, vec3 n) {{", name, True)
         finally:
             self._surface_type = None
-
-    def _function(self, signature: str, name: str, with_ids: bool, comment: tuple = ()) -> EmittedFunction:
-        self._lines: list[_Line] = []
-        self._counter = 0
-        distance, material = self._node(self.scene.root, "p", with_ids)
-        result = material if with_ids else distance
-        lines = _live_lines(self._lines, result)
-        body = [_Line(text) for text in comment] + [_Line(f"{signature} {{")] + lines + [_Line(f"    return {result};"), _Line("}")]
-        return EmittedFunction(name, body)
+        comment = ["// The surface at the hit: each part's material, mixed by the blend's weight where a blending",
+                   "// combinator (blend_union, ...) joins parts of different materials."]
+        function.lines[:0] = [_Line(text) for text in comment]
+        return function
 
     def _leaf(self, material_id: str) -> str:
         """A part's material: its id, or in a surface function its surface at the hit."""
         return material_id if self._surface_type is None else f"sceneSurface({material_id}, p, n)"
+
+    def _pair_distance(self, value: _Value) -> str:
+        """The distance of a pair: its ``.x``, or in a surface function its own variable."""
+        return value.text if self._surface_type is not None else f"{value.text}.x"
+
+    def _function(self, signature: str, name: str, with_ids: bool) -> EmittedFunction:
+        self._lines: list[_Line] = []
+        self._counter = 0
+        self._depth = 1
+        self._mixed = _mixed_ids(self.scene.root) if with_ids else set()
+        self._culled_primitives = 0  # primitives inside box tests (counted where they run)
+        self._globals: list[_Line] = []  # the instance arrays, before the function
+        root = self.scene.root
+        value = self._node(root, "p", id(root) in self._mixed)
+        if value.inline:
+            value = self._bind(value)
+        if with_ids and self._surface_type is not None:
+            result = value.surface if value.pair else self._leaf(value.material)
+        elif with_ids:
+            result = value.text if value.pair else f"vec2({value.text}, {value.material})"
+        else:
+            result = value.text
+        cost = []
+        if self.count_cost:
+            always = _primitive_count(root) - self._culled_primitives
+            cost = [_Line(f"    sdfCost += {always};", root.span, "(the cost view: primitives evaluated)")]
+        body = self._globals + [_Line(signature)] + cost + self._lines + [_Line(f"    return {result};"), _Line("}")]
+        return EmittedFunction(name, body)
 
     # --- helpers -----------------------------------------------------------------------
 
@@ -159,10 +240,12 @@ class SdfEmitter:
         self._counter += 1
         return f"{prefix}{self._counter}"
 
+    def _line(self, text: str, span: Optional[Span], label: str) -> None:
+        self._lines.append(_Line("    " * self._depth + text, span, label))
+
     def _emit(self, text: str, node: SceneNode, note: str = "") -> None:
-        label = node.entry.name if isinstance(node, ShapeNode) else "@ id"
-        label = f"{label} {note}" if note else label
-        self._lines.append(_Line("    " + text, node.span, label))
+        label = _label(node)
+        self._line(text, node.span, f"{label} {note}" if note else label)
 
     def _args(self, node: ShapeNode, mapping: Mapping) -> list[str]:
         prepared = dict(node.prepared)
@@ -186,128 +269,301 @@ class SdfEmitter:
         self.helpers.add(mapping.glsl, node.span)
         return f"{mapping.glsl.name}({', '.join(first + self._args(node, mapping))})"
 
+    def _bind(self, value: _Value) -> _Value:
+        """An inline distance on a line of its own, in a variable."""
+        variable = self._fresh("d")
+        self._line(f"float {variable} = {value.text};", value.span, " ".join(value.names))
+        return _Value(variable, material=value.material)
+
     # --- one method per node role ---------------------------------------------------------
 
-    def _node(self, node: SceneNode, point: str, with_ids: bool) -> tuple[str, str]:
+    def _node(self, node: SceneNode, point: str, pairs: bool) -> _Value:
         if isinstance(node, Material):
-            return self._material(node, point, with_ids)
+            value = self._node(node.shape, point, False)
+            return replace(value, material=glsl_float(float(node.material_id)))
         entry = node.entry
         if entry.is_primitive:
-            distance, material = self._primitive(node, point)
+            mapping = entry.primitive_mapping(dict(node.prepared))
+            value = _Value(self._call(mapping, node, [point]), inline=True, names=(entry.name,), span=node.span)
         elif entry.combine is not None:
-            distance, material = self._combinator(node, point, with_ids)
+            value = self._combinator(node, point, pairs)
         else:
-            distance, material = self._operator(node, point, with_ids)
+            value = self._operator(node, point, pairs)
         correction = self.corrections.get(id(node))
         if correction is not None:
-            distance = self._correct(correction, node, distance, point)
-        return distance, material
+            value = self._correct(correction, node, value, point)
+        return value
 
-    def _correct(self, correction: Correction, node: SceneNode, distance: str, point: str) -> str:
-        """The line that applies the analysis's correction to a node's distance (its variable)."""
+    def _correct(self, correction: Correction, node: SceneNode, value: _Value, point: str) -> _Value:
+        """The line that applies the analysis's correction to a node's distance."""
+        distance = self._pair_distance(value) if value.pair else value.text
         if isinstance(correction, GuardedCorrection):
             self.helpers.add(guard_helper(correction.dim), node.span)
-            corrected = self._fresh("d")
-            self._emit(f"float {corrected} = {guard_call(correction, distance, point)};", node,
-                       "(Lipschitz correction: 1/L within a guard box)")
-            return corrected
-        if isinstance(correction, BoxedCorrection):
+            corrected = guard_call(correction, distance, point)
+            note = "(Lipschitz correction: 1/L within a guard box)"
+        elif isinstance(correction, BoxedCorrection):
             self.helpers.add(boxed_helper(correction.dim), node.span)
-            corrected = self._fresh("d")
-            self._emit(f"float {corrected} = {boxed_call(correction, distance, point)};", node,
-                       "(Lipschitz correction: 1/L, never below the distance to its box)")
-            return corrected
-        if isinstance(correction, TwistCorrection):
+            corrected = boxed_call(correction, distance, point)
+            note = "(Lipschitz correction: 1/L, never below the distance to its box)"
+        elif isinstance(correction, TwistCorrection):
             for helper in twist_helpers(correction):
                 self.helpers.add(helper, node.span)
-            corrected = self._fresh("d")
-            self._emit(f"float {corrected} = {twist_call(correction, distance, point)};", node,
-                       "(Lipschitz correction: 1/L at the point's radius" + (", never below the distance to its box)"
-                                                                              if correction.boxed else ")"))
-            return corrected
-        if not isinstance(correction, ScaledCorrection):
+            corrected = twist_call(correction, distance, point)
+            note = "(Lipschitz correction: 1/L at the point's radius" + (
+                ", never below the distance to its box)" if correction.boxed else ")")
+        elif isinstance(correction, ScaledCorrection):
+            if isinstance(correction.factor, Const) and correction.factor.value == 1.0:
+                return value
+            corrected = f"{distance} * {_factor_glsl(correction.factor)}"
+            note = "(Lipschitz correction: 1/L)"
+        else:
             raise TypeError(f"not a correction (sdflang.corrections): {correction!r}")
-        if isinstance(correction.factor, Const) and correction.factor.value == 1.0:
-            return distance
-        corrected = self._fresh("d")
-        self._emit(f"float {corrected} = {distance} * {_factor_glsl(correction.factor)};", node,
-                   "(Lipschitz correction: 1/L)")
-        return corrected
-
-    def _material(self, node: Material, point: str, with_ids: bool) -> tuple[str, str]:
-        distance, _ = self._node(node.shape, point, False)
-        return distance, self._leaf(glsl_float(float(node.material_id)))
-
-    def _primitive(self, node: ShapeNode, point: str) -> tuple[str, str]:
+        if value.pair:
+            self._emit(f"{distance} = {corrected};", node, note)
+            return value
         variable = self._fresh("d")
-        mapping = node.entry.primitive_mapping(dict(node.prepared))
-        self._emit(f"float {variable} = {self._call(mapping, node, [point])};", node)
-        return variable, self._leaf("0.0")
+        self._emit(f"float {variable} = {corrected};", node, note)
+        return _Value(variable, material=value.material)
 
-    def _operator(self, node: ShapeNode, point: str, with_ids: bool) -> tuple[str, str]:
+    def _operator(self, node: ShapeNode, point: str, pairs: bool) -> _Value:
         entry = node.entry
+        child = node.children[0]
         inner = point
+        inline_point = False
         point_mapping = entry.point
         if entry.custom_point is not None:
             point_mapping = entry.custom_point(dict(node.prepared), self._deform_name(node))
         if point_mapping is not None:
-            inner = self._fresh("p")
-            child_dim = node.children[0].dim
-            self._emit(f"vec{child_dim} {inner} = {self._call(point_mapping, node, [point])};", node)
-        distance, material = self._node(node.children[0], inner, with_ids)
-        if entry.distance is not None:
-            mapped = self._fresh("d")
+            call = self._call(point_mapping, node, [point])
+            if _is_primitive(child) and id(child) not in self.corrections and len(call) <= INLINE_LIMIT:
+                inner, inline_point = call, True
+            else:
+                inner = self._fresh("p")
+                self._emit(f"vec{child.dim} {inner} = {call};", node)
+        value = self._node(child, inner, pairs)
+        if inline_point:
+            value = replace(value, names=(entry.name,) + value.names, span=node.span)
+        if entry.distance is None:
+            return value
+        if value.pair:
+            distance = self._pair_distance(value)
             first = [distance, point] if entry.distance.with_point else [distance]
-            self._emit(f"float {mapped} = {self._call(entry.distance, node, first)};", node)
-            distance = mapped
-        return distance, material
+            self._emit(f"{distance} = {self._call(entry.distance, node, first)};", node)
+            return value
+        if value.inline and len(value.text) > INLINE_LIMIT:
+            value = self._bind(value)
+        first = [value.text, point] if entry.distance.with_point else [value.text]
+        names = value.names if inline_point else (entry.name,) + value.names
+        return _Value(self._call(entry.distance, node, first), inline=True, material=value.material, names=names,
+                      span=node.span)
 
     def _deform_name(self, node: ShapeNode) -> str:
         if id(node) not in self._deform_names:
             self._deform_names[id(node)] = f"pDeform{len(self._deform_names) + 1}"
         return self._deform_names[id(node)]
 
-    def _combinator(self, node: ShapeNode, point: str, with_ids: bool) -> tuple[str, str]:
+    def _combinator(self, node: ShapeNode, point: str, pairs: bool) -> _Value:
+        """One line per operand, accumulating into the first operand's variable: ``d1 = min(d1, ...)``
+        (a builtin where the catalogue's helper is one: Mesa links a chain of calls that take the
+        running value several times slower), ``d1 = opSmoothUnion(d1, ..., k)``; with ids,
+        ``d1 = d < d1.x ? vec2(d, id) : d1`` for a union, ``vec2(op(d1.x, d), pick)`` otherwise;
+        in a surface function a distance and a surface side by side (:meth:`_surface_step`)."""
         entry = node.entry
-        distance, material = self._node(node.children[0], point, with_ids)
-        for child in node.children[1:]:
-            other, other_material = self._node(child, point, with_ids)
-            combined = self._fresh("d")
-            if with_ids and entry.blend is not None and self._surface_type is not None:
-                material = self._mix(node, distance, other, material, other_material)
-            elif with_ids:
-                material = self._pick(node, distance, other, material, other_material)
-            self._emit(f"float {combined} = {self._call(entry.combine, node, [distance, other])};", node)
-            distance = combined
-        return distance, material
+        state = {"acc": None, "material": "0.0", "surface": ""}
 
-    def _pick(self, node: ShapeNode, a: str, b: str, material_a: str, material_b: str) -> str:
-        if material_a == material_b:
-            return material_a
-        condition = node.entry.pick_first[0].format(a=a, b=b)
-        if self._surface_type == "vec3":
-            variable = self._fresh("s")
-            self._emit(f"vec3 {variable} = {condition} ? {material_a} : {material_b};", node)
-            return variable
-        if self._surface_type is not None:  # WebGL allows no ?: on structures
-            variable = self._fresh("s")
-            self._emit(f"{self._surface_type} {variable} = pickSurface({condition}, {material_a}, {material_b});", node)
-            return variable
-        variable = self._fresh("m")
-        self._emit(f"float {variable} = {condition} ? {material_a} : {material_b};", node)
-        return variable
+        def operand(index: int) -> None:
+            child = node.children[index]
+            value = self._node(child, point, pairs and id(child) in self._mixed)
+            acc = state["acc"]
+            if acc is None:
+                state["material"] = value.material
+                if value.pair or (not value.inline and not pairs):
+                    state["acc"], state["surface"] = value.text, value.surface
+                    return
+                if pairs and self._surface_type is not None:
+                    self._first_surface(node, value, state)
+                    return
+                state["acc"] = self._fresh("d")
+                text = f"vec2({value.text}, {value.material})" if pairs else value.text
+                declaration = f"{'vec2' if pairs else 'float'} {state['acc']} = {text};"
+                if value.inline:
+                    self._line(declaration, value.span, " ".join(value.names))
+                else:
+                    self._emit(declaration, node)
+                return
+            if pairs and self._surface_type is not None:
+                line = self._surface_step(node, acc, state["surface"], value)
+            elif pairs:
+                line = self._pair_step(node, acc, value)
+            else:
+                line = f"{acc} = {self._combine(node, acc, value.text)};"
+            if value.inline:
+                self._line(line, value.span, f"{entry.name}: {' '.join(value.names)}")
+            else:
+                self._emit(line, node)
 
-    def _mix(self, node: ShapeNode, a: str, b: str, surface_a: str, surface_b: str) -> str:
-        """Both sides' surfaces mixed by the blend's weight of b (the smooth min's mix factor)."""
-        if surface_a == surface_b:
-            return surface_a
-        self.mixes += 1
-        weight = self._call(node.entry.blend, node, [a, b])
-        mix = "mix" if self._surface_type == "vec3" else "mixSurface"
-        variable = self._fresh("s")
-        self._emit(f"{self._surface_type} {variable} = {mix}({surface_a}, {surface_b}, {weight});", node,
-                   "(materials mixed by the blend's weight)")
-        return variable
+        hierarchy = self.hierarchies.get(id(node))
+        groups = self.instances.get(id(node), [])
+        if groups:
+            rows = {index for group in groups for index in group.members}
+            for index in range(len(node.children)):
+                if index not in rows:
+                    operand(index)
+            for group in groups:
+                self._instance_loop(node, group, point, pairs, state)
+        elif hierarchy is None:
+            for index in range(len(node.children)):
+                operand(index)
+        else:
+            for index in hierarchy.first:
+                operand(index)
+            self._group(node, hierarchy, hierarchy.root, point, pairs, state, operand)
+        return _Value(state["acc"], pair=pairs, material=state["material"], surface=state["surface"])
+
+    def _first_surface(self, node: ShapeNode, value: _Value, state: dict) -> None:
+        """A surface function's accumulators from the first operand: its distance (a variable of its
+        own where it is inline) and its surface."""
+        if value.inline:
+            state["acc"] = self._fresh("d")
+            self._line(f"float {state['acc']} = {value.text};", value.span, " ".join(value.names))
+        else:
+            state["acc"] = value.text
+        state["surface"] = self._fresh("s")
+        self._emit(f"{self._surface_type} {state['surface']} = {self._leaf(value.material)};", node)
+
+    def _surface_step(self, node: ShapeNode, acc: str, surface: str, value: _Value) -> str:
+        """The line that combines a surface function's accumulators (distance ``acc``, ``surface``)
+        with an operand: the surface picked as sceneMaterial picks the id, or mixed by a blending
+        combinator's weight of the operand, then the distance combined."""
+        if value.pair:
+            distance, other, wrap = value.text, value.surface, lambda line: line  # noqa: E731
+        elif not value.inline:
+            distance, other, wrap = value.text, self._leaf(value.material), lambda line: line  # noqa: E731
+        else:
+            distance, other = "d", self._leaf(value.material)
+            wrap = lambda line: f"{{ float d = {value.text}; {line} }}"  # noqa: E731
+        if node.entry.blend is not None:
+            self.mixes += 1
+            mix = "mix" if self._surface_type == "vec3" else "mixSurface"
+            picked = f"{mix}({surface}, {other}, {self._call(node.entry.blend, node, [acc, distance])})"
+        else:
+            condition = node.entry.pick_first[0].format(a=acc, b=distance)
+            picked = (f"{condition} ? {surface} : {other}" if self._surface_type == "vec3"
+                      else f"pickSurface({condition}, {surface}, {other})")  # WebGL allows no ?: on structures
+        return wrap(f"{surface} = {picked}; {acc} = {self._combine(node, acc, distance)};")
+
+    def _instance_loop(self, node: ShapeNode, group, point: str, pairs: bool, state: dict) -> None:
+        """A union's like operands as rows of a constant array of structs and one loop over them."""
+        base = "".join(part[:1].upper() + part[1:] for entry in group.entries for part in entry.name.split("_"))
+        name, number = base, 1
+        while name in self._array_names:
+            number += 1
+            name = f"{base}{number}"
+        self._array_names.add(name)
+        array = "".join("_" + c if c.isupper() and i else c for i, c in enumerate(name)).upper()
+        fields = [(f.name, f.glsl_type) for f in group.fields] + ([("id", "float")] if pairs else [])
+        members = ", ".join(f"{kind} {field}" for field, kind in fields)
+        self._globals.append(_Line(f"// The {len(group.members)} operands {group.label} of the union at "
+                                   f"{node.span.line}:{node.span.column}, one row each: {', '.join(f for f, _ in fields)}."))
+        self._globals.append(_Line(f"struct {name} {{ {members}; }};".replace(", ", "; ")))
+        self._globals.append(_Line(f"const {name} {array}[{len(group.members)}] = {name}[](", node.span, node.entry.name))
+        for position, index in enumerate(group.members):
+            child = node.children[index]
+            nodes = instance_chain(child)
+            values = []
+            for chained in nodes:
+                mapping = chained.entry.primitive or chained.entry.point
+                self.helpers.add(mapping.glsl, chained.span)
+                values += self._args(chained, mapping)
+            if pairs:
+                values.append(glsl_float(float(child.material_id)) if isinstance(child, Material) else "0.0")
+            comma = "," if position + 1 < len(group.members) else ""
+            self._globals.append(_Line(f"    {name}({', '.join(values)}){comma}", child.span, ""))
+        self._globals.append(_Line(");"))
+        self._globals.append(_Line(""))
+        row = f"{array}[i]"
+        expression = point
+        level_fields: dict[int, list[str]] = {}
+        for f in group.fields:
+            level_fields.setdefault(f.level, []).append(f"{row}.{f.name}")
+        for level, entry in enumerate(group.entries):
+            mapping = entry.primitive or entry.point
+            expression = f"{mapping.glsl.name}({', '.join([expression] + level_fields.get(level, []))})"
+        acc = state["acc"]
+        if acc is None:
+            acc = state["acc"] = self._fresh("d")
+            start = "vec2(1e30, 0.0)" if pairs else "1e30"
+            self._emit(f"{'vec2' if pairs else 'float'} {acc} = {start};", node, "(every operand is in the loops below)")
+        self._emit(f"for (int i = 0; i < {len(group.members)}; i++) {{", node,
+                   f"{len(group.members)} x {group.label}, the rows of {array}")
+        if pairs:
+            step = f"float d = {expression}; {acc} = d < {acc}.x ? vec2(d, {row}.id) : {acc};"
+        else:
+            step = f"{acc} = {self._combine(node, acc, expression)};"
+        self._lines.append(_Line("    " * (self._depth + 1) + step))
+        self._lines.append(_Line("    " * self._depth + "}"))
+
+    def _combine(self, node: ShapeNode, a: str, b: str) -> str:
+        """The combinator's distance of ``a`` and ``b``: a builtin where there is one, else its helper."""
+        builtin = BUILTIN_COMBINE.get(node.entry.combine.glsl.name)
+        if builtin is not None and not node.entry.combine.args:
+            return builtin.format(a=a, b=b)
+        return self._call(node.entry.combine, node, [a, b])
+
+    def _pair_step(self, node: ShapeNode, acc: str, value: _Value) -> str:
+        """The line that combines a (distance, id) accumulator with an operand, picking the id."""
+        first = node.entry.pick_first[0]
+        if value.pair:
+            other, other_id, wrap = value.text, f"{value.text}.y", lambda line: line
+            distance = f"{value.text}.x"
+        elif not value.inline:
+            other, other_id, distance = f"vec2({value.text}, {value.material})", value.material, value.text
+            wrap = lambda line: line  # noqa: E731
+        else:
+            other, other_id, distance = f"vec2(d, {value.material})", value.material, "d"
+            wrap = lambda line: f"{{ float d = {value.text}; {line} }}"  # noqa: E731
+        if node.entry.combine.glsl.name == "opUnion":
+            return wrap(f"{acc} = {distance} < {acc}.x ? {other} : {acc};")
+        combined = self._combine(node, f"{acc}.x", distance)
+        pick = first.format(a=f"{acc}.x", b=distance)
+        return wrap(f"{acc} = vec2({combined}, {pick} ? {acc}.y : {other_id});")
+
+    def _group(self, node: ShapeNode, hierarchy, group, point: str, pairs: bool, state: dict, operand) -> None:
+        """One group of a hierarchy: its box test (none before the first operand, which has
+        nothing to compare with), then its operands or its parts."""
+        tested = state["acc"] is not None
+        if tested:
+            dim = node.dim
+            self.helpers.add(bounds_helper(dim), node.span)
+            centre, half = group.centre_half()
+            vec = lambda values: f"vec{dim}({', '.join(glsl_float(v) for v in values)})"  # noqa: E731
+            so_far = f"{state['acc']}.x" if pairs else state["acc"]
+            if hierarchy.margin > 0:
+                so_far += f" + {glsl_float(hierarchy.margin)}"
+            self._emit(f"if (dBounds{dim}({point}, {vec(centre)}, {vec(half)}) < {so_far}) {{", node,
+                       f"(bounds of {group.size} operands)")
+            self._depth += 1
+            if self.count_cost and group.members:
+                count = sum(_primitive_count(node.children[index]) for index in group.members)
+                self._culled_primitives += count
+                self._line(f"sdfCost += {count};", node.span, "(the cost view)")
+        for index in group.members:
+            operand(index)
+        for part in group.parts:
+            self._group(node, hierarchy, part, point, pairs, state, operand)
+        if tested:
+            self._depth -= 1
+            self._lines.append(_Line("    " * self._depth + "}"))
+
+
+def bounds_helper(dim: int) -> GlslFunction:
+    """``dBounds2``/``dBounds3``: the box test of :mod:`sdflang.bvh`."""
+    return GlslFunction(f"dBounds{dim}", f"""// Distance from p to the box of centre c and half-size h (0 inside), the test of a
+// bounding volume hierarchy: the operands in the box are evaluated only where it is below
+// the distance found so far, as none of them can be nearer than their box.
+float dBounds{dim}(vec{dim} p, vec{dim} c, vec{dim} h) {{
+    return length(max(abs(p - c) - h, 0.0));
+}}""")
 
 
 def _constant_vec_glsl(vec: Vec) -> Optional[str]:
@@ -427,35 +683,61 @@ def twist_call(correction: TwistCorrection, distance: str, point: str) -> str:
     return f"dBoxed3({call}, {point}, 1.0, {vec(centre)}, {vec(half)})"
 
 
-def emit_scene_functions(scene: Scene, with_material: bool = False, corrections: Optional[dict] = None):
+def emit_scene_functions(scene: Scene, with_material: bool = False, corrections: Optional[dict] = None,
+                         hierarchies: Optional[dict] = None, count_cost: bool = False,
+                         instances: Optional[dict] = None):
     """The helpers and the scene functions: ``sceneSDF`` and, if asked, ``sceneMaterial``.
 
+    With materials the scene is written once, as ``vec2 sceneMap(p)`` (distance, id), and
+    ``sceneSDF`` and ``sceneMaterial`` read its components. ``hierarchies``
+    (:func:`sdflang.bvh.scene_hierarchies`) evaluates large unions through their bounding
+    volume hierarchy, ``instances`` (:func:`sdflang.instances.scene_instances`) writes their
+    like operands as data and loops. ``count_cost`` (the cost view) declares ``int sdfCost``,
+    the primitive evaluations of the pixel, which the scene function adds to.
     Returns (helpers, [functions]).
     """
-    helpers, functions, _ = emit_shader_functions(scene, with_material, corrections)
+    helpers, functions, _ = emit_shader_functions(scene, with_material, corrections, hierarchies=hierarchies,
+                                                  count_cost=count_cost, instances=instances)
     return helpers, functions
 
 
 def emit_shader_functions(scene: Scene, with_material: bool = False, corrections: Optional[dict] = None,
-                          surface_type: Optional[str] = None):
+                          surface_type: Optional[str] = None, hierarchies: Optional[dict] = None,
+                          count_cost: bool = False, instances: Optional[dict] = None):
     """As :func:`emit_scene_functions`, and with ``surface_type`` (``Surface`` or ``vec3``) the
     blended surface ``sceneBlendedSurface(p, n)`` where the scene mixes materials (blend_union, ...),
     else None. Its helpers (the weights) are in the set; the function itself calls ``sceneSurface``,
-    so it goes after the materials.
+    so it goes after the materials. It is evaluated once a pixel, at the hit: flat, uncounted.
 
     Returns (helpers, [functions], blended surface or None).
     """
     helpers = HelperSet()
-    emitter = SdfEmitter(scene, helpers, corrections)
-    functions = [emitter.function("sceneSDF", with_ids=False)]
-    if with_material:
-        functions.append(emitter.function("sceneMaterial", with_ids=True))
+    emitter = SdfEmitter(scene, helpers, corrections, hierarchies, count_cost, instances)
+    counter = [_Line("int sdfCost = 0;  // primitive evaluations of this pixel (the cost view)")] if count_cost else []
+    if not with_material:
+        function = emitter.function("sceneSDF", with_ids=False)
+        function.lines[:0] = counter + ([_Line("")] if counter else [])
+        return helpers, [function], None
+    scene_map = emitter.function("sceneMap", with_ids=True)
+    vec = f"vec{scene.dim}"
+    span = scene_map.first_span
+    readers = [EmittedFunction(name, [_Line(f"// {comment}"), _Line(f"float {name}({vec} p) {{"),
+                                      _Line(f"    return sceneMap(p).{component};"), _Line("}")])
+               for name, component, comment in (
+                   ("sceneSDF", "x", "The scene's distance (the driver drops the id work it does not use)."),
+                   ("sceneMaterial", "y", "The material id of the part nearest p."))]
+    readers = [replace(reader, default_span=span) for reader in readers]
+    signature = next(i for i, line in enumerate(scene_map.lines) if line.text.startswith("vec2 sceneMap("))
+    scene_map.lines[signature:signature] = [
+        _Line("// The scene's distance and material id at p (x: distance, y: id), in one pass.")]
+    scene_map.lines[:0] = counter + ([_Line("")] if counter else [])
     blended = None
-    if with_material and surface_type is not None and _has_blend(scene):
-        blended = emitter.surface_function("sceneBlendedSurface", surface_type)
-        if not emitter.mixes:
+    if surface_type is not None and _has_blend(scene):
+        surface_emitter = SdfEmitter(scene, helpers, corrections)
+        blended = surface_emitter.surface_function("sceneBlendedSurface", surface_type)
+        if not surface_emitter.mixes:
             blended = None
-    return helpers, functions, blended
+    return helpers, [scene_map] + readers, blended
 
 
 def _has_blend(scene: Scene) -> bool:
@@ -488,7 +770,8 @@ def generate_sdf_target(scene: Scene, plan: MarchPlan) -> Generated:
     policy ``auto`` ``sceneSDF`` is a bound wherever the analysis finds one; under
     ``global`` or a number it is the field as written. The banner says which.
     """
-    helpers, functions = emit_scene_functions(scene, corrections=plan.corrections)
+    helpers, functions = emit_scene_functions(scene, corrections=plan.corrections, hierarchies=plan.hierarchies,
+                                              instances=plan.instances)
     banner = render("sdf.glsl.j2", version=__version__, filename=comment_safe(output_name(scene.source.filename)), dim=scene.dim,
                     exactness=sdf_banner(plan), uses_time=scene.uses_time)
     uniforms = uniform_chunks(scene.params, scene.params_vary)

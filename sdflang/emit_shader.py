@@ -401,7 +401,8 @@ def generate_shadertoy(scene: Scene, plan: MarchPlan, view: Optional[str] = None
     chunks.append(Chunk(render("constants.glsl.j2", lines=_constants(scene, plan)), marcher_span))
     surface_type = "Surface" if surfaces.fields else "vec3"
     helpers, functions, blended = emit_shader_functions(scene, with_material=surfaces.lookup, corrections=plan.corrections,
-                                                        surface_type=surface_type)
+                                                        surface_type=surface_type, hierarchies=plan.hierarchies,
+                                                        count_cost=view is not None, instances=plan.instances)
     if ao_effect.EFFECT.used(frame) and ao_effect.reads_as_written(frame):
         functions.append(SdfEmitter(scene, helpers).function(ao_effect.AS_WRITTEN, with_ids=False))
     for helper, span in _moving_settings_helpers(settings):

@@ -19,16 +19,18 @@ write it.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from types import MappingProxyType
 from typing import Mapping, Optional
 
 import numpy as np
 
 from .analysis import Policy, SceneAnalysis
-from .expr import Const
-from .options import MAX_STEPS, value_of
+from .bvh import Hierarchy, scene_hierarchies
 from .corrections import BoxedCorrection, Correction, ScaledCorrection, TwistCorrection
+from .expr import Const
+from .instances import scene_instances
+from .options import MAX_STEPS, value_of
 from .ray_bounds import Region, scene_bounds
 from .scene import Material, Scene
 
@@ -61,6 +63,10 @@ class MarchPlan:
     # The emitted step limit (STEPS) of the marches: marcher(steps: N) counts full steps, and a
     # march that crosses corrected parts gets more (see step_limit); None for targets that march nothing.
     steps: Optional[int] = None
+    # Large unions evaluated through a bounding volume hierarchy: id(node) -> sdflang.bvh.Hierarchy.
+    hierarchies: Mapping[int, Hierarchy] = field(default_factory=lambda: MappingProxyType({}))
+    # Unions written as data and loops: id(node) -> [sdflang.instances.InstanceGroup].
+    instances: Mapping[int, list] = field(default_factory=lambda: MappingProxyType({}))
 
     @property
     def lipschitz_is_finite(self) -> bool:
@@ -74,7 +80,22 @@ class MarchPlan:
 
 def _plan(analysis: SceneAnalysis, policy: Policy, step_factor: float, corrections: dict) -> MarchPlan:
     return MarchPlan(policy, step_factor, MappingProxyType(dict(corrections)), analysis.sdf_exactness(policy),
-                     analysis.lipschitz)
+                     analysis.lipschitz, hierarchies=MappingProxyType(_hierarchies(analysis)),
+                     instances=MappingProxyType(_instances(analysis, corrections)))
+
+
+def _instances(analysis: SceneAnalysis, corrections: dict) -> dict:
+    """The unions written as data and loops under ``marcher(form: loop)`` (none otherwise)."""
+    if value_of(analysis.scene.settings.marcher, "form") != "loop":
+        return {}
+    return scene_instances(analysis.scene, corrections)
+
+
+def _hierarchies(analysis: SceneAnalysis) -> dict:
+    """The bounding volume hierarchies of ``marcher(form: tree)`` (none for ``flat``)."""
+    if value_of(analysis.scene.settings.marcher, "form") != "tree":
+        return {}
+    return scene_hierarchies(analysis.scene, analysis)
 
 
 def plan_sdf(analysis: SceneAnalysis, policy: Policy = "auto") -> MarchPlan:

@@ -16,6 +16,11 @@ id         (material id, hit, 0, 1)
 lipschitz  (largest |gradient| estimate along the ray, hit, 0, 1): each step's
            secant slope |f(p') - f(p)| / |p' - p|, and the gradient length at the
            hit. Above 1 the field overestimates the distance there.
+cost       (primitive evaluations, hit, steps, primitives in the scene): the
+           primitives the pixel's scene evaluations computed (the primary march and
+           the normal), which a bounding volume hierarchy (marcher(form: tree))
+           lowers; the display is a heat map of log(1 + cost) up to
+           log(1 + (STEPS + 6) * primitives).
 =========  ==================================================================
 """
 
@@ -24,7 +29,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 import numpy as np
 
-VIEWS: tuple[str, ...] = ("color", "steps", "depth", "normal", "id", "lipschitz")
+VIEWS: tuple[str, ...] = ("color", "steps", "depth", "normal", "id", "lipschitz", "cost")
 VIEW_IDS: dict[str, int] = {name: index for index, name in enumerate(VIEWS)}
 
 # The display colours of the steps view: a heat map from dark blue (few steps) over

@@ -81,7 +81,7 @@ def test_shadertoy_wrapper_is_gl_wrapper():
 @pytest.mark.parametrize("target", sorted(TARGETS))
 def test_undeclared_identifier_maps_to_the_node(target):
     result = sdflang.compile(SCENE, target=target)
-    broken = corrupted(result, r"= dInflate\((\w+),", r"= dInflate(\1_broken,")
+    broken = corrupted(result, r"dInflate\(sdSegment3\((\w+),", r"dInflate(sdSegment3(\1_broken,")
     error = only_error(validate.validate_result(broken))
     assert "_broken" in error.message and "undeclared" in error.message
     assert "dInflate(" in error.glsl_text
@@ -123,12 +123,13 @@ def test_recursion_is_caught_by_linking(target):
 
 def test_errors_are_reported_as_compiler_bugs_at_the_sdf_line():
     result = sdflang.compile(SCENE, target="sdf", filename="scene.sdf")
-    broken = corrupted(result, r"= sdCircle\((\w+),", r"= sdCircle(\1_broken,")
+    broken = corrupted(result, r"sdCircle\(pRevolve\((\w+),", r"sdCircle(pRevolve(\1_broken,")
     diagnostics = validate.internal_diagnostics(validate.validate_result(broken).problems)
     assert len(diagnostics) == 1
     text = diagnostics[0].format(result.scene.source)
     head = text.splitlines()[0]
-    assert head.startswith(f"scene.sdf:2:{column_of(2, 'circle(')}: error: internal compiler error: ")
+    # the line holds revolve(circle(...)): it maps to its outermost node
+    assert head.startswith(f"scene.sdf:2:{column_of(2, 'revolve(')}: error: internal compiler error: ")
     assert validate.INTERNAL_ERROR in head and "not in your scene" in head
     assert text.splitlines()[1].strip() == SCENE.splitlines()[1].strip()
 
@@ -145,7 +146,7 @@ def test_cli_validate_reports_a_compiler_bug(tmp_path, capsys, monkeypatch):
 
     def broken_emit(scene, plan, view):
         generated = sdf.emit(scene, plan, view)
-        return dataclasses.replace(generated, glsl=re.sub(r"= sdCircle\((\w+),", r"= sdCircle(\1_broken,",
+        return dataclasses.replace(generated, glsl=re.sub(r"sdCircle\(pRevolve\((\w+),", r"sdCircle(pRevolve(\1_broken,",
                                                           generated.glsl, count=1))
 
     monkeypatch.setitem(TARGETS, "broken", dataclasses.replace(sdf, emit=broken_emit))
@@ -155,7 +156,7 @@ def test_cli_validate_reports_a_compiler_bug(tmp_path, capsys, monkeypatch):
     status = cli.main(["compile", "--validate", "--target", "broken", str(scene), "-o", str(output)])
     err = capsys.readouterr().err
     assert status == 3
-    assert f"scene.sdf:2:{column_of(2, 'circle(')}: error: internal compiler error" in err
+    assert f"scene.sdf:2:{column_of(2, 'revolve(')}: error: internal compiler error" in err
     assert "Traceback" not in err
     assert not output.exists()
 
@@ -163,7 +164,7 @@ def test_cli_validate_reports_a_compiler_bug(tmp_path, capsys, monkeypatch):
 def test_moderngl_log_maps_to_the_sdf_line():
     """Mesa's log (``0:LINE(COL): error: ...``) for the Shadertoy-wrapped text maps the same way."""
     result = sdflang.compile(SCENE, target="sdf")
-    broken = corrupted(result, r"= sdRect\((\w+),", r"= sdRect(\1_broken,")
+    broken = corrupted(result, r"sdRect\(pExtrude\((\w+)\)", r"sdRect(pExtrude(\1_broken)")
     host = "\nvoid mainImage(out vec4 fragColor, in vec2 fragCoord) {\n" \
            "    fragColor = vec4(vec3(sceneSDF(vec3(fragCoord, 0.0))), 1.0);\n}\n"
     with pytest.raises(gl.GLError) as caught:
@@ -173,4 +174,4 @@ def test_moderngl_log_maps_to_the_sdf_line():
     assert problems, caught.value.log
     assert "_broken" in problems[0].message
     assert "sdRect(" in problems[0].glsl_text
-    assert (problems[0].span.line, problems[0].span.column) == (3, column_of(3, "rect("))
+    assert (problems[0].span.line, problems[0].span.column) == (3, column_of(3, "extrude("))  # extrude(rect(...))

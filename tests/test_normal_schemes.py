@@ -19,7 +19,7 @@ RADIUS = 0.3
 SIGNATURES = {
     "tetrahedron": "g += e * sceneSDF(p + e * h);",
     "central": "g += e * (sceneSDF(p + e * h) - sceneSDF(p - e * h));",
-    "forward": "g += e * (sceneSDF(p + e * h) - d);",
+    "forward": "if (i == 0) d = s; else g += e * (s - d);",
 }
 
 
@@ -91,3 +91,13 @@ def test_normals_agree_with_the_analytic_sphere(scheme):
     angle = np.degrees(np.arctan2(np.linalg.norm(np.cross(n, truth), axis=-1), np.sum(n * truth, axis=-1)))
     assert np.all(np.isfinite(angle[hit]))
     assert angle[hit].max() < 1.0, (scheme, angle[hit].max())
+
+
+@pytest.mark.parametrize("scheme", NORMAL_SCHEMES)
+def test_each_scheme_calls_the_scene_once_in_its_loop(scheme):
+    """Each call site of sceneSDF is a whole copy of the scene for the driver: one, in the loop."""
+    glsl = sdflang.compile(scene(scheme), target="shadertoy").glsl
+    body = glsl[glsl.index("vec3 sceneNormal("):]
+    body = body[: body.index("\n}\n")]
+    loop = body[body.index("for ("):]
+    assert body.count("sceneSDF(") == loop.count("sceneSDF(") == (2 if scheme == "central" else 1)

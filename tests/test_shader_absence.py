@@ -100,7 +100,7 @@ def test_only_used_helpers():
 
 def test_constants_are_folded():
     code = glsl("let r = 0.1 * 2\nlight point(position: (1 + 2, 3, 2 - 1))\nrotXZ(sphere(r), pi / 4)")
-    assert "sdSphere(p1, 0.2)" in code and "0.7853982" in code
+    assert "sdSphere(pRotXZ(p, 0.7853982), 0.2)" in code
     assert "vec3(3.0, 3.0, 1.0)" in code
     assert "pi" not in re.sub(r"//.*", "", code)
 
@@ -162,10 +162,11 @@ def test_no_specular_code_for_a_light_with_specular_off():
     assert "reflect" not in none and "vec3 v = -rd;" not in none
 
 
-def test_material_function_computes_no_distance_it_does_not_use():
-    """sceneMaterial needs the operands of the last union for its pick, not their union."""
+def test_the_scene_is_written_once_with_its_material_ids():
+    """With materials the distance and the id come from one pass (sceneMap): sceneSDF and
+    sceneMaterial read its components instead of repeating the scene."""
     glsl = sdflang.compile("union(rotXZ(box(0.3), pi/4), sphere(0.2) @ id 1)").glsl
-    body = glsl[glsl.index("float sceneMaterial("):]
-    body = body[: body.index("\n}\n")]
-    assert "opUnion(" not in body
-    assert "sdBox(" in body and "sdSphere(" in body
+    assert glsl.count("sdBox(pRotXZ(") == 1 and glsl.count("sdSphere(p, 0.2)") == 1
+    assert "return sceneMap(p).x;" in glsl and "return sceneMap(p).y;" in glsl
+
+

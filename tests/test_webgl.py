@@ -138,7 +138,7 @@ def test_webgl_rejection_maps_to_the_sdf_line(target):
     """A generated line corrupted on purpose: the browser's log is located at the .sdf node."""
     text = "union(rotXZ(box(0.3), pi/4),\n      sphere(0.2) @ id 1)\n"
     result = sdflang.compile(text, target=target, filename="scene.sdf")
-    broken = re.sub(r"= sdSphere\((\w+),", r"= sdSphere(\1_broken,", result.glsl, count=1)
+    broken = re.sub(r"sdSphere\((\w+), 0\.2\)", r"sdSphere(\1_broken, 0.2)", result.glsl, count=1)
     assert broken != result.glsl
     shader = broken if target == "shadertoy" else sdf_target_shader(CompileResult(broken, (), result.scene, None))
     with pytest.raises(webgl.WebGLError) as caught:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from ..scene import ShapeNode, walk
 from ..views import VIEW_IDS, heat_glsl
 from .base import Effect, Frame
 
@@ -14,7 +15,8 @@ class DebugViews(Effect):
         return frame.view is not None
 
     def context(self, frame: Frame) -> dict:
-        return dict(view=VIEW_IDS[frame.view], heat=heat_glsl())
+        primitives = sum(1 for node in walk(frame.scene.root) if isinstance(node, ShapeNode) and node.entry.is_primitive)
+        return dict(view=VIEW_IDS[frame.view], heat=heat_glsl(), primitives=primitives)
 
-EFFECT = DebugViews("views", "the debug views of `--view` (steps, depth, normal, id, Lipschitz)", "views.glsl.j2",
+EFFECT = DebugViews("views", "the debug views of `--view` (steps, depth, normal, id, Lipschitz, cost)", "views.glsl.j2",
                     when="with `--view` (compile, render)")

@@ -37,11 +37,6 @@ float opSmoothUnion(float a, float b, float k) {
     return min(a, b) - h * h * k * 0.25;
 }
 
-// Union: min of the distances. Exact outside, a bound inside.
-float opUnion(float a, float b) {
-    return min(a, b);
-}
-
 // Half-space behind the plane dot(p, n) = offset, n of unit length. Exact.
 float sdPlane(vec3 p, vec3 n, float offset) {
     return dot(p, n) - offset;
@@ -51,17 +46,12 @@ float sceneSDF(vec3 p) {
     vec3 p1 = pTranslate3(p, vec3(-0.42, 0.0, 0.0)); // 13:3 translate
     float d2 = sdSphere(p1, 0.17);                  // 10:12 sphere
     vec3 p3 = pTranslate3(p1, vec3(0.2, -0.05, 0.0)); // 11:13 translate
-    vec3 p4 = pRotXZ(p3, 0.4);                      // 11:23 rotXZ
-    float d5 = sdBox(p4, vec3(0.11));               // 11:29 box
-    float d6 = opSmoothUnion(d2, d5, 0.16);         // 13:13 blend_union
-    vec3 p7 = pTranslate3(p, vec3(0.3, 0.0, 0.0));  // 14:3 translate
-    float d8 = sdSphere(p7, 0.17);                  // 10:12 sphere
-    vec3 p9 = pTranslate3(p7, vec3(0.2, -0.05, 0.0)); // 11:13 translate
-    vec3 p10 = pRotXZ(p9, 0.4);                     // 11:23 rotXZ
-    float d11 = sdBox(p10, vec3(0.11));             // 11:29 box
-    float d12 = opSmoothUnion(d8, d11, 0.16);       // 14:13 smooth_union
-    float d13 = opUnion(d6, d12);                   // 12:1 union
-    float d14 = sdPlane(p, vec3(0.0, 1.0, 0.0), -0.17); // 15:3 plane
-    float d15 = opUnion(d13, d14);                  // 12:1 union
-    return d15;
+    d2 = opSmoothUnion(d2, sdBox(pRotXZ(p3, 0.4), vec3(0.11)), 0.16); // 11:23 blend_union: rotXZ box
+    vec3 p4 = pTranslate3(p, vec3(0.3, 0.0, 0.0));  // 14:3 translate
+    float d5 = sdSphere(p4, 0.17);                  // 10:12 sphere
+    vec3 p6 = pTranslate3(p4, vec3(0.2, -0.05, 0.0)); // 11:13 translate
+    d5 = opSmoothUnion(d5, sdBox(pRotXZ(p6, 0.4), vec3(0.11)), 0.16); // 11:23 smooth_union: rotXZ box
+    d2 = min(d2, d5);                               // 12:1 union
+    d2 = min(d2, sdPlane(p, vec3(0.0, 1.0, 0.0), -0.17)); // 15:3 union: plane
+    return d2;
 }

@@ -26,15 +26,8 @@ float sdSphere(vec3 p, float r) {
     return length(p) - r;
 }
 
-// Union: min of the distances. Exact outside, a bound inside.
-float opUnion(float a, float b) {
-    return min(a, b);
-}
-
 float sceneSDF(vec3 p) {
-    vec3 p1 = pRotXZ(p, 0.7853982);                 // 2:7 rotXZ
-    float d2 = sdBox(p1, vec3(0.2));                // 2:13 box
-    float d3 = sdSphere(p, 0.25);                   // 2:30 sphere
-    float d4 = opUnion(d2, d3);                     // 2:1 union
-    return d4;
+    float d1 = sdBox(pRotXZ(p, 0.7853982), vec3(0.2)); // 2:7 rotXZ box
+    d1 = min(d1, sdSphere(p, 0.25));                // 2:30 union: sphere
+    return d1;
 }

@@ -19,14 +19,8 @@ float sdPlane(vec3 p, vec3 n, float offset) {
     return dot(p, n) - offset;
 }
 
-// Union: min of the distances. Exact outside, a bound inside.
-float opUnion(float a, float b) {
-    return min(a, b);
-}
-
 float sceneSDF(vec3 p) {
     float d1 = sdSphere(p, 0.2);                    // 7:7 sphere
-    float d2 = sdPlane(p, vec3(0.0, 1.0, 0.0), -0.3); // 7:27 plane
-    float d3 = opUnion(d1, d2);                     // 7:1 union
-    return d3;
+    d1 = min(d1, sdPlane(p, vec3(0.0, 1.0, 0.0), -0.3)); // 7:27 union: plane
+    return d1;
 }

@@ -31,16 +31,8 @@ float sdCircle(vec2 p, float r) {
     return length(p) - r;
 }
 
-// Subtraction a minus b: max(a, -b). A bound.
-float opSubtract(float a, float b) {
-    return max(a, -b);
-}
-
 float sceneSDF(vec2 p) {
-    vec2 p1 = pRotate(p, 0.7853982);                // 2:10 rotate
-    float d2 = sdRect(p1, vec2(0.3));               // 2:17 rect
-    vec2 p3 = pTranslate2(p, vec2(0.4, 0.15));      // 2:35 translate
-    float d4 = sdCircle(p3, 0.3);                   // 2:45 circle
-    float d5 = opSubtract(d2, d4);                  // 2:1 subtract
-    return d5;
+    float d1 = sdRect(pRotate(p, 0.7853982), vec2(0.3)); // 2:10 rotate rect
+    d1 = max(d1, -sdCircle(pTranslate2(p, vec2(0.4, 0.15)), 0.3)); // 2:35 subtract: translate circle
+    return d1;
 }

@@ -50,8 +50,6 @@ float dBoxed3(float d, vec3 p, float f, vec3 c, vec3 h) {
 
 float sceneSDF(vec3 p) {
     vec3 p1 = pTwist(p, 10.0);                      // 2:1 twist
-    vec3 p2 = pRotYZ(p1, 0.7853982);                // 2:7 rotYZ
-    float d3 = sdBox(p2, vec3(0.2));                // 2:13 box
-    float d4 = dBoxed3(dTwist(d3, p, 10.0, 0.3464106), p, 1.0, vec3(0.0, 0.0, 0.0), vec3(0.39641067, 0.33284315, 0.39641067)); // 2:1 twist (Lipschitz correction: 1/L at the point's radius, never below the distance to its box)
-    return d4;
+    float d2 = dBoxed3(dTwist(sdBox(pRotYZ(p1, 0.7853982), vec3(0.2)), p, 10.0, 0.3464106), p, 1.0, vec3(0.0, 0.0, 0.0), vec3(0.39641067, 0.33284315, 0.39641067)); // 2:1 twist (Lipschitz correction: 1/L at the point's radius, never below the distance to its box)
+    return d2;
 }

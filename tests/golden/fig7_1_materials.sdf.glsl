@@ -26,27 +26,14 @@ float sdPlane(vec3 p, vec3 n, float offset) {
     return dot(p, n) - offset;
 }
 
-// Intersection: max of the distances. Exact inside, a bound outside.
-float opIntersect(float a, float b) {
-    return max(a, b);
-}
-
 // Sphere of radius r at the origin. Exact.
 float sdSphere(vec3 p, float r) {
     return length(p) - r;
 }
 
-// Union: min of the distances. Exact outside, a bound inside.
-float opUnion(float a, float b) {
-    return min(a, b);
-}
-
 float sceneSDF(vec3 p) {
-    vec3 p1 = pRotYZ(p, 0.7853982);                 // 2:22 rotYZ
-    float d2 = sdTorus(p1, 0.3, 0.05);              // 2:28 torus
-    float d3 = sdPlane(p, vec3(0.0, 0.0, -1.0), 0.0); // 2:53 plane
-    float d4 = opIntersect(d2, d3);                 // 2:12 intersect
-    float d5 = sdSphere(p, 0.2);                    // 3:20 sphere
-    float d6 = opUnion(d4, d5);                     // 3:1 union
-    return d6;
+    float d1 = sdTorus(pRotYZ(p, 0.7853982), 0.3, 0.05); // 2:22 rotYZ torus
+    d1 = max(d1, sdPlane(p, vec3(0.0, 0.0, -1.0), 0.0)); // 2:53 intersect: plane
+    d1 = min(d1, sdSphere(p, 0.2));                 // 3:20 union: sphere
+    return d1;
 }

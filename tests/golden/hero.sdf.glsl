@@ -37,11 +37,6 @@ float sdTorus(vec3 p, float major, float minor) {
     return length(vec2(length(p.xz) - major, p.y)) - minor;
 }
 
-// Union: min of the distances. Exact outside, a bound inside.
-float opUnion(float a, float b) {
-    return min(a, b);
-}
-
 // Rotation in the XZ plane by a, from +X towards +Z: the operand is read at R(-a) p. An isometry.
 vec3 pRotXZ(vec3 p, float a) {
     float c = cos(a), s = sin(a);
@@ -69,22 +64,13 @@ float sdPlane(vec3 p, vec3 n, float offset) {
 float sceneSDF(vec3 p) {
     vec3 p1 = pTranslate3(p, vec3(0.0, -0.13, 0.0)); // 15:3 translate
     float d2 = sdSphere(p1, 0.16);                  // 15:26 sphere
-    vec3 p3 = pTranslate3(p1, vec3(0.12, 0.1, 0.05)); // 15:40 translate
-    float d4 = sdSphere(p3, 0.11);                  // 15:50 sphere
-    float d5 = opSmoothUnion(d2, d4, 0.08);         // 15:13 smooth_union
-    vec3 p6 = pTranslate3(p, vec3(-0.42, -0.11, 0.15)); // 16:3 translate
-    vec3 p7 = pRotYZ(p6, 1.5707964);                // 16:13 rotYZ
-    float d8 = sdTorus(p7, 0.14, 0.045);            // 16:19 torus
-    float d9 = opUnion(d5, d8);                     // 14:1 union
-    vec3 p10 = pTranslate3(p, vec3(0.42, -0.18, -0.05)); // 17:3 translate
-    vec3 p11 = pRotXZ(p10, 0.6);                    // 17:13 rotXZ
-    float d12 = sdBox(p11, vec3(0.09));             // 17:27 box
-    float d13 = dInflate(d12, 0.03);                // 17:19 inflate
-    float d14 = opUnion(d9, d13);                   // 14:1 union
-    vec3 p15 = pTranslate3(p, vec3(-0.15, -0.21, -0.3)); // 18:3 translate
-    float d16 = sdSphere(p15, 0.09);                // 18:13 sphere
-    float d17 = opUnion(d14, d16);                  // 14:1 union
-    float d18 = sdPlane(p, vec3(0.0, 1.0, 0.0), -0.3); // 19:3 plane
-    float d19 = opUnion(d17, d18);                  // 14:1 union
-    return d19;
+    d2 = opSmoothUnion(d2, sdSphere(pTranslate3(p1, vec3(0.12, 0.1, 0.05)), 0.11), 0.08); // 15:40 smooth_union: translate sphere
+    vec3 p3 = pTranslate3(p, vec3(-0.42, -0.11, 0.15)); // 16:3 translate
+    d2 = min(d2, sdTorus(pRotYZ(p3, 1.5707964), 0.14, 0.045)); // 16:13 union: rotYZ torus
+    vec3 p4 = pTranslate3(p, vec3(0.42, -0.18, -0.05)); // 17:3 translate
+    vec3 p5 = pRotXZ(p4, 0.6);                      // 17:13 rotXZ
+    d2 = min(d2, dInflate(sdBox(p5, vec3(0.09)), 0.03)); // 17:19 union: inflate box
+    d2 = min(d2, sdSphere(pTranslate3(p, vec3(-0.15, -0.21, -0.3)), 0.09)); // 18:3 union: translate sphere
+    d2 = min(d2, sdPlane(p, vec3(0.0, 1.0, 0.0), -0.3)); // 19:3 union: plane
+    return d2;
 }

@@ -25,11 +25,6 @@ float sdSphere(vec3 p, float r) {
     return length(p) - r;
 }
 
-// Union: min of the distances. Exact outside, a bound inside.
-float opUnion(float a, float b) {
-    return min(a, b);
-}
-
 // Torus in the XZ plane: ring radius major, tube radius minor.
 // Exact for minor <= major; for minor > major exact outside, a bound inside.
 float sdTorus(vec3 p, float major, float minor) {
@@ -57,15 +52,9 @@ float sdPlane(vec3 p, vec3 n, float offset) {
 
 float sceneSDF(vec3 p) {
     float d1 = sdBox(p, vec3(0.15));                // 9:3 box
-    vec3 p2 = pTranslate3(p, vec3(0.3, 0.0, 0.0));  // 10:3 translate
-    float d3 = sdSphere(p2, 0.1);                   // 10:13 sphere
-    float d4 = opUnion(d1, d3);                     // 8:1 union
-    vec3 p5 = pTranslate3(p, vec3(0.0, 0.0, 0.3));  // 11:3 translate
-    float d6 = sdTorus(p5, 0.12, 0.03);             // 11:13 torus
-    float d7 = opUnion(d4, d6);                     // 8:1 union
-    float d8 = sdCapsule(p, vec3(-0.15, -0.1, -0.3), vec3(0.15, 0.1, -0.3), 0.04); // 12:3 capsule
-    float d9 = opUnion(d7, d8);                     // 8:1 union
-    float d10 = sdPlane(p, vec3(0.0, 1.0, 0.0), -0.15); // 13:3 plane
-    float d11 = opUnion(d9, d10);                   // 8:1 union
-    return d11;
+    d1 = min(d1, sdSphere(pTranslate3(p, vec3(0.3, 0.0, 0.0)), 0.1)); // 10:3 union: translate sphere
+    d1 = min(d1, sdTorus(pTranslate3(p, vec3(0.0, 0.0, 0.3)), 0.12, 0.03)); // 11:3 union: translate torus
+    d1 = min(d1, sdCapsule(p, vec3(-0.15, -0.1, -0.3), vec3(0.15, 0.1, -0.3), 0.04)); // 12:3 union: capsule
+    d1 = min(d1, sdPlane(p, vec3(0.0, 1.0, 0.0), -0.15)); // 13:3 union: plane
+    return d1;
 }

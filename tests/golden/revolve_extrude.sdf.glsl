@@ -43,11 +43,6 @@ float dExtrude(float d, vec3 p, float h) {
     return min(max(w.x, w.y), 0.0) + length(max(w, 0.0));
 }
 
-// Union: min of the distances. Exact outside, a bound inside.
-float opUnion(float a, float b) {
-    return min(a, b);
-}
-
 // The parameter in [0, 1] of the point of segment a-b closest to p (0 when a == b).
 float segmentParameter(vec3 pa, vec3 ba) {
     return clamp(dot(pa, ba) / max(dot(ba, ba), 1e-30), 0.0, 1.0);
@@ -70,15 +65,9 @@ float dInflate(float d, float r) {
 }
 
 float sceneSDF(vec3 p) {
-    vec2 p1 = pRevolve(p, 0.3);                     // 4:13 revolve
-    float d2 = sdCircle(p1, 0.05);                  // 4:21 circle
-    vec3 p3 = pTranslate3(p, vec3(0.0, 0.2, 0.0));  // 6:21 translate
-    vec2 p4 = pExtrude(p3);                         // 5:11 extrude
-    float d5 = sdRect(p4, vec2(0.2, 0.05));         // 5:19 rect
-    float d6 = dExtrude(d5, p3, 0.1);               // 5:11 extrude
-    float d7 = opUnion(d2, d6);                     // 6:1 union
-    float d8 = sdSegment3(p, vec3(0.0), vec3(0.5, 0.0, 0.0)); // 6:65 segment
-    float d9 = dInflate(d8, 0.05);                  // 6:57 inflate
-    float d10 = opUnion(d7, d9);                    // 6:1 union
-    return d10;
+    float d1 = sdCircle(pRevolve(p, 0.3), 0.05);    // 4:13 revolve circle
+    vec3 p2 = pTranslate3(p, vec3(0.0, 0.2, 0.0));  // 6:21 translate
+    d1 = min(d1, dExtrude(sdRect(pExtrude(p2), vec2(0.2, 0.05)), p2, 0.1)); // 5:11 union: extrude rect
+    d1 = min(d1, dInflate(sdSegment3(p, vec3(0.0), vec3(0.5, 0.0, 0.0)), 0.05)); // 6:57 union: inflate segment
+    return d1;
 }

@@ -36,17 +36,9 @@ float sdPlane(vec3 p, vec3 n, float offset) {
     return dot(p, n) - offset;
 }
 
-// Union: min of the distances. Exact outside, a bound inside.
-float opUnion(float a, float b) {
-    return min(a, b);
-}
-
 float sceneSDF(vec3 p) {
     float d1 = sdSphere(p, 0.2);                    // 9:16 sphere
-    vec3 p2 = pTranslate3(p, vec3(0.25, -0.15, 0.0)); // 9:29 translate
-    float d3 = sdBox(p2, vec3(0.12));               // 9:39 box
-    float d4 = opSmoothUnion(d1, d3, 0.1);          // 9:3 smooth_union
-    float d5 = sdPlane(p, vec3(0.0, 1.0, 0.0), -0.3); // 10:3 plane
-    float d6 = opUnion(d4, d5);                     // 8:1 union
-    return d6;
+    d1 = opSmoothUnion(d1, sdBox(pTranslate3(p, vec3(0.25, -0.15, 0.0)), vec3(0.12)), 0.1); // 9:29 smooth_union: translate box
+    d1 = min(d1, sdPlane(p, vec3(0.0, 1.0, 0.0), -0.3)); // 10:3 union: plane
+    return d1;
 }

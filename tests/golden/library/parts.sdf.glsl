@@ -25,11 +25,6 @@ float sdSphere(vec3 p, float r) {
     return length(p) - r;
 }
 
-// Union: min of the distances. Exact outside, a bound inside.
-float opUnion(float a, float b) {
-    return min(a, b);
-}
-
 // Axis-aligned box with half-size b at the origin. Exact.
 float sdBox(vec3 p, vec3 b) {
     vec3 q = abs(p) - b;
@@ -48,30 +43,17 @@ float sdPlane(vec3 p, vec3 n, float offset) {
 
 float sceneSDF(vec3 p) {
     vec3 p1 = pTranslate3(p, vec3(-0.15, 0.0, 0.0)); // 25:7 translate
-    vec3 p2 = pTranslate3(p1, vec3(0.0, 0.25, 0.0)); // 7:5 translate
-    float d3 = sdCappedCylinder(p2, 0.025, 0.25);   // 7:15 cylinder
-    vec3 p4 = pTranslate3(p1, vec3(0.0, 0.53, 0.0)); // 8:5 translate
-    float d5 = sdSphere(p4, 0.05);                  // 8:15 sphere
-    float d6 = opUnion(d3, d5);                     // 6:3 union
-    vec3 p7 = pTranslate3(p, vec3(0.3, 0.0, 0.0));  // 25:41 translate
-    vec3 p8 = pTranslate3(p7, vec3(0.0, 0.12, 0.0)); // 13:5 translate
-    float d9 = sdBox(p8, vec3(0.2, 0.025, 0.06));   // 13:15 box
-    vec3 p10 = pTranslate3(p7, vec3(0.0, 0.195, 0.035)); // 14:5 translate
-    float d11 = sdBox(p10, vec3(0.2, 0.05, 0.025)); // 14:15 box
-    float d12 = opUnion(d9, d11);                   // 12:3 union
-    vec3 p13 = pTranslate3(p7, vec3(-0.16, 0.06, 0.0)); // 15:5 translate
-    float d14 = sdBox(p13, vec3(0.025, 0.06, 0.05)); // 15:15 box
-    float d15 = opUnion(d12, d14);                  // 12:3 union
-    vec3 p16 = pTranslate3(p7, vec3(0.16, 0.06, 0.0)); // 16:5 translate
-    float d17 = sdBox(p16, vec3(0.025, 0.06, 0.05)); // 16:15 box
-    float d18 = opUnion(d15, d17);                  // 12:3 union
-    float d19 = opUnion(d6, d18);                   // 25:1 union
-    vec3 p20 = pTranslate3(p, vec3(-0.5, 0.0, 0.0)); // 25:77 translate
-    vec3 p21 = pTranslate3(p20, vec3(0.0, 0.07, 0.0)); // 19:47 translate
-    float d22 = sdCappedCylinder(p21, 0.05, 0.07);  // 19:63 cylinder
-    float d23 = dOnion(d22, 0.02);                  // 19:57 onion
-    float d24 = opUnion(d19, d23);                  // 25:1 union
-    float d25 = sdPlane(p, vec3(0.0, 1.0, 0.0), 0.0); // 25:109 plane
-    float d26 = opUnion(d24, d25);                  // 25:1 union
-    return d26;
+    float d2 = sdCappedCylinder(pTranslate3(p1, vec3(0.0, 0.25, 0.0)), 0.025, 0.25); // 7:5 translate cylinder
+    d2 = min(d2, sdSphere(pTranslate3(p1, vec3(0.0, 0.53, 0.0)), 0.05)); // 8:5 union: translate sphere
+    vec3 p3 = pTranslate3(p, vec3(0.3, 0.0, 0.0));  // 25:41 translate
+    float d4 = sdBox(pTranslate3(p3, vec3(0.0, 0.12, 0.0)), vec3(0.2, 0.025, 0.06)); // 13:5 translate box
+    d4 = min(d4, sdBox(pTranslate3(p3, vec3(0.0, 0.195, 0.035)), vec3(0.2, 0.05, 0.025))); // 14:5 union: translate box
+    d4 = min(d4, sdBox(pTranslate3(p3, vec3(-0.16, 0.06, 0.0)), vec3(0.025, 0.06, 0.05))); // 15:5 union: translate box
+    d4 = min(d4, sdBox(pTranslate3(p3, vec3(0.16, 0.06, 0.0)), vec3(0.025, 0.06, 0.05))); // 16:5 union: translate box
+    d2 = min(d2, d4);                               // 25:1 union
+    vec3 p5 = pTranslate3(p, vec3(-0.5, 0.0, 0.0)); // 25:77 translate
+    vec3 p6 = pTranslate3(p5, vec3(0.0, 0.07, 0.0)); // 19:47 translate
+    d2 = min(d2, dOnion(sdCappedCylinder(p6, 0.05, 0.07), 0.02)); // 19:57 union: onion cylinder
+    d2 = min(d2, sdPlane(p, vec3(0.0, 1.0, 0.0), 0.0)); // 25:109 union: plane
+    return d2;
 }

@@ -25,11 +25,6 @@ float sdSphere(vec3 p, float r) {
     return length(p) - r;
 }
 
-// Union: min of the distances. Exact outside, a bound inside.
-float opUnion(float a, float b) {
-    return min(a, b);
-}
-
 // Axis-aligned box with half-size b at the origin. Exact.
 float sdBox(vec3 p, vec3 b) {
     vec3 q = abs(p) - b;
@@ -48,70 +43,37 @@ float sdPlane(vec3 p, vec3 n, float offset) {
 
 float sceneSDF(vec3 p) {
     vec3 p1 = pTranslate3(p, vec3(-0.6, 0.0, 0.15)); // 13:3 translate
-    vec3 p2 = pTranslate3(p1, vec3(0.0, 0.225, 0.0)); // 13:13 translate
-    float d3 = sdCappedCylinder(p2, 0.025, 0.225);  // 13:13 cylinder
-    vec3 p4 = pTranslate3(p1, vec3(0.0, 0.48, 0.0)); // 13:13 translate
-    float d5 = sdSphere(p4, 0.05);                  // 13:13 sphere
-    float d6 = opUnion(d3, d5);                     // 13:13 union
-    vec3 p7 = pTranslate3(p, vec3(-0.3, 0.0, 0.12)); // 14:3 translate
-    vec3 p8 = pTranslate3(p7, vec3(0.0, 0.12, 0.0)); // 14:13 translate
-    float d9 = sdBox(p8, vec3(0.18, 0.025, 0.06));  // 14:13 box
-    vec3 p10 = pTranslate3(p7, vec3(0.0, 0.195, 0.035)); // 14:13 translate
-    float d11 = sdBox(p10, vec3(0.18, 0.05, 0.025)); // 14:13 box
-    float d12 = opUnion(d9, d11);                   // 14:13 union
-    vec3 p13 = pTranslate3(p7, vec3(-0.14, 0.06, 0.0)); // 14:13 translate
-    float d14 = sdBox(p13, vec3(0.025, 0.06, 0.05)); // 14:13 box
-    float d15 = opUnion(d12, d14);                  // 14:13 union
-    vec3 p16 = pTranslate3(p7, vec3(0.14, 0.06, 0.0)); // 14:13 translate
-    float d17 = sdBox(p16, vec3(0.025, 0.06, 0.05)); // 14:13 box
-    float d18 = opUnion(d15, d17);                  // 14:13 union
-    float d19 = opUnion(d6, d18);                   // 12:39 union
-    vec3 p20 = pTranslate3(p, vec3(0.0, 0.0, 0.15)); // 13:3 translate
-    vec3 p21 = pTranslate3(p20, vec3(0.0, 0.25, 0.0)); // 13:13 translate
-    float d22 = sdCappedCylinder(p21, 0.025, 0.25); // 13:13 cylinder
-    vec3 p23 = pTranslate3(p20, vec3(0.0, 0.53, 0.0)); // 13:13 translate
-    float d24 = sdSphere(p23, 0.05);                // 13:13 sphere
-    float d25 = opUnion(d22, d24);                  // 13:13 union
-    vec3 p26 = pTranslate3(p, vec3(0.3, 0.0, 0.12)); // 14:3 translate
-    vec3 p27 = pTranslate3(p26, vec3(0.0, 0.12, 0.0)); // 14:13 translate
-    float d28 = sdBox(p27, vec3(0.18, 0.025, 0.06)); // 14:13 box
-    vec3 p29 = pTranslate3(p26, vec3(0.0, 0.195, 0.035)); // 14:13 translate
-    float d30 = sdBox(p29, vec3(0.18, 0.05, 0.025)); // 14:13 box
-    float d31 = opUnion(d28, d30);                  // 14:13 union
-    vec3 p32 = pTranslate3(p26, vec3(-0.14, 0.06, 0.0)); // 14:13 translate
-    float d33 = sdBox(p32, vec3(0.025, 0.06, 0.05)); // 14:13 box
-    float d34 = opUnion(d31, d33);                  // 14:13 union
-    vec3 p35 = pTranslate3(p26, vec3(0.14, 0.06, 0.0)); // 14:13 translate
-    float d36 = sdBox(p35, vec3(0.025, 0.06, 0.05)); // 14:13 box
-    float d37 = opUnion(d34, d36);                  // 14:13 union
-    float d38 = opUnion(d25, d37);                  // 12:39 union
-    float d39 = opUnion(d19, d38);                  // 17:1 union
-    vec3 p40 = pTranslate3(p, vec3(0.6, 0.0, 0.15)); // 13:3 translate
-    vec3 p41 = pTranslate3(p40, vec3(0.0, 0.225, 0.0)); // 13:13 translate
-    float d42 = sdCappedCylinder(p41, 0.025, 0.225); // 13:13 cylinder
-    vec3 p43 = pTranslate3(p40, vec3(0.0, 0.48, 0.0)); // 13:13 translate
-    float d44 = sdSphere(p43, 0.05);                // 13:13 sphere
-    float d45 = opUnion(d42, d44);                  // 13:13 union
-    vec3 p46 = pTranslate3(p, vec3(0.9, 0.0, 0.12)); // 14:3 translate
-    vec3 p47 = pTranslate3(p46, vec3(0.0, 0.12, 0.0)); // 14:13 translate
-    float d48 = sdBox(p47, vec3(0.18, 0.025, 0.06)); // 14:13 box
-    vec3 p49 = pTranslate3(p46, vec3(0.0, 0.195, 0.035)); // 14:13 translate
-    float d50 = sdBox(p49, vec3(0.18, 0.05, 0.025)); // 14:13 box
-    float d51 = opUnion(d48, d50);                  // 14:13 union
-    vec3 p52 = pTranslate3(p46, vec3(-0.14, 0.06, 0.0)); // 14:13 translate
-    float d53 = sdBox(p52, vec3(0.025, 0.06, 0.05)); // 14:13 box
-    float d54 = opUnion(d51, d53);                  // 14:13 union
-    vec3 p55 = pTranslate3(p46, vec3(0.14, 0.06, 0.0)); // 14:13 translate
-    float d56 = sdBox(p55, vec3(0.025, 0.06, 0.05)); // 14:13 box
-    float d57 = opUnion(d54, d56);                  // 14:13 union
-    float d58 = opUnion(d45, d57);                  // 12:39 union
-    float d59 = opUnion(d39, d58);                  // 17:1 union
-    vec3 p60 = pTranslate3(p, vec3(0.3, 0.0, -0.15)); // 17:52 translate
-    vec3 p61 = pTranslate3(p60, vec3(0.0, 0.07, 0.0)); // 17:62 translate
-    float d62 = sdCappedCylinder(p61, 0.05, 0.07);  // 17:62 cylinder
-    float d63 = dOnion(d62, 0.02);                  // 17:62 onion
-    float d64 = opUnion(d59, d63);                  // 17:1 union
-    float d65 = sdPlane(p, vec3(0.0, 1.0, 0.0), 0.0); // 17:93 plane
-    float d66 = opUnion(d64, d65);                  // 17:1 union
-    return d66;
+    float d2 = sdCappedCylinder(pTranslate3(p1, vec3(0.0, 0.225, 0.0)), 0.025, 0.225); // 13:13 translate cylinder
+    d2 = min(d2, sdSphere(pTranslate3(p1, vec3(0.0, 0.48, 0.0)), 0.05)); // 13:13 union: translate sphere
+    vec3 p3 = pTranslate3(p, vec3(-0.3, 0.0, 0.12)); // 14:3 translate
+    float d4 = sdBox(pTranslate3(p3, vec3(0.0, 0.12, 0.0)), vec3(0.18, 0.025, 0.06)); // 14:13 translate box
+    d4 = min(d4, sdBox(pTranslate3(p3, vec3(0.0, 0.195, 0.035)), vec3(0.18, 0.05, 0.025))); // 14:13 union: translate box
+    d4 = min(d4, sdBox(pTranslate3(p3, vec3(-0.14, 0.06, 0.0)), vec3(0.025, 0.06, 0.05))); // 14:13 union: translate box
+    d4 = min(d4, sdBox(pTranslate3(p3, vec3(0.14, 0.06, 0.0)), vec3(0.025, 0.06, 0.05))); // 14:13 union: translate box
+    d2 = min(d2, d4);                               // 12:39 union
+    vec3 p5 = pTranslate3(p, vec3(0.0, 0.0, 0.15)); // 13:3 translate
+    float d6 = sdCappedCylinder(pTranslate3(p5, vec3(0.0, 0.25, 0.0)), 0.025, 0.25); // 13:13 translate cylinder
+    d6 = min(d6, sdSphere(pTranslate3(p5, vec3(0.0, 0.53, 0.0)), 0.05)); // 13:13 union: translate sphere
+    vec3 p7 = pTranslate3(p, vec3(0.3, 0.0, 0.12)); // 14:3 translate
+    float d8 = sdBox(pTranslate3(p7, vec3(0.0, 0.12, 0.0)), vec3(0.18, 0.025, 0.06)); // 14:13 translate box
+    d8 = min(d8, sdBox(pTranslate3(p7, vec3(0.0, 0.195, 0.035)), vec3(0.18, 0.05, 0.025))); // 14:13 union: translate box
+    d8 = min(d8, sdBox(pTranslate3(p7, vec3(-0.14, 0.06, 0.0)), vec3(0.025, 0.06, 0.05))); // 14:13 union: translate box
+    d8 = min(d8, sdBox(pTranslate3(p7, vec3(0.14, 0.06, 0.0)), vec3(0.025, 0.06, 0.05))); // 14:13 union: translate box
+    d6 = min(d6, d8);                               // 12:39 union
+    d2 = min(d2, d6);                               // 17:1 union
+    vec3 p9 = pTranslate3(p, vec3(0.6, 0.0, 0.15)); // 13:3 translate
+    float d10 = sdCappedCylinder(pTranslate3(p9, vec3(0.0, 0.225, 0.0)), 0.025, 0.225); // 13:13 translate cylinder
+    d10 = min(d10, sdSphere(pTranslate3(p9, vec3(0.0, 0.48, 0.0)), 0.05)); // 13:13 union: translate sphere
+    vec3 p11 = pTranslate3(p, vec3(0.9, 0.0, 0.12)); // 14:3 translate
+    float d12 = sdBox(pTranslate3(p11, vec3(0.0, 0.12, 0.0)), vec3(0.18, 0.025, 0.06)); // 14:13 translate box
+    d12 = min(d12, sdBox(pTranslate3(p11, vec3(0.0, 0.195, 0.035)), vec3(0.18, 0.05, 0.025))); // 14:13 union: translate box
+    d12 = min(d12, sdBox(pTranslate3(p11, vec3(-0.14, 0.06, 0.0)), vec3(0.025, 0.06, 0.05))); // 14:13 union: translate box
+    d12 = min(d12, sdBox(pTranslate3(p11, vec3(0.14, 0.06, 0.0)), vec3(0.025, 0.06, 0.05))); // 14:13 union: translate box
+    d10 = min(d10, d12);                            // 12:39 union
+    d2 = min(d2, d10);                              // 17:1 union
+    vec3 p13 = pTranslate3(p, vec3(0.3, 0.0, -0.15)); // 17:52 translate
+    vec3 p14 = pTranslate3(p13, vec3(0.0, 0.07, 0.0)); // 17:62 translate
+    d2 = min(d2, dOnion(sdCappedCylinder(p14, 0.05, 0.07), 0.02)); // 17:62 union: onion cylinder
+    d2 = min(d2, sdPlane(p, vec3(0.0, 1.0, 0.0), 0.0)); // 17:93 union: plane
+    return d2;
 }

@@ -37,11 +37,6 @@ float sdCappedCylinder(vec3 p, float r, float h) {
     return length(max(q, 0.0)) + min(max(q.x, q.y), 0.0);
 }
 
-// Union: min of the distances. Exact outside, a bound inside.
-float opUnion(float a, float b) {
-    return min(a, b);
-}
-
 // Smooth subtraction a minus b with blend radius k: smooth max of a and -b. A bound.
 float opSmoothSubtract(float a, float b, float k) {
     float h = max(k - abs(a + b), 0.0) / max(k, 1e-30);  // k -> 0 (animated): the sharp subtraction
@@ -50,63 +45,41 @@ float opSmoothSubtract(float a, float b, float k) {
 
 float sceneSDF(vec3 p) {
     float d1 = sdPlane(p, vec3(0.0, 1.0, 0.0), 0.0); // 13:3 plane
-    vec3 p2 = pTranslate3(p, vec3(0.0, 0.45, 0.4)); // 8:12 translate
-    float d3 = sdBox(p2, vec3(3.0, 0.45, 0.08));    // 8:22 box
-    vec3 p4 = pTranslate3(p, vec3(-0.9, 0.0, 0.0)); // 10:22 translate
-    vec3 p5 = pTranslate3(p4, vec3(0.0, 0.22, 0.4)); // 9:18 translate
-    float d6 = sdBox(p5, vec3(0.14, 0.22, 0.2));    // 9:28 box
-    vec3 p7 = pTranslate3(p4, vec3(0.0, 0.44, 0.4)); // 9:69 translate
-    vec3 p8 = pRotYZ(p7, 1.5707964);                // 9:79 rotYZ
-    float d9 = sdCappedCylinder(p8, 0.14, 0.2);     // 9:85 cylinder
-    float d10 = opUnion(d6, d9);                    // 9:12 union
-    vec3 p11 = pTranslate3(p, vec3(-0.45, 0.0, 0.0)); // 10:53 translate
-    vec3 p12 = pTranslate3(p11, vec3(0.0, 0.22, 0.4)); // 9:18 translate
-    float d13 = sdBox(p12, vec3(0.14, 0.22, 0.2));  // 9:28 box
-    vec3 p14 = pTranslate3(p11, vec3(0.0, 0.44, 0.4)); // 9:69 translate
-    vec3 p15 = pRotYZ(p14, 1.5707964);              // 9:79 rotYZ
-    float d16 = sdCappedCylinder(p15, 0.14, 0.2);   // 9:85 cylinder
-    float d17 = opUnion(d13, d16);                  // 9:12 union
-    float d18 = opUnion(d10, d17);                  // 10:16 union
-    vec3 p19 = pTranslate3(p, vec3(0.0, 0.22, 0.4)); // 9:18 translate
-    float d20 = sdBox(p19, vec3(0.14, 0.22, 0.2));  // 9:28 box
-    vec3 p21 = pTranslate3(p, vec3(0.0, 0.44, 0.4)); // 9:69 translate
-    vec3 p22 = pRotYZ(p21, 1.5707964);              // 9:79 rotYZ
-    float d23 = sdCappedCylinder(p22, 0.14, 0.2);   // 9:85 cylinder
-    float d24 = opUnion(d20, d23);                  // 9:12 union
-    float d25 = opUnion(d18, d24);                  // 10:16 union
-    vec3 p26 = pTranslate3(p, vec3(0.45, 0.0, 0.0)); // 10:91 translate
-    vec3 p27 = pTranslate3(p26, vec3(0.0, 0.22, 0.4)); // 9:18 translate
-    float d28 = sdBox(p27, vec3(0.14, 0.22, 0.2));  // 9:28 box
-    vec3 p29 = pTranslate3(p26, vec3(0.0, 0.44, 0.4)); // 9:69 translate
-    vec3 p30 = pRotYZ(p29, 1.5707964);              // 9:79 rotYZ
-    float d31 = sdCappedCylinder(p30, 0.14, 0.2);   // 9:85 cylinder
-    float d32 = opUnion(d28, d31);                  // 9:12 union
-    float d33 = opUnion(d25, d32);                  // 10:16 union
-    vec3 p34 = pTranslate3(p, vec3(0.9, 0.0, 0.0)); // 11:22 translate
-    vec3 p35 = pTranslate3(p34, vec3(0.0, 0.22, 0.4)); // 9:18 translate
-    float d36 = sdBox(p35, vec3(0.14, 0.22, 0.2));  // 9:28 box
-    vec3 p37 = pTranslate3(p34, vec3(0.0, 0.44, 0.4)); // 9:69 translate
-    vec3 p38 = pRotYZ(p37, 1.5707964);              // 9:79 rotYZ
-    float d39 = sdCappedCylinder(p38, 0.14, 0.2);   // 9:85 cylinder
-    float d40 = opUnion(d36, d39);                  // 9:12 union
-    float d41 = opUnion(d33, d40);                  // 10:16 union
-    vec3 p42 = pTranslate3(p, vec3(1.35, 0.0, 0.0)); // 11:52 translate
-    vec3 p43 = pTranslate3(p42, vec3(0.0, 0.22, 0.4)); // 9:18 translate
-    float d44 = sdBox(p43, vec3(0.14, 0.22, 0.2));  // 9:28 box
-    vec3 p45 = pTranslate3(p42, vec3(0.0, 0.44, 0.4)); // 9:69 translate
-    vec3 p46 = pRotYZ(p45, 1.5707964);              // 9:79 rotYZ
-    float d47 = sdCappedCylinder(p46, 0.14, 0.2);   // 9:85 cylinder
-    float d48 = opUnion(d44, d47);                  // 9:12 union
-    float d49 = opUnion(d41, d48);                  // 10:16 union
-    vec3 p50 = pTranslate3(p, vec3(-1.35, 0.0, 0.0)); // 11:83 translate
-    vec3 p51 = pTranslate3(p50, vec3(0.0, 0.22, 0.4)); // 9:18 translate
-    float d52 = sdBox(p51, vec3(0.14, 0.22, 0.2));  // 9:28 box
-    vec3 p53 = pTranslate3(p50, vec3(0.0, 0.44, 0.4)); // 9:69 translate
-    vec3 p54 = pRotYZ(p53, 1.5707964);              // 9:79 rotYZ
-    float d55 = sdCappedCylinder(p54, 0.14, 0.2);   // 9:85 cylinder
-    float d56 = opUnion(d52, d55);                  // 9:12 union
-    float d57 = opUnion(d49, d56);                  // 10:16 union
-    float d58 = opSmoothSubtract(d3, d57, 0.02);    // 14:3 smooth_subtract
-    float d59 = opUnion(d1, d58);                   // 12:1 union
-    return d59;
+    float d2 = sdBox(pTranslate3(p, vec3(0.0, 0.45, 0.4)), vec3(3.0, 0.45, 0.08)); // 8:12 translate box
+    vec3 p3 = pTranslate3(p, vec3(-0.9, 0.0, 0.0)); // 10:22 translate
+    float d4 = sdBox(pTranslate3(p3, vec3(0.0, 0.22, 0.4)), vec3(0.14, 0.22, 0.2)); // 9:18 translate box
+    vec3 p5 = pTranslate3(p3, vec3(0.0, 0.44, 0.4)); // 9:69 translate
+    d4 = min(d4, sdCappedCylinder(pRotYZ(p5, 1.5707964), 0.14, 0.2)); // 9:79 union: rotYZ cylinder
+    vec3 p6 = pTranslate3(p, vec3(-0.45, 0.0, 0.0)); // 10:53 translate
+    float d7 = sdBox(pTranslate3(p6, vec3(0.0, 0.22, 0.4)), vec3(0.14, 0.22, 0.2)); // 9:18 translate box
+    vec3 p8 = pTranslate3(p6, vec3(0.0, 0.44, 0.4)); // 9:69 translate
+    d7 = min(d7, sdCappedCylinder(pRotYZ(p8, 1.5707964), 0.14, 0.2)); // 9:79 union: rotYZ cylinder
+    d4 = min(d4, d7);                               // 10:16 union
+    float d9 = sdBox(pTranslate3(p, vec3(0.0, 0.22, 0.4)), vec3(0.14, 0.22, 0.2)); // 9:18 translate box
+    vec3 p10 = pTranslate3(p, vec3(0.0, 0.44, 0.4)); // 9:69 translate
+    d9 = min(d9, sdCappedCylinder(pRotYZ(p10, 1.5707964), 0.14, 0.2)); // 9:79 union: rotYZ cylinder
+    d4 = min(d4, d9);                               // 10:16 union
+    vec3 p11 = pTranslate3(p, vec3(0.45, 0.0, 0.0)); // 10:91 translate
+    float d12 = sdBox(pTranslate3(p11, vec3(0.0, 0.22, 0.4)), vec3(0.14, 0.22, 0.2)); // 9:18 translate box
+    vec3 p13 = pTranslate3(p11, vec3(0.0, 0.44, 0.4)); // 9:69 translate
+    d12 = min(d12, sdCappedCylinder(pRotYZ(p13, 1.5707964), 0.14, 0.2)); // 9:79 union: rotYZ cylinder
+    d4 = min(d4, d12);                              // 10:16 union
+    vec3 p14 = pTranslate3(p, vec3(0.9, 0.0, 0.0)); // 11:22 translate
+    float d15 = sdBox(pTranslate3(p14, vec3(0.0, 0.22, 0.4)), vec3(0.14, 0.22, 0.2)); // 9:18 translate box
+    vec3 p16 = pTranslate3(p14, vec3(0.0, 0.44, 0.4)); // 9:69 translate
+    d15 = min(d15, sdCappedCylinder(pRotYZ(p16, 1.5707964), 0.14, 0.2)); // 9:79 union: rotYZ cylinder
+    d4 = min(d4, d15);                              // 10:16 union
+    vec3 p17 = pTranslate3(p, vec3(1.35, 0.0, 0.0)); // 11:52 translate
+    float d18 = sdBox(pTranslate3(p17, vec3(0.0, 0.22, 0.4)), vec3(0.14, 0.22, 0.2)); // 9:18 translate box
+    vec3 p19 = pTranslate3(p17, vec3(0.0, 0.44, 0.4)); // 9:69 translate
+    d18 = min(d18, sdCappedCylinder(pRotYZ(p19, 1.5707964), 0.14, 0.2)); // 9:79 union: rotYZ cylinder
+    d4 = min(d4, d18);                              // 10:16 union
+    vec3 p20 = pTranslate3(p, vec3(-1.35, 0.0, 0.0)); // 11:83 translate
+    float d21 = sdBox(pTranslate3(p20, vec3(0.0, 0.22, 0.4)), vec3(0.14, 0.22, 0.2)); // 9:18 translate box
+    vec3 p22 = pTranslate3(p20, vec3(0.0, 0.44, 0.4)); // 9:69 translate
+    d21 = min(d21, sdCappedCylinder(pRotYZ(p22, 1.5707964), 0.14, 0.2)); // 9:79 union: rotYZ cylinder
+    d4 = min(d4, d21);                              // 10:16 union
+    d2 = opSmoothSubtract(d2, d4, 0.02);            // 14:3 smooth_subtract
+    d1 = min(d1, d2);                               // 12:1 union
+    return d1;
 }

@@ -35,15 +35,9 @@ float sdSphere(vec3 p, float r) {
     return length(p) - r;
 }
 
-// Union: min of the distances. Exact outside, a bound inside.
-float opUnion(float a, float b) {
-    return min(a, b);
-}
-
 float sceneSDF(vec3 p) {
     float d1 = sdPlane(p, vec3(0.0, 1.0, 0.0), 0.0); // 9:3 plane
     vec3 p2 = pTranslate3(p, vec3(0.0, 0.15 + 0.45 * abs(sin(timePhase(iTime, 3.1415927, vec3(2.0, 0.0, 0.0)))), 0.0)); // 10:3 translate
-    float d3 = sdSphere(p2, 0.15);                  // 10:13 sphere
-    float d4 = opUnion(d1, d3);                     // 8:1 union
-    return d4;
+    d1 = min(d1, sdSphere(p2, 0.15));               // 10:13 union: sphere
+    return d1;
 }

@@ -48,45 +48,24 @@ float sdCircle(vec2 p, float r) {
     return length(p) - r;
 }
 
-// Union: min of the distances. Exact outside, a bound inside.
-float opUnion(float a, float b) {
-    return min(a, b);
-}
-
 float sceneSDF(vec3 p) {
     float d1 = sdPlane(p, vec3(0.0, 1.0, 0.0), 0.0); // 18:3 plane
     vec3 p2 = pTranslate3(p, vec3(0.0, 0.04, 0.0)); // 16:12 translate
     vec2 p3 = pRevolve(p2, 0.0);                    // 16:22 revolve
     float d4 = sdRect(p3, vec2(0.2, 0.04));         // 10:3 rect
-    vec2 p5 = pTranslate2(p3, vec2(0.0, 0.06));     // 11:3 translate
-    float d6 = sdRect(p5, vec2(0.15, 0.03));        // 11:13 rect
-    float d7 = opSmoothUnion(d4, d6, 0.04);         // 9:15 smooth_union
-    vec2 p8 = pTranslate2(p3, vec2(0.0, 0.25));     // 12:3 translate
-    float d9 = sdRect(p8, vec2(0.06, 0.2));         // 12:13 rect
-    float d10 = opSmoothUnion(d7, d9, 0.04);        // 9:15 smooth_union
-    vec2 p11 = pTranslate2(p3, vec2(0.0, 0.43));    // 13:3 translate
-    float d12 = sdRect(p11, vec2(0.11, 0.018));     // 13:13 rect
-    float d13 = opSmoothUnion(d10, d12, 0.04);      // 9:15 smooth_union
-    vec2 p14 = pTranslate2(p3, vec2(0.0, 0.53));    // 14:3 translate
-    float d15 = sdCircle(p14, 0.1);                 // 14:13 circle
-    float d16 = opSmoothUnion(d13, d15, 0.04);      // 9:15 smooth_union
-    float d17 = opUnion(d1, d16);                   // 17:1 union
-    vec3 p18 = pTranslate3(p, vec3(0.5, 0.0, 0.45)); // 20:3 translate
-    vec3 p19 = pTranslate3(p18, vec3(0.0, 0.04, 0.0)); // 16:12 translate
-    vec2 p20 = pRevolve(p19, 0.0);                  // 16:22 revolve
-    float d21 = sdRect(p20, vec2(0.2, 0.04));       // 10:3 rect
-    vec2 p22 = pTranslate2(p20, vec2(0.0, 0.06));   // 11:3 translate
-    float d23 = sdRect(p22, vec2(0.15, 0.03));      // 11:13 rect
-    float d24 = opSmoothUnion(d21, d23, 0.04);      // 9:15 smooth_union
-    vec2 p25 = pTranslate2(p20, vec2(0.0, 0.25));   // 12:3 translate
-    float d26 = sdRect(p25, vec2(0.06, 0.2));       // 12:13 rect
-    float d27 = opSmoothUnion(d24, d26, 0.04);      // 9:15 smooth_union
-    vec2 p28 = pTranslate2(p20, vec2(0.0, 0.43));   // 13:3 translate
-    float d29 = sdRect(p28, vec2(0.11, 0.018));     // 13:13 rect
-    float d30 = opSmoothUnion(d27, d29, 0.04);      // 9:15 smooth_union
-    vec2 p31 = pTranslate2(p20, vec2(0.0, 0.53));   // 14:3 translate
-    float d32 = sdCircle(p31, 0.1);                 // 14:13 circle
-    float d33 = opSmoothUnion(d30, d32, 0.04);      // 9:15 smooth_union
-    float d34 = opUnion(d17, d33);                  // 17:1 union
-    return d34;
+    d4 = opSmoothUnion(d4, sdRect(pTranslate2(p3, vec2(0.0, 0.06)), vec2(0.15, 0.03)), 0.04); // 11:3 smooth_union: translate rect
+    d4 = opSmoothUnion(d4, sdRect(pTranslate2(p3, vec2(0.0, 0.25)), vec2(0.06, 0.2)), 0.04); // 12:3 smooth_union: translate rect
+    d4 = opSmoothUnion(d4, sdRect(pTranslate2(p3, vec2(0.0, 0.43)), vec2(0.11, 0.018)), 0.04); // 13:3 smooth_union: translate rect
+    d4 = opSmoothUnion(d4, sdCircle(pTranslate2(p3, vec2(0.0, 0.53)), 0.1), 0.04); // 14:3 smooth_union: translate circle
+    d1 = min(d1, d4);                               // 17:1 union
+    vec3 p5 = pTranslate3(p, vec3(0.5, 0.0, 0.45)); // 20:3 translate
+    vec3 p6 = pTranslate3(p5, vec3(0.0, 0.04, 0.0)); // 16:12 translate
+    vec2 p7 = pRevolve(p6, 0.0);                    // 16:22 revolve
+    float d8 = sdRect(p7, vec2(0.2, 0.04));         // 10:3 rect
+    d8 = opSmoothUnion(d8, sdRect(pTranslate2(p7, vec2(0.0, 0.06)), vec2(0.15, 0.03)), 0.04); // 11:3 smooth_union: translate rect
+    d8 = opSmoothUnion(d8, sdRect(pTranslate2(p7, vec2(0.0, 0.25)), vec2(0.06, 0.2)), 0.04); // 12:3 smooth_union: translate rect
+    d8 = opSmoothUnion(d8, sdRect(pTranslate2(p7, vec2(0.0, 0.43)), vec2(0.11, 0.018)), 0.04); // 13:3 smooth_union: translate rect
+    d8 = opSmoothUnion(d8, sdCircle(pTranslate2(p7, vec2(0.0, 0.53)), 0.1), 0.04); // 14:3 smooth_union: translate circle
+    d1 = min(d1, d8);                               // 17:1 union
+    return d1;
 }

@@ -51,20 +51,12 @@ float opSmoothUnion(float a, float b, float k) {
     return min(a, b) - h * h * k * 0.25;
 }
 
-// Union: min of the distances. Exact outside, a bound inside.
-float opUnion(float a, float b) {
-    return min(a, b);
-}
-
 float sceneSDF(vec3 p) {
     float d1 = sdPlane(p, vec3(0.0, 1.0, 0.0), -0.3); // 12:3 plane
     vec3 p2 = pTranslate3(p, vec3(0.4, 0.0, 0.4));  // 8:13 translate
-    vec3 p3 = pRepeat3(p2, vec3(0.8, 100.0, 0.8));  // 8:23 repeat
-    float d4 = sdCapsule(p3, vec3(0.0, -0.3, 0.0), vec3(0.0, 0.3, 0.0), 0.05); // 8:30 capsule
-    vec3 p5 = pTranslate3(p, vec3(0.4, 0.3, 0.4));  // 9:13 translate
-    vec3 p6 = pRepeat3(p5, vec3(0.8, 100.0, 0.8));  // 9:23 repeat
-    float d7 = sdSphere(p6, 0.13);                  // 9:30 sphere
-    float d8 = opSmoothUnion(d4, d7, 0.04);         // 10:15 smooth_union
-    float d9 = opUnion(d1, d8);                     // 11:1 union
-    return d9;
+    float d3 = sdCapsule(pRepeat3(p2, vec3(0.8, 100.0, 0.8)), vec3(0.0, -0.3, 0.0), vec3(0.0, 0.3, 0.0), 0.05); // 8:23 repeat capsule
+    vec3 p4 = pTranslate3(p, vec3(0.4, 0.3, 0.4));  // 9:13 translate
+    d3 = opSmoothUnion(d3, sdSphere(pRepeat3(p4, vec3(0.8, 100.0, 0.8)), 0.13), 0.04); // 9:23 smooth_union: repeat sphere
+    d1 = min(d1, d3);                               // 11:1 union
+    return d1;
 }

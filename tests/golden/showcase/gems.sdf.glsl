@@ -24,11 +24,6 @@ float sdSphere(vec3 p, float r) {
     return length(p) - r;
 }
 
-// Union: min of the distances. Exact outside, a bound inside.
-float opUnion(float a, float b) {
-    return min(a, b);
-}
-
 // Axis-aligned box with half-size b at the origin. Exact.
 float sdBox(vec3 p, vec3 b) {
     vec3 q = abs(p) - b;
@@ -62,20 +57,12 @@ float sdCappedCylinder(vec3 p, float r, float h) {
 
 float sceneSDF(vec3 p) {
     float d1 = sdPlane(p, vec3(0.0, 1.0, 0.0), -0.15); // 12:3 plane
-    vec3 p2 = pTranslate3(p, vec3(-0.66, 0.0, 0.0)); // 13:3 translate
-    float d3 = sdSphere(p2, 0.15);                  // 13:13 sphere
-    float d4 = opUnion(d1, d3);                     // 11:1 union
-    vec3 p5 = pTranslate3(p, vec3(-0.22, -0.01, 0.0)); // 14:3 translate
-    float d6 = sdBox(p5, vec3(0.1));                // 14:21 box
-    float d7 = dInflate(d6, 0.04);                  // 14:13 inflate
-    float d8 = opUnion(d4, d7);                     // 11:1 union
-    vec3 p9 = pTranslate3(p, vec3(0.22, 0.0, 0.0)); // 15:3 translate
-    vec3 p10 = pRotYZ(p9, 1.1);                     // 15:13 rotYZ
-    float d11 = sdTorus(p10, 0.11, 0.045);          // 15:19 torus
-    float d12 = opUnion(d8, d11);                   // 11:1 union
-    vec3 p13 = pTranslate3(p, vec3(0.66, -0.04, 0.0)); // 16:3 translate
-    float d14 = sdCappedCylinder(p13, 0.08, 0.07);  // 16:21 cylinder
-    float d15 = dInflate(d14, 0.04);                // 16:13 inflate
-    float d16 = opUnion(d12, d15);                  // 11:1 union
-    return d16;
+    d1 = min(d1, sdSphere(pTranslate3(p, vec3(-0.66, 0.0, 0.0)), 0.15)); // 13:3 union: translate sphere
+    vec3 p2 = pTranslate3(p, vec3(-0.22, -0.01, 0.0)); // 14:3 translate
+    d1 = min(d1, dInflate(sdBox(p2, vec3(0.1)), 0.04)); // 14:13 union: inflate box
+    vec3 p3 = pTranslate3(p, vec3(0.22, 0.0, 0.0)); // 15:3 translate
+    d1 = min(d1, sdTorus(pRotYZ(p3, 1.1), 0.11, 0.045)); // 15:13 union: rotYZ torus
+    vec3 p4 = pTranslate3(p, vec3(0.66, -0.04, 0.0)); // 16:3 translate
+    d1 = min(d1, dInflate(sdCappedCylinder(p4, 0.08, 0.07), 0.04)); // 16:13 union: inflate cylinder
+    return d1;
 }

@@ -67,20 +67,12 @@ float dInflate(float d, float r) {
 }
 
 float sceneSDF(vec2 p) {
-    float d1 = sdCircle(p, 0.2);                    // 3:18 circle
-    float d2 = dOnion(d1, 0.045);                   // 3:12 onion
-    vec2 p3 = pTranslate2(p, vec2(0.0, -0.02));     // 4:25 translate
-    float d4 = sdCircle(p3, 0.08);                  // 4:35 circle
-    vec2 p5 = pTranslate2(p, vec2(0.0));            // 4:62 translate
-    float d6 = sdTriangle(p5, vec2(-0.075, 0.01), vec2(0.075, 0.01), vec2(0.0, 0.15)); // 4:72 triangle
-    float d7 = opSmoothUnion(d4, d6, 0.03);         // 4:12 smooth_union
-    float d8 = opSmoothUnion(d2, d7, 0.02);         // 6:1 smooth_union
-    vec2 p9 = pTranslate2(p, vec2(0.32, 0.1));      // 6:26 translate
-    float d10 = sdRect(p9, vec2(0.03, 0.1));        // 6:36 rect
-    float d11 = opSmoothUnion(d8, d10, 0.02);       // 6:1 smooth_union
-    vec2 p12 = pTranslate2(p, vec2(0.1, -0.3));     // 5:11 translate
-    float d13 = sdRect(p12, vec2(0.36, 0.025));     // 5:29 rect
-    float d14 = dInflate(d13, 0.01);                // 5:21 inflate
-    float d15 = opSmoothUnion(d11, d14, 0.02);      // 6:1 smooth_union
-    return d15;
+    float d1 = dOnion(sdCircle(p, 0.2), 0.045);     // 3:12 onion circle
+    float d2 = sdCircle(pTranslate2(p, vec2(0.0, -0.02)), 0.08); // 4:25 translate circle
+    d2 = opSmoothUnion(d2, sdTriangle(pTranslate2(p, vec2(0.0)), vec2(-0.075, 0.01), vec2(0.075, 0.01), vec2(0.0, 0.15)), 0.03); // 4:62 smooth_union: translate triangle
+    d1 = opSmoothUnion(d1, d2, 0.02);               // 6:1 smooth_union
+    d1 = opSmoothUnion(d1, sdRect(pTranslate2(p, vec2(0.32, 0.1)), vec2(0.03, 0.1)), 0.02); // 6:26 smooth_union: translate rect
+    vec2 p3 = pTranslate2(p, vec2(0.1, -0.3));      // 5:11 translate
+    d1 = opSmoothUnion(d1, dInflate(sdRect(p3, vec2(0.36, 0.025)), 0.01), 0.02); // 5:21 smooth_union: inflate rect
+    return d1;
 }

@@ -30,11 +30,6 @@ float opSmoothUnion(float a, float b, float k) {
     return min(a, b) - h * h * k * 0.25;
 }
 
-// Union: min of the distances. Exact outside, a bound inside.
-float opUnion(float a, float b) {
-    return min(a, b);
-}
-
 // The parameter in [0, 1] of the point of segment a-b closest to p (0 when a == b).
 float segmentParameter(vec3 pa, vec3 ba) {
     return clamp(dot(pa, ba) / max(dot(ba, ba), 1e-30), 0.0, 1.0);
@@ -58,32 +53,17 @@ float sdTorus(vec3 p, float major, float minor) {
 float sceneSDF(vec3 p) {
     float d1 = sdPlane(p, vec3(0.0, 1.0, 0.0), -0.28); // 16:3 plane
     float d2 = sdSphere(p, 0.32);                   // 10:25 sphere
-    vec3 p3 = pTranslate3(p, vec3(0.0, 0.42, 0.0)); // 10:39 translate
-    float d4 = sdSphere(p3, 0.23);                  // 10:49 sphere
-    float d5 = opSmoothUnion(d2, d4, 0.06);         // 10:12 smooth_union
-    vec3 p6 = pTranslate3(p, vec3(0.0, 0.74, 0.0)); // 10:78 translate
-    float d7 = sdSphere(p6, 0.16);                  // 10:88 sphere
-    float d8 = opSmoothUnion(d5, d7, 0.06);         // 10:12 smooth_union
-    float d9 = opUnion(d1, d8);                     // 15:1 union
-    vec3 p10 = pTranslate3(p, vec3(-0.055, 0.79, -0.145)); // 11:18 translate
-    float d11 = sdSphere(p10, 0.022);               // 11:28 sphere
-    vec3 p12 = pTranslate3(p, vec3(0.055, 0.79, -0.145)); // 11:68 translate
-    float d13 = sdSphere(p12, 0.022);               // 11:78 sphere
-    float d14 = opUnion(d11, d13);                  // 11:12 union
-    vec3 p15 = pTranslate3(p, vec3(0.0, 0.5, -0.225)); // 12:21 translate
-    float d16 = sdSphere(p15, 0.025);               // 12:31 sphere
-    vec3 p17 = pTranslate3(p, vec3(0.0, 0.38, -0.23)); // 12:65 translate
-    float d18 = sdSphere(p17, 0.025);               // 12:75 sphere
-    float d19 = opUnion(d16, d18);                  // 12:15 union
-    float d20 = opUnion(d14, d19);                  // 18:3 union
-    float d21 = opUnion(d9, d20);                   // 15:1 union
-    float d22 = sdCapsule(p, vec3(0.0, 0.74, -0.15), vec3(0.02, 0.73, -0.3), 0.022); // 13:12 capsule
-    float d23 = opUnion(d21, d22);                  // 15:1 union
-    vec3 p24 = pTranslate3(p, vec3(0.0, 0.61, 0.0)); // 14:12 translate
-    float d25 = sdTorus(p24, 0.15, 0.035);          // 14:22 torus
-    float d26 = opUnion(d23, d25);                  // 15:1 union
-    vec3 p27 = pTranslate3(p, vec3(0.75, -0.25, 0.4)); // 21:3 translate
-    float d28 = sdSphere(p27, 0.1);                 // 21:13 sphere
-    float d29 = opUnion(d26, d28);                  // 15:1 union
-    return d29;
+    d2 = opSmoothUnion(d2, sdSphere(pTranslate3(p, vec3(0.0, 0.42, 0.0)), 0.23), 0.06); // 10:39 smooth_union: translate sphere
+    d2 = opSmoothUnion(d2, sdSphere(pTranslate3(p, vec3(0.0, 0.74, 0.0)), 0.16), 0.06); // 10:78 smooth_union: translate sphere
+    d1 = min(d1, d2);                               // 15:1 union
+    float d3 = sdSphere(pTranslate3(p, vec3(-0.055, 0.79, -0.145)), 0.022); // 11:18 translate sphere
+    d3 = min(d3, sdSphere(pTranslate3(p, vec3(0.055, 0.79, -0.145)), 0.022)); // 11:68 union: translate sphere
+    float d4 = sdSphere(pTranslate3(p, vec3(0.0, 0.5, -0.225)), 0.025); // 12:21 translate sphere
+    d4 = min(d4, sdSphere(pTranslate3(p, vec3(0.0, 0.38, -0.23)), 0.025)); // 12:65 union: translate sphere
+    d3 = min(d3, d4);                               // 18:3 union
+    d1 = min(d1, d3);                               // 15:1 union
+    d1 = min(d1, sdCapsule(p, vec3(0.0, 0.74, -0.15), vec3(0.02, 0.73, -0.3), 0.022)); // 13:12 union: capsule
+    d1 = min(d1, sdTorus(pTranslate3(p, vec3(0.0, 0.61, 0.0)), 0.15, 0.035)); // 14:12 union: translate torus
+    d1 = min(d1, sdSphere(pTranslate3(p, vec3(0.75, -0.25, 0.4)), 0.1)); // 21:3 union: translate sphere
+    return d1;
 }

@@ -33,11 +33,6 @@ float sdCappedCylinder(vec3 p, float r, float h) {
     return length(max(q, 0.0)) + min(max(q.x, q.y), 0.0);
 }
 
-// Subtraction a minus b: max(a, -b). A bound.
-float opSubtract(float a, float b) {
-    return max(a, -b);
-}
-
 // Rotation in the YZ plane by a, from +Y towards +Z: the operand is read at R(-a) p. An isometry.
 vec3 pRotYZ(vec3 p, float a) {
     float c = cos(a), s = sin(a);
@@ -50,11 +45,6 @@ float sdTorus(vec3 p, float major, float minor) {
     return length(vec2(length(p.xz) - major, p.y)) - minor;
 }
 
-// Union: min of the distances. Exact outside, a bound inside.
-float opUnion(float a, float b) {
-    return min(a, b);
-}
-
 // Sphere of radius r at the origin. Exact.
 float sdSphere(vec3 p, float r) {
     return length(p) - r;
@@ -62,28 +52,16 @@ float sdSphere(vec3 p, float r) {
 
 float sceneSDF(vec3 p) {
     vec3 p1 = pTranslate3(p, vec3(0.0, -0.05, 0.2)); // 10:13 translate
-    float d2 = sdBox(p1, vec3(1.2, 0.04, 0.7));     // 10:31 box
-    float d3 = dInflate(d2, 0.01);                  // 10:23 inflate
-    vec3 p4 = pTranslate3(p, vec3(-0.3, 0.0, 0.1)); // 15:3 translate
-    vec3 p5 = pTranslate3(p4, vec3(0.0, 0.09, 0.0)); // 11:20 translate
-    float d6 = sdCappedCylinder(p5, 0.1, 0.09);     // 11:30 cylinder
-    vec3 p7 = pTranslate3(p4, vec3(0.0, 0.11, 0.0)); // 11:66 translate
-    float d8 = sdCappedCylinder(p7, 0.085, 0.09);   // 11:76 cylinder
-    float d9 = opSubtract(d6, d8);                  // 11:11 subtract
-    vec3 p10 = pTranslate3(p4, vec3(0.12, 0.09, 0.0)); // 12:14 translate
-    vec3 p11 = pRotYZ(p10, 1.5707964);              // 12:24 rotYZ
-    float d12 = sdTorus(p11, 0.055, 0.014);         // 12:30 torus
-    float d13 = opUnion(d9, d12);                   // 15:13 union
-    float d14 = opUnion(d3, d13);                   // 13:1 union
-    vec3 p15 = pTranslate3(p, vec3(0.05, 0.12, 0.2)); // 16:3 translate
-    float d16 = sdSphere(p15, 0.12);                // 16:13 sphere
-    float d17 = opUnion(d14, d16);                  // 13:1 union
-    vec3 p18 = pTranslate3(p, vec3(0.35, 0.085, 0.0)); // 17:3 translate
-    float d19 = sdBox(p18, vec3(0.07));             // 17:21 box
-    float d20 = dInflate(d19, 0.015);               // 17:13 inflate
-    float d21 = opUnion(d17, d20);                  // 13:1 union
-    vec3 p22 = pTranslate3(p, vec3(0.3, 0.025, 0.35)); // 18:3 translate
-    float d23 = sdTorus(p22, 0.08, 0.025);          // 18:13 torus
-    float d24 = opUnion(d21, d23);                  // 13:1 union
-    return d24;
+    float d2 = dInflate(sdBox(p1, vec3(1.2, 0.04, 0.7)), 0.01); // 10:23 inflate box
+    vec3 p3 = pTranslate3(p, vec3(-0.3, 0.0, 0.1)); // 15:3 translate
+    float d4 = sdCappedCylinder(pTranslate3(p3, vec3(0.0, 0.09, 0.0)), 0.1, 0.09); // 11:20 translate cylinder
+    d4 = max(d4, -sdCappedCylinder(pTranslate3(p3, vec3(0.0, 0.11, 0.0)), 0.085, 0.09)); // 11:66 subtract: translate cylinder
+    vec3 p5 = pTranslate3(p3, vec3(0.12, 0.09, 0.0)); // 12:14 translate
+    d4 = min(d4, sdTorus(pRotYZ(p5, 1.5707964), 0.055, 0.014)); // 12:24 union: rotYZ torus
+    d2 = min(d2, d4);                               // 13:1 union
+    d2 = min(d2, sdSphere(pTranslate3(p, vec3(0.05, 0.12, 0.2)), 0.12)); // 16:3 union: translate sphere
+    vec3 p6 = pTranslate3(p, vec3(0.35, 0.085, 0.0)); // 17:3 translate
+    d2 = min(d2, dInflate(sdBox(p6, vec3(0.07)), 0.015)); // 17:13 union: inflate box
+    d2 = min(d2, sdTorus(pTranslate3(p, vec3(0.3, 0.025, 0.35)), 0.08, 0.025)); // 18:3 union: translate torus
+    return d2;
 }

@@ -14,11 +14,6 @@ float sdPlane(vec3 p, vec3 n, float offset) {
     return dot(p, n) - offset;
 }
 
-// Union: min of the distances. Exact outside, a bound inside.
-float opUnion(float a, float b) {
-    return min(a, b);
-}
-
 // Translation by t: the operand is read at p - t. An isometry.
 vec3 pTranslate3(vec3 p, vec3 t) {
     return p - t;
@@ -43,64 +38,35 @@ float sdSphere(vec3 p, float r) {
 
 float sceneSDF(vec3 p) {
     float d1 = sdPlane(p, vec3(0.0, 1.0, 0.0), 0.0); // 19:3 plane
-    float d2 = sdPlane(p, vec3(0.0, 0.0, -1.0), -0.9); // 20:3 plane
-    float d3 = opUnion(d1, d2);                     // 18:1 union
-    float d4 = sdPlane(p, vec3(1.0, 0.0, 0.0), -1.3); // 21:3 plane
-    float d5 = opUnion(d3, d4);                     // 18:1 union
-    vec3 p6 = pTranslate3(p, vec3(0.0, 0.035, 0.0)); // 11:3 translate
-    vec3 p7 = pRotXZ(p6, 0.0);                      // 11:13 rotXZ
-    float d8 = sdBox(p7, vec3(0.16, 0.035, 0.16));  // 9:12 box
-    vec3 p9 = pTranslate3(p, vec3(0.0, 0.105, 0.0)); // 11:47 translate
-    vec3 p10 = pRotXZ(p9, 0.13);                    // 11:57 rotXZ
-    float d11 = sdBox(p10, vec3(0.16, 0.035, 0.16)); // 9:12 box
-    float d12 = opUnion(d8, d11);                   // 10:13 union
-    vec3 p13 = pTranslate3(p, vec3(0.0, 0.175, 0.0)); // 12:3 translate
-    vec3 p14 = pRotXZ(p13, 0.26);                   // 12:13 rotXZ
-    float d15 = sdBox(p14, vec3(0.16, 0.035, 0.16)); // 9:12 box
-    float d16 = opUnion(d12, d15);                  // 10:13 union
-    vec3 p17 = pTranslate3(p, vec3(0.0, 0.245, 0.0)); // 12:48 translate
-    vec3 p18 = pRotXZ(p17, 0.39);                   // 12:58 rotXZ
-    float d19 = sdBox(p18, vec3(0.16, 0.035, 0.16)); // 9:12 box
-    float d20 = opUnion(d16, d19);                  // 10:13 union
-    vec3 p21 = pTranslate3(p, vec3(0.0, 0.315, 0.0)); // 13:3 translate
-    vec3 p22 = pRotXZ(p21, 0.52);                   // 13:13 rotXZ
-    float d23 = sdBox(p22, vec3(0.16, 0.035, 0.16)); // 9:12 box
-    float d24 = opUnion(d20, d23);                  // 10:13 union
-    vec3 p25 = pTranslate3(p, vec3(0.0, 0.385, 0.0)); // 13:48 translate
-    vec3 p26 = pRotXZ(p25, 0.65);                   // 13:58 rotXZ
-    float d27 = sdBox(p26, vec3(0.16, 0.035, 0.16)); // 9:12 box
-    float d28 = opUnion(d24, d27);                  // 10:13 union
-    vec3 p29 = pTranslate3(p, vec3(0.0, 0.455, 0.0)); // 14:3 translate
-    vec3 p30 = pRotXZ(p29, 0.78);                   // 14:13 rotXZ
-    float d31 = sdBox(p30, vec3(0.16, 0.035, 0.16)); // 9:12 box
-    float d32 = opUnion(d28, d31);                  // 10:13 union
-    vec3 p33 = pTranslate3(p, vec3(0.0, 0.525, 0.0)); // 14:48 translate
-    vec3 p34 = pRotXZ(p33, 0.91);                   // 14:58 rotXZ
-    float d35 = sdBox(p34, vec3(0.16, 0.035, 0.16)); // 9:12 box
-    float d36 = opUnion(d32, d35);                  // 10:13 union
-    vec3 p37 = pTranslate3(p, vec3(0.0, 0.595, 0.0)); // 15:3 translate
-    vec3 p38 = pRotXZ(p37, 1.04);                   // 15:13 rotXZ
-    float d39 = sdBox(p38, vec3(0.16, 0.035, 0.16)); // 9:12 box
-    float d40 = opUnion(d36, d39);                  // 10:13 union
-    vec3 p41 = pTranslate3(p, vec3(0.0, 0.665, 0.0)); // 15:48 translate
-    vec3 p42 = pRotXZ(p41, 1.17);                   // 15:58 rotXZ
-    float d43 = sdBox(p42, vec3(0.16, 0.035, 0.16)); // 9:12 box
-    float d44 = opUnion(d40, d43);                  // 10:13 union
-    vec3 p45 = pTranslate3(p, vec3(0.0, 0.735, 0.0)); // 16:3 translate
-    vec3 p46 = pRotXZ(p45, 1.3);                    // 16:13 rotXZ
-    float d47 = sdBox(p46, vec3(0.16, 0.035, 0.16)); // 9:12 box
-    float d48 = opUnion(d44, d47);                  // 10:13 union
-    vec3 p49 = pTranslate3(p, vec3(0.0, 0.805, 0.0)); // 16:48 translate
-    vec3 p50 = pRotXZ(p49, 1.43);                   // 16:58 rotXZ
-    float d51 = sdBox(p50, vec3(0.16, 0.035, 0.16)); // 9:12 box
-    float d52 = opUnion(d48, d51);                  // 10:13 union
-    vec3 p53 = pTranslate3(p, vec3(0.0, 0.875, 0.0)); // 17:3 translate
-    vec3 p54 = pRotXZ(p53, 1.56);                   // 17:13 rotXZ
-    float d55 = sdBox(p54, vec3(0.16, 0.035, 0.16)); // 9:12 box
-    float d56 = opUnion(d52, d55);                  // 10:13 union
-    vec3 p57 = pTranslate3(p, vec3(0.0, 1.0, 0.0)); // 17:48 translate
-    float d58 = sdSphere(p57, 0.09);                // 17:58 sphere
-    float d59 = opUnion(d56, d58);                  // 10:13 union
-    float d60 = opUnion(d5, d59);                   // 18:1 union
-    return d60;
+    d1 = min(d1, sdPlane(p, vec3(0.0, 0.0, -1.0), -0.9)); // 20:3 union: plane
+    d1 = min(d1, sdPlane(p, vec3(1.0, 0.0, 0.0), -1.3)); // 21:3 union: plane
+    vec3 p2 = pTranslate3(p, vec3(0.0, 0.035, 0.0)); // 11:3 translate
+    float d3 = sdBox(pRotXZ(p2, 0.0), vec3(0.16, 0.035, 0.16)); // 11:13 rotXZ box
+    vec3 p4 = pTranslate3(p, vec3(0.0, 0.105, 0.0)); // 11:47 translate
+    d3 = min(d3, sdBox(pRotXZ(p4, 0.13), vec3(0.16, 0.035, 0.16))); // 11:57 union: rotXZ box
+    vec3 p5 = pTranslate3(p, vec3(0.0, 0.175, 0.0)); // 12:3 translate
+    d3 = min(d3, sdBox(pRotXZ(p5, 0.26), vec3(0.16, 0.035, 0.16))); // 12:13 union: rotXZ box
+    vec3 p6 = pTranslate3(p, vec3(0.0, 0.245, 0.0)); // 12:48 translate
+    d3 = min(d3, sdBox(pRotXZ(p6, 0.39), vec3(0.16, 0.035, 0.16))); // 12:58 union: rotXZ box
+    vec3 p7 = pTranslate3(p, vec3(0.0, 0.315, 0.0)); // 13:3 translate
+    d3 = min(d3, sdBox(pRotXZ(p7, 0.52), vec3(0.16, 0.035, 0.16))); // 13:13 union: rotXZ box
+    vec3 p8 = pTranslate3(p, vec3(0.0, 0.385, 0.0)); // 13:48 translate
+    d3 = min(d3, sdBox(pRotXZ(p8, 0.65), vec3(0.16, 0.035, 0.16))); // 13:58 union: rotXZ box
+    vec3 p9 = pTranslate3(p, vec3(0.0, 0.455, 0.0)); // 14:3 translate
+    d3 = min(d3, sdBox(pRotXZ(p9, 0.78), vec3(0.16, 0.035, 0.16))); // 14:13 union: rotXZ box
+    vec3 p10 = pTranslate3(p, vec3(0.0, 0.525, 0.0)); // 14:48 translate
+    d3 = min(d3, sdBox(pRotXZ(p10, 0.91), vec3(0.16, 0.035, 0.16))); // 14:58 union: rotXZ box
+    vec3 p11 = pTranslate3(p, vec3(0.0, 0.595, 0.0)); // 15:3 translate
+    d3 = min(d3, sdBox(pRotXZ(p11, 1.04), vec3(0.16, 0.035, 0.16))); // 15:13 union: rotXZ box
+    vec3 p12 = pTranslate3(p, vec3(0.0, 0.665, 0.0)); // 15:48 translate
+    d3 = min(d3, sdBox(pRotXZ(p12, 1.17), vec3(0.16, 0.035, 0.16))); // 15:58 union: rotXZ box
+    vec3 p13 = pTranslate3(p, vec3(0.0, 0.735, 0.0)); // 16:3 translate
+    d3 = min(d3, sdBox(pRotXZ(p13, 1.3), vec3(0.16, 0.035, 0.16))); // 16:13 union: rotXZ box
+    vec3 p14 = pTranslate3(p, vec3(0.0, 0.805, 0.0)); // 16:48 translate
+    d3 = min(d3, sdBox(pRotXZ(p14, 1.43), vec3(0.16, 0.035, 0.16))); // 16:58 union: rotXZ box
+    vec3 p15 = pTranslate3(p, vec3(0.0, 0.875, 0.0)); // 17:3 translate
+    d3 = min(d3, sdBox(pRotXZ(p15, 1.56), vec3(0.16, 0.035, 0.16))); // 17:13 union: rotXZ box
+    d3 = min(d3, sdSphere(pTranslate3(p, vec3(0.0, 1.0, 0.0)), 0.09)); // 17:48 union: translate sphere
+    d1 = min(d1, d3);                               // 18:1 union
+    return d1;
 }

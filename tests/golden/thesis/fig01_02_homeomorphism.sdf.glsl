@@ -20,16 +20,8 @@ float sdBox(vec3 p, vec3 b) {
     return length(max(q, 0.0)) + min(max(q.x, max(q.y, q.z)), 0.0);
 }
 
-// Union: min of the distances. Exact outside, a bound inside.
-float opUnion(float a, float b) {
-    return min(a, b);
-}
-
 float sceneSDF(vec3 p) {
-    vec3 p1 = pTranslate3(p, vec3(-0.435, 0.0, 0.01)); // 22:7 translate
-    float d2 = sdBox(p1, vec3(0.415, 0.415, 0.01)); // 18:12 box
-    vec3 p3 = pTranslate3(p, vec3(0.435, 0.0, 0.01)); // 22:51 translate
-    float d4 = sdBox(p3, vec3(0.415, 0.415, 0.01)); // 18:12 box
-    float d5 = opUnion(d2, d4);                     // 22:1 union
-    return d5;
+    float d1 = sdBox(pTranslate3(p, vec3(-0.435, 0.0, 0.01)), vec3(0.415, 0.415, 0.01)); // 22:7 translate box
+    d1 = min(d1, sdBox(pTranslate3(p, vec3(0.435, 0.0, 0.01)), vec3(0.415, 0.415, 0.01))); // 22:51 union: translate box
+    return d1;
 }

@@ -20,19 +20,9 @@ float sdBox(vec3 p, vec3 b) {
     return length(max(q, 0.0)) + min(max(q.x, max(q.y, q.z)), 0.0);
 }
 
-// Union: min of the distances. Exact outside, a bound inside.
-float opUnion(float a, float b) {
-    return min(a, b);
-}
-
 float sceneSDF(vec3 p) {
-    vec3 p1 = pTranslate3(p, vec3(-0.58, 0.0, 0.01)); // 23:7 translate
-    float d2 = sdBox(p1, vec3(0.27, 0.27, 0.01));   // 16:13 box
-    vec3 p3 = pTranslate3(p, vec3(0.0, 0.0, 0.01)); // 23:52 translate
-    float d4 = sdBox(p3, vec3(0.27, 0.27, 0.01));   // 16:13 box
-    float d5 = opUnion(d2, d4);                     // 23:1 union
-    vec3 p6 = pTranslate3(p, vec3(0.58, 0.0, 0.01)); // 23:93 translate
-    float d7 = sdBox(p6, vec3(0.27, 0.27, 0.01));   // 16:13 box
-    float d8 = opUnion(d5, d7);                     // 23:1 union
-    return d8;
+    float d1 = sdBox(pTranslate3(p, vec3(-0.58, 0.0, 0.01)), vec3(0.27, 0.27, 0.01)); // 23:7 translate box
+    d1 = min(d1, sdBox(pTranslate3(p, vec3(0.0, 0.0, 0.01)), vec3(0.27, 0.27, 0.01))); // 23:52 union: translate box
+    d1 = min(d1, sdBox(pTranslate3(p, vec3(0.58, 0.0, 0.01)), vec3(0.27, 0.27, 0.01))); // 23:93 union: translate box
+    return d1;
 }

@@ -24,15 +24,8 @@ float sdSphere(vec3 p, float r) {
     return length(p) - r;
 }
 
-// Union: min of the distances. Exact outside, a bound inside.
-float opUnion(float a, float b) {
-    return min(a, b);
-}
-
 float sceneSDF(vec3 p) {
-    vec3 p1 = pTranslate3(p, vec3(0.0, -0.3, 0.0)); // 18:7 translate
-    float d2 = sdPlane(p1, vec3(0.0, 1.0, 0.0), 0.0); // 18:17 plane
-    float d3 = sdSphere(p, 0.2);                    // 18:50 sphere
-    float d4 = opUnion(d2, d3);                     // 18:1 union
-    return d4;
+    float d1 = sdPlane(pTranslate3(p, vec3(0.0, -0.3, 0.0)), vec3(0.0, 1.0, 0.0), 0.0); // 18:7 translate plane
+    d1 = min(d1, sdSphere(p, 0.2));                 // 18:50 union: sphere
+    return d1;
 }

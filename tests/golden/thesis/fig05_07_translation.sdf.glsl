@@ -20,7 +20,6 @@ float sdCircle(vec2 p, float r) {
 }
 
 float sceneSDF(vec2 p) {
-    vec2 p1 = pTranslate2(p, vec2(0.1, 0.2));       // 5:1 translate
-    float d2 = sdCircle(p1, 0.3);                   // 5:11 circle
-    return d2;
+    float d1 = sdCircle(pTranslate2(p, vec2(0.1, 0.2)), 0.3); // 5:1 translate circle
+    return d1;
 }

@@ -22,7 +22,6 @@ float sdRect(vec2 p, vec2 b) {
 }
 
 float sceneSDF(vec2 p) {
-    vec2 p1 = pRotate(p, 0.7853982);                // 9:1 rotate
-    float d2 = sdRect(p1, vec2(0.3));               // 9:8 rect
-    return d2;
+    float d1 = sdRect(pRotate(p, 0.7853982), vec2(0.3)); // 9:1 rotate rect
+    return d1;
 }

@@ -30,7 +30,6 @@ float sdSegment2(vec2 p, vec2 a, vec2 b) {
 }
 
 float sceneSDF(vec2 p) {
-    vec2 p1 = pMirrorLine(p, vec2(0.2), vec2(0.4472136, -0.8944272)); // 6:1 mirror
-    float d2 = sdSegment2(p1, vec2(-0.2), vec2(0.3, 0.4)); // 6:8 segment
-    return d2;
+    float d1 = sdSegment2(pMirrorLine(p, vec2(0.2), vec2(0.4472136, -0.8944272)), vec2(-0.2), vec2(0.3, 0.4)); // 6:1 mirror segment
+    return d1;
 }

@@ -31,16 +31,8 @@ float sdCircle(vec2 p, float r) {
     return length(p) - r;
 }
 
-// Union: min of the distances. Exact outside, a bound inside.
-float opUnion(float a, float b) {
-    return min(a, b);
-}
-
 float sceneSDF(vec2 p) {
-    vec2 p1 = pRotate(p, 0.7853982);                // 9:7 rotate
-    float d2 = sdRect(p1, vec2(0.3));               // 9:14 rect
-    vec2 p3 = pTranslate2(p, vec2(0.4, 0.15));      // 9:32 translate
-    float d4 = sdCircle(p3, 0.3);                   // 9:42 circle
-    float d5 = opUnion(d2, d4);                     // 9:1 union
-    return d5;
+    float d1 = sdRect(pRotate(p, 0.7853982), vec2(0.3)); // 9:7 rotate rect
+    d1 = min(d1, sdCircle(pTranslate2(p, vec2(0.4, 0.15)), 0.3)); // 9:32 union: translate circle
+    return d1;
 }

@@ -31,16 +31,8 @@ float sdCircle(vec2 p, float r) {
     return length(p) - r;
 }
 
-// Intersection: max of the distances. Exact inside, a bound outside.
-float opIntersect(float a, float b) {
-    return max(a, b);
-}
-
 float sceneSDF(vec2 p) {
-    vec2 p1 = pRotate(p, 0.7853982);                // 5:11 rotate
-    float d2 = sdRect(p1, vec2(0.3));               // 5:18 rect
-    vec2 p3 = pTranslate2(p, vec2(0.4, 0.15));      // 5:36 translate
-    float d4 = sdCircle(p3, 0.3);                   // 5:46 circle
-    float d5 = opIntersect(d2, d4);                 // 5:1 intersect
-    return d5;
+    float d1 = sdRect(pRotate(p, 0.7853982), vec2(0.3)); // 5:11 rotate rect
+    d1 = max(d1, sdCircle(pTranslate2(p, vec2(0.4, 0.15)), 0.3)); // 5:36 intersect: translate circle
+    return d1;
 }

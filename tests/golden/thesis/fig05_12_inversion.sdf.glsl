@@ -20,7 +20,6 @@ float dInvert(float d) {
 }
 
 float sceneSDF(vec2 p) {
-    float d1 = sdCircle(p, 0.3);                    // 6:8 circle
-    float d2 = dInvert(d1);                         // 6:1 invert
-    return d2;
+    float d1 = dInvert(sdCircle(p, 0.3));           // 6:1 invert circle
+    return d1;
 }

@@ -37,11 +37,6 @@ float sdCircle(vec2 p, float r) {
     return length(p) - r;
 }
 
-// Subtraction a minus b: max(a, -b). A bound.
-float opSubtract(float a, float b) {
-    return max(a, -b);
-}
-
 // Distance correction of a uniform scale: distances grow by |k|. Keeps exactness.
 float dScale(float d, float k) {
     return d * abs(k);
@@ -49,11 +44,8 @@ float dScale(float d, float k) {
 
 float sceneSDF(vec2 p) {
     vec2 p1 = pScale2(p, 0.5);                      // 5:1 scale
-    vec2 p2 = pRotate(p1, 0.7853982);               // 5:16 rotate
-    float d3 = sdRect(p2, vec2(0.3));               // 5:23 rect
-    vec2 p4 = pTranslate2(p1, vec2(0.4, 0.15));     // 5:41 translate
-    float d5 = sdCircle(p4, 0.3);                   // 5:51 circle
-    float d6 = opSubtract(d3, d5);                  // 5:7 subtract
-    float d7 = dScale(d6, 0.5);                     // 5:1 scale
-    return d7;
+    float d2 = sdRect(pRotate(p1, 0.7853982), vec2(0.3)); // 5:16 rotate rect
+    d2 = max(d2, -sdCircle(pTranslate2(p1, vec2(0.4, 0.15)), 0.3)); // 5:41 subtract: translate circle
+    float d3 = dScale(d2, 0.5);                     // 5:1 scale
+    return d3;
 }

@@ -21,8 +21,6 @@ float sdCircle(vec2 p, float r) {
 }
 
 float sceneSDF(vec2 p) {
-    vec2 p1 = pDeform1(p);                          // 8:1 deform
-    float d2 = sdCircle(p1, 0.1);                   // 8:8 circle
-    float d3 = d2 * 0.07957485;                     // 8:1 deform (Lipschitz correction: 1/L)
-    return d3;
+    float d1 = sdCircle(pDeform1(p), 0.1) * 0.07957485; // 8:1 deform (Lipschitz correction: 1/L)
+    return d1;
 }

@@ -22,7 +22,6 @@ float sdBox(vec3 p, vec3 b) {
 }
 
 float sceneSDF(vec3 p) {
-    vec3 p1 = pRotYZ(p, 0.7853982);                 // 8:1 rotYZ
-    float d2 = sdBox(p1, vec3(0.15));               // 8:7 box
-    return d2;
+    float d1 = sdBox(pRotYZ(p, 0.7853982), vec3(0.15)); // 8:1 rotYZ box
+    return d1;
 }

@@ -20,7 +20,6 @@ float sdPlane(vec3 p, vec3 n, float offset) {
 }
 
 float sceneSDF(vec3 p) {
-    vec3 p1 = pTranslate3(p, vec3(0.0, -1.0, 0.0)); // 6:1 translate
-    float d2 = sdPlane(p1, vec3(0.0, 1.0, 0.0), 0.0); // 6:11 plane
-    return d2;
+    float d1 = sdPlane(pTranslate3(p, vec3(0.0, -1.0, 0.0)), vec3(0.0, 1.0, 0.0), 0.0); // 6:1 translate plane
+    return d1;
 }

@@ -31,7 +31,6 @@ float dInflate(float d, float r) {
 }
 
 float sceneSDF(vec3 p) {
-    float d1 = sdSegment3(p, vec3(0.0), vec3(0.5, 0.0, 0.0)); // 6:9 segment
-    float d2 = dInflate(d1, 0.1);                   // 6:1 inflate
-    return d2;
+    float d1 = dInflate(sdSegment3(p, vec3(0.0), vec3(0.5, 0.0, 0.0)), 0.1); // 6:1 inflate segment
+    return d1;
 }

@@ -35,7 +35,6 @@ float sdCircle(vec2 p, float r) {
 float sceneSDF(vec3 p) {
     vec3 p1 = pRotYZ(p, -0.7853982);                // 8:1 rotYZ
     vec2 p2 = pRevolve(p1, 0.0);                    // 8:7 revolve
-    vec2 p3 = pTranslate2(p2, vec2(0.3, 0.0));      // 8:15 translate
-    float d4 = sdCircle(p3, 0.05);                  // 8:25 circle
-    return d4;
+    float d3 = sdCircle(pTranslate2(p2, vec2(0.3, 0.0)), 0.05); // 8:15 translate circle
+    return d3;
 }

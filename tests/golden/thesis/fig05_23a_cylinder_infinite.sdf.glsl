@@ -27,7 +27,6 @@ float sdCircle(vec2 p, float r) {
 
 float sceneSDF(vec3 p) {
     vec3 p1 = pRotXZ(p, 1.5707964);                 // 8:1 rotXZ
-    vec2 p2 = pExtrude(p1);                         // 8:7 extrude
-    float d3 = sdCircle(p2, 0.2);                   // 8:15 circle
-    return d3;
+    float d2 = sdCircle(pExtrude(p1), 0.2);         // 8:7 extrude circle
+    return d2;
 }

@@ -33,8 +33,6 @@ float dExtrude(float d, vec3 p, float h) {
 
 float sceneSDF(vec3 p) {
     vec3 p1 = pRotXZ(p, 2.0943952);                 // 10:1 rotXZ
-    vec2 p2 = pExtrude(p1);                         // 10:7 extrude
-    float d3 = sdCircle(p2, 0.2);                   // 10:15 circle
-    float d4 = dExtrude(d3, p1, 0.3);               // 10:7 extrude
-    return d4;
+    float d2 = dExtrude(sdCircle(pExtrude(p1), 0.2), p1, 0.3); // 10:7 extrude circle
+    return d2;
 }

@@ -19,15 +19,8 @@ vec3 pTranslate3(vec3 p, vec3 t) {
     return p - t;
 }
 
-// Union: min of the distances. Exact outside, a bound inside.
-float opUnion(float a, float b) {
-    return min(a, b);
-}
-
 float sceneSDF(vec3 p) {
     float d1 = sdSphere(p, 0.3);                    // 5:7 sphere
-    vec3 p2 = pTranslate3(p, vec3(0.3, 0.0, 0.0));  // 5:20 translate
-    float d3 = sdSphere(p2, 0.3);                   // 5:30 sphere
-    float d4 = opUnion(d1, d3);                     // 5:1 union
-    return d4;
+    d1 = min(d1, sdSphere(pTranslate3(p, vec3(0.3, 0.0, 0.0)), 0.3)); // 5:20 union: translate sphere
+    return d1;
 }

@@ -25,15 +25,9 @@ float sdPlane(vec3 p, vec3 n, float offset) {
     return dot(p, n) - offset;
 }
 
-// Intersection: max of the distances. Exact inside, a bound outside.
-float opIntersect(float a, float b) {
-    return max(a, b);
-}
-
 float sceneSDF(vec3 p) {
     vec3 p1 = pRotXZ(p, -1.8849556);                // 13:1 rotXZ
     float d2 = sdSphere(p1, 0.3);                   // 13:17 sphere
-    float d3 = sdPlane(p1, vec3(0.0, 0.0, 1.0), 0.15); // 13:30 plane
-    float d4 = opIntersect(d2, d3);                 // 13:7 intersect
-    return d4;
+    d2 = max(d2, sdPlane(p1, vec3(0.0, 0.0, 1.0), 0.15)); // 13:30 intersect: plane
+    return d2;
 }

@@ -25,16 +25,9 @@ vec3 pTranslate3(vec3 p, vec3 t) {
     return p - t;
 }
 
-// Subtraction a minus b: max(a, -b). A bound.
-float opSubtract(float a, float b) {
-    return max(a, -b);
-}
-
 float sceneSDF(vec3 p) {
     vec3 p1 = pRotXZ(p, -0.7853982);                // 10:1 rotXZ
     float d2 = sdSphere(p1, 0.3);                   // 10:16 sphere
-    vec3 p3 = pTranslate3(p1, vec3(0.3, 0.0, 0.0)); // 10:29 translate
-    float d4 = sdSphere(p3, 0.3);                   // 10:39 sphere
-    float d5 = opSubtract(d2, d4);                  // 10:7 subtract
-    return d5;
+    d2 = max(d2, -sdSphere(pTranslate3(p1, vec3(0.3, 0.0, 0.0)), 0.3)); // 10:29 subtract: translate sphere
+    return d2;
 }

@@ -50,8 +50,6 @@ float dBoxed3(float d, vec3 p, float f, vec3 c, vec3 h) {
 
 float sceneSDF(vec3 p) {
     vec3 p1 = pRotYZ(p, -0.7853982);                // 16:1 rotYZ
-    vec3 p2 = pTwist(p1, 10.0);                     // 16:7 twist
-    float d3 = sdBox(p2, vec3(0.2));                // 16:13 box
-    float d4 = dBoxed3(dTwist(d3, p1, 10.0, 0.28284308), p1, 1.0, vec3(0.0, 0.0, 0.0), vec3(0.33284315, 0.25000036, 0.33284315)); // 16:7 twist (Lipschitz correction: 1/L at the point's radius, never below the distance to its box)
-    return d4;
+    float d2 = dBoxed3(dTwist(sdBox(pTwist(p1, 10.0), vec3(0.2)), p1, 10.0, 0.28284308), p1, 1.0, vec3(0.0, 0.0, 0.0), vec3(0.33284315, 0.25000036, 0.33284315)); // 16:7 twist (Lipschitz correction: 1/L at the point's radius, never below the distance to its box)
+    return d2;
 }

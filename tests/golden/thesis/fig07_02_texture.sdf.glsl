@@ -32,28 +32,15 @@ float sdPlane(vec3 p, vec3 n, float offset) {
     return dot(p, n) - offset;
 }
 
-// Intersection: max of the distances. Exact inside, a bound outside.
-float opIntersect(float a, float b) {
-    return max(a, b);
-}
-
 // Sphere of radius r at the origin. Exact.
 float sdSphere(vec3 p, float r) {
     return length(p) - r;
 }
 
-// Union: min of the distances. Exact outside, a bound inside.
-float opUnion(float a, float b) {
-    return min(a, b);
-}
-
 float sceneSDF(vec3 p) {
     vec3 p1 = pRotXZ(p, 3.1415927);                 // 25:1 rotXZ
-    vec3 p2 = pRotYZ(p1, -0.7853982);               // 24:22 rotYZ
-    float d3 = sdTorus(p2, 0.3, 0.05);              // 24:28 torus
-    float d4 = sdPlane(p1, vec3(0.0, 0.0, -1.0), 0.0); // 24:54 plane
-    float d5 = opIntersect(d3, d4);                 // 24:12 intersect
-    float d6 = sdSphere(p1, 0.2);                   // 25:26 sphere
-    float d7 = opUnion(d5, d6);                     // 25:7 union
-    return d7;
+    float d2 = sdTorus(pRotYZ(p1, -0.7853982), 0.3, 0.05); // 24:22 rotYZ torus
+    d2 = max(d2, sdPlane(p1, vec3(0.0, 0.0, -1.0), 0.0)); // 24:54 intersect: plane
+    d2 = min(d2, sdSphere(p1, 0.2));                // 25:26 union: sphere
+    return d2;
 }

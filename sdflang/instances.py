@@ -1,0 +1,129 @@
+"""Instancing: many operands of one union that differ only in their numbers, written as data.
+
+With ``marcher(form: loop)`` the operands of a ``union`` that are the same chain of domain
+operators ending in one primitive (``translate(sphere(r), v)``, ``rotXZ(box(b), a)``, ...),
+every parameter a constant, are written as one constant array of structs (a row of the
+parameters per operand, tagged with its .sdf position) and a loop over it, instead of one
+line of code per operand: the driver compiles one copy of the operand's code, however many
+rows there are. The union's minimum does not depend on the order of its operands, so the
+rows may come after the other operands; with several material ids the row carries its id.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Optional
+
+from .expr import Const, Vec
+from .scene import Material, Scene, SceneNode, ShapeNode, walk
+
+# Fewer operands of one kind than this stay lines of code.
+MIN_INSTANCES = 8
+# Rows per array: NVIDIA's GLSL compiler (driver 580) rejects a constructor of 3,334 structs
+# ("too much data in type constructor"); 1,000 compiled. Longer runs are split.
+MAX_ROWS = 1000
+
+
+@dataclass(frozen=True)
+class Field:
+    """One parameter of the chain: the node's position in the chain, the mapping's argument."""
+
+    level: int
+    argument: str
+    glsl_type: str
+    name: str  # the struct's member: the entry's name and the argument's
+
+
+@dataclass(frozen=True)
+class InstanceGroup:
+    """Operands (indices into the union's children) of one chain of entries."""
+
+    entries: tuple  # the chain's catalogue entries, outermost first, the primitive last
+    fields: tuple[Field, ...]
+    members: tuple[int, ...]
+
+    @property
+    def label(self) -> str:
+        return " ".join(entry.name for entry in self.entries)
+
+
+def _constant(value) -> bool:
+    if isinstance(value, Vec):
+        return all(isinstance(item, Const) for item in value.items)
+    return isinstance(value, Const)
+
+
+def chain(node: SceneNode) -> Optional[list[ShapeNode]]:
+    """The nodes of an instanceable operand, outermost first (a Material tag above them aside),
+    or None: domain operators with constant arguments down to a primitive with constant ones."""
+    if isinstance(node, Material):
+        node = node.shape
+    nodes = []
+    while isinstance(node, ShapeNode):
+        entry = node.entry
+        mapping = entry.primitive or entry.point
+        if (mapping is None or entry.distance is not None or entry.custom_point is not None
+                or entry.combine is not None):
+            return None
+        prepared = dict(node.prepared)
+        if not all(_constant(prepared[name]) for name in mapping.args):
+            return None
+        nodes.append(node)
+        if entry.primitive is not None:
+            return nodes
+        node = node.children[0]
+    return None
+
+
+def _signature(nodes: list[ShapeNode]) -> tuple:
+    parts = []
+    for node in nodes:
+        prepared = dict(node.prepared)
+        mapping = node.entry.primitive or node.entry.point
+        kinds = tuple((name, f"vec{prepared[name].dim}" if isinstance(prepared[name], Vec) else "float")
+                      for name in mapping.args)
+        parts.append((id(node.entry), kinds))
+    return tuple(parts)
+
+
+def union_instances(node: ShapeNode, corrected: set) -> list[InstanceGroup]:
+    """The instance groups of one union's operands (none for other combinators)."""
+    if node.entry.name != "union":
+        return []
+    by_signature: dict[tuple, list[int]] = {}
+    chains: dict[tuple, list[ShapeNode]] = {}
+    for index, child in enumerate(node.children):
+        nodes = chain(child)
+        if nodes is None or any(id(part) in corrected for part in nodes):
+            continue
+        signature = _signature(nodes)
+        by_signature.setdefault(signature, []).append(index)
+        chains.setdefault(signature, nodes)
+    groups = []
+    for signature, members in by_signature.items():
+        if len(members) < MIN_INSTANCES:
+            continue
+        nodes = chains[signature]
+        fields, names = [], set()
+        for level, (_, kinds) in enumerate(signature):
+            for argument, kind in kinds:
+                name = f"{nodes[level].entry.name}_{argument}"
+                name = name if name not in names else f"{name}{level}"
+                names.add(name)
+                fields.append(Field(level, argument, kind, name))
+        fields = tuple(fields)
+        for start in range(0, len(members), MAX_ROWS):
+            groups.append(InstanceGroup(tuple(n.entry for n in nodes), fields, tuple(members[start:start + MAX_ROWS])))
+    return groups
+
+
+def scene_instances(scene: Scene, corrections) -> dict[int, list[InstanceGroup]]:
+    """``id(node)`` -> its instance groups, for every union of the scene that has some."""
+    corrected = set(corrections)
+    found = {}
+    for node in walk(scene.root):
+        if isinstance(node, ShapeNode) and node.entry.name == "union":
+            groups = union_instances(node, corrected)
+            if groups:
+                found[id(node)] = groups
+    return found

@@ -126,7 +126,8 @@ def test_source_tags_point_at_the_definitions(folder):
     ours = _compile(PAIRS[0][0], folder)
     lines = ours.glsl.split("\n")
     sphere_lines = [line for line in lines if "sdSphere(" in line and "//" in line]
-    assert sphere_lines and all(line.rstrip().endswith("2:47 sphere") for line in sphere_lines)
+    # A line holds the primitive under its operator: tagged at the outermost (ball's translate, 2:37).
+    assert sphere_lines and all(re.search(r"// 2:37 (\w+: )?translate sphere$", line.rstrip()) for line in sphere_lines)
 
 
 def test_calls_of_an_imported_file_are_tagged_at_the_call(folder):

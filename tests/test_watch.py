@@ -317,7 +317,7 @@ def test_a_browser_compile_error_is_shown_at_the_sdf_line(tmp_path):
     with started(tmp_path, SCENE) as watch:
         build = watch.state.build
         lines = build.glsl.splitlines()
-        number = next(i for i, text in enumerate(lines, start=1) if "sdSphere(" in text and "float d" in text)
+        number = next(i for i, text in enumerate(lines, start=1) if "sdSphere(p" in text)  # the scene's line
         lines[number - 1] = lines[number - 1].replace("sdSphere(", "sdSphereMissing(")
         with pytest.raises(webgl.WebGLError) as failure:
             webgl.render_webgl("\n".join(lines) + "\n", size=(8, 8))

@@ -107,7 +107,9 @@ def measure_settings() -> dict:
     text = TWIST.read_text(encoding="utf-8")
     strict = {size: _views(STRICT + text, size)[1][..., 1] > 0.5 for size in (SIZE, (320, 180), (1920, 1080))}
     settings = {"default": "", "bounds: off": "marcher(bounds: off)\n",
-                **{f"relax: {r}": f"marcher(relax: {r})\n" for r in ("1", "1.2", "1.5", "1.8")}}
+                **{f"relax: {r}": f"marcher(relax: {r})\n" for r in ("1", "1.2", "1.5", "1.8")},
+                # the unsafe raw field (no correction, full steps), the twisted cube's GPU goal's reference
+                "step_factor: 1": "marcher(step_factor: 1)\n"}
     rows = {"fig45": {}, "twist": {}}
     for label, prefix in settings.items():
         rows["fig45"][label] = fig45(prefix)

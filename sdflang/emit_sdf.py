@@ -651,12 +651,17 @@ float dTwist(float d, vec3 p, float k, float r) {
 }""")
 
 TWIST_RAY_HELPER = GlslFunction("dTwistRay", """// dTwist where march() follows the ray sdfRay: the smaller of sigma(k rho) and the stretch
-// along the ray, 1 + k rho |v.a| (a: the twist's Y axis), a bound on the distance along it.
+// along the ray, 1 + k rho c with c = |v.a| (a: the twist's Y axis), a bound on the distance
+// along it. Where c <= 1/2 the stretch along the ray is the smaller (sqrt(4 + s^2) >= 2 >=
+// 2 + s (2c - 1)), so sigma is computed only for steeper rays; without a ray c = 2, and
+// sigma <= 1 + s < 1 + 2 s is the bound.
 float dTwistRay(float d, vec3 p, float k, float r, vec3 a) {
     float rho = length(p.xz);
     float s = abs(k) * min(rho + abs(d), max(rho, r));
-    float l = 0.5 * (s + sqrt(4.0 + s * s));
-    return d / (dot(sdfRay, sdfRay) > 0.0 ? min(l, 1.0 + s * abs(dot(sdfRay, a))) : l);
+    float c = dot(sdfRay, sdfRay) > 0.0 ? abs(dot(sdfRay, a)) : 2.0;
+    float l = 1.0 + s * c;
+    if (c > 0.5) l = min(l, 0.5 * (s + sqrt(4.0 + s * s)));
+    return d / l;
 }""", (RAY_DIRECTION,))
 
 

@@ -201,3 +201,15 @@ def test_a_local_rule_is_checked_like_the_other_rules():
     sphere = next(e for e in ENTRIES if e.name == "sphere")
     with pytest.raises(R.CatalogueError, match="one shape operand"):
         R.check_entry(with_local(sphere, R.TWIST_LOCAL("a twist's rule on a primitive")))
+
+
+def test_a_rate_on_time_is_read_at_the_frame_s_time_on_gl():
+    result = sdflang.compile("twist(box(0.2), 8 * sin(time))", target="sdf")
+    points = np.random.default_rng(1).uniform(-0.5, 0.5, (5000, 3))
+    for time in (0.4, 1.3):
+        on_gl = gl.evaluate_points(result.glsl, "sceneSDF(q.xyz)", points, time=time)
+        expected = reference.distance(result.scene, points, time, corrections=result.plan.corrections)
+        np.testing.assert_allclose(on_gl, expected, rtol=1e-4, atol=2e-6)
+    # the bound changes with k: at 0.4 s k = 3.1, at 1.3 s k = 7.7
+    a, b = (reference.distance(result.scene, points, t, corrections=result.plan.corrections) for t in (0.4, 1.3))
+    assert not np.allclose(a, b)

@@ -124,6 +124,14 @@ def _visit(node: SceneNode, region: Box, reach: float, out: list, warned_region:
             if size > largest_squared and name in squared:
                 largest_squared = size
             continue
+        if type(value) is Vec:
+            # Constant components of ordinary sizes (most vectors): nothing to warn about.
+            sizes = [abs(item.value) for item in value.items if type(item) is Const]
+            if len(sizes) == len(value.items) and all(size == 0.0 or FLOAT32_TINY <= size <= FLOAT32_MAX
+                                                      for size in sizes):
+                if name in squared and sizes and max(sizes) > largest_squared:
+                    largest_squared = max(sizes)
+                continue
         ranges = [(smallest, largest) for smallest, largest in _magnitudes(value) if math.isfinite(largest)]
         huge = [largest for _, largest in ranges if largest > FLOAT32_MAX]
         if huge:

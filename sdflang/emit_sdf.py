@@ -33,6 +33,7 @@ from .catalogue import GlslFunction, Mapping, expression_helpers
 from .corrections import GUARD_ABSOLUTE_SLACK, GUARD_RELATIVE_SLACK, BoxedCorrection, Correction, GuardedCorrection, ScaledCorrection, TwistCorrection
 from .expr import Const, Vec, glsl_float, to_glsl, vec_glsl
 from .march_plan import MarchPlan
+from .fast_init import fast_frozen_init
 from .output_name import output_name
 from .scene import Material, Scene, SceneNode, ShapeNode, walk
 from .source import Span
@@ -104,6 +105,7 @@ BUILTIN_COMBINE = {"opUnion": "min({a}, {b})", "opIntersect": "max({a}, {b})", "
 INLINE_LIMIT = 72
 
 
+@fast_frozen_init
 @dataclass(frozen=True)
 class _Value:
     """What a node's GLSL evaluates to: ``text`` is an expression (``inline``: a primitive's call,
@@ -280,10 +282,11 @@ class SdfEmitter:
     def _node(self, node: SceneNode, point: str, pairs: bool) -> _Value:
         if isinstance(node, Material):
             value = self._node(node.shape, point, False)
-            return replace(value, material=glsl_float(float(node.material_id)))
+            return _Value(value.text, value.inline, value.pair, glsl_float(float(node.material_id)), value.names,
+                          value.span, value.surface)
         entry = node.entry
         if entry.is_primitive:
-            mapping = entry.primitive_mapping(dict(node.prepared))
+            mapping = entry.primitive if entry.custom_primitive is None else entry.primitive_mapping(dict(node.prepared))
             value = _Value(self._call(mapping, node, [point]), inline=True, names=(entry.name,), span=node.span)
         elif entry.combine is not None:
             value = self._combinator(node, point, pairs)
@@ -342,7 +345,8 @@ class SdfEmitter:
                 self._emit(f"vec{child.dim} {inner} = {call};", node)
         value = self._node(child, inner, pairs)
         if inline_point:
-            value = replace(value, names=(entry.name,) + value.names, span=node.span)
+            value = _Value(value.text, value.inline, value.pair, value.material, (entry.name,) + value.names, node.span,
+                           value.surface)
         if entry.distance is None:
             return value
         if value.pair:

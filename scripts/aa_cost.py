@@ -14,7 +14,8 @@ but that leaves out what a GPU pays for the edge pixels' rays in the lanes besid
 so that ``time`` needs only moderngl and numpy (a GPU machine without sdflang). ``--old CODE``
 (a folder holding sdflang/, templates/, grammar/ of another version, e.g. ``git archive``) adds
 that version's adaptive shader as the case ``adaptive_old``; ``--what-if`` adds variants of this
-version's adaptive shader that split its cost (no extra rays; no corner ray), timed, never shipped.
+version's adaptive shader that split its cost (each edge pixel alone; no extra rays; no corner
+ray), timed, never shipped.
 """
 
 from __future__ import annotations
@@ -86,12 +87,17 @@ def _edge_flag_shader(glsl: str) -> str:
 
 def _what_ifs(glsl: str) -> dict:
     """Variants of this version's adaptive shader that split its cost (timed, never shipped):
-    ``no_rounds`` takes no extra rays (what the centre ray, the corner ray and the edge tests cost);
-    ``no_corner`` traces no corner ray (the corner reads as the centre: only the derivatives find edges)."""
+    ``unshared`` takes the path of coarse derivatives everywhere (each edge pixel traces its own
+    rays, as before the block shared them: the same picture); ``no_rounds`` takes no extra rays
+    (what the centre ray, the corner ray and the edge tests cost); ``no_corner`` traces no corner
+    ray (the corner reads as the centre: only the derivatives find edges)."""
     rounds = "for (int rest = edges + min(iFrame, 0); rest != 0;"
     corner = "vec4 corner = rayKey(fragCoord + outward);"
     assert glsl.count(rounds) == 1 and glsl.count(corner) == 1
-    return {"adaptive_no_rounds": glsl.replace(rounds, "for (int rest = fragCoord.x < -1.0 ? edges : 0; rest != 0;"),
+    unshared, count = re.subn(r"bool fine = [^;]*;", "bool fine = false;", glsl)
+    assert count == 1
+    return {"adaptive_unshared": unshared,
+            "adaptive_no_rounds": glsl.replace(rounds, "for (int rest = fragCoord.x < -1.0 ? edges : 0; rest != 0;"),
             "adaptive_no_corner": glsl.replace(corner, "vec4 corner = vec4(point, key.w);")}
 
 

@@ -155,6 +155,12 @@ def number(node: ShapeNode, name: str) -> iv.Interval:
     return iv.evaluate(node.prepared_argument(name))
 
 
+def number_hi(node: ShapeNode, name: str) -> float:
+    """``hi(number(node, name))``: the largest value of a number parameter (a constant's own)."""
+    value = node.prepared_argument(name)
+    return float(value.value) if type(value) is Const else float(iv.evaluate(value).hi)
+
+
 def vector(node: ShapeNode, name: str) -> list[iv.Interval]:
     value = node.prepared_argument(name)
     evaluate, interval = iv.evaluate, iv.Interval

@@ -32,8 +32,8 @@ from typing import Callable, Optional, Sequence
 import numpy as np
 
 from . import interval as iv
-from .boxes import (INF, Box, constant, constant_vector, hi, intersect_all, mag, number, reflect, rotate, sup,
-                    union_all, vector)
+from .boxes import (INF, Box, constant, constant_vector, hi, intersect_all, mag, number, number_hi, reflect, rotate,
+                    sup, union_all, vector)
 from .corrections import TwistBound
 from .expr import Const, Expr, apply, to_glsl, uses_time
 
@@ -187,7 +187,7 @@ def _axes_list(entry, args: tuple) -> Optional[str]:
 
 
 def _box_ball(ctx, node, c, solid, args):
-    r = hi(number(node, "r")) + c
+    r = number_hi(node, "r") + c
     return Box((-r,) * node.dim, (r,) * node.dim)
 
 
@@ -198,7 +198,7 @@ def _box_box(ctx, node, c, solid, args):
 
 def _box_hull(ctx, node, c, solid, args):
     points = [vector(node, name) for name in args if name != "r"]
-    grow = c + (hi(number(node, "r")) if "r" in args else 0.0)
+    grow = c + (number_hi(node, "r") if "r" in args else 0.0)
     lo = tuple(min(float(p[i].lo) for p in points) - grow for i in range(node.dim))
     top = tuple(max(float(p[i].hi) for p in points) + grow for i in range(node.dim))
     return Box(lo, top)
@@ -241,19 +241,19 @@ def _box_plane(ctx, node, c, solid, args):
 
 
 def _box_torus(ctx, node, c, solid, args):
-    minor = hi(number(node, "minor")) + c
-    ring = hi(number(node, "major")) + minor
+    minor = number_hi(node, "minor") + c
+    ring = number_hi(node, "major") + minor
     return Box((-ring, -minor, -ring), (ring, minor, ring))
 
 
 def _box_cylinder(ctx, node, c, solid, args):
-    r = hi(number(node, "r")) + c
+    r = number_hi(node, "r") + c
     return Box((-r, -INF, -r), (r, INF, r))
 
 
 def _box_capped_cylinder(ctx, node, c, solid, args):
-    r = hi(number(node, "r")) + c
-    h = hi(number(node, "half_height")) + c
+    r = number_hi(node, "r") + c
+    h = number_hi(node, "half_height") + c
     return Box((-r, -h, -r), (r, h, r))
 
 
@@ -309,7 +309,7 @@ def _box_revolve(ctx, node, c, solid, args):
     profile = ctx.child_box(node, c, solid)
     if profile.is_empty:
         return Box.empty(3)
-    rho = max(profile.hi[0] + hi(number(node, "offset")), 0.0)
+    rho = max(profile.hi[0] + number_hi(node, "offset"), 0.0)
     return Box((-rho, profile.lo[1], -rho), (rho, profile.hi[1], rho))
 
 
@@ -317,7 +317,7 @@ def _box_extrude(ctx, node, c, solid, args):
     profile = ctx.child_box(node, c, solid)
     if profile.is_empty:
         return Box.empty(3)
-    h = hi(number(node, "half_height")) + c if args else INF
+    h = number_hi(node, "half_height") + c if args else INF
     return Box((profile.lo[0], profile.lo[1], -h), (profile.hi[0], profile.hi[1], h))
 
 
@@ -353,7 +353,7 @@ def _box_subtract(ctx, node, c, solid, args):
 
 
 def _blend(node) -> float:
-    k = max(hi(number(node, "k")), 0.0)
+    k = max(number_hi(node, "k"), 0.0)
     return (len(node.children) - 1) * k / 4.0
 
 
@@ -390,7 +390,7 @@ def _box_inflate(ctx, node, c, solid, args):
 
 
 def _box_onion(ctx, node, c, solid, args):
-    return ctx.band(node.children[0], c + hi(number(node, "thickness")))
+    return ctx.band(node.children[0], c + number_hi(node, "thickness"))
 
 
 def _magnitudes(node, name: str):
@@ -516,7 +516,7 @@ def _exact_torus(ctx, node, children, args):
     # radii. Inside it is minor minus the distance to that circle, which is the depth only when
     # the tube does not reach past the Y axis (minor <= major): a bound otherwise (at the origin of
     # torus(0.1, 0.3) it is 0.2 against a depth of 0.283).
-    if hi(number(node, "minor")) <= float(number(node, "major").lo):
+    if number_hi(node, "minor") <= float(number(node, "major").lo):
         return EXACT, EXACT
     return BOUND, EXACT
 
@@ -549,7 +549,7 @@ def _exact_arc(ctx, node, children, args):
     a = number(node, angle)
     a_lo, a_hi = min(max(float(a.lo), 0.0), math.pi), min(max(float(a.hi), 0.0), math.pi)
     reach = reach_of_arc(float(r.lo), a_lo, a_hi) if math.isfinite(float(r.lo)) else 0.0
-    if hi(number(node, thickness)) <= reach:
+    if number_hi(node, thickness) <= reach:
         return EXACT, EXACT
     return BOUND, EXACT
 

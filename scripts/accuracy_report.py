@@ -445,7 +445,8 @@ def _compiler_section(folders: dict[str, Optional[str]]) -> list[str]:
     if not found:
         return lines + ["**Figures missing**: no `compiler.json` run was available when this report was generated.", ""]
     lines += [
-        "From `sdflang bench --compile-time --check-time --json compiler.json` (kept beside the other runs). "
+        "From `sdflang bench --compile-time --check-time --json compiler.json` (kept beside the other runs; "
+        "`scripts/compile_time_runs.py` runs it count by count, alternating with a baseline source tree). "
         "The scenes are unions of translated primitives over a plane (`sdflang.compile_bench.scene_of_nodes`); "
         "each figure is the best of the runs (`--repeat`), in seconds of the wall clock with the process's CPU time "
         "in brackets (on a shared machine the wall clock also counts other processes' turns); *slowest total* is "
@@ -465,15 +466,16 @@ def _compiler_section(folders: dict[str, Optional[str]]) -> list[str]:
             baseline = Path(folders[device]) / "compiler-baseline.json"
             if baseline.exists():
                 before = json.loads(baseline.read_text())
-                lines += [f"Before the speed work (the same command with the source tree at commit "
-                          f"{before.get('commit', '?')}, run in the same minutes):", ""]
+                lines += [f"The baseline: the same command with the source tree at commit "
+                          f"{before.get('commit', '?')}, its run of each count just before this tree's:", ""]
                 lines += _compile_rows(before.get("compile_time", []))
             by_nodes = {row["nodes"]: row for row in rows}
             for nodes, goal in COMPILE_GOALS:
                 if nodes in by_nodes:
                     took = by_nodes[nodes]["total"]["wall_s"]
                     verdict = "met" if took < goal else "**not met**"
-                    lines.append(f"- Goal {nodes:,} nodes in under {goal} s: {took:.3f} s, {verdict}.")
+                    lines.append(f"- Goal {nodes:,} nodes in under {goal} s: {took:.3f} s "
+                                 f"(CPU {by_nodes[nodes]['total']['cpu_s']:.3f} s), {verdict}.")
             lines.append("")
         checks = document.get("check_time", [])
         if checks:

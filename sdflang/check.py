@@ -671,6 +671,8 @@ class Checker:
 
     def _VectorLiteral(self, node: sx.VectorLiteral, depth: int) -> Value:
         items = [self.expression(item, depth) for item in node.items]
+        if len(items) in (2, 3) and all(type(item) is Const for item in items):
+            return Vec(tuple(items))  # constant components (the common vector): nothing to report
         if any(item is INVALID for item in items):
             return INVALID
         for item, syntax_item in zip(items, node.items):

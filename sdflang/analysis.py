@@ -565,6 +565,8 @@ def _correction_words(analyser: _Analyser, scene: Scene, node: ShapeNode) -> str
             factor = analyser.local[id(candidate)]
             if isinstance(factor, GuardedCorrection):
                 amount = f"{factor.value:.2g} within its guard box"
+            elif isinstance(factor, TwistCorrection):
+                amount = f"1 / its local bound at each point, at least {factor.value:.2g}"
             else:
                 amount = f"{factor.value:.2g}" if isinstance(factor.factor, Const) else "1/L at run time"
             where = " in sceneSDF (--target sdf); the field view draws the raw field" if scene.dim == 2 else ""
@@ -607,7 +609,7 @@ computes, from rules declared on each entry in `sdflang/catalogue.py` (objects o
 
 `sdflang check SCENE` prints a warning at each operator that degrades the field, e.g.
 
-    scene.sdf:2:1: warning: twist(k=10) can overestimate distances by up to 3.73x (Lipschitz bound over its radius 0.35); its distances are scaled by 0.27
+    scene.sdf:2:1: warning: twist(k=10) can overestimate distances by up to 3.73x (Lipschitz bound over its radius 0.35); its distances are scaled by 1 / its local bound at each point, at least 0.27
 
 and `sdflang check SCENE --json` reports `exactness`, `lipschitz`, `step_factor`,
 `global_step_factor`, `sdf` (what the generated `sceneSDF` is: exact, bound, corrected), `bbox`,

@@ -46,7 +46,8 @@ def test_twist_warning_at_the_operator_with_the_real_numbers():
     assert process.returncode == 0
     first = process.stderr.splitlines()[0]
     assert first == ("examples/fig5_27_twisted_cube.sdf:2:1: warning: twist(k=10) can overestimate distances by "
-                     "up to 3.73x (Lipschitz bound over its radius 0.35); its distances are scaled by 0.27")
+                     "up to 3.73x (Lipschitz bound over its radius 0.35); its distances are scaled by 1 / its local bound "
+                     "at each point, at least 0.27")
     assert process.stderr.splitlines()[1].strip() == "twist(rotYZ(box(0.2), pi/4), 10)"
 
 

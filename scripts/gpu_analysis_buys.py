@@ -3,6 +3,7 @@ needs nothing but moderngl:
 
     python scripts/gpu_analysis_buys.py prepare BUNDLE --old OLD [--main MAIN]   # here: compile every case
     python BUNDLE/gpu_analysis_buys.py time BUNDLE [SECONDS]       # on the GPU: time them
+    python scripts/gpu_analysis_buys.py record GPU_TIMES.json NOTE  # here: keep the run for docs/accuracy.md
 
 ``prepare`` writes BUNDLE/cases/NAME.glsl for each case (the thesis's own figure 4.5 shader,
 docs/accuracy/scenes/thesis_fig4_5.glsl; figure 4.5 and the twisted cube compiled by this copy
@@ -10,6 +11,11 @@ of sdflang at several settings and by OLD, a folder holding an older sdflang/, t
 grammar/, e.g. ``git archive 96f8ef8 sdflang templates grammar``: the marcher before it used the
 analysis; MAIN, optional, another copy, as main_*), plus probes: the default twisted-cube shader with one part changed, to find where its
 frame time goes. It copies itself and sdflang/gl.py beside them.
+
+``record`` appends the run that ``time`` wrote ($OUT/gpu_times.json) to
+docs/accuracy/gpu/analysis_buys.json as its last run (the one docs/accuracy.md's goals read, with
+this version's defaults ``fig45`` and ``twist``), and drops the note that this version's twisted
+cube was not timed; then run ``python scripts/accuracy_report.py report``.
 
 ``time`` renders every case at 1920x1080 (SDF_SIZE=WxH to change), interleaved in one process
 (3 frames of each per round, GL timer queries), and prints and writes ($OUT/gpu_times.json) the
@@ -150,6 +156,22 @@ def time_cases(bundle: str, seconds: float) -> None:
         json.dump(document, f, indent=1)
 
 
+def record(times_path: str, note: str) -> None:
+    target = os.path.join(REPO, "docs", "accuracy", "gpu", "analysis_buys.json")
+    with open(target) as f:
+        document = json.load(f)
+    with open(times_path) as f:
+        run = json.load(f)
+    summary = {name: {key: round(value, 4) if isinstance(value, float) else value for key, value in row.items()}
+               for name, row in run["summary"].items()}
+    document["runs"].append({"renderer": run["renderer"], "size": run["size"], "rounds": run["rounds"],
+                             "summary": summary, "note": note, "defaults": {"fig45": "fig45", "twist": "twist"}})
+    document.pop("untimed_twist", None)
+    with open(target, "w") as f:
+        f.write(json.dumps(document, indent=1) + "\n")
+    print(f"{target}: {len(document['runs'])} runs")
+
+
 def main(argv) -> int:
     if len(argv) >= 2 and argv[0] == "prepare":
         old = argv[argv.index("--old") + 1] if "--old" in argv else None
@@ -157,6 +179,9 @@ def main(argv) -> int:
             raise SystemExit("prepare BUNDLE --old OLD")
         main = argv[argv.index("--main") + 1] if "--main" in argv else None
         prepare(argv[1], os.path.abspath(old), main and os.path.abspath(main))
+        return 0
+    if len(argv) == 3 and argv[0] == "record":
+        record(argv[1], argv[2])
         return 0
     if len(argv) >= 2 and argv[0] == "time":
         time_cases(argv[1], float(argv[2]) if len(argv) > 2 else 60.0)

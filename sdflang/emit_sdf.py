@@ -25,6 +25,7 @@ mixed by the blend's weight). Large unions are evaluated through a bounding volu
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass, field, replace
 from typing import Optional
 
@@ -99,6 +100,28 @@ class EmittedFunction:
 
 # Combinators whose helper is a GLSL builtin expression of the operands a and b.
 BUILTIN_COMBINE = {"opUnion": "min({a}, {b})", "opIntersect": "max({a}, {b})", "opSubtract": "max({a}, -{b})"}
+# Point mappings written as GLSL operators of the point ``p`` and the mapping's arguments: the
+# catalogue's helper is that one expression, and a call is one more function for the driver to
+# inline (and 11 more characters a line of a big scene).
+BUILTIN_POINT = {"pTranslate2": "{p} - {0}", "pTranslate3": "{p} - {0}"}
+_NAME = re.compile(r"^[\w.]+$")
+_CALL = re.compile(r"^\w+\(.*\)$")
+
+
+def _atom(text: str) -> str:
+    """``text`` as an operand of a GLSL operator: in parentheses unless it is a name, a number or one call."""
+    return text if _NAME.match(text) or (_CALL.match(text) and _closes_at_end(text)) else f"({text})"
+
+
+def _closes_at_end(text: str) -> bool:
+    """Whether the parenthesis a call's text opens closes at its end (``f(a) - g(b)``'s does not)."""
+    depth = 0
+    for position, char in enumerate(text):
+        depth += (char == "(") - (char == ")")
+        if depth == 0 and char == ")":
+            return position == len(text) - 1
+    return False
+
 
 # An operand written inline (a primitive's call, perhaps under one operator) may be this long
 # before its point or its distance gets a line of its own.
@@ -172,6 +195,7 @@ class SdfEmitter:
         # Unions whose like operands are rows of a constant array and a loop (sdflang.instances).
         self.instances = instances or {}
         self._array_names: set[str] = set()
+        self._struct_names: dict[tuple, str] = {}  # the rows' struct of each chain and fields
         self.helpers = helpers if helpers is not None else HelperSet()
         self.corrections = corrections or {}
         self.hierarchies = hierarchies or {}
@@ -219,6 +243,8 @@ class SdfEmitter:
         self._mixed = _mixed_ids(self.scene.root) if with_ids else set()
         self._culled_primitives = 0  # primitives inside box tests (counted where they run)
         self._globals: list[_Line] = []  # the instance arrays, before the function
+        self._array_names.clear()
+        self._struct_names.clear()
         root = self.scene.root
         value = self._node(root, "p", id(root) in self._mixed)
         if value.inline:
@@ -270,6 +296,13 @@ class SdfEmitter:
     def _call(self, mapping: Mapping, node: ShapeNode, first: list[str]) -> str:
         self.helpers.add(mapping.glsl, node.span)
         return f"{mapping.glsl.name}({', '.join(first + self._args(node, mapping))})"
+
+    def _point_call(self, mapping: Mapping, node: ShapeNode, point: str) -> str:
+        """A domain operator's point: its helper's call, or the operator that is the helper (``p - t``)."""
+        builtin = BUILTIN_POINT.get(mapping.glsl.name)
+        if builtin is None:
+            return self._call(mapping, node, [point])
+        return builtin.format(*(_atom(arg) for arg in self._args(node, mapping)), p=point)
 
     def _bind(self, value: _Value) -> _Value:
         """An inline distance on a line of its own, in a variable."""
@@ -337,7 +370,7 @@ class SdfEmitter:
         if entry.custom_point is not None:
             point_mapping = entry.custom_point(dict(node.prepared), self._deform_name(node))
         if point_mapping is not None:
-            call = self._call(point_mapping, node, [point])
+            call = self._point_call(point_mapping, node, point)
             if _is_primitive(child) and id(child) not in self.corrections and len(call) <= INLINE_LIMIT:
                 inner, inline_point = call, True
             else:
@@ -458,18 +491,18 @@ class SdfEmitter:
 
     def _instance_loop(self, node: ShapeNode, group, point: str, pairs: bool, state: dict) -> None:
         """A union's like operands as rows of a constant array of structs and one loop over them."""
-        base = "".join(part[:1].upper() + part[1:] for entry in group.entries for part in entry.name.split("_"))
-        name, number = base, 1
-        while name in self._array_names:
-            number += 1
-            name = f"{base}{number}"
-        self._array_names.add(name)
-        array = "".join("_" + c if c.isupper() and i else c for i, c in enumerate(name)).upper()
+        array = _fresh_name("_".join(entry.name for entry in group.entries).upper(), self._array_names)
         fields = [(f.name, f.glsl_type) for f in group.fields] + ([("id", "float")] if pairs else [])
-        members = ", ".join(f"{kind} {field}" for field, kind in fields)
+        key = (tuple(id(entry) for entry in group.entries), tuple(fields))
+        name = self._struct_names.get(key)
         self._globals.append(_Line(f"// The {len(group.members)} operands {group.label} of the union at "
                                    f"{node.span.line}:{node.span.column}, one row each: {', '.join(f for f, _ in fields)}."))
-        self._globals.append(_Line(f"struct {name} {{ {members}; }};".replace(", ", "; ")))
+        if name is None:  # a struct named by the primitive, one per chain (the arrays of a long run share it)
+            primitive = group.entries[-1].name
+            name = self._struct_names[key] = _fresh_name("".join(part.capitalize() for part in primitive.split("_")),
+                                                         set(self._struct_names.values()))
+            members = "; ".join(f"{kind} {field}" for field, kind in fields)
+            self._globals.append(_Line(f"struct {name} {{ {members}; }};"))
         self._globals.append(_Line(f"const {name} {array}[{len(group.members)}] = {name}[](", node.span, node.entry.name))
         for position, index in enumerate(group.members):
             child = node.children[index]
@@ -492,7 +525,11 @@ class SdfEmitter:
             level_fields.setdefault(f.level, []).append(f"{row}.{f.name}")
         for level, entry in enumerate(group.entries):
             mapping = entry.primitive or entry.point
-            expression = f"{mapping.glsl.name}({', '.join([expression] + level_fields.get(level, []))})"
+            builtin = BUILTIN_POINT.get(mapping.glsl.name)
+            if builtin is not None:
+                expression = builtin.format(*level_fields.get(level, []), p=expression)
+            else:
+                expression = f"{mapping.glsl.name}({', '.join([expression] + level_fields.get(level, []))})"
         acc = state["acc"]
         if acc is None:
             acc = state["acc"] = self._fresh("d")
@@ -558,6 +595,16 @@ class SdfEmitter:
         if tested:
             self._depth -= 1
             self._lines.append(_Line("    " * self._depth + "}"))
+
+
+def _fresh_name(base: str, taken: set) -> str:
+    """``base``, or ``base2``, ``base3``, ... : the first not in ``taken`` (which it joins)."""
+    name, number = base, 1
+    while name in taken:
+        number += 1
+        name = f"{base}{number}"
+    taken.add(name)
+    return name
 
 
 def bounds_helper(dim: int) -> GlslFunction:

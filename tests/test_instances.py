@@ -47,8 +47,8 @@ def test_one_copy_of_each_operand_kind_and_a_tagged_row_per_operand():
     for call in ("sdSphere(", "sdBox(", "sdTorus("):
         assert body.count(call) == 1, call
     lines = result.glsl.split("\n")
-    rows = [number for number, line in enumerate(lines, start=1) if line.lstrip().startswith("TranslateSphere(")]
-    assert len(rows) == 30
+    rows = [number for number, line in enumerate(lines, start=1) if line.lstrip().startswith("Sphere(")]
+    assert len(rows) == 30 and result.glsl.count("struct Sphere {") == 1
     source_lines = text.split("\n")
     for row in rows:
         span = result.source_map.locate(row)
@@ -74,6 +74,8 @@ def test_long_runs_are_split_into_arrays_the_drivers_accept():
     result = sdflang.compile(text, target="sdf")
     (groups,) = result.plan.instances.values()
     assert [len(g.members) for g in groups] == [instances.MAX_ROWS, 5]
+    assert result.glsl.count("struct Sphere {") == 1  # one struct, two arrays of it
+    assert "const Sphere TRANSLATE_SPHERE[" in result.glsl and "const Sphere TRANSLATE_SPHERE2[" in result.glsl
     points = np.random.default_rng(1).uniform(-0.1, 3.2, (4096, 3))
     values = gl.evaluate_points(result.glsl, "sceneSDF(q.xyz)", points)
     assert np.max(np.abs(values - reference.distance(result.scene, points))) <= 1e-5

@@ -9,11 +9,6 @@
 // dimension where a name exists in both. Each helper says whether it is exact or a bound.
 // Comments "// L:C name" give the .sdf line and column that produced each line.
 
-// Translation by t: the operand is read at p - t. An isometry.
-vec3 pTranslate3(vec3 p, vec3 t) {
-    return p - t;
-}
-
 // Sphere of radius r at the origin. Exact.
 float sdSphere(vec3 p, float r) {
     return length(p) - r;
@@ -43,13 +38,13 @@ float sdPlane(vec3 p, vec3 n, float offset) {
 }
 
 float sceneSDF(vec3 p) {
-    vec3 p1 = pTranslate3(p, vec3(-0.42, 0.0, 0.0)); // 13:3 translate
+    vec3 p1 = p - vec3(-0.42, 0.0, 0.0);            // 13:3 translate
     float d2 = sdSphere(p1, 0.17);                  // 10:12 sphere
-    vec3 p3 = pTranslate3(p1, vec3(0.2, -0.05, 0.0)); // 11:13 translate
+    vec3 p3 = p1 - vec3(0.2, -0.05, 0.0);           // 11:13 translate
     d2 = opSmoothUnion(d2, sdBox(pRotXZ(p3, 0.4), vec3(0.11)), 0.16); // 11:23 blend_union: rotXZ box
-    vec3 p4 = pTranslate3(p, vec3(0.3, 0.0, 0.0));  // 14:3 translate
+    vec3 p4 = p - vec3(0.3, 0.0, 0.0);              // 14:3 translate
     float d5 = sdSphere(p4, 0.17);                  // 10:12 sphere
-    vec3 p6 = pTranslate3(p4, vec3(0.2, -0.05, 0.0)); // 11:13 translate
+    vec3 p6 = p4 - vec3(0.2, -0.05, 0.0);           // 11:13 translate
     d5 = opSmoothUnion(d5, sdBox(pRotXZ(p6, 0.4), vec3(0.11)), 0.16); // 11:23 smooth_union: rotXZ box
     d2 = min(d2, d5);                               // 12:1 union
     d2 = min(d2, sdPlane(p, vec3(0.0, 1.0, 0.0), -0.17)); // 15:3 union: plane

@@ -15,11 +15,6 @@ float sdBox(vec3 p, vec3 b) {
     return length(max(q, 0.0)) + min(max(q.x, max(q.y, q.z)), 0.0);
 }
 
-// Translation by t: the operand is read at p - t. An isometry.
-vec3 pTranslate3(vec3 p, vec3 t) {
-    return p - t;
-}
-
 // Sphere of radius r at the origin. Exact.
 float sdSphere(vec3 p, float r) {
     return length(p) - r;
@@ -52,8 +47,8 @@ float sdPlane(vec3 p, vec3 n, float offset) {
 
 float sceneSDF(vec3 p) {
     float d1 = sdBox(p, vec3(0.15));                // 9:3 box
-    d1 = min(d1, sdSphere(pTranslate3(p, vec3(0.3, 0.0, 0.0)), 0.1)); // 10:3 union: translate sphere
-    d1 = min(d1, sdTorus(pTranslate3(p, vec3(0.0, 0.0, 0.3)), 0.12, 0.03)); // 11:3 union: translate torus
+    d1 = min(d1, sdSphere(p - vec3(0.3, 0.0, 0.0), 0.1)); // 10:3 union: translate sphere
+    d1 = min(d1, sdTorus(p - vec3(0.0, 0.0, 0.3), 0.12, 0.03)); // 11:3 union: translate torus
     d1 = min(d1, sdCapsule(p, vec3(-0.15, -0.1, -0.3), vec3(0.15, 0.1, -0.3), 0.04)); // 12:3 union: capsule
     d1 = min(d1, sdPlane(p, vec3(0.0, 1.0, 0.0), -0.15)); // 13:3 union: plane
     return d1;

@@ -21,11 +21,6 @@ float sdCircle(vec2 p, float r) {
     return length(p) - r;
 }
 
-// Translation by t: the operand is read at p - t. An isometry.
-vec3 pTranslate3(vec3 p, vec3 t) {
-    return p - t;
-}
-
 // Extrusion along Z: the 2D operand is read at p.xy. Exact where the operand is (the finite extrusion adds dExtrude).
 vec2 pExtrude(vec3 p) {
     return p.xy;
@@ -66,7 +61,7 @@ float dInflate(float d, float r) {
 
 float sceneSDF(vec3 p) {
     float d1 = sdCircle(pRevolve(p, 0.3), 0.05);    // 4:13 revolve circle
-    vec3 p2 = pTranslate3(p, vec3(0.0, 0.2, 0.0));  // 6:21 translate
+    vec3 p2 = p - vec3(0.0, 0.2, 0.0);              // 6:21 translate
     d1 = min(d1, dExtrude(sdRect(pExtrude(p2), vec2(0.2, 0.05)), p2, 0.1)); // 5:11 union: extrude rect
     d1 = min(d1, dInflate(sdSegment3(p, vec3(0.0), vec3(0.5, 0.0, 0.0)), 0.05)); // 6:57 union: inflate segment
     return d1;

@@ -14,11 +14,6 @@ float sdSphere(vec3 p, float r) {
     return length(p) - r;
 }
 
-// Translation by t: the operand is read at p - t. An isometry.
-vec3 pTranslate3(vec3 p, vec3 t) {
-    return p - t;
-}
-
 // Axis-aligned box with half-size b at the origin. Exact.
 float sdBox(vec3 p, vec3 b) {
     vec3 q = abs(p) - b;
@@ -38,7 +33,7 @@ float sdPlane(vec3 p, vec3 n, float offset) {
 
 float sceneSDF(vec3 p) {
     float d1 = sdSphere(p, 0.2);                    // 9:16 sphere
-    d1 = opSmoothUnion(d1, sdBox(pTranslate3(p, vec3(0.25, -0.15, 0.0)), vec3(0.12)), 0.1); // 9:29 smooth_union: translate box
+    d1 = opSmoothUnion(d1, sdBox(p - vec3(0.25, -0.15, 0.0), vec3(0.12)), 0.1); // 9:29 smooth_union: translate box
     d1 = min(d1, sdPlane(p, vec3(0.0, 1.0, 0.0), -0.3)); // 10:3 union: plane
     return d1;
 }

@@ -9,11 +9,6 @@
 // dimension where a name exists in both. Each helper says whether it is exact or a bound.
 // Comments "// L:C name" give the .sdf line and column that produced each line.
 
-// Translation by t: the operand is read at p - t. An isometry.
-vec3 pTranslate3(vec3 p, vec3 t) {
-    return p - t;
-}
-
 // Cylinder of radius r along Y, capped at y = -h and y = h. Exact.
 float sdCappedCylinder(vec3 p, float r, float h) {
     vec2 q = abs(vec2(length(p.xz), p.y)) - vec2(r, h);
@@ -42,17 +37,17 @@ float sdPlane(vec3 p, vec3 n, float offset) {
 }
 
 float sceneSDF(vec3 p) {
-    vec3 p1 = pTranslate3(p, vec3(-0.15, 0.0, 0.0)); // 25:7 translate
-    float d2 = sdCappedCylinder(pTranslate3(p1, vec3(0.0, 0.25, 0.0)), 0.025, 0.25); // 7:5 translate cylinder
-    d2 = min(d2, sdSphere(pTranslate3(p1, vec3(0.0, 0.53, 0.0)), 0.05)); // 8:5 union: translate sphere
-    vec3 p3 = pTranslate3(p, vec3(0.3, 0.0, 0.0));  // 25:41 translate
-    float d4 = sdBox(pTranslate3(p3, vec3(0.0, 0.12, 0.0)), vec3(0.2, 0.025, 0.06)); // 13:5 translate box
-    d4 = min(d4, sdBox(pTranslate3(p3, vec3(0.0, 0.195, 0.035)), vec3(0.2, 0.05, 0.025))); // 14:5 union: translate box
-    d4 = min(d4, sdBox(pTranslate3(p3, vec3(-0.16, 0.06, 0.0)), vec3(0.025, 0.06, 0.05))); // 15:5 union: translate box
-    d4 = min(d4, sdBox(pTranslate3(p3, vec3(0.16, 0.06, 0.0)), vec3(0.025, 0.06, 0.05))); // 16:5 union: translate box
+    vec3 p1 = p - vec3(-0.15, 0.0, 0.0);            // 25:7 translate
+    float d2 = sdCappedCylinder(p1 - vec3(0.0, 0.25, 0.0), 0.025, 0.25); // 7:5 translate cylinder
+    d2 = min(d2, sdSphere(p1 - vec3(0.0, 0.53, 0.0), 0.05)); // 8:5 union: translate sphere
+    vec3 p3 = p - vec3(0.3, 0.0, 0.0);              // 25:41 translate
+    float d4 = sdBox(p3 - vec3(0.0, 0.12, 0.0), vec3(0.2, 0.025, 0.06)); // 13:5 translate box
+    d4 = min(d4, sdBox(p3 - vec3(0.0, 0.195, 0.035), vec3(0.2, 0.05, 0.025))); // 14:5 union: translate box
+    d4 = min(d4, sdBox(p3 - vec3(-0.16, 0.06, 0.0), vec3(0.025, 0.06, 0.05))); // 15:5 union: translate box
+    d4 = min(d4, sdBox(p3 - vec3(0.16, 0.06, 0.0), vec3(0.025, 0.06, 0.05))); // 16:5 union: translate box
     d2 = min(d2, d4);                               // 25:1 union
-    vec3 p5 = pTranslate3(p, vec3(-0.5, 0.0, 0.0)); // 25:77 translate
-    vec3 p6 = pTranslate3(p5, vec3(0.0, 0.07, 0.0)); // 19:47 translate
+    vec3 p5 = p - vec3(-0.5, 0.0, 0.0);             // 25:77 translate
+    vec3 p6 = p5 - vec3(0.0, 0.07, 0.0);            // 19:47 translate
     d2 = min(d2, dOnion(sdCappedCylinder(p6, 0.05, 0.07), 0.02)); // 19:57 union: onion cylinder
     d2 = min(d2, sdPlane(p, vec3(0.0, 1.0, 0.0), 0.0)); // 25:109 union: plane
     return d2;

@@ -9,11 +9,6 @@
 // dimension where a name exists in both. Each helper says whether it is exact or a bound.
 // Comments "// L:C name" give the .sdf line and column that produced each line.
 
-// Translation by t: the operand is read at p - t. An isometry.
-vec3 pTranslate3(vec3 p, vec3 t) {
-    return p - t;
-}
-
 // Cylinder of radius r along Y, capped at y = -h and y = h. Exact.
 float sdCappedCylinder(vec3 p, float r, float h) {
     vec2 q = abs(vec2(length(p.xz), p.y)) - vec2(r, h);
@@ -42,37 +37,37 @@ float sdPlane(vec3 p, vec3 n, float offset) {
 }
 
 float sceneSDF(vec3 p) {
-    vec3 p1 = pTranslate3(p, vec3(-0.6, 0.0, 0.15)); // 13:3 translate
-    float d2 = sdCappedCylinder(pTranslate3(p1, vec3(0.0, 0.225, 0.0)), 0.025, 0.225); // 13:13 translate cylinder
-    d2 = min(d2, sdSphere(pTranslate3(p1, vec3(0.0, 0.48, 0.0)), 0.05)); // 13:13 union: translate sphere
-    vec3 p3 = pTranslate3(p, vec3(-0.3, 0.0, 0.12)); // 14:3 translate
-    float d4 = sdBox(pTranslate3(p3, vec3(0.0, 0.12, 0.0)), vec3(0.18, 0.025, 0.06)); // 14:13 translate box
-    d4 = min(d4, sdBox(pTranslate3(p3, vec3(0.0, 0.195, 0.035)), vec3(0.18, 0.05, 0.025))); // 14:13 union: translate box
-    d4 = min(d4, sdBox(pTranslate3(p3, vec3(-0.14, 0.06, 0.0)), vec3(0.025, 0.06, 0.05))); // 14:13 union: translate box
-    d4 = min(d4, sdBox(pTranslate3(p3, vec3(0.14, 0.06, 0.0)), vec3(0.025, 0.06, 0.05))); // 14:13 union: translate box
+    vec3 p1 = p - vec3(-0.6, 0.0, 0.15);            // 13:3 translate
+    float d2 = sdCappedCylinder(p1 - vec3(0.0, 0.225, 0.0), 0.025, 0.225); // 13:13 translate cylinder
+    d2 = min(d2, sdSphere(p1 - vec3(0.0, 0.48, 0.0), 0.05)); // 13:13 union: translate sphere
+    vec3 p3 = p - vec3(-0.3, 0.0, 0.12);            // 14:3 translate
+    float d4 = sdBox(p3 - vec3(0.0, 0.12, 0.0), vec3(0.18, 0.025, 0.06)); // 14:13 translate box
+    d4 = min(d4, sdBox(p3 - vec3(0.0, 0.195, 0.035), vec3(0.18, 0.05, 0.025))); // 14:13 union: translate box
+    d4 = min(d4, sdBox(p3 - vec3(-0.14, 0.06, 0.0), vec3(0.025, 0.06, 0.05))); // 14:13 union: translate box
+    d4 = min(d4, sdBox(p3 - vec3(0.14, 0.06, 0.0), vec3(0.025, 0.06, 0.05))); // 14:13 union: translate box
     d2 = min(d2, d4);                               // 12:39 union
-    vec3 p5 = pTranslate3(p, vec3(0.0, 0.0, 0.15)); // 13:3 translate
-    float d6 = sdCappedCylinder(pTranslate3(p5, vec3(0.0, 0.25, 0.0)), 0.025, 0.25); // 13:13 translate cylinder
-    d6 = min(d6, sdSphere(pTranslate3(p5, vec3(0.0, 0.53, 0.0)), 0.05)); // 13:13 union: translate sphere
-    vec3 p7 = pTranslate3(p, vec3(0.3, 0.0, 0.12)); // 14:3 translate
-    float d8 = sdBox(pTranslate3(p7, vec3(0.0, 0.12, 0.0)), vec3(0.18, 0.025, 0.06)); // 14:13 translate box
-    d8 = min(d8, sdBox(pTranslate3(p7, vec3(0.0, 0.195, 0.035)), vec3(0.18, 0.05, 0.025))); // 14:13 union: translate box
-    d8 = min(d8, sdBox(pTranslate3(p7, vec3(-0.14, 0.06, 0.0)), vec3(0.025, 0.06, 0.05))); // 14:13 union: translate box
-    d8 = min(d8, sdBox(pTranslate3(p7, vec3(0.14, 0.06, 0.0)), vec3(0.025, 0.06, 0.05))); // 14:13 union: translate box
+    vec3 p5 = p - vec3(0.0, 0.0, 0.15);             // 13:3 translate
+    float d6 = sdCappedCylinder(p5 - vec3(0.0, 0.25, 0.0), 0.025, 0.25); // 13:13 translate cylinder
+    d6 = min(d6, sdSphere(p5 - vec3(0.0, 0.53, 0.0), 0.05)); // 13:13 union: translate sphere
+    vec3 p7 = p - vec3(0.3, 0.0, 0.12);             // 14:3 translate
+    float d8 = sdBox(p7 - vec3(0.0, 0.12, 0.0), vec3(0.18, 0.025, 0.06)); // 14:13 translate box
+    d8 = min(d8, sdBox(p7 - vec3(0.0, 0.195, 0.035), vec3(0.18, 0.05, 0.025))); // 14:13 union: translate box
+    d8 = min(d8, sdBox(p7 - vec3(-0.14, 0.06, 0.0), vec3(0.025, 0.06, 0.05))); // 14:13 union: translate box
+    d8 = min(d8, sdBox(p7 - vec3(0.14, 0.06, 0.0), vec3(0.025, 0.06, 0.05))); // 14:13 union: translate box
     d6 = min(d6, d8);                               // 12:39 union
     d2 = min(d2, d6);                               // 17:1 union
-    vec3 p9 = pTranslate3(p, vec3(0.6, 0.0, 0.15)); // 13:3 translate
-    float d10 = sdCappedCylinder(pTranslate3(p9, vec3(0.0, 0.225, 0.0)), 0.025, 0.225); // 13:13 translate cylinder
-    d10 = min(d10, sdSphere(pTranslate3(p9, vec3(0.0, 0.48, 0.0)), 0.05)); // 13:13 union: translate sphere
-    vec3 p11 = pTranslate3(p, vec3(0.9, 0.0, 0.12)); // 14:3 translate
-    float d12 = sdBox(pTranslate3(p11, vec3(0.0, 0.12, 0.0)), vec3(0.18, 0.025, 0.06)); // 14:13 translate box
-    d12 = min(d12, sdBox(pTranslate3(p11, vec3(0.0, 0.195, 0.035)), vec3(0.18, 0.05, 0.025))); // 14:13 union: translate box
-    d12 = min(d12, sdBox(pTranslate3(p11, vec3(-0.14, 0.06, 0.0)), vec3(0.025, 0.06, 0.05))); // 14:13 union: translate box
-    d12 = min(d12, sdBox(pTranslate3(p11, vec3(0.14, 0.06, 0.0)), vec3(0.025, 0.06, 0.05))); // 14:13 union: translate box
+    vec3 p9 = p - vec3(0.6, 0.0, 0.15);             // 13:3 translate
+    float d10 = sdCappedCylinder(p9 - vec3(0.0, 0.225, 0.0), 0.025, 0.225); // 13:13 translate cylinder
+    d10 = min(d10, sdSphere(p9 - vec3(0.0, 0.48, 0.0), 0.05)); // 13:13 union: translate sphere
+    vec3 p11 = p - vec3(0.9, 0.0, 0.12);            // 14:3 translate
+    float d12 = sdBox(p11 - vec3(0.0, 0.12, 0.0), vec3(0.18, 0.025, 0.06)); // 14:13 translate box
+    d12 = min(d12, sdBox(p11 - vec3(0.0, 0.195, 0.035), vec3(0.18, 0.05, 0.025))); // 14:13 union: translate box
+    d12 = min(d12, sdBox(p11 - vec3(-0.14, 0.06, 0.0), vec3(0.025, 0.06, 0.05))); // 14:13 union: translate box
+    d12 = min(d12, sdBox(p11 - vec3(0.14, 0.06, 0.0), vec3(0.025, 0.06, 0.05))); // 14:13 union: translate box
     d10 = min(d10, d12);                            // 12:39 union
     d2 = min(d2, d10);                              // 17:1 union
-    vec3 p13 = pTranslate3(p, vec3(0.3, 0.0, -0.15)); // 17:52 translate
-    vec3 p14 = pTranslate3(p13, vec3(0.0, 0.07, 0.0)); // 17:62 translate
+    vec3 p13 = p - vec3(0.3, 0.0, -0.15);           // 17:52 translate
+    vec3 p14 = p13 - vec3(0.0, 0.07, 0.0);          // 17:62 translate
     d2 = min(d2, dOnion(sdCappedCylinder(p14, 0.05, 0.07), 0.02)); // 17:62 union: onion cylinder
     d2 = min(d2, sdPlane(p, vec3(0.0, 1.0, 0.0), 0.0)); // 17:93 union: plane
     return d2;

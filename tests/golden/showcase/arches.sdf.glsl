@@ -14,11 +14,6 @@ float sdPlane(vec3 p, vec3 n, float offset) {
     return dot(p, n) - offset;
 }
 
-// Translation by t: the operand is read at p - t. An isometry.
-vec3 pTranslate3(vec3 p, vec3 t) {
-    return p - t;
-}
-
 // Axis-aligned box with half-size b at the origin. Exact.
 float sdBox(vec3 p, vec3 b) {
     vec3 q = abs(p) - b;
@@ -45,38 +40,38 @@ float opSmoothSubtract(float a, float b, float k) {
 
 float sceneSDF(vec3 p) {
     float d1 = sdPlane(p, vec3(0.0, 1.0, 0.0), 0.0); // 13:3 plane
-    float d2 = sdBox(pTranslate3(p, vec3(0.0, 0.45, 0.4)), vec3(3.0, 0.45, 0.08)); // 8:12 translate box
-    vec3 p3 = pTranslate3(p, vec3(-0.9, 0.0, 0.0)); // 10:22 translate
-    float d4 = sdBox(pTranslate3(p3, vec3(0.0, 0.22, 0.4)), vec3(0.14, 0.22, 0.2)); // 9:18 translate box
-    vec3 p5 = pTranslate3(p3, vec3(0.0, 0.44, 0.4)); // 9:69 translate
+    float d2 = sdBox(p - vec3(0.0, 0.45, 0.4), vec3(3.0, 0.45, 0.08)); // 8:12 translate box
+    vec3 p3 = p - vec3(-0.9, 0.0, 0.0);             // 10:22 translate
+    float d4 = sdBox(p3 - vec3(0.0, 0.22, 0.4), vec3(0.14, 0.22, 0.2)); // 9:18 translate box
+    vec3 p5 = p3 - vec3(0.0, 0.44, 0.4);            // 9:69 translate
     d4 = min(d4, sdCappedCylinder(pRotYZ(p5, 1.5707964), 0.14, 0.2)); // 9:79 union: rotYZ cylinder
-    vec3 p6 = pTranslate3(p, vec3(-0.45, 0.0, 0.0)); // 10:53 translate
-    float d7 = sdBox(pTranslate3(p6, vec3(0.0, 0.22, 0.4)), vec3(0.14, 0.22, 0.2)); // 9:18 translate box
-    vec3 p8 = pTranslate3(p6, vec3(0.0, 0.44, 0.4)); // 9:69 translate
+    vec3 p6 = p - vec3(-0.45, 0.0, 0.0);            // 10:53 translate
+    float d7 = sdBox(p6 - vec3(0.0, 0.22, 0.4), vec3(0.14, 0.22, 0.2)); // 9:18 translate box
+    vec3 p8 = p6 - vec3(0.0, 0.44, 0.4);            // 9:69 translate
     d7 = min(d7, sdCappedCylinder(pRotYZ(p8, 1.5707964), 0.14, 0.2)); // 9:79 union: rotYZ cylinder
     d4 = min(d4, d7);                               // 10:16 union
-    float d9 = sdBox(pTranslate3(p, vec3(0.0, 0.22, 0.4)), vec3(0.14, 0.22, 0.2)); // 9:18 translate box
-    vec3 p10 = pTranslate3(p, vec3(0.0, 0.44, 0.4)); // 9:69 translate
+    float d9 = sdBox(p - vec3(0.0, 0.22, 0.4), vec3(0.14, 0.22, 0.2)); // 9:18 translate box
+    vec3 p10 = p - vec3(0.0, 0.44, 0.4);            // 9:69 translate
     d9 = min(d9, sdCappedCylinder(pRotYZ(p10, 1.5707964), 0.14, 0.2)); // 9:79 union: rotYZ cylinder
     d4 = min(d4, d9);                               // 10:16 union
-    vec3 p11 = pTranslate3(p, vec3(0.45, 0.0, 0.0)); // 10:91 translate
-    float d12 = sdBox(pTranslate3(p11, vec3(0.0, 0.22, 0.4)), vec3(0.14, 0.22, 0.2)); // 9:18 translate box
-    vec3 p13 = pTranslate3(p11, vec3(0.0, 0.44, 0.4)); // 9:69 translate
+    vec3 p11 = p - vec3(0.45, 0.0, 0.0);            // 10:91 translate
+    float d12 = sdBox(p11 - vec3(0.0, 0.22, 0.4), vec3(0.14, 0.22, 0.2)); // 9:18 translate box
+    vec3 p13 = p11 - vec3(0.0, 0.44, 0.4);          // 9:69 translate
     d12 = min(d12, sdCappedCylinder(pRotYZ(p13, 1.5707964), 0.14, 0.2)); // 9:79 union: rotYZ cylinder
     d4 = min(d4, d12);                              // 10:16 union
-    vec3 p14 = pTranslate3(p, vec3(0.9, 0.0, 0.0)); // 11:22 translate
-    float d15 = sdBox(pTranslate3(p14, vec3(0.0, 0.22, 0.4)), vec3(0.14, 0.22, 0.2)); // 9:18 translate box
-    vec3 p16 = pTranslate3(p14, vec3(0.0, 0.44, 0.4)); // 9:69 translate
+    vec3 p14 = p - vec3(0.9, 0.0, 0.0);             // 11:22 translate
+    float d15 = sdBox(p14 - vec3(0.0, 0.22, 0.4), vec3(0.14, 0.22, 0.2)); // 9:18 translate box
+    vec3 p16 = p14 - vec3(0.0, 0.44, 0.4);          // 9:69 translate
     d15 = min(d15, sdCappedCylinder(pRotYZ(p16, 1.5707964), 0.14, 0.2)); // 9:79 union: rotYZ cylinder
     d4 = min(d4, d15);                              // 10:16 union
-    vec3 p17 = pTranslate3(p, vec3(1.35, 0.0, 0.0)); // 11:52 translate
-    float d18 = sdBox(pTranslate3(p17, vec3(0.0, 0.22, 0.4)), vec3(0.14, 0.22, 0.2)); // 9:18 translate box
-    vec3 p19 = pTranslate3(p17, vec3(0.0, 0.44, 0.4)); // 9:69 translate
+    vec3 p17 = p - vec3(1.35, 0.0, 0.0);            // 11:52 translate
+    float d18 = sdBox(p17 - vec3(0.0, 0.22, 0.4), vec3(0.14, 0.22, 0.2)); // 9:18 translate box
+    vec3 p19 = p17 - vec3(0.0, 0.44, 0.4);          // 9:69 translate
     d18 = min(d18, sdCappedCylinder(pRotYZ(p19, 1.5707964), 0.14, 0.2)); // 9:79 union: rotYZ cylinder
     d4 = min(d4, d18);                              // 10:16 union
-    vec3 p20 = pTranslate3(p, vec3(-1.35, 0.0, 0.0)); // 11:83 translate
-    float d21 = sdBox(pTranslate3(p20, vec3(0.0, 0.22, 0.4)), vec3(0.14, 0.22, 0.2)); // 9:18 translate box
-    vec3 p22 = pTranslate3(p20, vec3(0.0, 0.44, 0.4)); // 9:69 translate
+    vec3 p20 = p - vec3(-1.35, 0.0, 0.0);           // 11:83 translate
+    float d21 = sdBox(p20 - vec3(0.0, 0.22, 0.4), vec3(0.14, 0.22, 0.2)); // 9:18 translate box
+    vec3 p22 = p20 - vec3(0.0, 0.44, 0.4);          // 9:69 translate
     d21 = min(d21, sdCappedCylinder(pRotYZ(p22, 1.5707964), 0.14, 0.2)); // 9:79 union: rotYZ cylinder
     d4 = min(d4, d21);                              // 10:16 union
     d2 = opSmoothSubtract(d2, d4, 0.02);            // 14:3 smooth_subtract

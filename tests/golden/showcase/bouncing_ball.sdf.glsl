@@ -15,11 +15,6 @@ float sdPlane(vec3 p, vec3 n, float offset) {
     return dot(p, n) - offset;
 }
 
-// Translation by t: the operand is read at p - t. An isometry.
-vec3 pTranslate3(vec3 p, vec3 t) {
-    return p - t;
-}
-
 // The angle k * t, computed as k * (t mod 2 pi / |k|) so that it stays small: sin, cos and tan
 // of it equal those of k * t (2 pi / |k| is a period of each), and float32 keeps it exact to
 // ~1e-7 where the plain product k * t at t = 1e5 is already off by up to ulp(k * t) / 2 ~ 0.016.
@@ -37,7 +32,7 @@ float sdSphere(vec3 p, float r) {
 
 float sceneSDF(vec3 p) {
     float d1 = sdPlane(p, vec3(0.0, 1.0, 0.0), 0.0); // 9:3 plane
-    vec3 p2 = pTranslate3(p, vec3(0.0, 0.15 + 0.45 * abs(sin(timePhase(iTime, 3.1415927, vec3(2.0, 0.0, 0.0)))), 0.0)); // 10:3 translate
+    vec3 p2 = p - vec3(0.0, 0.15 + 0.45 * abs(sin(timePhase(iTime, 3.1415927, vec3(2.0, 0.0, 0.0)))), 0.0); // 10:3 translate
     d1 = min(d1, sdSphere(p2, 0.15));               // 10:13 union: sphere
     return d1;
 }

@@ -14,11 +14,6 @@ float sdPlane(vec3 p, vec3 n, float offset) {
     return dot(p, n) - offset;
 }
 
-// Translation by t: the operand is read at p - t. An isometry.
-vec3 pTranslate3(vec3 p, vec3 t) {
-    return p - t;
-}
-
 // Revolution around Y: the 2D operand is read at (distance from the axis - offset, height).
 // Exact where the operand is, if the profile lies where u >= -offset (on the axis's positive
 // side) or is symmetric about u = -offset; a part of the profile beyond the axis is not revolved.
@@ -30,11 +25,6 @@ vec2 pRevolve(vec3 p, float offset) {
 float sdRect(vec2 p, vec2 b) {
     vec2 q = abs(p) - b;
     return length(max(q, 0.0)) + min(max(q.x, q.y), 0.0);
-}
-
-// Translation by t: the operand is read at p - t. An isometry.
-vec2 pTranslate2(vec2 p, vec2 t) {
-    return p - t;
 }
 
 // Smooth union with blend radius k (quadratic polynomial smooth min). A bound.
@@ -50,22 +40,22 @@ float sdCircle(vec2 p, float r) {
 
 float sceneSDF(vec3 p) {
     float d1 = sdPlane(p, vec3(0.0, 1.0, 0.0), 0.0); // 18:3 plane
-    vec3 p2 = pTranslate3(p, vec3(0.0, 0.04, 0.0)); // 16:12 translate
+    vec3 p2 = p - vec3(0.0, 0.04, 0.0);             // 16:12 translate
     vec2 p3 = pRevolve(p2, 0.0);                    // 16:22 revolve
     float d4 = sdRect(p3, vec2(0.2, 0.04));         // 10:3 rect
-    d4 = opSmoothUnion(d4, sdRect(pTranslate2(p3, vec2(0.0, 0.06)), vec2(0.15, 0.03)), 0.04); // 11:3 smooth_union: translate rect
-    d4 = opSmoothUnion(d4, sdRect(pTranslate2(p3, vec2(0.0, 0.25)), vec2(0.06, 0.2)), 0.04); // 12:3 smooth_union: translate rect
-    d4 = opSmoothUnion(d4, sdRect(pTranslate2(p3, vec2(0.0, 0.43)), vec2(0.11, 0.018)), 0.04); // 13:3 smooth_union: translate rect
-    d4 = opSmoothUnion(d4, sdCircle(pTranslate2(p3, vec2(0.0, 0.53)), 0.1), 0.04); // 14:3 smooth_union: translate circle
+    d4 = opSmoothUnion(d4, sdRect(p3 - vec2(0.0, 0.06), vec2(0.15, 0.03)), 0.04); // 11:3 smooth_union: translate rect
+    d4 = opSmoothUnion(d4, sdRect(p3 - vec2(0.0, 0.25), vec2(0.06, 0.2)), 0.04); // 12:3 smooth_union: translate rect
+    d4 = opSmoothUnion(d4, sdRect(p3 - vec2(0.0, 0.43), vec2(0.11, 0.018)), 0.04); // 13:3 smooth_union: translate rect
+    d4 = opSmoothUnion(d4, sdCircle(p3 - vec2(0.0, 0.53), 0.1), 0.04); // 14:3 smooth_union: translate circle
     d1 = min(d1, d4);                               // 17:1 union
-    vec3 p5 = pTranslate3(p, vec3(0.5, 0.0, 0.45)); // 20:3 translate
-    vec3 p6 = pTranslate3(p5, vec3(0.0, 0.04, 0.0)); // 16:12 translate
+    vec3 p5 = p - vec3(0.5, 0.0, 0.45);             // 20:3 translate
+    vec3 p6 = p5 - vec3(0.0, 0.04, 0.0);            // 16:12 translate
     vec2 p7 = pRevolve(p6, 0.0);                    // 16:22 revolve
     float d8 = sdRect(p7, vec2(0.2, 0.04));         // 10:3 rect
-    d8 = opSmoothUnion(d8, sdRect(pTranslate2(p7, vec2(0.0, 0.06)), vec2(0.15, 0.03)), 0.04); // 11:3 smooth_union: translate rect
-    d8 = opSmoothUnion(d8, sdRect(pTranslate2(p7, vec2(0.0, 0.25)), vec2(0.06, 0.2)), 0.04); // 12:3 smooth_union: translate rect
-    d8 = opSmoothUnion(d8, sdRect(pTranslate2(p7, vec2(0.0, 0.43)), vec2(0.11, 0.018)), 0.04); // 13:3 smooth_union: translate rect
-    d8 = opSmoothUnion(d8, sdCircle(pTranslate2(p7, vec2(0.0, 0.53)), 0.1), 0.04); // 14:3 smooth_union: translate circle
+    d8 = opSmoothUnion(d8, sdRect(p7 - vec2(0.0, 0.06), vec2(0.15, 0.03)), 0.04); // 11:3 smooth_union: translate rect
+    d8 = opSmoothUnion(d8, sdRect(p7 - vec2(0.0, 0.25), vec2(0.06, 0.2)), 0.04); // 12:3 smooth_union: translate rect
+    d8 = opSmoothUnion(d8, sdRect(p7 - vec2(0.0, 0.43), vec2(0.11, 0.018)), 0.04); // 13:3 smooth_union: translate rect
+    d8 = opSmoothUnion(d8, sdCircle(p7 - vec2(0.0, 0.53), 0.1), 0.04); // 14:3 smooth_union: translate circle
     d1 = min(d1, d8);                               // 17:1 union
     return d1;
 }

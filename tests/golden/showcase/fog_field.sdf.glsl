@@ -14,11 +14,6 @@ float sdPlane(vec3 p, vec3 n, float offset) {
     return dot(p, n) - offset;
 }
 
-// Translation by t: the operand is read at p - t. An isometry.
-vec3 pTranslate3(vec3 p, vec3 t) {
-    return p - t;
-}
-
 // Infinite repetition with cell size c: the point folded into the cell around the origin.
 // Exact when the operand is exact, inside its cell and symmetric about the cell's mid-planes;
 // otherwise a neighbour cell's copy can be nearer than the own one: an overestimate.
@@ -53,9 +48,9 @@ float opSmoothUnion(float a, float b, float k) {
 
 float sceneSDF(vec3 p) {
     float d1 = sdPlane(p, vec3(0.0, 1.0, 0.0), -0.3); // 12:3 plane
-    vec3 p2 = pTranslate3(p, vec3(0.4, 0.0, 0.4));  // 8:13 translate
+    vec3 p2 = p - vec3(0.4, 0.0, 0.4);              // 8:13 translate
     float d3 = sdCapsule(pRepeat3(p2, vec3(0.8, 100.0, 0.8)), vec3(0.0, -0.3, 0.0), vec3(0.0, 0.3, 0.0), 0.05); // 8:23 repeat capsule
-    vec3 p4 = pTranslate3(p, vec3(0.4, 0.3, 0.4));  // 9:13 translate
+    vec3 p4 = p - vec3(0.4, 0.3, 0.4);              // 9:13 translate
     d3 = opSmoothUnion(d3, sdSphere(pRepeat3(p4, vec3(0.8, 100.0, 0.8)), 0.13), 0.04); // 9:23 smooth_union: repeat sphere
     d1 = min(d1, d3);                               // 11:1 union
     return d1;

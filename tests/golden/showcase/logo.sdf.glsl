@@ -19,11 +19,6 @@ float dOnion(float d, float t) {
     return abs(d) - t;
 }
 
-// Translation by t: the operand is read at p - t. An isometry.
-vec2 pTranslate2(vec2 p, vec2 t) {
-    return p - t;
-}
-
 // The parameter in [0, 1] of the point of segment a-b closest to p (0 when a == b).
 float segmentParameter(vec3 pa, vec3 ba) {
     return clamp(dot(pa, ba) / max(dot(ba, ba), 1e-30), 0.0, 1.0);
@@ -68,11 +63,11 @@ float dInflate(float d, float r) {
 
 float sceneSDF(vec2 p) {
     float d1 = dOnion(sdCircle(p, 0.2), 0.045);     // 3:12 onion circle
-    float d2 = sdCircle(pTranslate2(p, vec2(0.0, -0.02)), 0.08); // 4:25 translate circle
-    d2 = opSmoothUnion(d2, sdTriangle(pTranslate2(p, vec2(0.0)), vec2(-0.075, 0.01), vec2(0.075, 0.01), vec2(0.0, 0.15)), 0.03); // 4:62 smooth_union: translate triangle
+    float d2 = sdCircle(p - vec2(0.0, -0.02), 0.08); // 4:25 translate circle
+    d2 = opSmoothUnion(d2, sdTriangle(p - vec2(0.0), vec2(-0.075, 0.01), vec2(0.075, 0.01), vec2(0.0, 0.15)), 0.03); // 4:62 smooth_union: translate triangle
     d1 = opSmoothUnion(d1, d2, 0.02);               // 6:1 smooth_union
-    d1 = opSmoothUnion(d1, sdRect(pTranslate2(p, vec2(0.32, 0.1)), vec2(0.03, 0.1)), 0.02); // 6:26 smooth_union: translate rect
-    vec2 p3 = pTranslate2(p, vec2(0.1, -0.3));      // 5:11 translate
+    d1 = opSmoothUnion(d1, sdRect(p - vec2(0.32, 0.1), vec2(0.03, 0.1)), 0.02); // 6:26 smooth_union: translate rect
+    vec2 p3 = p - vec2(0.1, -0.3);                  // 5:11 translate
     d1 = opSmoothUnion(d1, dInflate(sdRect(p3, vec2(0.36, 0.025)), 0.01), 0.02); // 5:21 smooth_union: inflate rect
     return d1;
 }

@@ -9,11 +9,6 @@
 // dimension where a name exists in both. Each helper says whether it is exact or a bound.
 // Comments "// L:C name" give the .sdf line and column that produced each line.
 
-// Translation by t: the operand is read at p - t. An isometry.
-vec3 pTranslate3(vec3 p, vec3 t) {
-    return p - t;
-}
-
 // Axis-aligned box with half-size b at the origin. Exact.
 float sdBox(vec3 p, vec3 b) {
     vec3 q = abs(p) - b;
@@ -21,7 +16,7 @@ float sdBox(vec3 p, vec3 b) {
 }
 
 float sceneSDF(vec3 p) {
-    float d1 = sdBox(pTranslate3(p, vec3(-0.435, 0.0, 0.01)), vec3(0.415, 0.415, 0.01)); // 22:7 translate box
-    d1 = min(d1, sdBox(pTranslate3(p, vec3(0.435, 0.0, 0.01)), vec3(0.415, 0.415, 0.01))); // 22:51 union: translate box
+    float d1 = sdBox(p - vec3(-0.435, 0.0, 0.01), vec3(0.415, 0.415, 0.01)); // 22:7 translate box
+    d1 = min(d1, sdBox(p - vec3(0.435, 0.0, 0.01), vec3(0.415, 0.415, 0.01))); // 22:51 union: translate box
     return d1;
 }

@@ -9,17 +9,12 @@
 // dimension where a name exists in both. Each helper says whether it is exact or a bound.
 // Comments "// L:C name" give the .sdf line and column that produced each line.
 
-// Translation by t: the operand is read at p - t. An isometry.
-vec2 pTranslate2(vec2 p, vec2 t) {
-    return p - t;
-}
-
 // Circle of radius r at the origin. Exact.
 float sdCircle(vec2 p, float r) {
     return length(p) - r;
 }
 
 float sceneSDF(vec2 p) {
-    float d1 = sdCircle(pTranslate2(p, vec2(0.1, 0.2)), 0.3); // 5:1 translate circle
+    float d1 = sdCircle(p - vec2(0.1, 0.2), 0.3);   // 5:1 translate circle
     return d1;
 }

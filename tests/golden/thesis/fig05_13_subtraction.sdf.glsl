@@ -21,11 +21,6 @@ float sdRect(vec2 p, vec2 b) {
     return length(max(q, 0.0)) + min(max(q.x, q.y), 0.0);
 }
 
-// Translation by t: the operand is read at p - t. An isometry.
-vec2 pTranslate2(vec2 p, vec2 t) {
-    return p - t;
-}
-
 // Circle of radius r at the origin. Exact.
 float sdCircle(vec2 p, float r) {
     return length(p) - r;
@@ -33,6 +28,6 @@ float sdCircle(vec2 p, float r) {
 
 float sceneSDF(vec2 p) {
     float d1 = sdRect(pRotate(p, 0.7853982), vec2(0.3)); // 6:10 rotate rect
-    d1 = max(d1, -sdCircle(pTranslate2(p, vec2(0.4, 0.15)), 0.3)); // 6:35 subtract: translate circle
+    d1 = max(d1, -sdCircle(p - vec2(0.4, 0.15), 0.3)); // 6:35 subtract: translate circle
     return d1;
 }

@@ -27,11 +27,6 @@ float sdRect(vec2 p, vec2 b) {
     return length(max(q, 0.0)) + min(max(q.x, q.y), 0.0);
 }
 
-// Translation by t: the operand is read at p - t. An isometry.
-vec2 pTranslate2(vec2 p, vec2 t) {
-    return p - t;
-}
-
 // Circle of radius r at the origin. Exact.
 float sdCircle(vec2 p, float r) {
     return length(p) - r;
@@ -45,7 +40,7 @@ float dScale(float d, float k) {
 float sceneSDF(vec2 p) {
     vec2 p1 = pScale2(p, 0.5);                      // 5:1 scale
     float d2 = sdRect(pRotate(p1, 0.7853982), vec2(0.3)); // 5:16 rotate rect
-    d2 = max(d2, -sdCircle(pTranslate2(p1, vec2(0.4, 0.15)), 0.3)); // 5:41 subtract: translate circle
+    d2 = max(d2, -sdCircle(p1 - vec2(0.4, 0.15), 0.3)); // 5:41 subtract: translate circle
     float d3 = dScale(d2, 0.5);                     // 5:1 scale
     return d3;
 }

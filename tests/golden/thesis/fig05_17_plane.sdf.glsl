@@ -9,17 +9,12 @@
 // dimension where a name exists in both. Each helper says whether it is exact or a bound.
 // Comments "// L:C name" give the .sdf line and column that produced each line.
 
-// Translation by t: the operand is read at p - t. An isometry.
-vec3 pTranslate3(vec3 p, vec3 t) {
-    return p - t;
-}
-
 // Half-space behind the plane dot(p, n) = offset, n of unit length. Exact.
 float sdPlane(vec3 p, vec3 n, float offset) {
     return dot(p, n) - offset;
 }
 
 float sceneSDF(vec3 p) {
-    float d1 = sdPlane(pTranslate3(p, vec3(0.0, -1.0, 0.0)), vec3(0.0, 1.0, 0.0), 0.0); // 6:1 translate plane
+    float d1 = sdPlane(p - vec3(0.0, -1.0, 0.0), vec3(0.0, 1.0, 0.0), 0.0); // 6:1 translate plane
     return d1;
 }

@@ -22,11 +22,6 @@ vec2 pRevolve(vec3 p, float offset) {
     return vec2(length(p.xz) - offset, p.y);
 }
 
-// Translation by t: the operand is read at p - t. An isometry.
-vec2 pTranslate2(vec2 p, vec2 t) {
-    return p - t;
-}
-
 // Circle of radius r at the origin. Exact.
 float sdCircle(vec2 p, float r) {
     return length(p) - r;
@@ -35,6 +30,6 @@ float sdCircle(vec2 p, float r) {
 float sceneSDF(vec3 p) {
     vec3 p1 = pRotYZ(p, -0.7853982);                // 8:1 rotYZ
     vec2 p2 = pRevolve(p1, 0.0);                    // 8:7 revolve
-    float d3 = sdCircle(pTranslate2(p2, vec2(0.3, 0.0)), 0.05); // 8:15 translate circle
+    float d3 = sdCircle(p2 - vec2(0.3, 0.0), 0.05); // 8:15 translate circle
     return d3;
 }

@@ -14,13 +14,8 @@ float sdSphere(vec3 p, float r) {
     return length(p) - r;
 }
 
-// Translation by t: the operand is read at p - t. An isometry.
-vec3 pTranslate3(vec3 p, vec3 t) {
-    return p - t;
-}
-
 float sceneSDF(vec3 p) {
     float d1 = sdSphere(p, 0.3);                    // 5:7 sphere
-    d1 = min(d1, sdSphere(pTranslate3(p, vec3(0.3, 0.0, 0.0)), 0.3)); // 5:20 union: translate sphere
+    d1 = min(d1, sdSphere(p - vec3(0.3, 0.0, 0.0), 0.3)); // 5:20 union: translate sphere
     return d1;
 }

@@ -20,14 +20,9 @@ float sdSphere(vec3 p, float r) {
     return length(p) - r;
 }
 
-// Translation by t: the operand is read at p - t. An isometry.
-vec3 pTranslate3(vec3 p, vec3 t) {
-    return p - t;
-}
-
 float sceneSDF(vec3 p) {
     vec3 p1 = pRotXZ(p, -0.7853982);                // 10:1 rotXZ
     float d2 = sdSphere(p1, 0.3);                   // 10:16 sphere
-    d2 = max(d2, -sdSphere(pTranslate3(p1, vec3(0.3, 0.0, 0.0)), 0.3)); // 10:29 subtract: translate sphere
+    d2 = max(d2, -sdSphere(p1 - vec3(0.3, 0.0, 0.0), 0.3)); // 10:29 subtract: translate sphere
     return d2;
 }

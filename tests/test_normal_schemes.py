@@ -17,8 +17,8 @@ RADIUS = 0.3
 
 # What each scheme's loop looks like in GLSL: its bound and the differences it takes.
 SIGNATURES = {
-    "tetrahedron": "g += e * sceneSDF(p + e * h);",
-    "central": "g += e * (sceneSDF(p + e * h) - sceneSDF(p - e * h));",
+    "tetrahedron": "vec3 e = vec3(float(((i + 3) >> 1) & 1)",
+    "central": "* (i % 2 == 0 ? 1.0 : -1.0);",
     "forward": "if (i == 0) d = s; else g += e * (s - d);",
 }
 
@@ -100,4 +100,4 @@ def test_each_scheme_calls_the_scene_once_in_its_loop(scheme):
     body = glsl[glsl.index("vec3 sceneNormal("):]
     body = body[: body.index("\n}\n")]
     loop = body[body.index("for ("):]
-    assert body.count("sceneSDF(") == loop.count("sceneSDF(") == (2 if scheme == "central" else 1)
+    assert body.count("sceneSDF(") == loop.count("sceneSDF(") == 1

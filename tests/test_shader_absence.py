@@ -55,6 +55,18 @@ def test_no_shadow_march_without_shadow_casting_lights():
     assert "max(h * h - y * y, 0.0)" in soft  # the guarded square root
 
 
+@pytest.mark.parametrize("kind", ["hard", "soft"])
+def test_one_shadow_call_site_for_several_lights(kind):
+    """Each call site of a shadow function is a copy of the scene for the driver: the lights that
+    cast a shadow of one kind march in one loop, and each light's block reads its factor."""
+    lights = ("light point(position: (1, 2, 3), shadow: {0})\nlight directional(direction: (-1, 1, 0), shadow: {0})\n"
+              "light point(position: (0, 3, -2), shadow: {0})\n").format(kind)
+    code = glsl(lights + "union(sphere(0.2), plane((0, 1, 0), 0.2))")
+    function = "shadowHard" if kind == "hard" else "shadowSoft"
+    assert code.count(f"{function}(origin") == 1 and code.count("sceneSDF(") == 4  # march, normal, shadows
+    assert all(f"float lit = {kind}Shadows[{index}];" in code for index in range(3))
+
+
 def test_no_specular_code_without_a_specular_material():
     assert "reflect" not in glsl("sphere(0.2)")
     assert "reflect(-l, n)" in glsl("material a = material(specular: 0.5)\nsphere(0.2) @ a")

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 
@@ -146,6 +148,17 @@ def test_the_block_traces_its_edge_pixels_rays_together():
     assert (in_edge_block & (flags == 0)).sum() > 50
     assert (extra[in_edge_block] > 0).all()
     assert (extra[~in_edge_block] == 0).all()
+
+
+def test_where_derivatives_are_coarse_each_edge_pixel_draws_the_same_picture_alone():
+    """The path an implementation with coarse derivatives takes (each edge pixel traces its own rays;
+    forced here, where dFdx is fine) draws the picture of the shared rounds."""
+    glsl = sdflang.compile("look(aa: 2, aa_mode: adaptive, ao: on)\n" + SCENE).glsl
+    alone, count = re.subn(r"bool fine = [^;]*;", "bool fine = false;", glsl)
+    assert count == 1
+    shared, own = (gl.render_shadertoy(g, (96, 72), gl.ShadertoyInputs())[..., :3].astype(int) for g in (glsl, alone))
+    assert (_edge_flags(glsl, (96, 72)) > 0).sum() > 100
+    assert np.abs(shared - own).max() <= 1
 
 
 def test_adaptive_corner_ray_takes_no_normal():

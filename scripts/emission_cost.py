@@ -11,7 +11,8 @@ Writes one JSON row per case (and one per case that ran out of time) to the outp
         --code new=. --code before=/tmp/old-sdflang --forms flat,loop --sizes 1,10,100,1000 [--nodes 10000]
 
 The first ``--code`` is measured in every form, the others in the flat form only.
-``--nodes N`` adds the scene of N nodes (``sdflang.compile_bench.scene_of_nodes``: a plane and
+``--shadows`` lights each scene with two lights that cast hard shadows (a copy of the scene in
+each shadow march's call site). ``--nodes N`` adds the scene of N nodes (``sdflang.compile_bench.scene_of_nodes``: a plane and
 (N - 2) / 2 primitives), which is where the driver's link time grew fastest.
 """
 
@@ -24,15 +25,20 @@ import subprocess
 import sys
 import time
 
-# Run in each case's process: argv = form, size, nodes (0 or 1), frames, width, height.
+# Two lights with hard shadows (--shadows): the issue's scene lights its grid so.
+SHADOW_LIGHTS = ("light point(position: (2, 3, -2), shadow: hard)\n"
+                 "light directional(direction: (-1, 1, -1), shadow: hard)\n")
+
+# Run in each case's process: argv = form, size, nodes (0 or 1), frames, width, height, lights.
 _MEASURE = r"""
 import json, sys, time
 form, count, nodes, frames, width, height = sys.argv[1], int(sys.argv[2]), sys.argv[3] == "1", int(sys.argv[4]), int(sys.argv[5]), int(sys.argv[6])
+lights = sys.argv[7]
 import sdflang
 from sdflang import gl
 from sdflang.bench import generated_scene, time_frames
 from sdflang.compile_bench import scene_of_nodes
-source = scene_of_nodes(count) if nodes else generated_scene(count)
+source = lights + (scene_of_nodes(count) if nodes else generated_scene(count))
 if form != "flat":
     source = f"marcher(form: {form})\n" + source
 start = time.perf_counter()
@@ -64,6 +70,7 @@ def main(argv=None) -> int:
     parser.add_argument("--nodes", default="", help="scenes of N nodes (a plane and (N - 2) / 2 primitives)")
     parser.add_argument("--frames", type=int, default=3)
     parser.add_argument("--size", default="320x180")
+    parser.add_argument("--shadows", action="store_true", help="two lights with hard shadows over each scene")
     parser.add_argument("--timeout", type=float, default=300.0, help="seconds a case may take")
     args = parser.parse_args(argv)
     codes = [spec.split("=", 1) for spec in args.code]
@@ -79,10 +86,13 @@ def main(argv=None) -> int:
                     load = os.getloadavg()[0]
                     row = {"code": name, "form": form, ("nodes" if nodes else "primitives"): count,
                            "size": [int(width), int(height)], "load": round(load, 2)}
+                    if args.shadows:
+                        row["lights"] = "2 hard shadows"
                     start = time.perf_counter()
                     try:
                         done = subprocess.run([sys.executable, "-P", "-c", _MEASURE, form, str(count), "1" if nodes else "0",
-                                               str(args.frames), width, height], env=environment, capture_output=True,
+                                               str(args.frames), width, height, SHADOW_LIGHTS if args.shadows else ""],
+                                              env=environment, capture_output=True,
                                               text=True, timeout=args.timeout, check=True)
                         row.update(json.loads(done.stdout.strip().splitlines()[-1]))
                     except subprocess.TimeoutExpired:

@@ -174,6 +174,15 @@ def _down(value: float) -> float:
     return float(single if single <= value else np.nextafter(single, np.float32(-np.inf)))
 
 
+def _short_down(value: float) -> float:
+    """``value`` (> 0) rounded down to 3 significant digits (a short literal; float32 rounds it by
+    far less than the 1e-6 the margins are lowered by first)."""
+    if not math.isfinite(value):
+        return _down(3.0e38)
+    unit = 10.0 ** (math.floor(math.log10(value)) - 2)
+    return math.floor(value / unit) * unit
+
+
 def _up(value: float) -> float:
     single = np.float32(value)
     return float(single if single >= value else np.nextafter(single, np.float32(np.inf)))
@@ -292,7 +301,7 @@ def build_grid(node: ShapeNode, infos: list, corrected: set, min_margin: float,
     for items in lists:
         rows.extend(sorted(items))
         starts.append(len(rows))
-    margins = [_down(float(m) * (1 - 1e-6)) for m in margins]
+    margins = [_short_down(float(m) * (1 - 1e-6)) for m in margins]
     bounds = Box(tuple(lo.min(axis=0)), tuple(hi.max(axis=0)))
     return CullGrid(tuple(always), tuple(kinds), tuple(float(v) for v in origin), tuple(float(v) for v in cell),
                     tuple(int(n) for n in counts), tuple(starts), tuple(rows), tuple(margins), bounds, reach)
@@ -379,6 +388,76 @@ def _chunks(count: int) -> list[tuple[int, int]]:
     return [(start, min(count, start + MAX_ARRAY_VALUES)) for start in range(0, max(count, 1), MAX_ARRAY_VALUES)]
 
 
+@dataclass(frozen=True)
+class _Table:
+    """One kind's rows as GLSL: the values that differ from row to row, ``width`` a row, in
+    ``array``; a value that every row shares (``shared``, None where the rows differ) is written
+    once, in the loop's call."""
+
+    array: str
+    shared: tuple[Optional[float], ...]
+    rows: tuple[tuple[float, ...], ...]
+
+    @staticmethod
+    def of(kind: Kind, node: ShapeNode, pairs: bool, array: str) -> "_Table":
+        rows = []
+        for index in kind.members:
+            child = node.children[index]
+            values = row_values(child)
+            if pairs:
+                values.append(float(child.material_id) if isinstance(child, Material) else 0.0)
+            rows.append(tuple(np.float32(v).item() for v in values))
+        first = rows[0]
+        shared = tuple(value if all(row[k] == value for row in rows) else None for k, value in enumerate(first))
+        return _Table(array, shared, tuple(tuple(v for v, s in zip(row, shared) if s is None) for row in rows))
+
+    @property
+    def width(self) -> int:
+        return sum(1 for value in self.shared if value is None)
+
+    def value(self, k: int) -> str:
+        """The GLSL of value ``k`` of the row ``r``."""
+        if self.shared[k] is not None:
+            return glsl_float(self.shared[k])
+        column = sum(1 for value in self.shared[:k] if value is None)
+        return f"{self.array}[r + {column}]" if column else f"{self.array}[r]"
+
+    def arguments(self, kind: Kind, level: int) -> list[str]:
+        """The GLSL arguments of chain level ``level``."""
+        out, k = [], 0
+        for at, _, count in kind.columns:
+            if at == level:
+                reads = [self.value(k + n) for n in range(count)]
+                if count == 1:
+                    out.append(reads[0])
+                elif len(set(reads)) == 1:
+                    out.append(f"vec{count}({reads[0]})")
+                else:
+                    out.append(f"vec{count}({', '.join(reads)})")
+            k += count
+        return out
+
+    def lines(self, kind: Kind, node: ShapeNode) -> list[tuple]:
+        labels = [f"{kind.entries[level].name} {argument}" + (f".{axis}" if count > 1 else "")
+                  for level, argument, count in kind.columns for axis in "xyzw"[:count]]
+        labels += ["id"] if len(self.shared) > len(labels) else []
+        varying = [label for label, value in zip(labels, self.shared) if value is None]
+        fixed = [f"{label} {glsl_float(value)}" for label, value in zip(labels, self.shared) if value is not None]
+        last = kind.first + len(kind.members) - 1
+        out = [(f"// grid numbers {kind.first}-{last}: {kind.label}, a row each: {', '.join(varying) or 'none'}"
+                + (f"; all rows: {', '.join(fixed)}" if fixed else ""), None, "")]
+        if not self.width:
+            return out
+        out.append((f"const float {self.array}[{self.width * len(self.rows)}] = float[](", None, ""))
+        for position, (index, row) in enumerate(zip(kind.members, self.rows)):
+            comma = "," if position + 1 < len(self.rows) else ""
+            where = node.children[index].span
+            tag = f"  // {where.line}:{where.column}" if where is not None else ""
+            out.append((f"    {', '.join(glsl_float(v) for v in row)}{comma}{tag}", None, ""))
+        out.append((");", None, ""))
+        return out
+
+
 def grid_code(grid: CullGrid, node: ShapeNode, name: str, point: str, acc: str, pairs: bool,
               add_helper: Callable, count_cost: bool = False) -> GridCode:
     """The GLSL of ``grid`` (of the union ``node``): constants named ``NAME_...``, and the lines
@@ -410,28 +489,13 @@ def grid_code(grid: CullGrid, node: ShapeNode, name: str, point: str, acc: str, 
     for number, (start, end) in enumerate(row_chunks):
         suffix = str(number) if len(row_chunks) > 1 else ""
         out += _array("int", f"{name}_ROW{suffix}", _int_lines(grid.rows[start:end]), max(1, end - start))
-    arrays = []
+    tables = []
     for kind in grid.kinds:
-        label = kind.label.upper().replace(" ", "_")
-        array = f"{name}_{label}{kind.first}"
-        arrays.append(array)
-        columns = ", ".join(f"{kind.entries[level].name} {argument}" + (f" ({width})" if width > 1 else "")
-                            for level, argument, width in kind.columns) + (", id" if pairs else "")
-        out.append((f"// grid numbers {kind.first}-{kind.first + len(kind.members) - 1}: {kind.label}, a row each: "
-                    f"{columns}", None, ""))
-        width = kind.width + (1 if pairs else 0)
-        out.append((f"const float {array}[{width * len(kind.members)}] = float[](", None, ""))
-        for position, index in enumerate(kind.members):
-            child = node.children[index]
-            values = row_values(child)
-            if pairs:
-                values.append(float(child.material_id) if isinstance(child, Material) else 0.0)
-            comma = "," if position + 1 < len(kind.members) else ""
-            out.append((f"    {', '.join(glsl_float(v) for v in values)}{comma}", child.span, ""))
-        out.append((");", None, ""))
-        for level, entry in enumerate(kind.entries):
-            mapping = entry.primitive or entry.point
-            add_helper(mapping.glsl, span)
+        table = _Table.of(kind, node, pairs, f"{name}_{kind.label.upper().replace(' ', '_')}{kind.first}")
+        tables.append(table)
+        out += table.lines(kind, node)
+        for entry in kind.entries:
+            add_helper((entry.primitive or entry.point).glsl, span)
     out.append(("", None, ""))
     if len(row_chunks) > 1:
         out.append((f"int {name[0].lower() + name[1:].lower()}Row(int i) {{  // {name}_ROW, split in "
@@ -446,8 +510,7 @@ def grid_code(grid: CullGrid, node: ShapeNode, name: str, point: str, acc: str, 
     else:
         row = lambda i: f"{name}_ROW[{i}]"  # noqa: E731
     body = [("{", span, f"union (marcher(form: grid): {grid.operands} operands in cells)")]
-    q = "q" if dim == 3 else "q"
-    body += [(f"    {ivec} {q} = {ivec}(clamp(({point} - {name}_ORIGIN) * {name}_SCALE, {vec}(0.0), "
+    body += [(f"    {ivec} q = {ivec}(clamp(({point} - {name}_ORIGIN) * {name}_SCALE, {vec}(0.0), "
               f"{vec}({name}_CELLS) - 0.5));", span, "(the point's cell)"),
              ("    int cell = " + (f"q.x + {name}_CELLS.x * (q.y + {name}_CELLS.y * q.z);" if dim == 3
                                    else f"q.x + {name}_CELLS.x * q.y;"), None, ""),
@@ -460,29 +523,21 @@ def grid_code(grid: CullGrid, node: ShapeNode, name: str, point: str, acc: str, 
     body += [(f"    int i = {name}_START[cell];", None, ""), (f"    int end = {name}_START[cell + 1];", None, "")]
     if count_cost:
         body.append(("    sdfCost += end - i;", span, "(the cost view)"))
-    for number, (kind, array) in enumerate(zip(grid.kinds, arrays)):
+    for number, (kind, table) in enumerate(zip(grid.kinds, tables)):
         bound = kind.first + len(kind.members)
         last = number + 1 == len(grid.kinds)
         condition = "i < end" if last else f"i < end && {row('i')} < {bound}"
-        width = kind.width + (1 if pairs else 0)
-        offset = f"({row('i')} - {kind.first}) * {width}" if kind.first else f"{row('i')} * {width}"
-        body.append((f"    for (; {condition}; i++) {{", None, f"{kind.label}, {len(kind.members)} rows of {array}"))
-        body.append((f"        int r = {offset};", None, ""))
+        body.append((f"    for (; {condition}; i++) {{", span, f"{kind.label}: {len(kind.members)} rows of {table.array}"))
+        if table.width:
+            offset = f"({row('i')} - {kind.first}) * {table.width}" if kind.first else f"{row('i')} * {table.width}"
+            body.append((f"        int r = {offset};", None, ""))
         expression = point
-        column = 0
         for level, entry in enumerate(kind.entries):
             mapping = entry.primitive or entry.point
-            arguments = []
-            for lv, argument, count in kind.columns:
-                if lv != level:
-                    continue
-                reads = [f"{array}[r + {column + k}]" if column + k else f"{array}[r]" for k in range(count)]
-                arguments.append(reads[0] if count == 1 else f"vec{count}({', '.join(reads)})")
-                column += count
-            expression = f"{mapping.glsl.name}({', '.join([expression] + arguments)})"
+            expression = f"{mapping.glsl.name}({', '.join([expression] + table.arguments(kind, level))})"
         if pairs:
             body.append((f"        float d = {expression};", None, ""))
-            body.append((f"        if (d < {acc}.x) {acc} = vec2(d, {array}[r + {kind.width}]);", None, ""))
+            body.append((f"        if (d < {acc}.x) {acc} = vec2(d, {table.value(len(table.shared) - 1)});", None, ""))
         else:
             body.append((f"        {acc} = min({acc}, {expression});", None, ""))
         body.append(("    }", None, ""))

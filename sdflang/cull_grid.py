@@ -54,12 +54,22 @@ OPERANDS_PER_CELL = 2.0
 REACH = 0.25
 # Each cell is grown by this share of its size for its list and margin (float32 cell lookups).
 GROW = 1e-3
-# The most cells a grid has (NVIDIA's GLSL compiler rejects very large constant arrays).
-MAX_CELLS = 4095
-# The most values of one constant array: NVIDIA's compiler (driver 580) rejected a constructor
-# of 3,333 structs of up to 6 floats ("too much data in type constructor") and took 1,000 of 4
-# and 333 of 6; longer data is split into several arrays.
-MAX_ARRAY_VALUES = 4096
+# The most cells a grid has: a union of more operands gets more of them a cell (longer lists)
+# rather than ever larger arrays to compile.
+MAX_CELLS = 8192
+# The most elements of one constant array (of vec4 or ivec4): Mesa's link time grows as the
+# square of an array's element count (llvmpipe: 0.35 s for 1,000, 4 s for 4,000 floats; 4,000
+# vec4 5.3 s), and NVIDIA's compiler (driver 580) rejected a constructor of 3,333 structs
+# ("too much data in type constructor"); longer data is split into several arrays.
+MAX_ELEMENTS = 1024
+# The largest margin, in sixteenths of the reach (a byte of the cell's packed start): 16 cells
+# of reach from an operand; farther from every operand the steps are this long (and outside the
+# grid's box, the distance to the box).
+MARGIN_STEPS = 255
+# The most operands of one grid: a larger union is split into spatial groups, a grid each, each
+# tested against its box (as a bounding volume hierarchy's groups are), so that no list of a
+# grid needs more than MAX_ELEMENTS elements.
+MAX_PART = 1024
 
 
 @dataclass(frozen=True)
@@ -98,6 +108,8 @@ class CullGrid:
     margins: tuple[float, ...]
     bounds: Box
     reach: float
+    margin_unit: float  # margins[c] = margin_steps[c] * margin_unit, in float32 (as the GLSL computes it)
+    margin_steps: tuple[int, ...]
 
     @property
     def operands(self) -> int:
@@ -250,15 +262,30 @@ def _cells_away(occupied: np.ndarray) -> np.ndarray:
     return away
 
 
+@dataclass(frozen=True)
+class UnionGrid:
+    """One union through grids: the operands evaluated everywhere (``always``), then each part, a
+    grid over a spatial group of the other operands (at most :data:`MAX_PART` of them), evaluated
+    where the distance to its box is below the value so far."""
+
+    always: tuple[int, ...]
+    parts: tuple[CullGrid, ...]
+
+    @property
+    def operands(self) -> int:
+        return sum(part.operands for part in self.parts)
+
+
 def build_grid(node: ShapeNode, infos: list, corrected: set, min_margin: float,
-               per_cell: float = OPERANDS_PER_CELL, reach_share: float = REACH) -> Optional[CullGrid]:
-    """The grid of one union (``infos``: the analysis of each child, in order; ``corrected``:
+               per_cell: float = OPERANDS_PER_CELL, reach_share: float = REACH) -> Optional[UnionGrid]:
+    """The grids of one union (``infos``: the analysis of each child, in order; ``corrected``:
     ``id`` of the nodes the analysis corrects), or None where it stays as it is.
     ``min_margin``: the smallest margin allowed (twice the marcher's hit tolerance)."""
     if node.entry.name != "union" or len(node.children) < MIN_OPERANDS:
         return None
     chains: dict[tuple, list[int]] = {}
     entries: dict[tuple, list[ShapeNode]] = {}
+    signature_of: dict[int, tuple] = {}
     always = []
     for index, (child, info) in enumerate(zip(node.children, infos)):
         nodes = _grid_operand(child, info, corrected)
@@ -266,45 +293,79 @@ def build_grid(node: ShapeNode, infos: list, corrected: set, min_margin: float,
             always.append(index)
             continue
         signature = _signature(nodes)
-        chains.setdefault(signature, []).append(index)
+        signature_of[index] = signature
         entries.setdefault(signature, nodes)
-    members = [i for group in chains.values() for i in group]
+    members = list(signature_of)
     if len(members) < MIN_OPERANDS:
         return None
-    boxes = {i: infos[i].bbox for i in members}
-    lo = np.array([boxes[i].lo for i in members], dtype=np.float64)
-    hi = np.array([boxes[i].hi for i in members], dtype=np.float64)
+    lo = np.array([infos[i].bbox.lo for i in members], dtype=np.float64)
+    hi = np.array([infos[i].bbox.hi for i in members], dtype=np.float64)
     # The boxes grown by a float32 rounding of their corners: a row's numbers are float32.
     slack = 1e-6 * (np.abs(lo) + np.abs(hi) + (hi - lo)) + 1e-30
-    lo, hi = lo - slack, hi + slack
+    boxes = {i: (lo[k] - slack[k], hi[k] + slack[k]) for k, i in enumerate(members)}
+    parts = []
+    pending = [members]
+    while pending:
+        group = pending.pop()
+        part = None
+        if len(group) <= MAX_PART:
+            part = _part(group, boxes, signature_of, entries, min_margin, per_cell, reach_share)
+        if part is None or (len(part.rows) > 4 * MAX_ELEMENTS and len(group) > MIN_OPERANDS):
+            pending += _halves(group, boxes)
+            continue
+        parts.append(part)
+    parts.sort(key=lambda part: part.kinds[0].members[0])
+    return UnionGrid(tuple(always), tuple(parts))
+
+
+def _halves(group: list[int], boxes: dict) -> list[list[int]]:
+    """``group`` split at the median of its boxes' centres along the axis they spread most."""
+    centres = np.array([(boxes[i][0] + boxes[i][1]) / 2 for i in group])
+    axis = int(np.argmax(centres.max(axis=0) - centres.min(axis=0)))
+    order = [group[k] for k in np.argsort(centres[:, axis], kind="stable")]
+    return [order[:len(order) // 2], order[len(order) // 2:]]
+
+
+def _part(group: list[int], boxes: dict, signature_of: dict, entries: dict, min_margin: float,
+          per_cell: float, reach_share: float) -> CullGrid:
+    """The grid over the operands ``group`` (indices into the union's children)."""
+    lo = np.array([boxes[i][0] for i in group])
+    hi = np.array([boxes[i][1] for i in group])
     origin, cell, counts = _layout(lo, hi, per_cell)
     reach = max(reach_share * float(cell.min()), min_margin)
-    # Rows of each kind in cell order (neighbouring rows for neighbouring cells), kinds split
-    # into arrays of at most MAX_ARRAY_VALUES numbers.
+    # Rows of each kind in cell order (neighbouring rows for neighbouring cells).
     centres = (lo + hi) / 2
-    position = {i: k for k, i in enumerate(members)}
+    position = {i: k for k, i in enumerate(group)}
+    chains: dict[tuple, list[int]] = {}
+    for i in group:
+        chains.setdefault(signature_of[i], []).append(i)
     kinds, order = [], []
-    for signature, group in chains.items():
-        nodes = entries[signature]
+    for signature, members in chains.items():
         columns = tuple((level, name, width) for level, (_, args) in enumerate(signature) for name, width in args)
-        width = sum(w for _, _, w in columns)
-        home = np.floor((centres[[position[i] for i in group]] - origin) / cell).astype(np.int64)
-        ordered = [group[k] for k in np.lexsort((np.arange(len(group)),) + tuple(home[:, a] for a in range(home.shape[1])))]
-        size = max(1, MAX_ARRAY_VALUES // width)
-        for start in range(0, len(ordered), size):
-            part = tuple(ordered[start:start + size])
-            kinds.append(Kind(tuple(n.entry for n in nodes), columns, part, len(order)))
-            order.extend(part)
+        home = np.floor((centres[[position[i] for i in members]] - origin) / cell).astype(np.int64)
+        ordered = [members[k] for k in np.lexsort((np.arange(len(members)),) + tuple(home[:, a] for a in range(home.shape[1])))]
+        kinds.append(Kind(tuple(n.entry for n in entries[signature]), columns, tuple(ordered), len(order)))
+        order.extend(ordered)
     numbered = np.array([position[i] for i in order])
     lists, margins = _cells(lo[numbered], hi[numbered], origin, cell, counts, reach)
     starts, rows = [0], []
     for items in lists:
         rows.extend(sorted(items))
         starts.append(len(rows))
-    margins = [_short_down(float(m) * (1 - 1e-6)) for m in margins]
+    # A margin is written as a whole number of sixteenths of the reach (at least 16, at most
+    # MARGIN_STEPS), packed with the cell's start: ``start * 256 + steps``. The unit is a float32
+    # and the GLSL's product float(steps) * unit is the one computed here, so ``margins`` is what
+    # the shader reads, never above the cell's true margin.
+    unit = _down(reach / 16)
+    single = np.float32(unit)
+    steps = [int(min(MARGIN_STEPS, math.floor(float(m) * (1 - 1e-6) / unit))) for m in margins]
+    while any(float(np.float32(k) * single) > float(m) for k, m in zip(steps, margins)):
+        steps = [k - 1 if float(np.float32(k) * single) > float(m) else k for k, m in zip(steps, margins)]
+    margins = [float(np.float32(k) * single) for k in steps]
     bounds = Box(tuple(lo.min(axis=0)), tuple(hi.max(axis=0)))
-    return CullGrid(tuple(always), tuple(kinds), tuple(float(v) for v in origin), tuple(float(v) for v in cell),
-                    tuple(int(n) for n in counts), tuple(starts), tuple(rows), tuple(margins), bounds, reach)
+    return CullGrid((), tuple(kinds), tuple(float(v) for v in origin), tuple(float(v) for v in cell),
+                    tuple(int(n) for n in counts), tuple(starts), tuple(rows), tuple(margins), bounds, reach,
+                    unit, tuple(steps))
 
 
 def min_margin_of(scene, grid_far: float) -> float:
@@ -315,9 +376,12 @@ def min_margin_of(scene, grid_far: float) -> float:
     return 2.0 * epsilon * max(1.0, grid_far)
 
 
-def scene_grids(scene, analysis, corrections, per_cell: float = OPERANDS_PER_CELL,
-                reach_share: float = REACH) -> dict[int, CullGrid]:
-    """``id(node)`` -> :class:`CullGrid` for every large union of the scene."""
+def scene_grids(scene, analysis, corrections, per_cell: Optional[float] = None,
+                reach_share: Optional[float] = None) -> dict[int, UnionGrid]:
+    """``id(node)`` -> :class:`UnionGrid` for every large union of the scene (``per_cell`` and
+    ``reach_share``: :data:`OPERANDS_PER_CELL` and :data:`REACH` unless given)."""
+    per_cell = OPERANDS_PER_CELL if per_cell is None else per_cell
+    reach_share = REACH if reach_share is None else reach_share
     corrected = set(corrections)
     found = {}
     for node in walk(scene.root):
@@ -350,14 +414,14 @@ def _far_from_eye(scene, infos) -> float:
 
 # --- GLSL -------------------------------------------------------------------------------------
 
-VALUES_PER_LINE = 16
+ENTRIES_PER_LINE = 4  # vec4 / ivec4 elements per line of a list
 
 
 @dataclass(frozen=True)
 class GridCode:
-    """The GLSL of one grid: ``globals`` (constants and arrays, before the scene function) and
-    ``body`` (lines of the scene function, indented from its own depth), each line as
-    (text, span or None, label)."""
+    """The GLSL of one grid: ``globals`` (constants, arrays and their readers, before the scene
+    function) and ``body`` (lines of the scene function, indented from its own depth), each line
+    as (text, span or None, label)."""
 
     globals: tuple[tuple, ...]
     body: tuple[tuple, ...]
@@ -367,39 +431,41 @@ def _vec(values, dim: int) -> str:
     return f"vec{dim}({', '.join(glsl_float(v) for v in values)})"
 
 
-def _int_lines(values) -> list[str]:
-    items = [str(v) for v in values]
-    return ["    " + ", ".join(items[k:k + VALUES_PER_LINE]) + ("," if k + VALUES_PER_LINE < len(items) else "")
-            for k in range(0, len(items), VALUES_PER_LINE)]
+@dataclass(frozen=True)
+class _Packed:
+    """A list of ints as ``ivec4`` elements, four entries each (Mesa's link time goes with the
+    elements, not the entries)."""
 
+    name: str
+    values: tuple
 
-def _float_lines(values) -> list[str]:
-    items = [glsl_float(v) for v in values]
-    return ["    " + ", ".join(items[k:k + VALUES_PER_LINE]) + ("," if k + VALUES_PER_LINE < len(items) else "")
-            for k in range(0, len(items), VALUES_PER_LINE)]
+    def declarations(self, comment: str) -> list[tuple]:
+        items = list(self.values) + [0] * (-len(self.values) % 4)
+        elements = [f"ivec4({', '.join(str(int(v)) for v in items[k:k + 4])})" for k in range(0, len(items), 4)]
+        out = [(f"// {comment}", None, ""), (f"const ivec4 {self.name}[{len(elements)}] = ivec4[](", None, "")]
+        for k in range(0, len(elements), ENTRIES_PER_LINE):
+            comma = "," if k + ENTRIES_PER_LINE < len(elements) else ""
+            out.append(("    " + ", ".join(elements[k:k + ENTRIES_PER_LINE]) + comma, None, ""))
+        return out + [(");", None, "")]
 
-
-def _array(kind: str, name: str, lines: list[str], count: int) -> list[tuple]:
-    return [(f"const {kind} {name}[{count}] = {kind}[](", None, "")] + [(line, None, "") for line in lines] + \
-        [(");", None, "")]
-
-
-def _chunks(count: int) -> list[tuple[int, int]]:
-    return [(start, min(count, start + MAX_ARRAY_VALUES)) for start in range(0, max(count, 1), MAX_ARRAY_VALUES)]
+    def read(self, index: str) -> str:
+        index = index if index.isidentifier() else f"({index})"
+        return f"{self.name}[{index} / 4][{index} % 4]"
 
 
 @dataclass(frozen=True)
 class _Table:
-    """One kind's rows as GLSL: the values that differ from row to row, ``width`` a row, in
-    ``array``; a value that every row shares (``shared``, None where the rows differ) is written
-    once, in the loop's call."""
+    """One kind's rows as GLSL: the values that differ from row to row (``width`` of them) as
+    ``vec4`` elements (four rows of one value, two of two, one of three or four, or several
+    elements a row), in arrays of at most :data:`MAX_ELEMENTS`; a value that every row shares
+    (``shared``, None where the rows differ) is written once, in the loop's call."""
 
-    array: str
+    name: str
     shared: tuple[Optional[float], ...]
     rows: tuple[tuple[float, ...], ...]
 
     @staticmethod
-    def of(kind: Kind, node: ShapeNode, pairs: bool, array: str) -> "_Table":
+    def of(kind: Kind, node: ShapeNode, pairs: bool, name: str) -> "_Table":
         rows = []
         for index in kind.members:
             child = node.children[index]
@@ -409,18 +475,55 @@ class _Table:
             rows.append(tuple(np.float32(v).item() for v in values))
         first = rows[0]
         shared = tuple(value if all(row[k] == value for row in rows) else None for k, value in enumerate(first))
-        return _Table(array, shared, tuple(tuple(v for v, s in zip(row, shared) if s is None) for row in rows))
+        return _Table(name, shared, tuple(tuple(v for v, s in zip(row, shared) if s is None) for row in rows))
 
     @property
     def width(self) -> int:
         return sum(1 for value in self.shared if value is None)
 
+    @property
+    def rows_per_element(self) -> int:
+        return 4 // self.width if 0 < self.width <= 2 else 1
+
+    @property
+    def elements_per_row(self) -> int:
+        return max(1, -(-self.width // 4))
+
+    @property
+    def rows_per_array(self) -> int:
+        return MAX_ELEMENTS * self.rows_per_element // self.elements_per_row
+
+    def arrays(self) -> list[tuple[str, int, int]]:
+        """(array name, first row, end row) of each array (one, without a number, if it holds all)."""
+        per = self.rows_per_array
+        starts = list(range(0, len(self.rows), per)) or [0]
+        return [(f"{self.name}_{k}" if len(starts) > 1 else self.name, start, min(len(self.rows), start + per))
+                for k, start in enumerate(starts)]
+
     def value(self, k: int) -> str:
-        """The GLSL of value ``k`` of the row ``r``."""
+        """The GLSL of value ``k`` of the row the loop reads (``v`` as :meth:`reads` declares it)."""
         if self.shared[k] is not None:
             return glsl_float(self.shared[k])
         column = sum(1 for value in self.shared[:k] if value is None)
-        return f"{self.array}[r + {column}]" if column else f"{self.array}[r]"
+        if self.width == 1:
+            return "v"
+        if self.elements_per_row == 1:
+            return f"v.{'xyzw'[column]}"
+        return f"v{column // 4}.{'xyzw'[column % 4]}"
+
+    def reads(self, array: str, row: str) -> list[str]:
+        """Lines that read row ``row`` (from 0 in ``array``) into ``v`` (or v0, v1, ...)."""
+        if self.width == 0:
+            return []
+        if self.width == 1:
+            return [f"float v = {array}[{row} / 4][{row} % 4];"]
+        if self.width == 2:
+            return [f"vec4 e = {array}[{row} / 2];", f"vec2 v = {row} % 2 == 0 ? e.xy : e.zw;"]
+        if self.elements_per_row == 1:
+            return [f"vec4 v = {array}[{row}];"]
+        per = self.elements_per_row
+        return [f"vec4 v{j} = {array}[{row} * {per} + {j}];" if j else f"vec4 v0 = {array}[{row} * {per}];"
+                for j in range(per)]
 
     def arguments(self, kind: Kind, level: int) -> list[str]:
         """The GLSL arguments of chain level ``level``."""
@@ -432,30 +535,53 @@ class _Table:
                     out.append(reads[0])
                 elif len(set(reads)) == 1:
                     out.append(f"vec{count}({reads[0]})")
+                elif _swizzle(reads) is not None:
+                    out.append(_swizzle(reads))
                 else:
                     out.append(f"vec{count}({', '.join(reads)})")
             k += count
         return out
 
-    def lines(self, kind: Kind, node: ShapeNode) -> list[tuple]:
+    def declarations(self, kind: Kind, node: ShapeNode, pairs: bool) -> list[tuple]:
         labels = [f"{kind.entries[level].name} {argument}" + (f".{axis}" if count > 1 else "")
                   for level, argument, count in kind.columns for axis in "xyzw"[:count]]
-        labels += ["id"] if len(self.shared) > len(labels) else []
+        labels += ["id"] if pairs else []
         varying = [label for label, value in zip(labels, self.shared) if value is None]
         fixed = [f"{label} {glsl_float(value)}" for label, value in zip(labels, self.shared) if value is not None]
         last = kind.first + len(kind.members) - 1
-        out = [(f"// grid numbers {kind.first}-{last}: {kind.label}, a row each: {', '.join(varying) or 'none'}"
-                + (f"; all rows: {', '.join(fixed)}" if fixed else ""), None, "")]
+        out = [(f"// grid numbers {kind.first}-{last}: {kind.label}; each row: {', '.join(varying) or 'nothing'}"
+                + (f"; every row: {', '.join(fixed)}" if fixed else ""), None, "")]
         if not self.width:
             return out
-        out.append((f"const float {self.array}[{self.width * len(self.rows)}] = float[](", None, ""))
-        for position, (index, row) in enumerate(zip(kind.members, self.rows)):
-            comma = "," if position + 1 < len(self.rows) else ""
-            where = node.children[index].span
-            tag = f"  // {where.line}:{where.column}" if where is not None else ""
-            out.append((f"    {', '.join(glsl_float(v) for v in row)}{comma}{tag}", None, ""))
-        out.append((");", None, ""))
+        per, width = self.rows_per_element, self.width
+        for array, start, end in self.arrays():
+            elements = []
+            for first in range(start, end, per):
+                group = list(range(first, min(end, first + per)))
+                values = [v for r in group for v in self.rows[r]]
+                values += [0.0] * (-len(values) % 4)
+                spans = [node.children[kind.members[r]].span for r in group]
+                tag = " ".join(f"{where.line}:{where.column}" for where in spans if where is not None)
+                for j in range(0, len(values), 4):
+                    elements.append((f"vec4({', '.join(glsl_float(v) for v in values[j:j + 4])})", tag if j == 0 else ""))
+            out.append((f"const vec4 {array}[{len(elements)}] = vec4[](", None, ""))
+            for position, (text, tag) in enumerate(elements):
+                comma = "," if position + 1 < len(elements) else ""
+                out.append((f"    {text}{comma}" + (f"  // {tag}" if tag else ""), None, ""))
+            out.append((");", None, ""))
         return out
+
+
+def _swizzle(reads: list[str]) -> Optional[str]:
+    """``v.y, v.z`` -> ``v.yz`` (``v`` for all of a vec2 or vec4's components), or None."""
+    variables = {read.split(".")[0] for read in reads}
+    if len(variables) != 1 or not all("." in read for read in reads):
+        return None
+    components = "".join(read.split(".")[1] for read in reads)
+    if components not in "xyzw":
+        return None
+    variable = variables.pop()
+    return variable if components in ("xyzw",) else f"{variable}.{components}"
 
 
 def grid_code(grid: CullGrid, node: ShapeNode, name: str, point: str, acc: str, pairs: bool,
@@ -467,13 +593,15 @@ def grid_code(grid: CullGrid, node: ShapeNode, name: str, point: str, acc: str, 
     dim = node.dim
     span = node.span
     vec, ivec = f"vec{dim}", f"ivec{dim}"
-    cells = len(grid.margins)
     where = f"{span.line}:{span.column}" if span is not None else "?"
+    cells = _Packed(f"{name}_CELL", tuple(start * 256 + steps for start, steps in
+                                                  zip(grid.starts, grid.margin_steps + (0,))))
+    rows = _Packed(f"{name}_ROW", grid.rows)
     out = [(f"// marcher(form: grid): {grid.operands} operands of the union at {where} in "
             f"{' x '.join(map(str, grid.counts))} cells (sdflang/cull_grid.py). Cell c lists the grid numbers", None, ""),
-           (f"// {name}_ROW[{name}_START[c] .. {name}_START[c + 1] - 1] (operands whose box is within "
-            f"{glsl_float(grid.reach)} of it) and keeps", None, ""),
-           (f"// {name}_MARGIN[c], at most the distance from the cell to every operand it leaves out.", None, "")]
+           (f"// ROW[start(c)] .. ROW[start(c + 1) - 1], the operands whose box is within {glsl_float(grid.reach)} "
+            f"of it, and keeps a", None, ""),
+           ("// margin, at most the distance from the cell to every operand it leaves out.", None, "")]
     lo, hi = np.array(grid.bounds.lo), np.array(grid.bounds.hi)
     centre = [float(np.float32((a + b) / 2)) for a, b in zip(lo, hi)]
     half = [_up(max(c - a, b - c) * (1 + 1e-6) + 1e-30) for c, a, b in zip(centre, lo, hi)]
@@ -483,54 +611,44 @@ def grid_code(grid: CullGrid, node: ShapeNode, name: str, point: str, acc: str, 
             (f"const {ivec} {name}_CELLS = {ivec}({', '.join(map(str, grid.counts))});", None, ""),
             (f"const {vec} {name}_CENTRE = {_vec(centre, dim)};  // the box of every grid operand", None, ""),
             (f"const {vec} {name}_HALF = {_vec(half, dim)};", None, "")]
-    out += _array("int", f"{name}_START", _int_lines(grid.starts), cells + 1)
-    out += _array("float", f"{name}_MARGIN", _float_lines(grid.margins), cells)
-    row_chunks = _chunks(len(grid.rows))
-    for number, (start, end) in enumerate(row_chunks):
-        suffix = str(number) if len(row_chunks) > 1 else ""
-        out += _array("int", f"{name}_ROW{suffix}", _int_lines(grid.rows[start:end]), max(1, end - start))
+    out += cells.declarations(f"CELL: each cell's start in ROW * 256 + its margin in steps of "
+                              f"{glsl_float(grid.margin_unit)} (four cells an element)")
+    out += rows.declarations("ROW: the cells' lists of grid numbers, one after the other")
     tables = []
     for kind in grid.kinds:
-        table = _Table.of(kind, node, pairs, f"{name}_{kind.label.upper().replace(' ', '_')}{kind.first}")
+        table = _Table.of(kind, node, pairs, f"{name}_{kind.label.upper().replace(' ', '_')}")
         tables.append(table)
-        out += table.lines(kind, node)
+        out += table.declarations(kind, node, pairs)
         for entry in kind.entries:
             add_helper((entry.primitive or entry.point).glsl, span)
     out.append(("", None, ""))
-    if len(row_chunks) > 1:
-        out.append((f"int {name[0].lower() + name[1:].lower()}Row(int i) {{  // {name}_ROW, split in "
-                    f"arrays of {MAX_ARRAY_VALUES}", None, ""))
-        for number, (start, end) in enumerate(row_chunks):
-            read = f"{name}_ROW{number}[i - {start}]" if start else f"{name}_ROW{number}[i]"
-            test = f"if (i < {end}) " if number + 1 < len(row_chunks) else ""
-            out.append((f"    {test}return {read};", None, ""))
-        out.append(("}", None, ""))
-        out.append(("", None, ""))
-        row = lambda i: f"{name[0].lower() + name[1:].lower()}Row({i})"  # noqa: E731
-    else:
-        row = lambda i: f"{name}_ROW[{i}]"  # noqa: E731
-    body = [("{", span, f"union (marcher(form: grid): {grid.operands} operands in cells)")]
-    body += [(f"    {ivec} q = {ivec}(clamp(({point} - {name}_ORIGIN) * {name}_SCALE, {vec}(0.0), "
-              f"{vec}({name}_CELLS) - 0.5));", span, "(the point's cell)"),
-             ("    int cell = " + (f"q.x + {name}_CELLS.x * (q.y + {name}_CELLS.y * q.z);" if dim == 3
-                                   else f"q.x + {name}_CELLS.x * q.y;"), None, ""),
-             (f"    float margin = max({name}_MARGIN[cell], length(max(abs({point} - {name}_CENTRE) - {name}_HALF, 0.0)));",
-              span, "(no operand left out is nearer)")]
+    so_far = f"{acc}.x" if pairs else acc
+    body = [("{", span, f"union (marcher(form: grid): {grid.operands} operands in cells)"),
+            (f"    float outside = length(max(abs({point} - {name}_CENTRE) - {name}_HALF, 0.0));", None, ""),
+            (f"    if (outside < {so_far}) {{", span, "(no operand of the grid is nearer than its box)"),
+            (f"    {ivec} q = {ivec}(clamp(({point} - {name}_ORIGIN) * {name}_SCALE, {vec}(0.0), "
+             f"{vec}({name}_CELLS) - 0.5));", span, "(the point's cell)"),
+            ("    int cell = " + (f"q.x + {name}_CELLS.x * (q.y + {name}_CELLS.y * q.z);" if dim == 3
+                                  else f"q.x + {name}_CELLS.x * q.y;"), None, ""),
+            (f"    int record = {cells.read('cell')};", None, ""),
+            (f"    float margin = max(float(record % 256) * {glsl_float(grid.margin_unit)}, outside);", span,
+             "(no operand left out is nearer)")]
     if pairs:
         body.append((f"    if (margin < {acc}.x) {acc} = vec2(margin, {acc}.y);", None, ""))
     else:
         body.append((f"    {acc} = min({acc}, margin);", None, ""))
-    body += [(f"    int i = {name}_START[cell];", None, ""), (f"    int end = {name}_START[cell + 1];", None, "")]
+    body += [("    int i = record / 256;", None, ""), (f"    int end = {cells.read('cell + 1')} / 256;", None, "")]
     if count_cost:
         body.append(("    sdfCost += end - i;", span, "(the cost view)"))
-    for number, (kind, table) in enumerate(zip(grid.kinds, tables)):
-        bound = kind.first + len(kind.members)
-        last = number + 1 == len(grid.kinds)
-        condition = "i < end" if last else f"i < end && {row('i')} < {bound}"
-        body.append((f"    for (; {condition}; i++) {{", span, f"{kind.label}: {len(kind.members)} rows of {table.array}"))
-        if table.width:
-            offset = f"({row('i')} - {kind.first}) * {table.width}" if kind.first else f"{row('i')} * {table.width}"
-            body.append((f"        int r = {offset};", None, ""))
+    loops = [(kind, table, array, kind.first + start, kind.first + stop)
+             for kind, table in zip(grid.kinds, tables) for array, start, stop in table.arrays()]
+    for number, (kind, table, array, first, bound) in enumerate(loops):
+        body.append(("    for (; i < end; i++) {", span, f"{kind.label}: grid numbers {first}-{bound - 1}"))
+        last = number + 1 == len(loops)
+        body.append((f"        int row = {rows.read('i')}" + (" - " + str(first) if first else "") + ";", None, ""))
+        if not last:
+            body.append((f"        if (row >= {bound - first}) break;", None, ""))
+        body += [(f"        {line}", None, "") for line in table.reads(array, "row")]
         expression = point
         for level, entry in enumerate(kind.entries):
             mapping = entry.primitive or entry.point
@@ -541,5 +659,6 @@ def grid_code(grid: CullGrid, node: ShapeNode, name: str, point: str, acc: str, 
         else:
             body.append((f"        {acc} = min({acc}, {expression});", None, ""))
         body.append(("    }", None, ""))
-    body.append(("}", None, ""))
+    body = body[:3] + [("    " + text if text else text, where, label) for text, where, label in body[3:]]
+    body += [("    }", None, ""), ("}", None, "")]
     return GridCode(tuple(out), tuple(body))

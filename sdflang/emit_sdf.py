@@ -41,6 +41,7 @@ from .source import Span
 from .params import uniform_chunks
 from .source_map import Chunk, Generated, assemble
 from .instances import chain as instance_chain
+from .cull_grid import UnionGrid, grid_code
 from .template_loader import comment_safe, render
 
 COMMENT_COLUMN = 52
@@ -441,6 +442,11 @@ class SdfEmitter:
 
         hierarchy = self.hierarchies.get(id(node))
         groups = self.instances.get(id(node), [])
+        if isinstance(groups, UnionGrid):  # marcher(form: grid); a surface function stays flat
+            grid, groups = (groups if not (pairs and self._surface_type is not None) else None), []
+            if grid is not None:
+                self._culling_grid(node, grid, point, pairs, state, operand)
+                return _Value(state["acc"], pair=pairs, material=state["material"], surface=state["surface"])
         if groups:
             rows = {index for group in groups for index in group.members}
             for index in range(len(node.children)):
@@ -543,6 +549,28 @@ class SdfEmitter:
             step = f"{acc} = {self._combine(node, acc, expression)};"
         self._lines.append(_Line("    " * (self._depth + 1) + step))
         self._lines.append(_Line("    " * self._depth + "}"))
+
+    def _culling_grid(self, node: ShapeNode, grid: UnionGrid, point: str, pairs: bool, state: dict, operand) -> None:
+        """A union through its culling grids (:mod:`sdflang.cull_grid`): the operands outside them
+        as lines, then a block per grid; their arrays go before the function."""
+        for index in grid.always:
+            operand(index)
+        first = node.children[grid.parts[0].kinds[0].members[0]]
+        if state["acc"] is None:
+            state["acc"] = self._fresh("d")
+            state["material"] = glsl_float(float(first.material_id)) if isinstance(first, Material) else "0.0"
+            start = "vec2(1e30, 0.0)" if pairs else "1e30"
+            self._emit(f"{'vec2' if pairs else 'float'} {state['acc']} = {start};", node, "(every operand is in the grid)")
+        for part in grid.parts:
+            number = 1
+            while f"GRID{number}" in self._array_names:
+                number += 1
+            self._array_names.add(f"GRID{number}")
+            code = grid_code(part, node, f"GRID{number}", point, state["acc"], pairs, self.helpers.add, self.count_cost)
+            self._globals.extend(_Line(text, span, label) for text, span, label in code.globals)
+            indent = "    " * self._depth
+            self._lines.extend(_Line(indent + text, span, label) for text, span, label in code.body)
+            self._culled_primitives += sum(_primitive_count(node.children[i]) for kind in part.kinds for i in kind.members)
 
     def _combine(self, node: ShapeNode, a: str, b: str) -> str:
         """The combinator's distance of ``a`` and ``b``: a builtin where there is one, else its helper."""

@@ -29,6 +29,7 @@ from .analysis import Policy, SceneAnalysis
 from .bvh import Hierarchy, scene_hierarchies
 from .corrections import BoxedCorrection, Correction, ScaledCorrection, TwistCorrection
 from .expr import Const
+from .cull_grid import scene_grids
 from .instances import scene_instances
 from .options import MAX_STEPS, value_of
 from .ray_bounds import Region, scene_bounds
@@ -65,7 +66,8 @@ class MarchPlan:
     steps: Optional[int] = None
     # Large unions evaluated through a bounding volume hierarchy: id(node) -> sdflang.bvh.Hierarchy.
     hierarchies: Mapping[int, Hierarchy] = field(default_factory=lambda: MappingProxyType({}))
-    # Unions written as data and loops: id(node) -> [sdflang.instances.InstanceGroup].
+    # Unions written as data and loops: id(node) -> [sdflang.instances.InstanceGroup] (form: loop)
+    # or sdflang.cull_grid.UnionGrid (form: grid).
     instances: Mapping[int, list] = field(default_factory=lambda: MappingProxyType({}))
 
     @property
@@ -85,8 +87,12 @@ def _plan(analysis: SceneAnalysis, policy: Policy, step_factor: float, correctio
 
 
 def _instances(analysis: SceneAnalysis, corrections: dict) -> dict:
-    """The unions written as data and loops under ``marcher(form: loop)`` (none otherwise)."""
-    if value_of(analysis.scene.settings.marcher, "form") != "loop":
+    """The unions written as data and loops: under ``marcher(form: loop)`` their instance groups,
+    under ``marcher(form: grid)`` their culling grids (:mod:`sdflang.cull_grid`); none otherwise."""
+    form = value_of(analysis.scene.settings.marcher, "form")
+    if form == "grid":
+        return scene_grids(analysis.scene, analysis, corrections)
+    if form != "loop":
         return {}
     return scene_instances(analysis.scene, corrections)
 

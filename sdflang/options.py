@@ -37,7 +37,7 @@ BLEND = "blend"  # (iChannelA, iChannelB, power)
 FACTOR = "factor"  # a symbol or a number
 
 CHANNELS = tuple(f"iChannel{i}" for i in range(4))
-SCENE_FORMS = ("flat", "tree", "loop")  # marcher(form: ...): sdflang.bvh, sdflang.instances
+SCENE_FORMS = ("flat", "tree", "loop", "grid")  # marcher(form: ...): sdflang.bvh, sdflang.instances, sdflang.cull_grid
 MAX_STEPS = 100000
 FLOAT32_MAX = 3.4028234663852886e38
 # The smallest normal float32: a GPU may flush anything smaller to 0 (GLSL ES 3.00 allows it),
@@ -253,8 +253,10 @@ CONSTRUCTORS: dict[str, Constructor] = {
                sweep=NORMAL_SCHEMES, strict="central", effects=("normals",)),
         Option("form", SYMBOL, "how large unions are written: flat (every operand at every evaluation), tree "
                "(a bounding volume hierarchy of the operands' boxes: a group farther than the distance so far is "
-               "skipped; GPUs skip it, llvmpipe runs it masked) or loop (like operands as rows of a constant array "
-               "and a loop: a small program to compile)", "flat", symbols=SCENE_FORMS,
+               "skipped; GPUs skip it, llvmpipe runs it masked) loop (like operands as rows of a constant array "
+               "and a loop: a small program to compile) or grid (a grid of cells over the operands' boxes as constant "
+               "data: each evaluation computes only the few operands near its cell, the field is the flat one below "
+               "the cell's margin and a bound above it)", "flat", symbols=SCENE_FORMS,
                sweep=SCENE_FORMS, strict="flat"),
     )),
     "look": Constructor("look", (

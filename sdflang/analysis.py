@@ -655,6 +655,15 @@ hold the operands' surfaces, so:
 The classes reported above stay true for the culled field. The form changes no reported value;
 operands with an infinite box (planes) are evaluated first, outside the hierarchy.
 
+With `marcher(form: grid)` a `union` of 16 or more constant, exact operands is
+evaluated through a grid of cells over their boxes (`sdflang/cull_grid.py`): each cell lists the
+operands whose box comes near it and keeps a margin, at most the distance from the cell to the
+box of every operand it leaves out. The field is `min(flat, margin)` exactly: the flat field
+wherever it is below the margin (near every surface and inside every solid) and a lower bound
+of the distance elsewhere, so sphere tracing stays sound though the field jumps at cell
+borders (tested against the flat GLSL and the float64 field at 10^5 points). The reported
+classes describe the flat field, which the grid equals near the surface.
+
 ## The rules that need a derivation
 
 **Union, intersection, subtraction, inversion.** The union of exact shapes is exact outside

@@ -253,7 +253,7 @@ CONSTRUCTORS: dict[str, Constructor] = {
                sweep=NORMAL_SCHEMES, strict="central", effects=("normals",)),
         Option("form", SYMBOL, "how large unions are written: flat (every operand at every evaluation), tree "
                "(a bounding volume hierarchy of the operands' boxes: a group farther than the distance so far is "
-               "skipped; GPUs skip it, llvmpipe runs it masked) loop (like operands as rows of a constant array "
+               "skipped; GPUs skip it, llvmpipe runs it masked), loop (like operands as rows of a constant array "
                "and a loop: a small program to compile) or grid (a grid of cells over the operands' boxes as constant "
                "data: each evaluation computes only the few operands near its cell, the field is the flat one below "
                "the cell's margin and a bound above it)", "flat", symbols=SCENE_FORMS,

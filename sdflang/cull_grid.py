@@ -41,7 +41,7 @@ import numpy as np
 
 from .boxes import Box
 from .expr import Const, Vec, glsl_float
-from .instances import chain as instance_chain
+from .instances import chain as instance_chain, signature as chain_signature
 from .scene import Material, SceneNode, ShapeNode, walk
 
 # A union with fewer grid operands than this is emitted as it is.
@@ -127,16 +127,6 @@ class CullGrid:
         for axis in reversed(range(len(counts))):
             index = index * int(counts[axis]) + q[:, axis]
         return index
-
-
-def _signature(nodes: list[ShapeNode]) -> tuple:
-    parts = []
-    for node in nodes:
-        prepared = dict(node.prepared)
-        mapping = node.entry.primitive or node.entry.point
-        parts.append((id(node.entry), tuple((name, prepared[name].dim if isinstance(prepared[name], Vec) else 1)
-                                            for name in mapping.args)))
-    return tuple(parts)
 
 
 def row_values(child: SceneNode) -> list[float]:
@@ -283,7 +273,6 @@ def build_grid(node: ShapeNode, infos: list, corrected: set, min_margin: float,
     ``min_margin``: the smallest margin allowed (twice the marcher's hit tolerance)."""
     if node.entry.name != "union" or len(node.children) < MIN_OPERANDS:
         return None
-    chains: dict[tuple, list[int]] = {}
     entries: dict[tuple, list[ShapeNode]] = {}
     signature_of: dict[int, tuple] = {}
     always = []
@@ -292,7 +281,7 @@ def build_grid(node: ShapeNode, infos: list, corrected: set, min_margin: float,
         if nodes is None:
             always.append(index)
             continue
-        signature = _signature(nodes)
+        signature = chain_signature(nodes)
         signature_of[index] = signature
         entries.setdefault(signature, nodes)
     members = list(signature_of)
@@ -553,7 +542,7 @@ class _Table:
                 + (f"; every row: {', '.join(fixed)}" if fixed else ""), None, "")]
         if not self.width:
             return out
-        per, width = self.rows_per_element, self.width
+        per = self.rows_per_element
         for array, start, end in self.arrays():
             elements = []
             for first in range(start, end, per):

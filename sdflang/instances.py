@@ -75,14 +75,15 @@ def chain(node: SceneNode) -> Optional[list[ShapeNode]]:
     return None
 
 
-def _signature(nodes: list[ShapeNode]) -> tuple:
+def signature(nodes: list[ShapeNode]) -> tuple:
+    """What operands must share to be rows of one array: per chained node its entry and, per
+    argument, its name and width (1 for a number, the dimension of a vector)."""
     parts = []
     for node in nodes:
         prepared = dict(node.prepared)
         mapping = node.entry.primitive or node.entry.point
-        kinds = tuple((name, f"vec{prepared[name].dim}" if isinstance(prepared[name], Vec) else "float")
-                      for name in mapping.args)
-        parts.append((id(node.entry), kinds))
+        parts.append((id(node.entry), tuple((name, prepared[name].dim if isinstance(prepared[name], Vec) else 1)
+                                            for name in mapping.args)))
     return tuple(parts)
 
 
@@ -96,21 +97,21 @@ def union_instances(node: ShapeNode, corrected: set) -> list[InstanceGroup]:
         nodes = chain(child)
         if nodes is None or any(id(part) in corrected for part in nodes):
             continue
-        signature = _signature(nodes)
-        by_signature.setdefault(signature, []).append(index)
-        chains.setdefault(signature, nodes)
+        key = signature(nodes)
+        by_signature.setdefault(key, []).append(index)
+        chains.setdefault(key, nodes)
     groups = []
-    for signature, members in by_signature.items():
+    for key, members in by_signature.items():
         if len(members) < MIN_INSTANCES:
             continue
-        nodes = chains[signature]
+        nodes = chains[key]
         fields, names = [], set()
-        for level, (_, kinds) in enumerate(signature):
-            for argument, kind in kinds:
+        for level, (_, widths) in enumerate(key):
+            for argument, width in widths:
                 name = f"{nodes[level].entry.name}_{argument}"
                 name = name if name not in names else f"{name}{level}"
                 names.add(name)
-                fields.append(Field(level, argument, kind, name))
+                fields.append(Field(level, argument, "float" if width == 1 else f"vec{width}", name))
         fields = tuple(fields)
         for start in range(0, len(members), MAX_ROWS):
             groups.append(InstanceGroup(tuple(n.entry for n in nodes), fields, tuple(members[start:start + MAX_ROWS])))

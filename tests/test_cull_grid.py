@@ -146,6 +146,31 @@ def test_culled_field_is_the_flat_one_below_the_margin_and_never_exceeds_the_dis
     assert np.all(culled >= np.minimum(flat, _margin(grid, points)) - TOLERANCE)  # no lower than min(flat, margin)
 
 
+def test_at_the_cells_borders_the_field_stays_below_the_distance():
+    """10^5 points within 1e-5 of a cell's face, where the GLSL's float32 lookup may pick either
+    neighbouring cell: the field is at most the true distance (float64 reference), and at least
+    min(flat, the least margin of the cells around the point) -- the flat field wherever it is
+    below that margin."""
+    text = _random_union(150, 5, extra=",\n    plane((0, 1, 0), -0.7)")
+    _, grid = _grid_of(text)
+    part, = grid.parts
+    origin, cell, counts = (np.array(v, dtype=np.float64) for v in (part.origin, part.cell, part.counts))
+    rng = np.random.default_rng(7)
+    points = origin + rng.uniform(0, 1, (COUNT, 3)) * counts * cell
+    axis = rng.integers(0, 3, COUNT)
+    face = origin[axis] + rng.integers(0, counts[axis] + 1) * cell[axis]
+    points[np.arange(COUNT), axis] = face + rng.uniform(-1e-5, 1e-5, COUNT)
+    culled = _values(_glsl(text, "grid"), points)
+    flat = _values(_glsl(text, "flat"), points)
+    truth = reference.distance(sdflang.compile(text, target="sdf").scene, points)
+    around = np.min([_margin(grid, points + step * np.eye(3)[a]) for a in range(3) for step in (-2e-5, 0.0, 2e-5)], axis=0)
+    assert np.all(culled <= truth + TOLERANCE)
+    assert np.all(culled >= np.minimum(flat, around) - TOLERANCE)
+    below = flat < around - TOLERANCE
+    assert below.mean() > 0.2
+    assert np.max(np.abs(culled[below] - flat[below])) <= TOLERANCE
+
+
 def test_a_large_union_is_split_into_grids_each_tested_by_its_box(monkeypatch):
     """Grids of at most 50 operands: the union's field is still the flat one below the margin
     (the least of the grids'), a bound elsewhere. (One kind of operand: llvmpipe's compile time
@@ -191,17 +216,107 @@ def test_materials_go_through_the_grid():
                                   _values(flat_functions, points, "sceneMaterial")[below])
 
 
-@pytest.mark.xfail(strict=True, reason="measured on llvmpipe: 0.36 % (default look) and 0.40 % (thesis look) of "
-                   "this random scene's pixels differ by more than 2/255 (the bench's grid scene: none); cause not "
-                   "yet found (a march that ends elsewhere where the field jumps at a cell border is suspected)")
-def test_the_picture_is_the_same():
-    """Two lights with hard shadows over a plane: the grid's picture is the flat one's (no more
-    than 0.1 % of pixels differ by more than 2/255 in any channel)."""
-    text = ("light point(position: (2, 3, -3), shadow: hard)\nlight directional(direction: (-1, 1, -1), shadow: hard)\n"
-            "camera(eye: (0, 0.4, -2.2), target: (0, 0, 0))\n" + _random_union(150, 5, tagged=True,
-                                                                            extra=",\n    plane((0, 1, 0), -0.7)"))
-    flat = gl.render_shadertoy(_glsl(text, "flat", "shadertoy"), (160, 90))
-    culled = gl.render_shadertoy(_glsl(text, "grid", "shadertoy"), (160, 90))
-    difference = np.abs(flat.astype(int) - culled.astype(int)).max(axis=-1)
-    assert np.mean(difference > 2) <= 0.001
+SHADOWED = ("light point(position: (2, 3, -3), shadow: hard)\nlight directional(direction: (-1, 1, -1), shadow: hard)\n"
+            "camera(eye: (0, 0.4, -2.2), target: (0, 0, 0))\n")
+PICTURE = (160, 90)
+# A hit tolerance and step limit at which both forms' marches end on the surface itself (0.001
+# is the default; at 0.00003 no pixel of this scene differs any more, measured on llvmpipe).
+STRICT = "epsilon: 0.00003, steps: 1024, "
+
+
+def _shadowed_scene(look: str = "") -> str:
+    """150 tagged operands over a plane, lit by two lights with hard shadows."""
+    return look + SHADOWED + _random_union(150, 5, tagged=True, extra=",\n    plane((0, 1, 0), -0.7)")
+
+
+def _picture(text: str, marcher: str, view: str = None) -> np.ndarray:
+    """The shader's picture (ints) or, with ``view``, the view's raw float channels."""
+    result = sdflang.compile(f"marcher({marcher})\n{text}", target="shadertoy", view=view)
+    if view is None:
+        return gl.render_shadertoy(result.glsl, PICTURE).astype(int)
+    return gl.render_shadertoy("#define SDF_RAW\n" + result.glsl, PICTURE, float_output=True).astype(np.float64)
+
+
+def _differ(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Pixels that differ by more than 2/255 in any channel."""
+    return np.abs(a - b).max(axis=-1) > 2
+
+
+@pytest.mark.parametrize("look", ["", "look(style: thesis)\n"])
+def test_the_picture_is_the_same_but_where_the_hit_tolerance_lets_the_marches_end(look):
+    """Two lights with hard shadows over a plane. The two forms march the same field (the flat
+    one near the surface) but take different steps (the grid's are at most the margin in empty
+    space), so each march stops at its own point within the hit tolerance (|d| < 0.001 t): the
+    normal there, and the shadow rays' origins pushed off along it, differ a little, which at
+    edges and shadow borders changes a pixel. Tolerance: at most 0.6 % of the pixels differ by
+    more than 2/255 (measured on llvmpipe: 0.36 % in the default look, 0.40 % in the thesis's).
+    That the residue is the tolerance's and not the field's: at a strict tolerance no pixel
+    differs, and at the default one the grid's picture is no farther from the strict picture
+    than the flat one's (measured: 817 and 821 pixels of 14,400 in the default look)."""
+    text = _shadowed_scene(look)
+    flat, culled = (_picture(text, f"form: {form}") for form in ("flat", "grid"))
     assert flat.std() > 10  # a picture, not a blank
+    assert np.mean(_differ(flat, culled)) <= 0.006
+    strict_flat, strict_culled = (_picture(text, f"{STRICT}form: {form}") for form in ("flat", "grid"))
+    assert not _differ(strict_flat, strict_culled).any()
+    assert _differ(culled, strict_flat).sum() <= 1.05 * _differ(flat, strict_flat).sum()
+
+
+def _rays(size: tuple[int, int]) -> tuple[np.ndarray, np.ndarray]:
+    """Eye and unit ray directions (top row first) of SHADOWED's camera: looking at the origin
+    from (0, 0.4, -2.2), the image plane at 1 (height 1)."""
+    width, height = size
+    eye = np.array([0.0, 0.4, -2.2])
+    forward = -eye / np.linalg.norm(eye)
+    right = np.cross([0.0, 1.0, 0.0], forward)
+    right /= np.linalg.norm(right)
+    up = np.cross(forward, right)
+    x, y = np.meshgrid(np.arange(width) + 0.5, (np.arange(height) + 0.5)[::-1])
+    directions = (((x - width / 2) / height)[..., None] * right + ((y - height / 2) / height)[..., None] * up
+                  + forward).reshape(-1, 3)
+    return eye, directions / np.linalg.norm(directions, axis=1, keepdims=True)
+
+
+def _float64_march(scene, eye: np.ndarray, directions: np.ndarray, far: float = 20.0) -> np.ndarray:
+    """t of the float64 reference field's surface along each ray (-1: none before ``far``),
+    sphere traced to |d| < 1e-7."""
+    t = np.zeros(len(directions))
+    found = np.full(len(directions), -1.0)
+    active = np.ones(len(directions), dtype=bool)
+    for _ in range(2000):
+        at = np.nonzero(active)[0]
+        if not len(at):
+            break
+        d = reference.distance(scene, eye + directions[at] * t[at, None])
+        hit = np.abs(d) < 1e-7
+        found[at[hit]] = t[at[hit]] + d[hit]
+        t[at] += d
+        active[at[hit | (t[at] > far)]] = False
+    return found
+
+
+def test_both_marches_end_within_the_hit_tolerance_of_the_float64_surface():
+    """Where each form's march stops (the depth view's t) against a strict march of the float64
+    reference field: the two forms hit the same pixels, their t differ by less than the hit
+    tolerance along the ray (0.001 max(t, 1) / cos, cos between the ray and the true normal)
+    wherever all three hit, and the grid's t is within that tolerance of the true surface as
+    often as the flat's (measured: 98.8 % of the pixels each; the rest are rays that pass a
+    silhouette within the tolerance, which both forms take for a hit)."""
+    text = _shadowed_scene()
+    scene = sdflang.compile(text, target="sdf").scene
+    depth = {form: _picture(text, f"form: {form}", view="depth").reshape(-1, 4) for form in ("flat", "grid")}
+    hits = {form: np.where(values[:, 1] > 0.5, values[:, 0], -1.0) for form, values in depth.items()}
+    np.testing.assert_array_equal(hits["flat"] >= 0, hits["grid"] >= 0)
+    eye, directions = _rays(PICTURE)
+    truth = _float64_march(scene, eye, directions)
+    every = (hits["flat"] >= 0) & (truth >= 0)
+    assert every.mean() > 0.5
+    surface = eye + directions[every] * truth[every, None]
+    gradient = np.stack([reference.distance(scene, surface + 1e-6 * axis) - reference.distance(scene, surface - 1e-6 * axis)
+                         for axis in np.eye(3)], axis=-1)
+    cos = np.abs(np.sum(gradient * directions[every], axis=1)) / np.linalg.norm(gradient, axis=1)
+    tolerance = 0.001 * np.maximum(truth[every], 1.0) / np.maximum(cos, 1e-6)
+    assert np.all(np.abs(hits["grid"][every] - hits["flat"][every]) <= tolerance)
+    within = {form: np.mean(np.abs(t[every] - truth[every]) <= tolerance) for form, t in hits.items()}
+    assert within["flat"] > 0.95
+    assert within["grid"] >= within["flat"] - 0.002

@@ -523,11 +523,12 @@ def _analysis_section(folders: dict[str, Optional[str]]) -> list[str]:
         "march in one convex region ends where it leaves it. A twist divides by its local Lipschitz bound instead of "
         "the global L (its catalogue entry's local rule, `sdflang.corrections.TwistBound`): the untwisting map's "
         "stretch sigma(k rho) = (k rho + sqrt(4 + (k rho)^2)) / 2 at the largest radius rho on the way from the point to "
-        "the surface (rho <= min(|p.xz| + |d|, max(|p.xz|, R))), and while `march()` follows a ray (`sdfRay`) the "
-        "stretch along it, 1 + k rho |v_y|, where smaller: a bound on the distance along the ray, which is what a "
-        "step and the over-relaxation's overlap test need (normals, shadows and occlusion read the bound in every "
-        "direction). tests/test_twist_local.py checks both against the raw field's zero set, by a point cloud and by "
-        "brute force along rays.",
+        "the surface (rho <= min(|p.xz| + |d|, max(|p.xz|, R))), and while `march()` or a hard shadow's march follows "
+        "a ray (`sdfRay`) the stretch along it, 1 + k rho |v_y|, where smaller: a bound on the distance along the ray, "
+        "which is what a step, its hit test and the over-relaxation's overlap test need (normals, materials and "
+        "occlusion read the bound in every direction, and so do soft shadows: their penumbra takes the value for the "
+        "distance from the ray to the surfaces around it). tests/test_twist_local.py checks both against the raw "
+        "field's zero set, by a point cloud and by brute force along rays, and what the shadow marches read.",
         "",
     ]
     if cpu:

@@ -1,9 +1,10 @@
 """What the analysis buys the marcher: CPU counts for docs/accuracy.md ("What the analysis buys").
 
 Counts do not depend on the machine: evaluations per pixel of the primary march (the steps
-view), rays stopped by the step limit, and errors against independent truth: for figure 4.5
-the analytic ray-sphere and ray-plane intersections (the thesis's camera), for the twisted cube
-a strict render (step factor 0.25 < 1/L, epsilon 1e-5, 4096 steps). Writes JSON:
+view), the twisted cube's shadow marches' evaluations (the cost view's counter across shading,
+:func:`shading_evaluations`), rays stopped by the step limit, and errors against independent
+truth: for figure 4.5 the analytic ray-sphere and ray-plane intersections (the thesis's camera),
+for the twisted cube a strict render (step factor 0.25 < 1/L, epsilon 1e-5, 4096 steps). Writes JSON:
 
     python scripts/analysis_buys.py docs/accuracy/cpu/analysis_buys.json [--before PATH]
 
@@ -83,6 +84,60 @@ def twist(prefix: str = "", size=SIZE, strict_hit=None) -> dict:
             "hole_share": float((strict_hit & ~hit).mean()), "extra_share": float((hit & ~strict_hit).mean())}
 
 
+# The twisted cube over a floor that its shadow falls on, lit by one light that casts hard shadows:
+# directional from these elevations (degrees), and a point light. Shadow rays that leave the cube's
+# surface or the floor along a slope |v_y| near 1 gain nothing from the twist's bound along the ray
+# (1 + k rho |v_y| is then above sigma(k rho)); flatter ones step up to sigma(k rho) times further.
+SHADOW_ELEVATIONS = (10, 30, 50, 70)
+TWIST_OVER_FLOOR = "union(twist(rotYZ(box(0.2), pi/4), 10), plane((0, 1, 0), -0.45))\n"
+SHADOW_POINT_LIGHT = "light point(position: (1.2, 0.4, -1.0), shadow: hard)\n"
+
+
+def _directional(elevation: float) -> str:
+    a = np.radians(elevation)
+    return (f"light directional(direction: ({-0.8 * np.cos(a):.4f}, {np.sin(a):.4f}, {-0.6 * np.cos(a):.4f}), "
+            "shadow: hard)\n")
+
+
+def shading_evaluations(text: str, size, time: float = 0.0) -> np.ndarray:
+    """Per pixel, the scene evaluations of shading the hit (the shadow marches: shade() minus what
+    the primary march and the normal took), counted by the cost view's counter ``sdfCost`` in the
+    colour path: the cost view's shader with SDF_VIEW 0 and the pixel's colour replaced by the
+    counter's growth across ``shade()``. On a scene of one primitive (the twisted cube) one
+    evaluation adds 1."""
+    import re
+
+    import sdflang
+    from sdflang import gl
+
+    glsl = sdflang.compile(text, target="shadertoy", view="cost").glsl
+    shade = re.compile(r"^(\s*)color = shade\(p, n, rd, eps\);$", re.MULTILINE)
+    encode = re.compile(r"^(\s*)fragColor = vec4\((?:color|linearToSrgb\(color\)), 1\.0\);$", re.MULTILINE)
+    assert len(shade.findall(glsl)) == 1 and len(encode.findall(glsl)) == 1, "the colour path is not the one counted"
+    glsl = shade.sub(lambda m: f"{m[1]}int before = sdfCost;\n{m[1]}color = shade(p, n, rd, eps);\n"
+                               f"{m[1]}sdfCost -= before;", glsl)
+    glsl = glsl.replace("    float t = march(ro, rd);", "    float t = march(ro, rd);\n    sdfCost = 0;", 1)
+    glsl = encode.sub(lambda m: f"{m[1]}fragColor = vec4(t >= 0.0 ? float(sdfCost) : 0.0, t >= 0.0 ? 1.0 : 0.0, 0.0, 1.0);",
+                      glsl)
+    image = gl.render_shadertoy("#define SDF_VIEW 0\n" + glsl, size, gl.ShadertoyInputs(time=time), float_output=True)
+    return image[..., :2]
+
+
+def twist_shadows(prefix: str = "", size=SIZE) -> dict:
+    """The twisted cube's shadow evaluations per pixel and per shaded pixel (a hit), over a floor, for
+    each light of :data:`SHADOW_ELEVATIONS` and :data:`SHADOW_POINT_LIGHT`."""
+    lights = {**{f"directional, elevation {e}": _directional(e) for e in SHADOW_ELEVATIONS},
+              "point (1.2, 0.4, -1)": SHADOW_POINT_LIGHT}
+    found = {}
+    for label, light in lights.items():
+        counted = shading_evaluations(prefix + light + TWIST_OVER_FLOOR, size)
+        hits = counted[..., 1] > 0.5
+        found[label] = {"shadow_evaluations_per_pixel": float(counted[..., 0].mean()),
+                        "shadow_evaluations_per_hit": float(counted[..., 0][hits].mean()),
+                        "hit_share": float(hits.mean())}
+    return found
+
+
 def gallery(prefix: str = "") -> dict:
     import sdflang
 
@@ -120,7 +175,9 @@ def measure_settings() -> dict:
             prefix = "" if k == "0" else f"marcher(footprint: {k})\n"
             footprint[f"{size[0]}x{size[1]} footprint: {k}"] = {"fig45": fig45(prefix, size),
                                                                  "twist": twist(prefix, size, strict[size])}
-    return {"size": list(SIZE), "settings": rows, "footprint": footprint, "gallery": gallery()}
+    shadows = {label: twist_shadows(prefix) for label, prefix in
+               (("default", ""), ("step_factor: 1", "marcher(step_factor: 1)\n"))}
+    return {"size": list(SIZE), "settings": rows, "footprint": footprint, "twist_shadows": shadows, "gallery": gallery()}
 
 
 def main(argv=None) -> int:

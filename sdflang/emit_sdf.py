@@ -713,10 +713,11 @@ def boxed_call(correction: BoxedCorrection, distance: str, point: str) -> str:
 
 
 # The marched ray's direction, for the local corrections that bound the field along it.
-RAY_DIRECTION = GlslFunction("sdfRay", """// The unit direction of the ray that march() follows while it runs, vec3(0.0) while sceneSDF
-// is read for anything else (normals, shadows, occlusion): a local correction may then bound
-// the field along that ray alone, the distance to the surface along it (all that a sphere
-// tracer's step and its over-relaxation's overlap test need).
+RAY_DIRECTION = GlslFunction("sdfRay", """// The unit direction of the ray that march() or a hard shadow's march follows while it runs,
+// vec3(0.0) while sceneSDF is read for anything else (normals, materials, soft shadows'
+// penumbrae, occlusion): a local correction may then bound the field along that ray alone, the
+// distance to the surface along it (all that a sphere tracer's step, its hit test and its
+// over-relaxation's overlap test need).
 vec3 sdfRay = vec3(0.0);""")
 
 TWIST_HELPER = GlslFunction("dTwist", """// Twist's local Lipschitz correction (about Y at rate k, its surface within radius r of the
@@ -729,7 +730,7 @@ float dTwist(float d, vec3 p, float k, float r) {
     return 2.0 * d / (s + sqrt(4.0 + s * s));
 }""")
 
-TWIST_RAY_HELPER = GlslFunction("dTwistRay", """// dTwist where march() follows the ray sdfRay: the smaller of sigma(k rho) and the stretch
+TWIST_RAY_HELPER = GlslFunction("dTwistRay", """// dTwist where a march follows the ray sdfRay: the smaller of sigma(k rho) and the stretch
 // along the ray, 1 + k rho c with c = |v.a| (a: the twist's Y axis), a bound on the distance
 // along it. Where c <= 1/2 the stretch along the ray is the smaller (sqrt(4 + s^2) >= 2 >=
 // 2 + s (2c - 1)), so sigma is computed only for steeper rays; without a ray c = 2, and

@@ -76,7 +76,8 @@ class MarchPlan:
 
     @property
     def ray_field(self) -> bool:
-        """Whether a correction bounds the field along the marched ray (``sdfRay``, set by march())."""
+        """Whether a correction bounds the field along the marched ray (``sdfRay``, set by march() and by
+        the hard shadows' march)."""
         return any(isinstance(c, TwistCorrection) and c.ray_axis is not None for c in self.corrections.values())
 
 

@@ -28,7 +28,7 @@ import sdflang
 from hard_case import CASES, HARD, HardCase, load_case
 from hard_render import Frame, reference_march, reference_normals, render_frame
 from render_truth import segment_blocked_by_sphere, sphere_hit
-from sdflang import gl, ray_bounds
+from sdflang import gl, ray_bounds, reference
 
 RENDERED = [path for path in CASES if load_case(path).render is not None]
 SIZE = (64, 48)
@@ -244,3 +244,30 @@ def test_no_light_through_thin_walls():
         f"{(np.abs(colour[shadowed] - 0.2) >= 2e-3).sum()} of {shadowed.sum()} shadowed floor pixels let light through"
     )
     assert np.all(np.abs(colour[lit] - (0.2 + 0.8 * sun[1])) < 2e-3)
+
+
+def test_no_light_through_a_twisted_box():
+    """The hard shadow march reads the twist's bound along its own ray (sdfRay): the floor behind the
+    twisted box, seen from the light, is dark wherever the float64 truth says the box blocks the
+    light, and lit wherever the ray clears it (the truth: the twist alone, its local bound in every
+    direction, tested against the raw field's zero set in tests/test_twist_local.py, sampled every
+    h along the ray: a value > h/2 at every sample leaves no surface on the way)."""
+    case = load_case(HARD / "twist_shadow.sdf")
+    frame = render_case(case).frame
+    assert "sdfRay = rd;" in sdflang.compile(case.text).glsl.split("float shadowHard(")[1]
+    sun = _unit((-0.9, 0.3, 0.3))
+    points = frame.points()
+    floor = frame.hit & (points[..., 1] < -0.295)
+    p = points[floor]
+    solid = sdflang.compile("twist(box((0.12, 0.28, 0.12)), 14)", target="sdf")
+    h, margin = 2e-3, 0.02
+    along = np.arange(h, 3.0, h)
+    bound = reference.distance(solid.scene, (p[:, None, :] + along[None, :, None] * sun).reshape(-1, 3),
+                               corrections=solid.plan.corrections).reshape(len(p), len(along))
+    blocked = np.any(bound < -margin, axis=1)
+    clear = np.all(bound > h / 2 + margin, axis=1)
+    assert blocked.sum() > 50 and clear.sum() > 1000, "the view no longer shows both the shadow and lit floor"
+    colour = frame.color[..., 0][floor]
+    assert np.all(np.abs(colour[blocked] - 0.2) < 2e-3), (
+        f"{(np.abs(colour[blocked] - 0.2) >= 2e-3).sum()} of {blocked.sum()} shadowed floor pixels let light through")
+    assert np.all(np.abs(colour[clear] - (0.2 + 0.8 * sun[1])) < 2e-3)

@@ -90,13 +90,18 @@ def _ray_field(result, points: np.ndarray, directions: np.ndarray) -> np.ndarray
     helpers, functions = emit_scene_functions(result.scene, corrections=result.plan.corrections)
     glsl = "\n\n".join(helpers.sources() + [f.text() for f in functions])
     glsl += "\nfloat alongRay(vec3 p, vec3 v) {\n    sdfRay = v;\n    float d = sceneSDF(p);\n    sdfRay = vec3(0.0);\n    return d;\n}\n"
+    return _per_direction(glsl, "alongRay", points, directions)
+
+
+def _per_direction(glsl: str, function: str, points: np.ndarray, directions: np.ndarray) -> np.ndarray:
+    """``function(p, v)`` of ``glsl`` on real GL at each point and its direction."""
     out = np.zeros(len(points), dtype=np.float64)
     # one batch per horizontal heading; q.w carries v_y
     headings = np.arctan2(directions[:, 2], directions[:, 0])
     for heading in np.unique(headings):
         pick = headings == heading
         c, s = math.cos(heading), math.sin(heading)
-        call = f"alongRay(q.xyz, vec3({c!r} * sqrt(1.0 - q.w * q.w), q.w, {s!r} * sqrt(1.0 - q.w * q.w)))"
+        call = f"{function}(q.xyz, vec3({c!r} * sqrt(1.0 - q.w * q.w), q.w, {s!r} * sqrt(1.0 - q.w * q.w)))"
         packed = np.concatenate([points[pick], directions[pick, 1:2]], axis=1)
         out[pick] = gl.evaluate_points(glsl, call, packed)
     return out
@@ -152,6 +157,81 @@ def test_along_the_marched_ray_no_surface_lies_within_the_value(text, k, frame, 
     assert np.median(reach / every) > gain
     # the check can fail: a quarter more than the value meets the surface on some rays
     assert not _free_along_ray(result.scene, points, directions, reach * 1.25, k, rho_of).all()
+
+
+# The twisted cube lit by a low directional light with a hard shadow and a point light with a soft one.
+SHADOWED = ("light directional(direction: (-0.9, 0.3, 0.3), shadow: hard)\n"
+            "light point(position: (1.5, 0.5, -1.0), shadow: soft)\n" + TWISTED_CUBE)
+# The shader's uniforms that gl.evaluate_points does not declare (it declares iTime).
+UNIFORMS = "uniform vec3 iResolution;\nuniform int iFrame;\nuniform vec4 iMouse;\n"
+
+
+def _first_reading(glsl: str, function: str, value: str) -> str:
+    """The shader with ``function``'s march recording its first reading of sceneSDF (``value``, the
+    variable it reads into, and t) in ``vec2 sdfFirst`` and returning there: what the march sees."""
+    head = f"float {function}("
+    start = glsl.index(head)
+    end = glsl.index("\n}\n", start)
+    body = glsl[start:end]
+    reading = f"float {value} = sceneSDF(ro + rd * t);"
+    assert body.count(reading) == 1, f"{function} reads the scene otherwise: update the test"
+    body = body.replace(reading, f"{reading}\n        sdfFirst = vec2({value}, t);\n        return 0.0;")
+    return "vec2 sdfFirst = vec2(0.0);\n" + glsl[:start] + body + glsl[end:]
+
+
+def _shadow_points(count: int, seed: int):
+    """Points inside the twisted cube's bounds, off its surface, and low directions towards lights."""
+    rng = np.random.default_rng(seed)
+    points = rng.uniform(-0.27, 0.27, (count, 3))
+    headings = rng.integers(0, 8, count) * (2 * math.pi / 8) - math.pi + 0.2
+    vy = rng.uniform(0.05, 0.6, count).astype(np.float32).astype(np.float64)  # as GL reads it
+    horizontal = np.sqrt(1.0 - vy * vy)
+    return points, np.stack([np.cos(headings) * horizontal, vy, np.sin(headings) * horizontal], axis=1)
+
+
+def test_the_hard_shadow_march_reads_the_bound_along_its_ray():
+    """What shadowHard's march reads of sceneSDF (its first reading, on real GL): the field bounded
+    along the shadow ray, with no zero of the raw float64 field within it on that ray; and after
+    it returns, sceneSDF reads the bound in every direction again (sdfRay reset)."""
+    result = sdflang.compile(SHADOWED)
+    assert result.plan.ray_field
+    glsl = UNIFORMS + result.glsl
+    probe = _first_reading(glsl, "shadowHardRay", "d")
+    probe += ("\nfloat shadowSees(vec3 p, vec3 v) {\n    shadowHard(p, v, 10.0, 1e-9);\n    return sdfFirst.x;\n}\n"
+              "float shadowStart(vec3 p, vec3 v) {\n    shadowHard(p, v, 10.0, 1e-9);\n    return sdfFirst.y;\n}\n")
+    points, directions = _shadow_points(3000, 11)
+    seen = _per_direction(probe, "shadowSees", points, directions)
+    assert np.all(_per_direction(probe, "shadowStart", points, directions) == 0.0)  # inside the bounds: read at p
+    np.testing.assert_allclose(seen, _ray_field(result, points, directions), rtol=1e-5, atol=1e-7)
+    reach = np.abs(seen) * (1 - 1e-5)
+    keep = reach > 2e-3
+    assert keep.sum() > 1500
+    points, directions, reach = points[keep], directions[keep], reach[keep]
+    rho_of = lambda p: np.linalg.norm(p, axis=1)  # noqa: E731
+    assert _free_along_ray(result.scene, points, directions, reach, 10.0, rho_of).all()
+    # what it buys: low shadow rays step further than the bound in every direction (on main's
+    # shader, whose shadows read that bound, the ratio is 1)
+    every = np.abs(reference.distance(result.scene, points, corrections=result.plan.corrections))
+    assert np.median(reach / every) > 1.3
+    # after the march, what shading reads is the bound in every direction
+    after = glsl + "\nfloat afterShadow(vec3 p, vec3 v) {\n    shadowHard(p, v, 10.0, 1e-4);\n    return sceneSDF(p);\n}\n"
+    np.testing.assert_allclose(_per_direction(after, "afterShadow", points, directions),
+                               reference.distance(result.scene, points, corrections=result.plan.corrections),
+                               rtol=1e-4, atol=2e-6)
+
+
+def test_the_soft_shadow_reads_the_bound_in_every_direction():
+    """The penumbra takes h for the distance from the ray to the nearest surface around it: the soft
+    shadow's march reads sceneSDF's bound in every direction, which the bound along the ray is not
+    (along a flat ray it is the raw field, which overestimates that distance)."""
+    result = sdflang.compile(SHADOWED)
+    probe = _first_reading(UNIFORMS + result.glsl, "shadowSoft", "h")
+    probe += "\nfloat softSees(vec3 p, vec3 v) {\n    shadowSoft(p, v, 10.0, 1e-9, 8.0);\n    return sdfFirst.x;\n}\n"
+    points, directions = _shadow_points(2000, 12)
+    seen = _per_direction(probe, "softSees", points, directions)
+    np.testing.assert_allclose(seen, reference.distance(result.scene, points, corrections=result.plan.corrections),
+                               rtol=1e-4, atol=2e-6)
+    assert np.median(np.abs(_ray_field(result, points, directions)) / np.abs(seen)) > 1.3  # the other would differ
 
 
 def test_without_sdf_ray_the_shader_reads_the_bound_in_every_direction():
@@ -213,3 +293,22 @@ def test_a_rate_on_time_is_read_at_the_frame_s_time_on_gl():
     # the bound changes with k: at 0.4 s k = 3.1, at 1.3 s k = 7.7
     a, b = (reference.distance(result.scene, points, t, corrections=result.plan.corrections) for t in (0.4, 1.3))
     assert not np.allclose(a, b)
+
+
+def test_a_twist_beside_a_patterned_floor_compiles_and_its_shadows_read_their_own_ray():
+    """The filtered patterns read the eye ray's direction (sdfEyeRay), set before shading: it was
+    the marches' sdfRay too, declared twice (invalid GLSL), and the shadow marches inside shade()
+    would have read the eye ray's direction for their own."""
+    from sdflang import validate
+
+    text = ("material floor = material(color: (0.6, 0.5, 0.4), pattern: checker)\n"
+            "light directional(direction: (-0.9, 0.3, 0.3), shadow: hard)\n"
+            "union(" + TWISTED_CUBE + ", plane((0, 1, 0), -0.3) @ floor)\n")
+    result = sdflang.compile(text)
+    assert result.plan.ray_field
+    validation = validate.validate_shadertoy(result.glsl)
+    assert validation.ok, validation.log
+    shade = result.glsl.split("vec3 shade(")[1].split("\n}\n")[0]
+    assert "sdfRay" not in shade and "sdfEyeRay" in result.glsl
+    image = gl.render_shadertoy(result.glsl, (48, 27), float_output=True)
+    assert np.all(np.isfinite(image))

@@ -60,7 +60,7 @@ class Frame:
     hit_scale: bool = False
     relax: bool = False  # the primary march over-relaxes (RELAX)
     correction_lipschitz: float = 1.0  # the largest L the plan's local corrections divide the field by (1: none)
-    ray_field: bool = False  # a correction bounds the field along the marched ray: march() sets sdfRay
+    ray_field: bool = False  # a correction bounds the field along the marched ray: march(), shadowHard() set sdfRay
 
     @property
     def lights(self) -> tuple[Light, ...]:

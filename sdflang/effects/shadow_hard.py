@@ -24,7 +24,8 @@ class Shadow(Effect):
         return next(light for light in frame.lights if light.shadow == self.kind)
 
     def context(self, frame: Frame) -> dict:
-        return dict(step=frame.step, step_h=frame.step.replace("d", "h"), convex=frame.convex_bounds)
+        return dict(step=frame.step, step_h=frame.step.replace("d", "h"), convex=frame.convex_bounds,
+                    ray_field=frame.ray_field)
 
     def span(self, frame: Frame):
         return self._first_light(frame).span or frame.default_span

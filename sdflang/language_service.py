@@ -27,11 +27,13 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Optional
 
 from . import catalogue as cat
 from . import syntax as sx
 from .check import CONSTANTS, COORDINATES
+from .correction_words import node_words
 from .diagnostics import CompileError, Diagnostic
 from .docs import CONSTANT_DOCS, default_text, range_text, type_name
 from .expr import FUNCTIONS
@@ -77,11 +79,16 @@ class Document:
         return self.report.diagnostics
 
     def analysed_nodes(self) -> dict[tuple[int, int], list[dict]]:
-        """``check --json``'s analysed nodes by (line, column) of their call."""
+        """``check --json``'s analysed nodes by (line, column) of their call, each with ``marcher``:
+        what the generated code does with its distances, in words (:mod:`sdflang.correction_words`)."""
         found: dict[tuple[int, int], list[dict]] = {}
-        for node in self.report.to_json()["nodes"]:
-            found.setdefault((node["line"], node["column"]), []).append(node)
+        for node, words in zip(self.report.to_json()["nodes"], self._marcher_words):
+            found.setdefault((node["line"], node["column"]), []).append(dict(node, marcher=tuple(words)))
         return found
+
+    @cached_property
+    def _marcher_words(self) -> list[list[str]]:
+        return node_words(self.report.analysis) if self.report.analysis is not None else []
 
 
 def _parsed(source: SourceFile) -> Optional[sx.Module]:
@@ -463,14 +470,13 @@ def _analysis_lines(nodes: list[dict]) -> list[str]:
     distinct: dict[tuple, dict] = {}
     for node in nodes:
         key = (node["exactness"]["inside"], node["exactness"]["outside"], node["lipschitz"], str(node["bbox"]),
-               node.get("correction"))
+               node.get("marcher", ()))
         distinct.setdefault(key, node)
     for (inside, outside, lipschitz, _, _), node in distinct.items():
         lines.append(f"exactness: inside {inside}, outside {outside}")
         lines.append(f"Lipschitz bound: L = {_json_number(lipschitz)}")
         lines.append(f"box: {_box_text(node['bbox'])}")
-        if node.get("correction") is not None:
-            lines.append(f"distances scaled by {_json_number(node['correction'])} in sceneSDF")
+        lines.extend(node.get("marcher", ()))
     if len(nodes) > 1 and len(distinct) > 1:
         lines.insert(0, f"used {len(nodes)} times:")
     return lines

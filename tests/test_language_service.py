@@ -4,11 +4,13 @@ definitions point at bindings of the name asked about."""
 
 from __future__ import annotations
 
+import math
 import re
 from pathlib import Path
 
 import pytest
 
+import sdflang
 from sdflang import language_service as service
 from sdflang.library import check_source
 
@@ -82,10 +84,62 @@ def test_hover_on_each_call_of_a_def_of_the_file_shows_the_node_that_call_made()
     for (line, column), r in (((4, 8), 0.2), ((5, 18), 0.3)):
         (node,) = [n for n in twists if n["bbox"][1][0] == pytest.approx(r * 2 ** 0.5, rel=1e-6)]
         hover = service.hover(document, line, column).markdown
-        shown = re.search(r"L = ([0-9.]+)\n.*\ndistances scaled by ([0-9.]+) in sceneSDF", hover)
+        shown = re.search(r"L = ([0-9.]+)\n.*\ndistances divided by .* down to ([0-9.]+) \(1/L\)", hover)
         assert shown, hover
         assert (float(shown[1]), float(shown[2])) == (node["lipschitz"], node["correction"])
     assert node["lipschitz"] != twists[0]["lipschitz"]  # the two calls' nodes differ
+
+
+def _twist_call(glsl: str) -> list[str]:
+    """The arguments of the generated shader's twist correction (dTwistRay or dTwist) at the twist."""
+    found = re.search(r"(dTwistRay|dTwist)\(.*?\), p\d*, ([-0-9.]+), ([0-9.]+)(?:, vec3\(([^)]*)\))?\)", glsl)
+    assert found, "the twist's correction call changed: update the test"
+    return [found[1], found[2], found[3], found[4]]
+
+
+def _floats(text: str) -> list[float]:
+    return [float(v) for v in re.findall(r"-?[0-9.]+(?:e-?[0-9]+)?", text)]
+
+
+@pytest.mark.parametrize("text,axis", [
+    ("twist(rotYZ(box(0.2), pi/4), 10)\nlook(style: thesis)\n", (0.0, 1.0, 0.0)),
+    ("rotXY(twist(box(0.2), 6), 0.5)\n", (-math.sin(0.5), math.cos(0.5), 0.0)),
+    ("repeat(twist(box(0.1), 5), (1, 1, 1))\n", None),
+])
+def test_hover_on_a_twist_says_what_the_generated_marcher_uses(text, axis):
+    """The twist's hover shows the shader's own correction, read back from the generated GLSL: its
+    local bound sigma(k rho) with the call's rate, its bound along the marched ray with the call's
+    axis (primary and hard-shadow marches), none where the twist's frame is not rigid (repeat), and
+    the march's step and over-relaxation (the shader's RELAX); not the global 1/L as the step."""
+    glsl = sdflang.compile(text).glsl
+    helper, rate, _, glsl_axis = _twist_call(glsl)
+    document = service.open_document(text)
+    (column,) = [m.start() + 1 for m in re.finditer(r"twist\(", text.splitlines()[0])]
+    hover = service.hover(document, 1, column).markdown
+    (node,) = [n for n in check_source(text).to_json()["nodes"] if n["op"] == "twist"]
+    assert f"sigma(k rho) = (k rho + sqrt(4 + (k rho)^2)) / 2 at radius rho from its axis (k = {float(rate):g})" in hover
+    assert f"down to {node['correction']:g} (1/L)" in hover
+    assert f"distances scaled by {node['correction']:g} in sceneSDF" not in hover  # the old words
+    ray = re.search(r"by 1 \+ k rho \|v \. a\| where that is smaller, a = \(([^)]*)\)", hover)
+    if axis is None:
+        assert helper == "dTwist" and ray is None
+    else:
+        assert helper == "dTwistRay" and ray is not None
+        assert _floats(ray[1]) == pytest.approx(_floats(glsl_axis), abs=1e-6)  # 6 decimals, float32
+        assert _floats(ray[1]) == pytest.approx(axis, abs=1e-6)
+    relax = re.search(r"const float RELAX = ([0-9.]+);", glsl)
+    omega = re.search(r"over-relaxed by omega = ([0-9.]+)", hover)
+    assert (relax is None) == (omega is None) and (relax is None or float(relax[1]) == float(omega[1]))
+    assert "the march steps by 1 x the corrected distance" in hover
+
+
+def test_hover_on_a_twist_under_a_step_factor_says_every_step_is_scaled():
+    text = "marcher(step_factor: 0.5)\ntwist(box(0.2), 4)\n"
+    glsl = sdflang.compile(text).glsl
+    assert "const float STEP_FACTOR = 0.5;" in glsl and "dTwist" not in glsl
+    hover = service.hover(service.open_document(text), 2, 2).markdown
+    assert "not corrected in sceneSDF: the march scales every step by 0.5 (marcher(step_factor: 0.5))" in hover
+    assert "divided by" not in hover
 
 
 def test_a_call_inside_a_def_body_is_not_analysed_alone():

@@ -350,16 +350,22 @@ def _refuse_clashing_outputs(scene: Optional[str], outputs: Sequence[tuple[str, 
                                   "give each output its own name")
 
 
+def _compile_reporting(scene_text: str, **options):
+    """Compile the scene text and print its diagnostics (warnings too) on stderr: the result."""
+    result = library.compile_scene_text(scene_text, **options)
+    for line in result.formatted():
+        print(line, file=sys.stderr)
+    return result
+
+
 def _command_compile(args) -> int:
     _refuse_clashing_outputs(args.scene, [("-o", args.output)])
     scene_text = _scene_text(args.scene)
     try:
-        result = library.compile_scene_text(scene_text, target=args.target, quality=args.quality, view=args.view,
-                                            validate=args.validate)
+        result = _compile_reporting(scene_text, target=args.target, quality=args.quality, view=args.view,
+                                    validate=args.validate)
     except validate.ValidatorMissing as error:
         raise _UsageError(f"--validate: {error}") from None
-    for line in result.formatted():
-        print(line, file=sys.stderr)
     if not result.ok:
         return 1
     if result.internal_errors:
@@ -565,10 +571,8 @@ def _command_render(args) -> int:
     if args.output is None and args.raw is None:
         raise _UsageError("render needs -o OUT.png, --raw OUT.npy or both")
     view = None if args.view == "color" and args.raw is None else args.view
-    result = library.compile_scene_text(scene_text, target="shadertoy", quality=args.quality, view=view,
-                                        params=_param_values(args.param))
-    for line in result.formatted():
-        print(line, file=sys.stderr)
+    result = _compile_reporting(scene_text, target="shadertoy", quality=args.quality, view=view,
+                                params=_param_values(args.param))
     if not result.ok:
         return 1
     compiled = result.compiled
@@ -607,9 +611,7 @@ def _command_mesh(args) -> int:
         raise _UsageError(f"-o {args.output}: mesh writes .stl, .obj, .ply (3D scenes) or .svg (2D outlines)")
     if args.output != "-":
         _check_writable_folder("-o", args.output)
-    result = library.compile_scene_text(_scene_text(args.scene), target="sdf", params=_param_values(args.param))
-    for line in result.formatted():
-        print(line, file=sys.stderr)
+    result = _compile_reporting(_scene_text(args.scene), target="sdf", params=_param_values(args.param))
     if not result.ok:
         return 1
     scene, analysis = result.compiled.scene, result.compiled.analysis
@@ -676,10 +678,8 @@ def _render_animation(args, scene_text, channels) -> int:
         raise _UsageError(str(error)) from None
     first = frame_export.frame_path(args.output, 0) if kind == frame_export.PNG_SEQUENCE else args.output
     _check_writable_folder("-o", first)
-    result = library.compile_scene_text(scene_text, target="shadertoy", quality=args.quality,
-                                        params=_param_values(args.param))
-    for line in result.formatted():
-        print(line, file=sys.stderr)
+    result = _compile_reporting(scene_text, target="shadertoy", quality=args.quality,
+                                params=_param_values(args.param))
     if not result.ok:
         return 1
     compiled = result.compiled

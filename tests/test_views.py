@@ -176,3 +176,27 @@ def test_compile_quality_presets_set_the_marcher(tmp_path, capsys):
     steps = [PRESETS[name].steps for name in ("draft", "balanced", "exact")]
     epsilons = [PRESETS[name].epsilon for name in ("draft", "balanced", "exact")]
     assert steps == sorted(steps) and epsilons == sorted(epsilons, reverse=True)
+
+
+def test_a_view_shader_calls_sceneNormal_once_and_shows_the_colour_path_s_normal():
+    """Each call site of sceneNormal is a copy of the scene for the driver to compile: a view shader
+    has one, the colour path's, and the normal view shows that normal: the view shader with
+    SDF_VIEW 0 and its colour write replaced by the normal gives the same numbers at every hit
+    (on a scene with materials, a plane and two lights)."""
+    text = ("material red = material(color: (0.9, 0.2, 0.2))\nlight point(position: (1, 2, -1), shadow: hard)\n"
+            "light directional(direction: (-1, 1, -1))\n"
+            "union(sphere(0.2) @ red, plane((0, 1, 0), -0.3), translate(box(0.1), (0.35, -0.1, 0.2)))\n"
+            "look(style: thesis)\n")  # no tone map or fog after shading: the colour path writes n as it is
+    for view in views.VIEWS:
+        glsl = sdflang.compile(text, target="shadertoy", view=view).glsl
+        assert glsl.count("sceneNormal(") == 2, view  # its definition and one call
+    glsl = sdflang.compile(text, target="shadertoy", view="normal").glsl
+    write = "fragColor = vec4(color, 1.0);"
+    assert glsl.count(write) == 1
+    colour_path = glsl.replace("        color = shade(p, n, rd, eps);", "        color = n;", 1).replace(
+        write, "fragColor = vec4(color, t >= 0.0 ? 1.0 : 0.0);")
+    normals = gl.render_shadertoy("#define SDF_RAW\n" + glsl, SIZE, float_output=True)
+    shaded = gl.render_shadertoy("#define SDF_VIEW 0\n" + colour_path, SIZE, float_output=True)
+    hit = normals[..., 3] > 0.5
+    assert hit.sum() > 0.5 * hit.size and np.array_equal(hit, shaded[..., 3] > 0.5)
+    assert np.array_equal(normals[..., :3][hit], shaded[..., :3][hit])

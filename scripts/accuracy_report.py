@@ -551,6 +551,9 @@ def _analysis_section(folders: dict[str, Optional[str]]) -> list[str]:
         for label, row in rows:
             lines.append(f"| {label} | {row['evaluations_per_pixel']:.2f} | {_share(row['step_limit_share'])} | "
                          f"{_share(row['hole_share'])} | {_share(row['extra_share'])} | {_share(row['differ_share'])} |")
+        shadows = cpu.get("twist_shadows")
+        if shadows:
+            lines += _shadow_lines(shadows)
         lines += ["", "The pixel-footprint tolerance against the default (epsilon 0.001 at distance 1, growing with t), "
                   "at two resolutions:", "",
                   "| setting | fig. 4.5 evaluations/px | fig. 4.5 wrong | twist evaluations/px | twist differs | twist holes |",
@@ -581,6 +584,23 @@ def _analysis_section(folders: dict[str, Optional[str]]) -> list[str]:
             lines.append("")
         if gpu.get("findings"):
             lines += [gpu["findings"], ""]
+    return lines
+
+
+def _shadow_lines(shadows: dict) -> list[str]:
+    """The twisted cube's shadow marches: evaluations per pixel by light, before/now/step factor 1."""
+    before = shadows.get("before")
+    columns = ([f"before ({before['code']})"] if before else []) + ["now", "step factor 1 (unsafe)"]
+    sources = ([before] if before else []) + [shadows["default"], shadows["step_factor: 1"]]
+    lines = ["", "The twisted cube over a floor (`union(twist(rotYZ(box(0.2), pi/4), 10), plane((0, 1, 0), -0.45))`), "
+             "lit by one light that casts hard shadows: the shadow marches' evaluations per pixel (the cost view's "
+             "counter across shading; about 55 % of the pixels are hits). A hard shadow's march reads the twist's "
+             "bound along its own ray (1 + k rho |v_y|, where smaller than sigma(k rho)): flat shadow rays step further, "
+             "steep ones (|v_y| near 1) gain nothing.", "",
+             "| light | " + " | ".join(columns) + " |", "|---|" + "---:|" * len(columns)]
+    for light in shadows["default"]:
+        cells = [f"{source[light]['shadow_evaluations_per_pixel']:.2f}" for source in sources]
+        lines.append(f"| {light} | " + " | ".join(cells) + " |")
     return lines
 
 

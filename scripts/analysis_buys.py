@@ -12,7 +12,10 @@ for the twisted cube a strict render (step factor 0.25 < 1/L, epsilon 1e-5, 4096
 ``templates/`` and ``grammar/``, e.g. ``git archive`` of an older commit) on the plain scenes,
 in a subprocess, as the "before" rows. ``--before-from OLD.json`` instead keeps the "before"
 rows of an earlier run (the older copy cannot compile scenes that use later language, such as
-today's examples' ``look(...)`` line and imports).
+today's examples' ``look(...)`` line and imports). ``--shadows-before PATH``
+(``--shadows-before-code TEXT`` says what it is) measures the twisted cube's shadow counts with
+another copy too, one that has the cost view, as their "before" column; ``--shadows-from
+OLD.json`` keeps an earlier run's.
 """
 
 from __future__ import annotations
@@ -185,10 +188,19 @@ def main(argv=None) -> int:
     parser.add_argument("output")
     parser.add_argument("--before", help="a folder with an older sdflang/, templates/, grammar/")
     parser.add_argument("--before-from", help="keep the 'before' rows of this earlier JSON")
+    parser.add_argument("--shadows-before", metavar="PATH",
+                        help="a folder with an older sdflang (one with the cost view) whose shadow counts of the "
+                             "twisted cube are the 'before' column of that table")
+    parser.add_argument("--shadows-before-code", metavar="TEXT", help="what --shadows-before is, for the report")
+    parser.add_argument("--shadows-from", help="keep the shadow counts' 'before' column of this earlier JSON")
     parser.add_argument("--plain", action="store_true", help=argparse.SUPPRESS)  # the --before subprocess
+    parser.add_argument("--shadows", action="store_true", help=argparse.SUPPRESS)  # the --shadows-before subprocess
     args = parser.parse_args(argv)
     if args.plain:
         Path(args.output).write_text(json.dumps(measure_plain(), indent=1) + "\n")
+        return 0
+    if args.shadows:
+        Path(args.output).write_text(json.dumps(twist_shadows(), indent=1) + "\n")
         return 0
     from sdflang import gl
 
@@ -204,6 +216,19 @@ def main(argv=None) -> int:
                 f"__file__ = {__file__!r}; exec(open(__file__).read())")
         subprocess.run([sys.executable, "-P", "-c", code], check=True)
         document["before"] = {"code": args.before, **json.loads(before.read_text())}
+        before.unlink()
+    if args.shadows_from:
+        earlier = json.loads(Path(args.shadows_from).read_text()).get("twist_shadows", {})
+        if "before" not in earlier:
+            parser.error(f"{args.shadows_from} holds no shadow counts' 'before' column")
+        document["twist_shadows"]["before"] = earlier["before"]
+    if args.shadows_before:
+        before = Path(args.output).with_suffix(".shadows.tmp")
+        code = (f"import sys; sys.path.insert(0, {args.shadows_before!r}); "
+                f"sys.argv = ['x', {str(before)!r}, '--shadows']; __file__ = {__file__!r}; exec(open(__file__).read())")
+        subprocess.run([sys.executable, "-P", "-c", code], check=True)
+        document["twist_shadows"]["before"] = {"code": args.shadows_before_code or args.shadows_before,
+                                               **json.loads(before.read_text())}
         before.unlink()
     Path(args.output).write_text(json.dumps(document, indent=1) + "\n")
     return 0

@@ -65,11 +65,11 @@ def _correction_words(correction, where: str) -> list[str]:
     on_time = not isinstance(correction.factor, Const)
     if isinstance(correction, TwistCorrection):
         return _twist_words(correction, where)
-    if isinstance(correction, GuardedCorrection):
-        return [f"distances scaled by {value} in {where} within its guard box, the distance to that box outside it"]
     scaled = f"distances scaled by 1/L at run time, at least {value}" if on_time else f"distances scaled by {value}"
+    if isinstance(correction, GuardedCorrection):
+        return [f"{scaled} within its guard box (outside it: the distance to that box) in {where}"]
     if isinstance(correction, BoxedCorrection):
-        return [f"{scaled} in {where}, never below the distance to its box"]
+        return [f"{scaled}, never below the distance to its box, in {where}"]
     assert isinstance(correction, ScaledCorrection), correction
     return [f"{scaled} in {where}"]
 

@@ -142,6 +142,20 @@ def test_hover_on_a_twist_under_a_step_factor_says_every_step_is_scaled():
     assert "divided by" not in hover
 
 
+@pytest.mark.parametrize("text,helper,words", [
+    ("deform(box(0.2), (x, y + 0.3 * x * x, z))\n", "dGuard3(", " within its guard box (outside it: the distance to that box) in sceneSDF"),
+    ("deform(circle(0.3), (x * 1.5, y))\n", "dBoxed2(", ", never below the distance to its box, in sceneSDF (--target sdf"),
+])
+def test_hover_on_another_corrected_node_names_the_shader_s_correction(text, helper, words):
+    """A deform's correction as the generated sceneSDF writes it (the sdf target's, for a 2D scene):
+    its factor (check --json's correction) and its form (a guard box, or never below its box)."""
+    glsl = sdflang.compile(text, target="sdf").glsl
+    (node,) = [n for n in check_source(text).to_json()["nodes"] if n["op"] == "deform"]
+    assert helper in glsl and f"{node['correction']:g}"[:6] in glsl
+    hover = service.hover(service.open_document(text), 1, 2).markdown
+    assert f"distances scaled by {node['correction']:g}{words}" in hover
+
+
 def test_a_call_inside_a_def_body_is_not_analysed_alone():
     text = "def ball(r) = sphere(r)\ndef pair(d) = union(ball(d), sphere(0.1))\npair(0.2)\n"
     hover = service.hover(service.open_document(text), 2, 22).markdown

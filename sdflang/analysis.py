@@ -662,7 +662,11 @@ box of every operand it leaves out. The field is `min(flat, margin)` exactly: th
 wherever it is below the margin (near every surface and inside every solid) and a lower bound
 of the distance elsewhere, so sphere tracing stays sound though the field jumps at cell
 borders (tested against the flat GLSL and the float64 field at 10^5 points). The reported
-classes describe the flat field, which the grid equals near the surface.
+classes describe the flat field, which the grid equals near the surface. The grids of a shader
+hold at most 4,000 vec4 of data (64,000 bytes): drivers keep constant arrays as constant data
+only within such a space (Mesa: the fragment shader's uniform space, 16,384 numbers on llvmpipe;
+Direct3D 11: 4,096 vec4), and past it Mesa's link took minutes. The operands of a union past
+that are evaluated at every point, as lines of code.
 
 ## The rules that need a derivation
 

@@ -27,8 +27,9 @@ Float32: the cell of a point is found with float32 arithmetic and can be off by 
 near a border, so each cell's list and margin are computed for the cell grown by a small
 ``GROW`` share of its size, and margins are rounded down to their float32 literal.
 
-Operands outside the grid (other shapes, corrected or bound operands, unbounded ones) are
-evaluated at every point, in the order written, before the grid's loops.
+Operands outside the grid (other shapes, corrected or bound operands, unbounded ones, and the
+spatial groups past the shader's data budget :data:`MAX_DATA`) are evaluated at every point,
+in the order written, before the grid's loops.
 """
 
 from __future__ import annotations
@@ -70,6 +71,14 @@ MARGIN_STEPS = 255
 # tested against its box (as a bounding volume hierarchy's groups are), so that no list of a
 # grid needs more than MAX_ELEMENTS elements.
 MAX_PART = 1024
+# The most elements (vec4 or ivec4: 16 bytes) of all the grids of a shader together, 64,000
+# bytes: Mesa keeps a constant array as constant data only while it fits the fragment shader's
+# uniform space (llvmpipe: 16,384 components, 64 KiB; nir_lower_const_arrays_to_uniforms); past
+# it the arrays stay temporaries that every invocation fills, and the driver's link takes minutes
+# (llvmpipe: 3,000 primitives, 3,992 elements, 3.7 s; 4,999, 7,069 elements, past 120 s). Direct3D
+# 11 (WebGL through ANGLE) has the same 4,096-vec4 limit for an immediate constant buffer. The
+# groups of a union that do not fit are evaluated at every point, as lines of code.
+MAX_DATA = 4000
 
 
 @dataclass(frozen=True)
@@ -267,10 +276,13 @@ class UnionGrid:
 
 
 def build_grid(node: ShapeNode, infos: list, corrected: set, min_margin: float,
-               per_cell: float = OPERANDS_PER_CELL, reach_share: float = REACH) -> Optional[UnionGrid]:
+               per_cell: float = OPERANDS_PER_CELL, reach_share: float = REACH,
+               budget: int = MAX_DATA) -> Optional[UnionGrid]:
     """The grids of one union (``infos``: the analysis of each child, in order; ``corrected``:
     ``id`` of the nodes the analysis corrects), or None where it stays as it is.
-    ``min_margin``: the smallest margin allowed (twice the marcher's hit tolerance)."""
+    ``min_margin``: the smallest margin allowed (twice the marcher's hit tolerance); ``budget``:
+    the most GLSL array elements its grids may take (:data:`MAX_DATA`), the operands of the
+    groups past it evaluated at every point."""
     if node.entry.name != "union" or len(node.children) < MIN_OPERANDS:
         return None
     entries: dict[tuple, list[ShapeNode]] = {}
@@ -304,7 +316,30 @@ def build_grid(node: ShapeNode, infos: list, corrected: set, min_margin: float,
             continue
         parts.append(part)
     parts.sort(key=lambda part: part.kinds[0].members[0])
-    return UnionGrid(tuple(always), tuple(parts))
+    kept, used = [], 0
+    for part in parts:
+        size = data_elements(part, node)
+        if used + size <= budget:
+            kept.append(part)
+            used += size
+        else:
+            always += [index for kind in part.kinds for index in kind.members]
+    if not kept:
+        return None
+    return UnionGrid(tuple(sorted(always)), tuple(kept))
+
+
+def data_elements(part: "CullGrid", node: ShapeNode) -> int:
+    """The GLSL array elements of one grid (as :func:`grid_code` writes them, a material id in
+    each row counted where the rows' ids differ)."""
+    cells = -(-(len(part.starts)) // 4)
+    rows = -(-len(part.rows) // 4)
+    tables = 0
+    for kind in part.kinds:
+        table = _Table.of(kind, node, True, "")
+        if table.width:
+            tables += -(-len(table.rows) // table.rows_per_element) * table.elements_per_row
+    return cells + rows + tables
 
 
 def _halves(group: list[int], boxes: dict) -> list[list[int]]:
@@ -373,13 +408,15 @@ def scene_grids(scene, analysis, corrections, per_cell: Optional[float] = None,
     reach_share = REACH if reach_share is None else reach_share
     corrected = set(corrections)
     found = {}
+    budget = MAX_DATA
     for node in walk(scene.root):
         if isinstance(node, ShapeNode) and node.entry.name == "union" and len(node.children) >= MIN_OPERANDS:
             infos = [analysis.node(child) for child in node.children]
             far = _far_from_eye(scene, infos)
-            grid = build_grid(node, infos, corrected, min_margin_of(scene, far), per_cell, reach_share)
+            grid = build_grid(node, infos, corrected, min_margin_of(scene, far), per_cell, reach_share, budget)
             if grid is not None:
                 found[id(node)] = grid
+                budget -= sum(data_elements(part, node) for part in grid.parts)
     return found
 
 

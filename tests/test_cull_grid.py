@@ -193,6 +193,32 @@ def test_a_large_union_is_split_into_grids_each_tested_by_its_box(monkeypatch):
     assert np.all(culled <= np.maximum(flat, 0) + TOLERANCE)
 
 
+def _array_elements(glsl: str) -> int:
+    return sum(int(count) for count in re.findall(r"const i?vec4 \w+\[(\d+)\]", glsl))
+
+
+def test_the_grids_data_fits_the_drivers_constant_space_and_the_rest_is_evaluated_everywhere():
+    """4,999 primitives (a 10,000-node scene; 2 x 10^4 points near them): the grids' arrays take at most MAX_DATA vec4
+    elements (within llvmpipe's 4,096-vec4 uniform space, past which Mesa's link took minutes:
+    7,069 elements did not link in 120 s), the groups past it are evaluated at every point, and
+    the field is still min(flat, margin) of the grids kept, never above the true distance."""
+    from sdflang.compile_bench import grid_primitives
+
+    text = "union(\n    plane((0, 1, 0), -0.5),\n" + ",\n".join(grid_primitives(4999)) + "\n)\n"
+    result, grid = _grid_of(text)
+    glsl = _glsl(text, "grid")
+    assert 3_000 < _array_elements(glsl) <= cull_grid.MAX_DATA < 4_096
+    assert 2_000 < grid.operands < 4_999 and len(grid.always) == 5_000 - grid.operands
+    rng = np.random.default_rng(8)
+    points = np.column_stack([rng.uniform(-0.5, 0.5, 20_000), rng.uniform(-0.5, 0.5, 20_000), rng.uniform(0.4, 0.6, 20_000)])
+    culled = _values(glsl, points)
+    truth = reference.distance(result.scene, points)
+    below = truth < _margin(grid, points) - TOLERANCE
+    assert below.mean() > 0.3
+    assert np.max(np.abs(culled[below] - truth[below])) <= TOLERANCE
+    assert np.all(culled <= truth + TOLERANCE)
+
+
 def test_materials_go_through_the_grid():
     """Several ids: the ids are the flat form's wherever the flat field is below the margin."""
     text = _random_union(120, 4, tagged=True)

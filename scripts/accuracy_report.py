@@ -672,6 +672,19 @@ def _goals_section(folders: dict[str, Optional[str]]) -> list[str]:
     return lines + [""]
 
 
+def _scene_forms():
+    """scripts/scene_forms.py (the big-scenes section), beside this script."""
+    import importlib.util
+
+    if "scene_forms" in sys.modules:
+        return sys.modules["scene_forms"]
+    spec = importlib.util.spec_from_file_location("scene_forms", Path(__file__).resolve().parent / "scene_forms.py")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules["scene_forms"] = module
+    spec.loader.exec_module(module)
+    return module
+
+
 def command_report(args) -> int:
     docs = Path(args.docs)
     figures = docs / "accuracy"
@@ -763,6 +776,7 @@ def command_report(args) -> int:
     lines += _analysis_section(folders)
     lines += _goals_section(folders)
     lines += _compiler_section({"CPU": args.cpu, "GPU": args.gpu})
+    lines += _scene_forms().report_lines({"CPU": args.cpu, "GPU": args.gpu}, figures)
     (docs / "accuracy.md").write_text("\n".join(lines))
     return 0
 

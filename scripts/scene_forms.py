@@ -516,7 +516,9 @@ def report_lines(folders: dict[str, Optional[str]], figures: Optional[Path] = No
                   f"Measured {run['measured']} (sdflang at {run.get('commit') or 'an unrecorded commit'}), "
                   f"times by {'GL timer queries' if run['clock'] == 'gl-timer-query' else 'the process CPU time'}; "
                   f"load average (1 min) {start[0]:.2f} at the start, {end[0]:.2f} at the end"
-                  + (f". {run['note']}" if run.get("note") else "") + ".", ""]
+                  + (f". {run['note']}" if run.get("note") else "") + "."
+                  + (" sdflang's compile times are those of `prepare`, on the machine that compiled the shaders."
+                     if device == "GPU" else ""), ""]
         base = [row for row in run["baseline"] if "ms_min" in row]
         if base:
             lines += ["The thesis's figure 4.5 shader in the same processes: "

@@ -46,6 +46,11 @@ SCENES = {
     ),
     "animated_2d": "rotate(rect((0.3, 0.1)), time)",
     "animated_3d_soft": "light directional(direction: (1, 1, -1), shadow: soft)\nrotXZ(box(0.2), time)",
+    # the forms of a large union (materials by id, a soft shadow): past the sizes the forms take over at
+    **{f"form_{form}": (f"marcher(form: {form})\nlight point(position: (1, 2, -3), shadow: soft)\nunion("
+                        + ", ".join(f"translate(sphere(0.05), ({i % 8 / 4 - 1:.2f}, {i // 8 / 4 - 0.5:.2f}, 0))"
+                                    f" @ id {i % 3}" for i in range(32)) + ")")
+       for form in ("tree", "loop", "grid")},
 }
 
 

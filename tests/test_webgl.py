@@ -175,6 +175,16 @@ camera(eye: (0.5, 0.6, -1.5), orbit: mouse)
 union(sphere(0.25) @ a, translate(box(0.1), (0.3, -0.1, -0.1)) @ b, plane((0, 1, 0), -0.3) @ b)
 """
 
+def _big_union(form: str) -> str:
+    """60 operands of three kinds over a plane, one hard-shadowed light, in marcher(form: FORM): above
+    the sizes at which the tree (8), loop (8 of a kind) and grid (16) forms take a union over."""
+    kinds = ("sphere(0.06)", "box(0.05)", "torus(0.05, 0.02)")
+    operands = ", ".join(f"translate({kinds[i % 3]}, ({(i % 10) / 5 - 0.9:.2f}, {(i // 10) / 5 - 0.5:.2f}, "
+                         f"{0.1 * (i % 3):.1f}))" for i in range(60))
+    return (f"light point(position: (1, 2, -3), shadow: hard)\nmarcher(form: {form})\n"
+            f"union({operands}, plane((0, 1, 0), -0.7))\n")
+
+
 SHADERTOY_SCENES = [
     ("design_card.sdf", None, gl.ShadertoyInputs()),
     ("fig4_5_shadows.sdf", None, gl.ShadertoyInputs()),
@@ -188,6 +198,8 @@ SHADERTOY_SCENES = [
     ("adaptive aa", "look(aa: 2, aa_mode: adaptive, ao: on)\n" + FEATURES.replace(
         "camera(eye: (0.5, 0.6, -1.5), orbit: mouse)", "camera(eye: (0.5 + 0.3 * sin(time), 0.6, -1.5), orbit: mouse)"),
      gl.ShadertoyInputs(time=0.8, mouse=(30.0, 40.0, 30.0, 40.0))),
+    # the forms of a large union: nested box tests, constant arrays and loops, a grid of cells as data
+    *((f"form {form}", _big_union(form), gl.ShadertoyInputs()) for form in ("tree", "loop", "grid")),
 ]
 
 

@@ -12,24 +12,10 @@ import pytest
 import sdflang
 from sdflang import bvh, gl, reference
 from sdflang.boxes import Box
+from random_unions import random_union as _random_union
 
 COUNT = 100_000
 TOLERANCE = 1e-5
-
-
-def _random_union(count: int, seed: int, combinator: str = "union", extra: str = "", tagged: bool = False) -> str:
-    """``count`` small exact primitives (spheres, boxes, tori, capsules) at random places and sizes."""
-    rng = np.random.default_rng(seed)
-    shapes = []
-    for index in range(count):
-        x, y, z = rng.uniform(-0.6, 0.6, 3)
-        r = rng.uniform(0.02, 0.12)
-        kind = index % 4
-        shape = (f"sphere({r:.4f})" if kind == 0 else f"box(({r:.4f}, {r * 0.7:.4f}, {r * 1.3:.4f}))" if kind == 1
-                 else f"torus({r:.4f}, {r * 0.3:.4f})" if kind == 2 else f"capsule((0, 0, 0), (0, {r:.4f}, 0), {r * 0.4:.4f})")
-        tag = f" @ id {index % 3 + 1}" if tagged else ""
-        shapes.append(f"translate({shape}, ({x:.4f}, {y:.4f}, {z:.4f})){tag}")
-    return f"{combinator}(\n    " + ",\n    ".join(shapes) + f"{extra}\n)\n"
 
 
 def _glsl(text: str, form: str, target: str = "sdf") -> str:
@@ -82,7 +68,7 @@ def test_culled_smooth_union_equals_flat_outside():
 
 def test_materials_go_through_the_same_hierarchy():
     text = _random_union(60, 4, tagged=True)
-    flat_glsl, tree_glsl = _glsl(text, "flat"), _glsl(text, "tree", target="shadertoy")
+    tree_glsl = _glsl(text, "tree", target="shadertoy")
     assert tree_glsl.count("if (dBounds3(") == _glsl(text, "tree").count("if (dBounds3(")  # one body, sceneMap
     assert "vec2 sceneMap(" in tree_glsl and "float sceneMaterial(" in tree_glsl
     from sdflang.emit_sdf import emit_scene_functions

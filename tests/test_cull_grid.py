@@ -17,24 +17,15 @@ import pytest
 
 import sdflang
 from sdflang import cull_grid, gl, reference
+from random_unions import random_union
 
 COUNT = 100_000
 TOLERANCE = 1e-5
 
 
-def _random_union(count: int, seed: int, extra: str = "", tagged: bool = False, spread: float = 0.6) -> str:
-    """``count`` small exact primitives (spheres, boxes, tori, capsules) at random places and sizes."""
-    rng = np.random.default_rng(seed)
-    shapes = []
-    for index in range(count):
-        x, y, z = rng.uniform(-spread, spread, 3)
-        r = rng.uniform(0.02, 0.08)
-        kind = index % 4
-        shape = (f"sphere({r:.4f})" if kind == 0 else f"box(({r:.4f}, {r * 0.7:.4f}, {r * 1.3:.4f}))" if kind == 1
-                 else f"torus({r:.4f}, {r * 0.3:.4f})" if kind == 2 else f"capsule((0, 0, 0), (0, {r:.4f}, 0), {r * 0.4:.4f})")
-        tag = f" @ id {index % 3 + 1}" if tagged else ""
-        shapes.append(f"translate({shape}, ({x:.4f}, {y:.4f}, {z:.4f})){tag}")
-    return "union(\n    " + ",\n    ".join(shapes) + f"{extra}\n)\n"
+def _random_union(count: int, seed: int, **options) -> str:
+    """The grid tests' unions: primitives of sizes up to 0.08."""
+    return random_union(count, seed, largest=0.08, **options)
 
 
 def _points(seed: int, half: float = 1.0) -> np.ndarray:

@@ -42,8 +42,8 @@ import numpy as np
 
 from .boxes import Box
 from .expr import Const, Vec, glsl_float
-from .instances import chain as instance_chain, signature as chain_signature
-from .scene import Material, SceneNode, ShapeNode, walk
+from .instances import chain as instance_chain, material_of, signature as chain_signature
+from .scene import SceneNode, ShapeNode, walk
 
 # A union with fewer grid operands than this is emitted as it is.
 MIN_OPERANDS = 16
@@ -497,7 +497,7 @@ class _Table:
             child = node.children[index]
             values = row_values(child)
             if pairs:
-                values.append(float(child.material_id) if isinstance(child, Material) else 0.0)
+                values.append(float(material_of(child)))
             rows.append(tuple(np.float32(v).item() for v in values))
         first = rows[0]
         shared = tuple(value if all(row[k] == value for row in rows) else None for k, value in enumerate(first))

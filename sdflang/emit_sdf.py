@@ -40,7 +40,7 @@ from .scene import Material, Scene, SceneNode, ShapeNode, walk
 from .source import Span
 from .params import uniform_chunks
 from .source_map import Chunk, Generated, assemble
-from .instances import chain as instance_chain
+from .instances import chain as instance_chain, material_of
 from .cull_grid import UnionGrid, grid_code
 from .template_loader import comment_safe, render
 
@@ -519,7 +519,7 @@ class SdfEmitter:
                 self.helpers.add(mapping.glsl, chained.span)
                 values += self._args(chained, mapping)
             if pairs:
-                values.append(glsl_float(float(child.material_id)) if isinstance(child, Material) else "0.0")
+                values.append(glsl_float(float(material_of(child))))
             comma = "," if position + 1 < len(group.members) else ""
             self._globals.append(_Line(f"    {name}({', '.join(values)}){comma}", child.span, ""))
         self._globals.append(_Line(");"))
@@ -539,6 +539,7 @@ class SdfEmitter:
         acc = state["acc"]
         if acc is None:
             acc = state["acc"] = self._fresh("d")
+            state["material"] = glsl_float(float(material_of(node.children[group.members[0]])))
             start = "vec2(1e30, 0.0)" if pairs else "1e30"
             self._emit(f"{'vec2' if pairs else 'float'} {acc} = {start};", node, "(every operand is in the loops below)")
         self._emit(f"for (int i = 0; i < {len(group.members)}; i++) {{", node,
@@ -558,7 +559,7 @@ class SdfEmitter:
         first = node.children[grid.parts[0].kinds[0].members[0]]
         if state["acc"] is None:
             state["acc"] = self._fresh("d")
-            state["material"] = glsl_float(float(first.material_id)) if isinstance(first, Material) else "0.0"
+            state["material"] = glsl_float(float(material_of(first)))
             start = "vec2(1e30, 0.0)" if pairs else "1e30"
             self._emit(f"{'vec2' if pairs else 'float'} {state['acc']} = {start};", node, "(every operand is in the grid)")
         for part in grid.parts:

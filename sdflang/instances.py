@@ -54,12 +54,16 @@ def _constant(value) -> bool:
 
 
 def chain(node: SceneNode) -> Optional[list[ShapeNode]]:
-    """The nodes of an instanceable operand, outermost first (a Material tag above them aside),
-    or None: domain operators with constant arguments down to a primitive with constant ones."""
-    if isinstance(node, Material):
-        node = node.shape
+    """The nodes of an instanceable operand, outermost first, or None: domain operators with
+    constant arguments down to a primitive with constant ones. Material tags anywhere along the
+    chain are not part of it: the operand has one primitive, so one material (:func:`material_of`),
+    whichever node of the chain carries the tag."""
     nodes = []
-    while isinstance(node, ShapeNode):
+    while True:
+        while isinstance(node, Material):
+            node = node.shape
+        if not isinstance(node, ShapeNode):
+            return None
         entry = node.entry
         mapping = entry.primitive or entry.point
         if (mapping is None or entry.distance is not None or entry.custom_point is not None
@@ -72,7 +76,15 @@ def chain(node: SceneNode) -> Optional[list[ShapeNode]]:
         if entry.primitive is not None:
             return nodes
         node = node.children[0]
-    return None
+
+
+def material_of(node: SceneNode) -> int:
+    """The material id of an instanceable operand (:func:`chain`): its outermost tag's, since a tag
+    gives its id to everything under it (inner tags included, as the flat form writes it), 0 if
+    it has none."""
+    while isinstance(node, ShapeNode) and node.children:
+        node = node.children[0]
+    return node.material_id if isinstance(node, Material) else 0
 
 
 def signature(nodes: list[ShapeNode]) -> tuple:

@@ -524,11 +524,15 @@ def _analysis_section(folders: dict[str, Optional[str]]) -> list[str]:
         "the global L (its catalogue entry's local rule, `sdflang.corrections.TwistBound`): the untwisting map's "
         "stretch sigma(k rho) = (k rho + sqrt(4 + (k rho)^2)) / 2 at the largest radius rho on the way from the point to "
         "the surface (rho <= min(|p.xz| + |d|, max(|p.xz|, R))), and while `march()` or a hard shadow's march follows "
-        "a ray (`sdfRay`) the stretch along it, 1 + k rho |v_y|, where smaller: a bound on the distance along the ray, "
+        "a ray (`sdfRay`) the largest stretch along it, sqrt(1 + (s c)^2 + 2 s c sqrt(1 - c^2)) with s = k rho and "
+        "c = |v_y| (attained where v's horizontal part lies along the shear; never above sigma(s) or 1 + s c): a bound "
+        "on the distance along the ray, "
         "which is what a step, its hit test and the over-relaxation's overlap test need (normals, materials and "
         "occlusion read the bound in every direction, and so do soft shadows: their penumbra takes the value for the "
         "distance from the ray to the surfaces around it). tests/test_twist_local.py checks both against the raw "
-        "field's zero set, by a point cloud and by brute force along rays, and what the shadow marches read.",
+        "field's zero set, by a point cloud and by brute force along rays, the stretch along the ray against "
+        "finite-difference Jacobians of the twist's map (never exceeded, attained at every radius and slope), and what "
+        "the shadow marches read.",
         "",
     ]
     if cpu:
@@ -595,8 +599,8 @@ def _shadow_lines(shadows: dict) -> list[str]:
     lines = ["", "The twisted cube over a floor (`union(twist(rotYZ(box(0.2), pi/4), 10), plane((0, 1, 0), -0.45))`), "
              "lit by one light that casts hard shadows: the shadow marches' evaluations per pixel (the cost view's "
              "counter across shading; about 55 % of the pixels are hits). A hard shadow's march reads the twist's "
-             "bound along its own ray (1 + k rho |v_y|, where smaller than sigma(k rho)): flat shadow rays step further, "
-             "steep ones (|v_y| near 1) gain nothing.", "",
+             "bound along its own ray (sqrt(1 + (s c)^2 + 2 s c sqrt(1 - c^2)), s = k rho, c = |v_y|): flat shadow rays "
+             "step further, steep ones (|v_y| near 1) gain least (sqrt(1 + s^2) against sigma(s)).", "",
              "| light | " + " | ".join(columns) + " |", "|---|" + "---:|" * len(columns)]
     for light in shadows["default"]:
         cells = [f"{source[light]['shadow_evaluations_per_pixel']:.2f}" for source in sources]

@@ -89,8 +89,9 @@ def twist(prefix: str = "", size=SIZE, strict_hit=None) -> dict:
 
 # The twisted cube over a floor that its shadow falls on, lit by one light that casts hard shadows:
 # directional from these elevations (degrees), and a point light. Shadow rays that leave the cube's
-# surface or the floor along a slope |v_y| near 1 gain nothing from the twist's bound along the ray
-# (1 + k rho |v_y| is then above sigma(k rho)); flatter ones step up to sigma(k rho) times further.
+# surface or the floor along a slope |v_y| near 1 gain least from the twist's bound along the ray
+# (sqrt(1 + (s c)^2 + 2 s c sqrt(1 - c^2)), s = k rho, c = |v_y|: at c = 1 it is sqrt(1 + s^2), a
+# little below sigma(s)); flatter ones step up to sigma(k rho) times further.
 SHADOW_ELEVATIONS = (10, 30, 50, 70)
 TWIST_OVER_FLOOR = "union(twist(rotYZ(box(0.2), pi/4), 10), plane((0, 1, 0), -0.45))\n"
 SHADOW_POINT_LIGHT = "light point(position: (1.2, 0.4, -1.0), shadow: hard)\n"

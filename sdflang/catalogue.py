@@ -1137,7 +1137,7 @@ float dExtrude(float d, vec3 p, float h) {
             R.TWIST_BOX("turning about Y keeps the distance from the axis: radius R, the operand's heights"),
             R.TWIST_ANCHOR("turning about Y keeps the radius: the region's radius and heights"),
             R.NO_SYMMETRY("the turn by k*y breaks the mirror symmetries (not tracked)"),
-            local=R.TWIST_LOCAL("at distance rho from the Y axis the Jacobian's shear is k*rho: sigma(k*rho) in every direction, 1 + k*rho*|v_y| along a unit direction v, with rho <= min(rho(p) + |d|, max(rho(p), R)) on the way to the surface"),
+            local=R.TWIST_LOCAL("at distance rho from the Y axis the Jacobian's shear is k*rho: sigma(k*rho) in every direction, sqrt(1 + (s c)^2 + 2 s c sqrt(1 - c^2)) along a unit direction v (s = k*rho, c = |v_y|), with rho <= min(rho(p) + |d|, max(rho(p), R)) on the way to the surface"),
         ),
         point=Mapping(
             GlslFunction("pTwist", """// Twist about Y: the section at height y is turned by k*y from +X towards +Z.

@@ -5,7 +5,7 @@ restated from the analysis: for a 3D scene the ``shadertoy`` target's plan (its 
 with the twist's ray axes set and the box terms it drops, its step factor and its
 over-relaxation), for a 2D scene the ``sdf`` target's (the field view draws the raw field).
 So the hover says what the marcher uses: a twist's local bound sigma(k rho) and, along the ray
-a march follows, 1 + k rho |v . a|, and the step the march takes, rather than the global 1/L
+a march follows, sqrt(1 + (s c)^2 + 2 s c sqrt(1 - c^2)) with s = k rho and c = |v . a|, and the step the march takes, rather than the global 1/L
 that check --json's ``correction`` (the smallest factor) reads as.
 """
 
@@ -83,7 +83,8 @@ def _twist_words(correction: TwistCorrection, where: str) -> list[str]:
              f"the axis down to {_number(correction.value)} (1/L) at its radius {_number(correction.bound.radius)}"
              f"{boxed}"]
     if correction.ray_axis is not None:
-        lines.append(f"while the primary or a hard shadow's march follows a ray v: by 1 + k rho |v . a| where that "
-                     f"is smaller, a = {_vector(correction.ray_axis)} the twist's axis (a ray perpendicular to "
-                     "the axis reads the raw distance)")
+        lines.append(f"while the primary or a hard shadow's march follows a ray v: by the stretch along it, "
+                     f"sqrt(1 + (s c)^2 + 2 s c sqrt(1 - c^2)) with s = k rho and c = |v . a|, "
+                     f"a = {_vector(correction.ray_axis)} the twist's axis (never above sigma(k rho) or 1 + s c; "
+                     "a ray perpendicular to the axis reads the raw distance)")
     return lines

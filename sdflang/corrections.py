@@ -95,8 +95,11 @@ class TwistBound:
 
     The untwisting map's Jacobian at a point at distance rho from the axis is a rotation times
     the shear [[I, k w], [0, 1]] with |w| = rho, of largest singular value
-    sigma(k rho) = (k rho + sqrt(4 + (k rho)^2)) / 2, and along a unit direction v it stretches
-    by |J v| <= 1 + k rho |v_y|. Let D be the distance from p to the twist's surface, reached at
+    sigma(k rho) = (k rho + sqrt(4 + (k rho)^2)) / 2. Along a unit direction v = (v_h, v_y) it
+    stretches by |J v| = |(v_h + w v_y, v_y)|: with s = k rho and c = |v_y|,
+    |J v|^2 = 1 + (s c)^2 + 2 v_y (v_h . w) <= 1 + (s c)^2 + 2 s c sqrt(1 - c^2), equal where v_h
+    lies along w (so no smaller bound holds for every heading), and never above sigma(s)^2 (its
+    largest over c) or (1 + s c)^2. Let D be the distance from p to the twist's surface, reached at
     x (rho(x) <= R). On the segment from p to x, rho <= rho(p) + D and, rho being convex,
     rho <= max(rho(p), R). The operand's field f is a bound (|f(q)| <= its distance to its
     surface), so |d(p)| = |f(T p)| <= |T p - T x| <= sigma(k m(D)) D with
@@ -121,8 +124,8 @@ class TwistCorrection:
     box [lo, hi] (the twist's solid, grown), the value is never below the signed distance to it,
     as :class:`BoxedCorrection`'s. ``ray_axis``: the twist's Y axis in the scene's coordinates
     where the twist's point is the scene's point moved rigidly (a unit vector), so that a march
-    may bound the field along its ray alone (1 + k rho |v . axis|); None: the bound in every
-    direction only.
+    may bound the field along its ray alone (the stretch along it, with c = |v . axis|); None: the
+    bound in every direction only.
     """
 
     factor: Expr

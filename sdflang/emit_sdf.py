@@ -731,18 +731,18 @@ float dTwist(float d, vec3 p, float k, float r) {
     return 2.0 * d / (s + sqrt(4.0 + s * s));
 }""")
 
-TWIST_RAY_HELPER = GlslFunction("dTwistRay", """// dTwist where a march follows the ray sdfRay: the smaller of sigma(k rho) and the stretch
-// along the ray, 1 + k rho c with c = |v.a| (a: the twist's Y axis), a bound on the distance
-// along it. Where c <= 1/2 the stretch along the ray is the smaller (sqrt(4 + s^2) >= 2 >=
-// 2 + s (2c - 1)), so sigma is computed only for steeper rays; without a ray c = 2, and
-// sigma <= 1 + s < 1 + 2 s is the bound.
+TWIST_RAY_HELPER = GlslFunction("dTwistRay", """// dTwist where a march follows the ray sdfRay: d over the untwisting map's largest stretch
+// along the ray, a bound on the distance along it. In the twist's frame (v_y = v.a, a: its Y
+// axis) the map stretches v by |J v| = |(v_h + w v_y, v_y)| with |w| = s = k rho, so with
+// c = |v_y|: |J v|^2 <= 1 + (s c)^2 + 2 s c sqrt(1 - c^2), equal where v_h lies along w, never
+// above sigma(k rho)^2 or (1 + s c)^2. Without a ray, sigma(k rho).
 float dTwistRay(float d, vec3 p, float k, float r, vec3 a) {
     float rho = length(p.xz);
     float s = abs(k) * min(rho + abs(d), max(rho, r));
-    float c = dot(sdfRay, sdfRay) > 0.0 ? abs(dot(sdfRay, a)) : 2.0;
-    float l = 1.0 + s * c;
-    if (c > 0.5) l = min(l, 0.5 * (s + sqrt(4.0 + s * s)));
-    return d / l;
+    if (dot(sdfRay, sdfRay) == 0.0) return 2.0 * d / (s + sqrt(4.0 + s * s));
+    float c = min(abs(dot(sdfRay, a)), 1.0);
+    float sc = s * c;
+    return d / sqrt(1.0 + sc * (sc + 2.0 * sqrt(1.0 - c * c)));
 }""", (RAY_DIRECTION,))
 
 

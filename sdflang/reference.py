@@ -66,13 +66,15 @@ def twist_lipschitz(correction: TwistCorrection, distance: np.ndarray, points: n
                     ray: np.ndarray | None = None) -> np.ndarray:
     """The local Lipschitz bound of :class:`sdflang.corrections.TwistBound` at the points: sigma(k rho)
     in every direction, or where ``ray`` (unit directions, one a point, in the scene's coordinates)
-    is given and the correction has a ray axis, the smaller stretch along the ray."""
+    is given and the correction has a ray axis, the largest stretch along the ray,
+    sqrt(1 + (s c)^2 + 2 s c sqrt(1 - c^2)) with s = k rho and c = |v . axis|."""
     rho = np.hypot(points[..., 0], points[..., 2])
     k = abs(float(np.asarray(evaluate(correction.bound.rate, time))))
     s = k * np.minimum(rho + np.abs(distance), np.maximum(rho, correction.bound.radius))
     bound = 0.5 * (s + np.sqrt(4.0 + s * s))
     if ray is not None and correction.ray_axis is not None:
-        bound = np.minimum(bound, 1.0 + s * np.abs(ray @ np.asarray(correction.ray_axis, dtype=np.float64)))
+        c = np.minimum(np.abs(ray @ np.asarray(correction.ray_axis, dtype=np.float64)), 1.0)
+        bound = np.sqrt(1.0 + s * c * (s * c + 2.0 * np.sqrt(1.0 - c * c)))
     return bound
 
 

@@ -120,7 +120,8 @@ def test_hover_on_a_twist_says_what_the_generated_marcher_uses(text, axis):
     assert f"sigma(k rho) = (k rho + sqrt(4 + (k rho)^2)) / 2 at radius rho from its axis (k = {float(rate):g})" in hover
     assert f"down to {node['correction']:g} (1/L)" in hover
     assert f"distances scaled by {node['correction']:g} in sceneSDF" not in hover  # the old words
-    ray = re.search(r"by 1 \+ k rho \|v \. a\| where that is smaller, a = \(([^)]*)\)", hover)
+    ray = re.search(r"by the stretch along it, sqrt\(1 \+ \(s c\)\^2 \+ 2 s c sqrt\(1 - c\^2\)\) with s = k rho "
+                    r"and c = \|v \. a\|, a = \(([^)]*)\)", hover)
     if axis is None:
         assert helper == "dTwist" and ray is None
     else:

@@ -2,7 +2,8 @@
 
 A twist about Y by k is read through the untwisting map, whose stretch at distance rho from the
 axis is sigma(k rho) = (k rho + sqrt(4 + (k rho)^2)) / 2 in the worst direction and at most
-1 + k rho |v_y| along a unit direction v. The correction divides by these at the point's radius
+sqrt(1 + (s c)^2 + 2 s c sqrt(1 - c^2)) along a unit direction v (s = k rho, c = |v_y|; the largest
+|J v| over v's headings, checked against finite differences of the map). The correction divides by these at the point's radius
 (grown by |d|, capped by the surface's radius where the point lies inside it) instead of by the
 global L over the surface's radius. Two claims are checked, each against a truth that shares no
 formula with the bound:
@@ -124,6 +125,61 @@ def _free_along_ray(scene, points, directions, reach, k, rho_of, h=3e-4) -> np.n
         slope = _sigma(k * (rho + spacing))
         free[start:start + 400] = np.all(np.abs(raw) > slope[:, None] * spacing[:, None] / 2, axis=1)
     return free
+
+
+# dTwistRay's divisor at the point itself (|d| tiny, the radius cap far away): the stretch along
+# sdfRay at rho = |p.xz|, for a twist of rate 10 about a = (0, 1, 0).
+STRETCH = ("\nfloat stretchAlong(vec3 p, vec3 v) {\n    sdfRay = v;\n"
+           "    float l = 1e-6 / dTwistRay(1e-6, p, 10.0, 1e4, vec3(0.0, 1.0, 0.0));\n"
+           "    sdfRay = vec3(0.0);\n    return l;\n}\n")
+
+
+def _stretch_on_gl(points: np.ndarray, directions: np.ndarray) -> np.ndarray:
+    result = sdflang.compile(TWISTED_CUBE)
+    helpers, functions = emit_scene_functions(result.scene, corrections=result.plan.corrections)
+    glsl = "\n\n".join(helpers.sources() + [f.text() for f in functions]) + STRETCH
+    return _per_direction(glsl, "stretchAlong", points, directions)
+
+
+def _stretch_by_differences(points: np.ndarray, directions: np.ndarray, k: float = 10.0, h: float = 1e-6):
+    """|J v| of the twist's domain map (the catalogue's float64 reference of pTwist), by central differences."""
+    from sdflang.catalogue import ENTRIES
+
+    twist = next(e for e in ENTRIES if e.name == "twist").point.reference
+    ahead, behind = twist(points + h * directions, k), twist(points - h * directions, k)
+    return np.linalg.norm((ahead - behind) / (2 * h), axis=1)
+
+
+def test_the_stretch_along_the_ray_bounds_the_twist_map_s_jacobian_and_is_attained():
+    """The divisor dTwistRay uses along the ray (on real GL) against float64 finite-difference Jacobians
+    of the twist's map: never below |J v| at random points and directions, and equal to the largest
+    |J v| over the headings of v at a given slope |v_y| (the bound is tight at every rho and slope)."""
+    rng = np.random.default_rng(21)
+    count = 12000
+    headings = rng.integers(0, 24, count) * (2 * math.pi / 24) - math.pi + 0.05
+    points = rng.uniform(-0.6, 0.6, (count, 3))
+    vy = rng.uniform(-1.0, 1.0, count).astype(np.float32).astype(np.float64)  # as GL reads it
+    horizontal = np.sqrt(1.0 - vy * vy)
+    directions = np.stack([np.cos(headings) * horizontal, vy, np.sin(headings) * horizontal], axis=1)
+    bound = _stretch_on_gl(points, directions)
+    truth = _stretch_by_differences(points, directions)
+    assert np.all(truth <= bound * (1 + 1e-5)), np.max(truth / bound)
+    # attained: at each of these points and slopes, the largest |J v| over 720 headings is the bound
+    picks = rng.uniform(-0.6, 0.6, (40, 3))
+    slopes = np.array([0.05, 0.3, 0.6, 0.9, 1.0])
+    turn = np.arange(720) * (2 * math.pi / 720) - math.pi
+    p = np.repeat(picks, len(slopes) * len(turn), axis=0)
+    c = np.tile(np.repeat(slopes, len(turn)), len(picks)).astype(np.float32).astype(np.float64)
+    a = np.tile(turn, len(picks) * len(slopes))
+    v = np.stack([np.cos(a) * np.sqrt(1 - c * c), c, np.sin(a) * np.sqrt(1 - c * c)], axis=1)
+    largest = _stretch_by_differences(p, v).reshape(-1, len(turn)).max(axis=1)
+    at_slope = _stretch_on_gl(p[::len(turn)], v[::len(turn)])
+    np.testing.assert_allclose(largest, at_slope, rtol=2e-4)
+    # what it buys over min(sigma(k rho), 1 + k rho |v_y|), the bound before it: down to sqrt(3)/2 of
+    # it (at |v_y| = 1, k rho = 1/sqrt(2)), never more
+    s = 10.0 * np.hypot(points[:, 0], points[:, 2])
+    before = np.minimum(_sigma(s), 1.0 + s * np.abs(vy))
+    assert np.all(bound <= before * (1 + 1e-5)) and np.min(bound / before) < 0.9
 
 
 @pytest.mark.parametrize("text,k,frame,gain", [

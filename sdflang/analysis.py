@@ -520,7 +520,9 @@ def analyse(scene: Scene) -> SceneAnalysis:
     analyser.diagnostics.extend(float32_range.check(scene))
     result = SceneAnalysis(scene, tuple(nodes), MappingProxyType(analyser.results), MappingProxyType(analyser.local),
                            tuple(analyser.diagnostics))
-    return replace(result, diagnostics=result.diagnostics + _marcher_warnings(result))
+    from .form_warnings import form_warnings  # the forms' builders read the analysis's boxes and classes
+
+    return replace(result, diagnostics=result.diagnostics + _marcher_warnings(result) + form_warnings(result))
 
 
 def _marcher_warnings(result: SceneAnalysis) -> tuple[Diagnostic, ...]:

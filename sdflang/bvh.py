@@ -116,19 +116,29 @@ def _blend_radius(node: ShapeNode) -> Optional[float]:
 def hierarchy_of(node: ShapeNode, boxes: dict[int, Box]) -> Optional[Hierarchy]:
     """The hierarchy of one combinator node (``boxes``: the analysis's box of each child by
     index), or None where it stays flat."""
-    reorder = REORDERABLE.get(node.entry.name)
-    if reorder is None or len(node.children) < MIN_OPERANDS:
+    if stays_flat(node, boxes) is not None:
         return None
     bounded = [i for i in range(len(node.children)) if boxes[i].is_bounded and not boxes[i].is_empty]
     first = tuple(i for i in range(len(node.children)) if i not in set(bounded))
-    margin = 0.0
+    margin = 0.0 if REORDERABLE[node.entry.name] else _blend_radius(node)
+    return Hierarchy(first, _split(bounded, boxes, REORDERABLE[node.entry.name]), margin)
+
+
+def stays_flat(node: ShapeNode, boxes: dict[int, Box]) -> Optional[str]:
+    """Why a combinator node gets no hierarchy (words for a diagnostic), or None where it gets one."""
+    reorder = REORDERABLE.get(node.entry.name)
+    if reorder is None:
+        return f"the form regroups {' and '.join(REORDERABLE)}, not {node.entry.name}"
+    bounded = sum(1 for i in range(len(node.children)) if boxes[i].is_bounded and not boxes[i].is_empty)
     if not reorder:
-        margin = _blend_radius(node)
-        if margin is None or first:
-            return None
-    if len(bounded) < MIN_OPERANDS:
-        return None
-    return Hierarchy(first, _split(bounded, boxes, reorder), margin)
+        if _blend_radius(node) is None:
+            return "its blend radius is not a constant"
+        if bounded < len(node.children):
+            return "an operand's box is unbounded (a smooth union keeps its operands in order)"
+    if len(node.children) < MIN_OPERANDS or bounded < MIN_OPERANDS:
+        return (f"it has {len(node.children)} operands" + (f", {bounded} with a bounded box" if bounded < len(node.children) else "")
+                + f", and the form needs {MIN_OPERANDS} with a bounded box")
+    return None
 
 
 def scene_hierarchies(scene: Scene, analysis) -> dict[int, Hierarchy]:

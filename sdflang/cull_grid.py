@@ -42,7 +42,7 @@ import numpy as np
 
 from .boxes import Box
 from .expr import Const, Vec, glsl_float
-from .instances import chain as instance_chain, material_of, signature as chain_signature
+from .instances import chain as instance_chain, material_of, not_a_chain, signature as chain_signature
 from .scene import SceneNode, ShapeNode, walk
 
 # A union with fewer grid operands than this is emitted as it is.
@@ -152,13 +152,24 @@ def row_values(child: SceneNode) -> list[float]:
 
 def _grid_operand(child: SceneNode, info, corrected: set) -> Optional[list[ShapeNode]]:
     """The chain of a child that can be a grid operand, or None."""
+    return None if not_a_grid_operand(child, info, corrected) else instance_chain(child)
+
+
+def not_a_grid_operand(child: SceneNode, info, corrected: set) -> Optional[str]:
+    """Why a union's child (``info``: its analysis) cannot be a grid operand (words for a
+    diagnostic), or None where it can."""
     box = info.bbox
-    if box.is_empty or not box.is_bounded or info.outside != "exact":
-        return None
-    nodes = instance_chain(child)
-    if nodes is None or any(id(part) in corrected for part in nodes) or id(child) in corrected:
-        return None
-    return nodes
+    if box.is_empty or not box.is_bounded:
+        return "its box is unbounded"
+    if info.outside != "exact":
+        return ("its distance is only a bound outside its solid, not exact" if info.outside == "bound"
+                else "its distance can overestimate outside its solid")
+    problem = not_a_chain(child)
+    if problem is not None:
+        return problem
+    if id(child) in corrected or any(id(part) in corrected for part in instance_chain(child)):
+        return "the analysis corrects its distance"
+    return None
 
 
 def _layout(lo: np.ndarray, hi: np.ndarray, per_cell: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -311,14 +322,16 @@ def build_grid(node: ShapeNode, infos: list, corrected: set, min_margin: float,
         part = None
         if len(group) <= MAX_PART:
             part = _part(group, boxes, signature_of, entries, min_margin, per_cell, reach_share)
-        if part is None or (len(part.rows) > 4 * MAX_ELEMENTS and len(group) > MIN_OPERANDS):
+        # A part within the whole budget alone: the first union the grid applies to always keeps
+        # one (sdflang.form_warnings says "no union" from the operands alone).
+        size = None if part is None else data_elements(part, node)
+        if (part is None or len(part.rows) > 4 * MAX_ELEMENTS or size > MAX_DATA) and len(group) > MIN_OPERANDS:
             pending += _halves(group, boxes)
             continue
-        parts.append(part)
-    parts.sort(key=lambda part: part.kinds[0].members[0])
+        parts.append((part, size))
+    parts.sort(key=lambda item: item[0].kinds[0].members[0])
     kept, used = [], 0
-    for part in parts:
-        size = data_elements(part, node)
+    for part, size in parts:
         if used + size <= budget:
             kept.append(part)
             used += size

@@ -58,23 +58,32 @@ def chain(node: SceneNode) -> Optional[list[ShapeNode]]:
     constant arguments down to a primitive with constant ones. Material tags anywhere along the
     chain are not part of it: the operand has one primitive, so one material (:func:`material_of`),
     whichever node of the chain carries the tag."""
+    return _chain(node)[0]
+
+
+def not_a_chain(node: SceneNode) -> Optional[str]:
+    """Why an operand is not instanceable (words for a diagnostic), or None where it is."""
+    return _chain(node)[1]
+
+
+def _chain(node: SceneNode) -> tuple[Optional[list[ShapeNode]], Optional[str]]:
     nodes = []
     while True:
         while isinstance(node, Material):
             node = node.shape
-        if not isinstance(node, ShapeNode):
-            return None
         entry = node.entry
         mapping = entry.primitive or entry.point
-        if (mapping is None or entry.distance is not None or entry.custom_point is not None
-                or entry.combine is not None):
-            return None
+        if entry.combine is not None:
+            return None, f"{entry.name}() combines shapes"
+        if mapping is None or entry.distance is not None or entry.custom_point is not None:
+            return None, f"{entry.name}() is not a domain operator that moves the point alone"
         prepared = dict(node.prepared)
-        if not all(_constant(prepared[name]) for name in mapping.args):
-            return None
+        varying = [name for name in mapping.args if not _constant(prepared[name])]
+        if varying:
+            return None, f"{entry.name}()'s {varying[0]} is not a constant (it reads time or a param)"
         nodes.append(node)
         if entry.primitive is not None:
-            return nodes
+            return nodes, None
         node = node.children[0]
 
 

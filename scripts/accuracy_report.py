@@ -600,7 +600,9 @@ def _shadow_lines(shadows: dict) -> list[str]:
              "lit by one light that casts hard shadows: the shadow marches' evaluations per pixel (the cost view's "
              "counter across shading; about 55 % of the pixels are hits). A hard shadow's march reads the twist's "
              "bound along its own ray (sqrt(1 + (s c)^2 + 2 s c sqrt(1 - c^2)), s = k rho, c = |v_y|): flat shadow rays "
-             "step further, steep ones (|v_y| near 1) gain least (sqrt(1 + s^2) against sigma(s)).", "",
+             "step further, steep ones (|v_y| near 1) gain least (sqrt(1 + s^2) against sigma(s)). Its test is the true "
+             "field's tolerance, d < HIT_SCALE * eps on the corrected field as the primary march's (d < eps blocked "
+             "within up to L eps of the cube: a fattened shadow), which costs steps near the occluder.", "",
              "| light | " + " | ".join(columns) + " |", "|---|" + "---:|" * len(columns)]
     for light in shadows["default"]:
         cells = [f"{source[light]['shadow_evaluations_per_pixel']:.2f}" for source in sources]

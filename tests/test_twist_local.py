@@ -368,3 +368,39 @@ def test_a_twist_beside_a_patterned_floor_compiles_and_its_shadows_read_their_ow
     assert "sdfRay" not in shade and "sdfEyeRay" in result.glsl
     image = gl.render_shadertoy(result.glsl, (48, 27), float_output=True)
     assert np.all(np.isfinite(image))
+
+
+def test_a_hard_shadow_on_a_corrected_field_blocks_only_within_the_true_field_s_tolerance():
+    """A twisted sphere about the Y axis is that sphere (its true distance |p| - r), but the analysis
+    corrects it as any twist (L = sigma(k r) = 3.3). A hard shadow's test ``d < eps`` on the corrected
+    field counted an occluder within L eps as blocking (a shadow fattened by up to L); on the true
+    field's tolerance (``HIT_SCALE * eps``, as the primary march's) a floor point is dark where its
+    ray to the light meets the sphere and lit where the ray clears the sphere by more than eps, the
+    analytic distance from the ray (the shader's own origin, p + 10 eps n) to the centre minus r."""
+    from hard_render import render_frame
+
+    text = ("light directional(direction: (-0.6, 0.7, -0.4), intensity: 0.8, shadow: hard)\n"
+            "camera(eye: (0.4, 1.6, -2.2), target: (-0.4, -0.4, 0.5))\n"
+            "union(twist(sphere(0.3), 10), plane((0, 1, 0), -0.5))\n")
+    result = sdflang.compile(text)
+    assert "const float HIT_SCALE" in result.glsl and "dTwistRay" in result.glsl
+    frame = render_frame(text, (320, 180))
+    points = frame.points()
+    floor = frame.hit & (np.abs(points[..., 1] + 0.5) < 1e-3)
+    p, t = points[floor], frame.depth[..., 0][floor].astype(np.float64)
+    eps = 1e-3 * np.maximum(t, 1.0)  # the shader's EPSILON * max(t, 1)
+    origin = p + np.array([0.0, 1.0, 0.0]) * (10.0 * eps)[:, None]
+    sun = _unit3((-0.6, 0.7, -0.4))
+    along = np.maximum(-(origin @ sun), 0.0)  # the ray's nearest point to the centre (the ray starts at origin)
+    gap = np.linalg.norm(origin + along[:, None] * sun, axis=1) - 0.3
+    blocked, clear = gap < -1e-3, gap > eps * 1.05
+    lit = frame.color[..., 0][floor] > 0.2 + 0.4 * sun[1]
+    near = (gap > 0) & (gap < 3.3 * eps)  # where the corrected field's own eps would have blocked
+    assert blocked.sum() > 200 and (clear & near).sum() > 20, "the view no longer shows the shadow's edge"
+    assert not lit[blocked].any(), f"{lit[blocked].sum()} floor pixels behind the sphere are lit"
+    assert lit[clear].all(), f"{(~lit[clear]).sum()} of {clear.sum()} floor pixels clear of the sphere by > eps are dark"
+
+
+def _unit3(v) -> np.ndarray:
+    v = np.asarray(v, dtype=np.float64)
+    return v / np.linalg.norm(v)

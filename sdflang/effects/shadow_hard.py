@@ -25,7 +25,7 @@ class Shadow(Effect):
 
     def context(self, frame: Frame) -> dict:
         return dict(step=frame.step, step_h=frame.step.replace("d", "h"), convex=frame.convex_bounds,
-                    ray_field=frame.ray_field)
+                    ray_field=frame.ray_field, hit_scale=frame.hit_scale)
 
     def span(self, frame: Frame):
         return self._first_light(frame).span or frame.default_span

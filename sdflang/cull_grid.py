@@ -42,7 +42,8 @@ import numpy as np
 
 from .boxes import Box
 from .expr import Const, Vec, glsl_float
-from .instances import chain as instance_chain, material_of, not_a_chain, signature as chain_signature
+from .instances import (chain as instance_chain, material_of, not_a_chain, scene_instances,
+                        signature as chain_signature)
 from .scene import SceneNode, ShapeNode, walk
 
 # A union with fewer grid operands than this is emitted as it is.
@@ -342,17 +343,45 @@ def build_grid(node: ShapeNode, infos: list, corrected: set, min_margin: float,
     return UnionGrid(tuple(sorted(always)), tuple(kept))
 
 
+def loop_table(group, node: ShapeNode, pairs: bool, name: str) -> tuple[Kind, "_Table"]:
+    """The rows of a ``marcher(form: loop)`` instance group (:class:`sdflang.instances.InstanceGroup`)
+    in the grid's layout: as a :class:`Kind` numbered from 0 and its :class:`_Table`."""
+    columns = tuple((f.level, f.argument, 1 if f.glsl_type == "float" else int(f.glsl_type[3:])) for f in group.fields)
+    kind = Kind(group.entries, columns, group.members, 0)
+    return kind, _Table.of(kind, node, pairs, name)
+
+
+def scene_loops(scene, corrections) -> dict[int, list]:
+    """The instance groups of ``marcher(form: loop)`` (:func:`sdflang.instances.scene_instances`)
+    whose arrays fit :data:`MAX_DATA` elements together, as the grids' must (the constant space that
+    drivers keep constant data in; past it Mesa's link takes minutes): the groups that do not fit
+    stay lines of code."""
+    grouped = scene_instances(scene, corrections)
+    budget = MAX_DATA
+    found = {}
+    for node in walk(scene.root):
+        kept = []
+        for group in grouped.get(id(node), ()):
+            size = table_elements(loop_table(group, node, True, "")[1])
+            if size <= budget:
+                kept.append(group)
+                budget -= size
+        if kept:
+            found[id(node)] = kept
+    return found
+
+
+def table_elements(table: "_Table") -> int:
+    """The GLSL array elements (vec4) of a table."""
+    return -(-len(table.rows) // table.rows_per_element) * table.elements_per_row if table.width else 0
+
+
 def data_elements(part: "CullGrid", node: ShapeNode) -> int:
     """The GLSL array elements of one grid (as :func:`grid_code` writes them, a material id in
     each row counted where the rows' ids differ)."""
     cells = -(-(len(part.starts)) // 4)
     rows = -(-len(part.rows) // 4)
-    tables = 0
-    for kind in part.kinds:
-        table = _Table.of(kind, node, True, "")
-        if table.width:
-            tables += -(-len(table.rows) // table.rows_per_element) * table.elements_per_row
-    return cells + rows + tables
+    return cells + rows + sum(table_elements(_Table.of(kind, node, True, "")) for kind in part.kinds)
 
 
 def _halves(group: list[int], boxes: dict) -> list[list[int]]:
@@ -539,11 +568,14 @@ class _Table:
         return [(f"{self.name}_{k}" if len(starts) > 1 else self.name, start, min(len(self.rows), start + per))
                 for k, start in enumerate(starts)]
 
-    def value(self, k: int) -> str:
-        """The GLSL of value ``k`` of the row the loop reads (``v`` as :meth:`reads` declares it)."""
+    def value(self, k: int, slot: Optional[int] = None) -> str:
+        """The GLSL of value ``k`` of the row the loop reads (``v`` as :meth:`reads` declares it),
+        or with ``slot``, of row ``slot`` of the element ``e`` (of :attr:`rows_per_element` rows)."""
         if self.shared[k] is not None:
             return glsl_float(self.shared[k])
         column = sum(1 for value in self.shared[:k] if value is None)
+        if slot is not None:
+            return f"e.{'xyzw'[slot * self.width + column]}"
         if self.width == 1:
             return "v"
         if self.elements_per_row == 1:
@@ -564,12 +596,12 @@ class _Table:
         return [f"vec4 v{j} = {array}[{row} * {per} + {j}];" if j else f"vec4 v0 = {array}[{row} * {per}];"
                 for j in range(per)]
 
-    def arguments(self, kind: Kind, level: int) -> list[str]:
-        """The GLSL arguments of chain level ``level``."""
+    def arguments(self, kind: Kind, level: int, slot: Optional[int] = None) -> list[str]:
+        """The GLSL arguments of chain level ``level`` (``slot``: as :meth:`value`'s)."""
         out, k = [], 0
         for at, _, count in kind.columns:
             if at == level:
-                reads = [self.value(k + n) for n in range(count)]
+                reads = [self.value(k + n, slot) for n in range(count)]
                 if count == 1:
                     out.append(reads[0])
                 elif len(set(reads)) == 1:
@@ -582,14 +614,25 @@ class _Table:
         return out
 
     def declarations(self, kind: Kind, node: ShapeNode, pairs: bool) -> list[tuple]:
+        last = kind.first + len(kind.members) - 1
+        return [(f"// grid numbers {kind.first}-{last}: {kind.label}; {self.row_words(kind, pairs)}", None, "")] \
+            + self.array_lines(kind, node)
+
+    def row_words(self, kind: Kind, pairs: bool) -> str:
+        """``each row: ...; every row: ...``: the values the rows hold and those they share."""
         labels = [f"{kind.entries[level].name} {argument}" + (f".{axis}" if count > 1 else "")
                   for level, argument, count in kind.columns for axis in "xyzw"[:count]]
         labels += ["id"] if pairs else []
         varying = [label for label, value in zip(labels, self.shared) if value is None]
         fixed = [f"{label} {glsl_float(value)}" for label, value in zip(labels, self.shared) if value is not None]
-        last = kind.first + len(kind.members) - 1
-        out = [(f"// grid numbers {kind.first}-{last}: {kind.label}; each row: {', '.join(varying) or 'nothing'}"
-                + (f"; every row: {', '.join(fixed)}" if fixed else ""), None, "")]
+        return f"each row: {', '.join(varying) or 'nothing'}" + (f"; every row: {', '.join(fixed)}" if fixed else "")
+
+    def array_lines(self, kind: Kind, node: ShapeNode, spans: bool = False, repeat_last: bool = False) -> list[tuple]:
+        """The arrays' declarations: an element a line, tagged with the .sdf positions of its rows
+        in a comment, or (``spans``) mapped to the first of them (the emitter writes its tag, the
+        others follow as the line's label). An array's last element is filled up with zeros, or
+        (``repeat_last``) with copies of its last row."""
+        out: list[tuple] = []
         if not self.width:
             return out
         per = self.rows_per_element
@@ -598,15 +641,21 @@ class _Table:
             for first in range(start, end, per):
                 group = list(range(first, min(end, first + per)))
                 values = [v for r in group for v in self.rows[r]]
+                if repeat_last:
+                    values += list(self.rows[group[-1]]) * (per - len(group))
                 values += [0.0] * (-len(values) % 4)
-                spans = [node.children[kind.members[r]].span for r in group]
-                tag = " ".join(f"{where.line}:{where.column}" for where in spans if where is not None)
+                spans_of = [node.children[kind.members[r]].span for r in group]
+                tags = [f"{where.line}:{where.column}" for where in spans_of if where is not None]
                 for j in range(0, len(values), 4):
-                    elements.append((f"vec4({', '.join(glsl_float(v) for v in values[j:j + 4])})", tag if j == 0 else ""))
+                    elements.append((f"vec4({', '.join(glsl_float(v) for v in values[j:j + 4])})",
+                                     (tags, spans_of[0]) if j == 0 else ([], None)))
             out.append((f"const vec4 {array}[{len(elements)}] = vec4[](", None, ""))
-            for position, (text, tag) in enumerate(elements):
+            for position, (text, (tags, where)) in enumerate(elements):
                 comma = "," if position + 1 < len(elements) else ""
-                out.append((f"    {text}{comma}" + (f"  // {tag}" if tag else ""), None, ""))
+                if spans and where is not None:
+                    out.append((f"    {text}{comma}", where, " ".join(tags[1:])))
+                else:
+                    out.append((f"    {text}{comma}" + (f"  // {' '.join(tags)}" if tags else ""), None, ""))
             out.append((");", None, ""))
         return out
 

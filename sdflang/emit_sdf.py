@@ -41,7 +41,7 @@ from .source import Span
 from .params import uniform_chunks
 from .source_map import Chunk, Generated, assemble
 from .instances import chain as instance_chain, material_of
-from .cull_grid import UnionGrid, grid_code
+from .cull_grid import UnionGrid, grid_code, loop_table
 from .template_loader import comment_safe, render
 
 COMMENT_COLUMN = 52
@@ -496,60 +496,60 @@ class SdfEmitter:
         return wrap(f"{surface} = {picked}; {acc} = {self._combine(node, acc, distance)};")
 
     def _instance_loop(self, node: ShapeNode, group, point: str, pairs: bool, state: dict) -> None:
-        """A union's like operands as rows of a constant array of structs and one loop over them."""
-        array = _fresh_name("_".join(entry.name for entry in group.entries).upper(), self._array_names)
-        fields = [(f.name, f.glsl_type) for f in group.fields] + ([("id", "float")] if pairs else [])
-        key = (tuple(id(entry) for entry in group.entries), tuple(fields))
-        name = self._struct_names.get(key)
-        self._globals.append(_Line(f"// The {len(group.members)} operands {group.label} of the union at "
-                                   f"{node.span.line}:{node.span.column}, one row each: {', '.join(f for f, _ in fields)}."))
-        if name is None:  # a struct named by the primitive, one per chain (the arrays of a long run share it)
-            primitive = group.entries[-1].name
-            name = self._struct_names[key] = _fresh_name("".join(part.capitalize() for part in primitive.split("_")),
-                                                         set(self._struct_names.values()))
-            members = "; ".join(f"{kind} {field}" for field, kind in fields)
-            self._globals.append(_Line(f"struct {name} {{ {members}; }};"))
-        self._globals.append(_Line(f"const {name} {array}[{len(group.members)}] = {name}[](", node.span, node.entry.name))
-        for position, index in enumerate(group.members):
-            child = node.children[index]
-            nodes = instance_chain(child)
-            values = []
-            for chained in nodes:
-                mapping = chained.entry.primitive or chained.entry.point
-                self.helpers.add(mapping.glsl, chained.span)
-                values += self._args(chained, mapping)
-            if pairs:
-                values.append(glsl_float(float(material_of(child))))
-            comma = "," if position + 1 < len(group.members) else ""
-            self._globals.append(_Line(f"    {name}({', '.join(values)}){comma}", child.span, ""))
-        self._globals.append(_Line(");"))
+        """A union's like operands as rows of constant ``vec4`` arrays (the values that differ from
+        row to row, :class:`sdflang.cull_grid._Table`'s layout) and a loop over each array, an
+        element a pass (why not structs, nor a row a pass: :mod:`sdflang.instances`)."""
+        base = "_".join(entry.name for entry in group.entries).upper()
+        kind, table = loop_table(group, node, pairs, _fresh_name(base, self._array_names))
+        for array, _, _ in table.arrays():
+            self._array_names.add(array)
+        for chained in instance_chain(node.children[group.members[0]]):
+            self.helpers.add((chained.entry.primitive or chained.entry.point).glsl, chained.span)
+        where = f"{node.span.line}:{node.span.column}"
+        self._globals.append(_Line(f"// The {len(group.members)} operands {group.label} of the union at {where}, "
+                                   f"{table.row_words(kind, pairs)}."))
+        per = table.rows_per_element if table.width else 1  # rows an element holds, read together
+        self._globals.extend(_Line(text, span, label) for text, span, label in
+                             table.array_lines(kind, node, spans=True, repeat_last=True))
         self._globals.append(_Line(""))
-        row = f"{array}[i]"
-        expression = point
-        level_fields: dict[int, list[str]] = {}
-        for f in group.fields:
-            level_fields.setdefault(f.level, []).append(f"{row}.{f.name}")
-        for level, entry in enumerate(group.entries):
-            mapping = entry.primitive or entry.point
-            builtin = BUILTIN_POINT.get(mapping.glsl.name)
-            if builtin is not None:
-                expression = builtin.format(*level_fields.get(level, []), p=expression)
-            else:
-                expression = f"{mapping.glsl.name}({', '.join([expression] + level_fields.get(level, []))})"
         acc = state["acc"]
         if acc is None:
             acc = state["acc"] = self._fresh("d")
             state["material"] = glsl_float(float(material_of(node.children[group.members[0]])))
             start = "vec2(1e30, 0.0)" if pairs else "1e30"
             self._emit(f"{'vec2' if pairs else 'float'} {acc} = {start};", node, "(every operand is in the loops below)")
-        self._emit(f"for (int i = 0; i < {len(group.members)}; i++) {{", node,
-                   f"{len(group.members)} x {group.label}, the rows of {array}")
+        inner = "    " * (self._depth + 1)
+        for array, first, end in table.arrays():
+            rows = end - first
+            label = f"{rows} x {group.label}" + (f", the rows of {array}" if table.width else "")
+            if per > 1:  # an element a pass: the last one's spare rows repeat its last row (min(d, d) = d)
+                self._emit(f"for (int i = 0; i < {-(-rows // per)}; i++) {{", node, label + f", {per} an element")
+                self._lines.append(_Line(f"{inner}vec4 e = {array}[i];"))
+                slots = range(per)
+            else:
+                self._emit(f"for (int i = 0; i < {rows}; i++) {{", node, label)
+                self._lines.extend(_Line(inner + line) for line in table.reads(array, "i"))
+                slots = [None]
+            for slot in slots:
+                self._lines.append(_Line(inner + self._row_step(group, kind, table, point, pairs, acc, node, slot)))
+            self._lines.append(_Line("    " * self._depth + "}"))
+
+    def _row_step(self, group, kind, table, point: str, pairs: bool, acc: str, node: ShapeNode, slot) -> str:
+        """The line that lowers ``acc`` by one row of an instance loop (``slot``: its place in the
+        element ``e``, None where the row is read into ``v``)."""
+        expression = point
+        for level, entry in enumerate(group.entries):
+            mapping = entry.primitive or entry.point
+            arguments = table.arguments(kind, level, slot)
+            builtin = BUILTIN_POINT.get(mapping.glsl.name)
+            if builtin is not None:
+                expression = builtin.format(*arguments, p=expression)
+            else:
+                expression = f"{mapping.glsl.name}({', '.join([expression] + arguments)})"
         if pairs:
-            step = f"float d = {expression}; {acc} = d < {acc}.x ? vec2(d, {row}.id) : {acc};"
-        else:
-            step = f"{acc} = {self._combine(node, acc, expression)};"
-        self._lines.append(_Line("    " * (self._depth + 1) + step))
-        self._lines.append(_Line("    " * self._depth + "}"))
+            identity = table.value(len(table.shared) - 1, slot)
+            return f"{{ float d = {expression}; {acc} = d < {acc}.x ? vec2(d, {identity}) : {acc}; }}"
+        return f"{acc} = {self._combine(node, acc, expression)};"
 
     def _culling_grid(self, node: ShapeNode, grid: UnionGrid, point: str, pairs: bool, state: dict, operand) -> None:
         """A union through its culling grids (:mod:`sdflang.cull_grid`): the operands outside them

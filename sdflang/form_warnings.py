@@ -60,6 +60,8 @@ def _why_no_union(analysis, form: str, corrected: set) -> Optional[str]:
         return f"it has no {' or '.join(names)}"
     if form == "tree":
         return _tree(analysis, unions)
+    if form == "loop" and cull_grid.scene_loops(analysis.scene, corrected):  # within the data budget
+        return None
     judge = _loop_union if form == "loop" else _grid_union
     nearest = None  # (qualifying operands, operands, words) of the union nearest to qualifying
     for node in unions:
@@ -88,9 +90,7 @@ def _tree(analysis, unions: list) -> Optional[str]:
 
 
 def _loop_union(analysis, node: ShapeNode, corrected: set) -> tuple:
-    """(operands of its largest kind, operands, None where the loop form applies, else words)."""
-    if instances.union_instances(node, corrected):
-        return 0, 0, None
+    """(operands of its largest kind, operands, words)."""
     kinds: dict[tuple, int] = {}
     outside = None
     for child in node.children:
@@ -103,6 +103,9 @@ def _loop_union(analysis, node: ShapeNode, corrected: set) -> tuple:
         elif outside is None:
             outside = (child, problem)
     most = max(kinds.values(), default=0)
+    if most >= instances.MIN_INSTANCES:
+        return most, len(node.children), (f"the rows of the union at {_where(node)} do not fit the "
+                                          f"{cull_grid.MAX_DATA} vec4 of constant data a shader may hold")
     return most, len(node.children), _operand_words(node, "loop", most, "of one kind", instances.MIN_INSTANCES, outside)
 
 

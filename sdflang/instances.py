@@ -2,11 +2,22 @@
 
 With ``marcher(form: loop)`` the operands of a ``union`` that are the same chain of domain
 operators ending in one primitive (``translate(sphere(r), v)``, ``rotXZ(box(b), a)``, ...),
-every parameter a constant, are written as one constant array of structs (a row of the
-parameters per operand, tagged with its .sdf position) and a loop over it, instead of one
-line of code per operand: the driver compiles one copy of the operand's code, however many
-rows there are. The union's minimum does not depend on the order of its operands, so the
-rows may come after the other operands; with several material ids the row carries its id.
+every parameter a constant, are written as constant ``vec4`` arrays (the numbers that differ
+from row to row, one to four rows an element, each line tagged with its rows' .sdf positions)
+and a loop over them, instead of one line of code per operand: the driver compiles one copy of
+the operand's code, however many rows there are. The union's minimum does not depend on the
+order of its operands, so the rows may come after the other operands; with several material
+ids the row carries its id. The arrays of a scene stay within :data:`sdflang.cull_grid.MAX_DATA`
+elements, as the grid's do (:func:`sdflang.cull_grid.scene_loops`).
+
+Not arrays of structs: Mesa (llvmpipe 22.3) builds a constant array of structs as a temporary,
+element by element, in every invocation, where it keeps an array of vectors as constant data
+(1,000 primitives over a plane, 320x180: 127 s to the first frame and 3.2 s a frame as structs,
+2.2 s and 1.8 s as vectors). A loop reads two rows of two numbers from one element rather than
+picking a half of it by ``i % 2`` (at 100 primitives: 62 ms a frame against 456 ms). What stays
+slower than flat on llvmpipe at 1,000 (1.8 s against 0.47 s) is the reads: llvmpipe loads an
+element indexed by a loop counter lane by lane, as it cannot tell that the index is the same in
+every lane; a GPU reads it once for its whole warp.
 """
 
 from __future__ import annotations
@@ -19,8 +30,9 @@ from .scene import Material, Scene, SceneNode, ShapeNode, walk
 
 # Fewer operands of one kind than this stay lines of code.
 MIN_INSTANCES = 8
-# Rows per array: NVIDIA's GLSL compiler (driver 580) rejects a constructor of 3,334 structs
-# ("too much data in type constructor"); 1,000 compiled. Longer runs are split.
+# Rows per group, a loop each: NVIDIA's GLSL compiler (driver 580) rejected a constructor of 3,334
+# rows ("too much data in type constructor", when rows were structs); 1,000 compiled. Longer runs
+# are split (and each group's vec4 arrays at sdflang.cull_grid.MAX_ELEMENTS elements).
 MAX_ROWS = 1000
 
 
@@ -140,7 +152,8 @@ def union_instances(node: ShapeNode, corrected: set) -> list[InstanceGroup]:
 
 
 def scene_instances(scene: Scene, corrections) -> dict[int, list[InstanceGroup]]:
-    """``id(node)`` -> its instance groups, for every union of the scene that has some."""
+    """``id(node)`` -> its instance groups, for every union of the scene that has some (all of them:
+    :func:`sdflang.cull_grid.scene_loops` keeps those that fit the shader's constant data)."""
     corrected = set(corrections)
     found = {}
     for node in walk(scene.root):

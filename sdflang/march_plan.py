@@ -29,8 +29,7 @@ from .analysis import Policy, SceneAnalysis
 from .bvh import Hierarchy, scene_hierarchies
 from .corrections import BoxedCorrection, Correction, ScaledCorrection, TwistCorrection
 from .expr import Const
-from .cull_grid import scene_grids
-from .instances import scene_instances
+from .cull_grid import scene_grids, scene_loops
 from .options import MAX_STEPS, value_of
 from .ray_bounds import Region, scene_bounds
 from .scene import Material, Scene
@@ -95,7 +94,7 @@ def _instances(analysis: SceneAnalysis, corrections: dict) -> dict:
         return scene_grids(analysis.scene, analysis, corrections)
     if form != "loop":
         return {}
-    return scene_instances(analysis.scene, corrections)
+    return scene_loops(analysis.scene, corrections)
 
 
 def _hierarchies(analysis: SceneAnalysis) -> dict:

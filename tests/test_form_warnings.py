@@ -6,6 +6,7 @@ from __future__ import annotations
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 import sdflang
@@ -102,3 +103,21 @@ def test_compile_succeeds_and_prints_the_warning_at_the_setting(tmp_path):
                               "    marcher(form: grid)\n"
                               "                  ^~~~\n")
     assert "float sceneSDF(vec3 p)" in output.read_text(encoding="utf-8")
+
+
+def test_rows_past_the_constant_data_budget_are_said_to_be():
+    """1,000 rows of 21 numbers each (six translations of a box): 6,000 vec4, past the 4,000 the
+    loop form's arrays may take."""
+    rng = np.random.default_rng(0)
+
+    def operand(row):
+        shape = f"box(({abs(row[0]):.3f}, {abs(row[1]):.3f}, {abs(row[2]):.3f}))"
+        for k in range(6):
+            shape = f"translate({shape}, ({row[3 + 3 * k]:.3f}, {row[4 + 3 * k]:.3f}, {row[5 + 3 * k]:.3f}))"
+        return shape
+
+    result = sdflang.compile("marcher(form: loop)\nunion(" + ", ".join(map(operand, rng.uniform(-1, 1, (1000, 21)))) + ")")
+    (warning,) = _form_warnings(result)
+    assert warning.message == ("marcher(form: loop) applies to no union of this scene: the rows of the union at 2:1 "
+                               "do not fit the 4000 vec4 of constant data a shader may hold; the scene is written flat")
+    assert not result.plan.instances

@@ -67,9 +67,10 @@ PROBES = {
     # the step limit of a raw march (the corrected march's is ceil(L) = 4 times it)
     "probe_twist_steps128": ("const int STEPS = 512;", "const int STEPS = 128;"),
     # the twist's local correction without its bound along the ray: sigma(k rho) in every direction
-    "probe_twist_isotropic": ("float c = dot(sdfRay, sdfRay) > 0.0 ?", "float c = false ?"),
+    "probe_twist_isotropic": ("if (dot(sdfRay, sdfRay) == 0.0) return", "if (true) return"),
     # the twist's correction as before its local bound: the global 1/L (d / L alone)
-    "probe_twist_global": ("    return d / l;\n}", "    return d * 0.2679492;\n}"),
+    "probe_twist_global": ("float dTwistRay(float d, vec3 p, float k, float r, vec3 a) {\n",
+                           "float dTwistRay(float d, vec3 p, float k, float r, vec3 a) {\n    return d * 0.2679492;\n"),
     # no shading work after the march: the normal's 4 evaluations replaced by the eye's direction
     "probe_twist_flatnormal": ("vec3 n = sceneNormal(p, max(0.5 * eps, 1e-6 * length(p)), rd);", "vec3 n = -rd;"),
 }

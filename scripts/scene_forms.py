@@ -499,8 +499,11 @@ def report_lines(folders: dict[str, Optional[str]], figures: Optional[Path] = No
              "as temporaries that every invocation fills, and its link of the grid at 4,999 primitives (7,069 vec4) "
              "ran past 120 s where 3,000 primitives (3,992 vec4) linked in 3.7 s. The operands past the budget are "
              "evaluated as lines of code, as in the flat form: at 10,000 primitives most of the union is flat in "
-             "the grid form. The loop form has no such budget: on llvmpipe its first frame is slow already at 1,000 "
-             "primitives, within the budget (the table).", ""]
+             "the grid form. The loop form's arrays share the same budget (`sdflang.cull_grid.scene_loops`), as vec4 "
+             "rows: Mesa builds a constant array of structs, the loop form's rows until this run, element by element "
+             "in every invocation (1,000 primitives: 127 s to the first frame). On llvmpipe the loop's frame stays "
+             "slower than flat's at 1,000 primitives and more: llvmpipe reads an element indexed by the loop's "
+             "counter lane by lane.", ""]
     if figures is not None and _plot(runs, figures / "scene_forms.png"):
         lines += ["![frame time and start-up time against scene size, per form](accuracy/scene_forms.png)", ""]
     for device in ("CPU", "GPU"):

@@ -370,16 +370,18 @@ def test_a_twist_beside_a_patterned_floor_compiles_and_its_shadows_read_their_ow
     assert np.all(np.isfinite(image))
 
 
-def test_a_hard_shadow_on_a_corrected_field_blocks_only_within_the_true_field_s_tolerance():
-    """A twisted sphere about the Y axis is that sphere (its true distance |p| - r), but the analysis
-    corrects it as any twist (L = sigma(k r) = 3.3). A hard shadow's test ``d < eps`` on the corrected
-    field counted an occluder within L eps as blocking (a shadow fattened by up to L); on the true
-    field's tolerance (``HIT_SCALE * eps``, as the primary march's) a floor point is dark where its
-    ray to the light meets the sphere and lit where the ray clears the sphere by more than eps, the
-    analytic distance from the ray (the shader's own origin, p + 10 eps n) to the centre minus r."""
+SUN = (-0.6, 0.7, -0.4)
+
+
+def _sphere_shadow_on_the_floor(shadow: str):
+    """A twisted sphere about the Y axis over a floor, lit by a light towards ``SUN`` that casts a
+    ``shadow``, at 320x180 on real GL: per floor pixel, its colour and how far its ray to the light
+    (the shader's own origin, p + 10 eps n) clears the sphere (negative: meets it), the analytic
+    distance from the ray to the centre minus r, and the shader's eps there. The twisted sphere is
+    that sphere (its true distance |p| - r), but the analysis corrects it as any twist (L = 3.3)."""
     from hard_render import render_frame
 
-    text = ("light directional(direction: (-0.6, 0.7, -0.4), intensity: 0.8, shadow: hard)\n"
+    text = (f"light directional(direction: {SUN}, intensity: 0.8, shadow: {shadow})\n"
             "camera(eye: (0.4, 1.6, -2.2), target: (-0.4, -0.4, 0.5))\n"
             "union(twist(sphere(0.3), 10), plane((0, 1, 0), -0.5))\n")
     result = sdflang.compile(text)
@@ -390,15 +392,38 @@ def test_a_hard_shadow_on_a_corrected_field_blocks_only_within_the_true_field_s_
     p, t = points[floor], frame.depth[..., 0][floor].astype(np.float64)
     eps = 1e-3 * np.maximum(t, 1.0)  # the shader's EPSILON * max(t, 1)
     origin = p + np.array([0.0, 1.0, 0.0]) * (10.0 * eps)[:, None]
-    sun = _unit3((-0.6, 0.7, -0.4))
+    sun = _unit3(SUN)
     along = np.maximum(-(origin @ sun), 0.0)  # the ray's nearest point to the centre (the ray starts at origin)
     gap = np.linalg.norm(origin + along[:, None] * sun, axis=1) - 0.3
+    near = (gap > eps * 1.05) & (gap < 3.3 * eps)  # clear, but where the corrected field's own eps would block
+    assert (gap < -1e-3).sum() > 200 and near.sum() > 20, "the view no longer shows the shadow's edge"
+    return frame.color[..., 0][floor], gap, eps
+
+
+def test_a_hard_shadow_on_a_corrected_field_blocks_only_within_the_true_field_s_tolerance():
+    """A hard shadow's test ``d < eps`` on the corrected field counted an occluder within L eps as
+    blocking (a shadow fattened by up to L); on the true field's tolerance (``HIT_SCALE * eps``, as
+    the primary march's) a floor point is dark where its ray to the light meets the sphere and lit
+    where the ray clears the sphere by more than eps."""
+    color, gap, eps = _sphere_shadow_on_the_floor("hard")
     blocked, clear = gap < -1e-3, gap > eps * 1.05
-    lit = frame.color[..., 0][floor] > 0.2 + 0.4 * sun[1]
-    near = (gap > 0) & (gap < 3.3 * eps)  # where the corrected field's own eps would have blocked
-    assert blocked.sum() > 200 and (clear & near).sum() > 20, "the view no longer shows the shadow's edge"
+    lit = color > 0.2 + 0.4 * _unit3(SUN)[1]
     assert not lit[blocked].any(), f"{lit[blocked].sum()} floor pixels behind the sphere are lit"
     assert lit[clear].all(), f"{(~lit[clear]).sum()} of {clear.sum()} floor pixels clear of the sphere by > eps are dark"
+
+
+def test_a_soft_shadow_on_a_corrected_field_is_fully_dark_only_within_the_true_field_s_tolerance():
+    """A soft shadow's test ``h < eps`` on the corrected field darkened fully wherever its ray passed
+    within L eps of an occluder. On the true field's tolerance (``HIT_SCALE * eps``) a floor point
+    whose ray to the light meets the sphere is fully dark (the thesis look's ambient 0.2 alone: the
+    light adds nothing), and one whose ray clears the sphere by more than eps gets some light (its
+    penumbra k h / t, h the corrected field's value, never 0 there)."""
+    color, gap, eps = _sphere_shadow_on_the_floor("soft")
+    ambient = np.float32(0.2)
+    blocked, clear = gap < -1e-3, gap > eps * 1.05
+    assert np.all(color[blocked] == ambient), f"{(color[blocked] != ambient).sum()} floor pixels behind the sphere get light"
+    assert np.all(color[clear] > ambient), (f"{(color[clear] <= ambient).sum()} of {clear.sum()} floor pixels clear "
+                                            "of the sphere by > eps are fully dark")
 
 
 def _unit3(v) -> np.ndarray:

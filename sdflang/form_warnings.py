@@ -27,12 +27,12 @@ OPERAND_WORDS = {
 
 def form_warnings(analysis) -> tuple[Diagnostic, ...]:
     """The warning, at the value of ``marcher(form: ...)``, when the form the scene states applies
-    to none of its unions (none otherwise, and none for ``flat`` or a form left to its default)."""
+    to none of its unions (none otherwise, and none for ``flat``, ``auto`` or a form left to its default)."""
     scene = analysis.scene
     marcher = scene.settings.marcher
     span = dict(marcher.stated).get("form")
     form = value_of(marcher, "form")
-    if span is None or form == "flat":
+    if span is None or form in ("flat", "auto"):
         return ()
     reason = _why_no_union(analysis, form, _corrected(analysis))
     if reason is None:

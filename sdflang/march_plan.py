@@ -80,16 +80,32 @@ class MarchPlan:
         return any(isinstance(c, TwistCorrection) and c.ray_axis is not None for c in self.corrections.values())
 
 
-def _plan(analysis: SceneAnalysis, policy: Policy, step_factor: float, corrections: dict) -> MarchPlan:
+def _plan(analysis: SceneAnalysis, policy: Policy, step_factor: float, corrections: dict, form: str) -> MarchPlan:
     return MarchPlan(policy, step_factor, MappingProxyType(dict(corrections)), analysis.sdf_exactness(policy),
-                     analysis.lipschitz, hierarchies=MappingProxyType(_hierarchies(analysis)),
-                     instances=MappingProxyType(_instances(analysis, corrections)))
+                     analysis.lipschitz, hierarchies=MappingProxyType(_hierarchies(analysis, form)),
+                     instances=MappingProxyType(_instances(analysis, corrections, form)))
 
 
-def _instances(analysis: SceneAnalysis, corrections: dict) -> dict:
-    """The unions written as data and loops: under ``marcher(form: loop)`` their instance groups,
-    under ``marcher(form: grid)`` their culling grids (:mod:`sdflang.cull_grid`); none otherwise."""
-    form = value_of(analysis.scene.settings.marcher, "form")
+# What marcher(form: auto) writes, per target: the grid where a field is marched (llvmpipe, 320x180,
+# docs/accuracy.md's big-scenes section: 1.00x flat's frame at 1 and 10 primitives, 0.88x at 100,
+# 0.12x at 1,000, 0.79x at 10,000; a union of fewer than 16 operands is flat in it), flat where the
+# values are read as the field (--target sdf; the 2D field view draws them), which the grid bounds
+# away from the surface.
+AUTO_FORM = {"shadertoy": "grid", "sdf": "flat"}
+
+
+def form_of(scene: Scene, target: str) -> str:
+    """The form ``target`` writes the scene's large unions in: ``marcher(form: ...)``, where
+    ``auto`` (the default) is :data:`AUTO_FORM`'s for 3D scenes and flat for 2D ones."""
+    form = value_of(scene.settings.marcher, "form")
+    if form != "auto":
+        return form
+    return AUTO_FORM[target] if scene.dim == 3 else "flat"
+
+
+def _instances(analysis: SceneAnalysis, corrections: dict, form: str) -> dict:
+    """The unions written as data and loops: in the loop form their instance groups, in the grid
+    form their culling grids (:mod:`sdflang.cull_grid`); none otherwise."""
     if form == "grid":
         return scene_grids(analysis.scene, analysis, corrections)
     if form != "loop":
@@ -97,30 +113,30 @@ def _instances(analysis: SceneAnalysis, corrections: dict) -> dict:
     return scene_loops(analysis.scene, corrections)
 
 
-def _hierarchies(analysis: SceneAnalysis) -> dict:
-    """The bounding volume hierarchies of ``marcher(form: tree)`` (none for ``flat``)."""
-    if value_of(analysis.scene.settings.marcher, "form") != "tree":
+def _hierarchies(analysis: SceneAnalysis, form: str) -> dict:
+    """The bounding volume hierarchies of the tree form (none for the others)."""
+    if form != "tree":
         return {}
     return scene_hierarchies(analysis.scene, analysis)
 
 
 def plan_sdf(analysis: SceneAnalysis, policy: Policy = "auto") -> MarchPlan:
     """The ``sdf`` target's plan: local corrections under ``auto``, none otherwise."""
-    return _plan(analysis, policy, 1.0, analysis.corrections(policy))
+    return _plan(analysis, policy, 1.0, analysis.corrections(policy), form_of(analysis.scene, "sdf"))
 
 
 def plan_shadertoy(analysis: SceneAnalysis) -> MarchPlan:
     """The ``shadertoy`` target's plan, from the scene's ``marcher(step_factor: ...)``."""
     scene = analysis.scene
     if scene.dim == 2:
-        return _plan(analysis, "global", 1.0, {})
+        return _plan(analysis, "global", 1.0, {}, form_of(scene, "shadertoy"))
     setting = scene.settings.marcher.step_factor
     step = analysis.step_factor(setting)
     bounds = scene_bounds(analysis) if value_of(scene.settings.marcher, "bounds") == "on" else None
     if step.value is None:
-        plan = _plan(analysis, "auto", 1.0, analysis.corrections("auto"))
+        plan = _plan(analysis, "auto", 1.0, analysis.corrections("auto"), form_of(scene, "shadertoy"))
     else:
-        plan = _plan(analysis, setting, step.value, analysis.corrections(setting))
+        plan = _plan(analysis, setting, step.value, analysis.corrections(setting), form_of(scene, "shadertoy"))
     marched = replace(plan, corrections=MappingProxyType(with_ray_axes(scene, unguarded(plan.corrections, bounds))))
     return replace(marched, bounds=bounds, hit_scale=_hit_scale(plan.corrections), relax=_relax(analysis, marched),
                    steps=step_limit(scene.settings.marcher.steps, plan.corrections))

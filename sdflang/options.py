@@ -38,6 +38,8 @@ FACTOR = "factor"  # a symbol or a number
 
 CHANNELS = tuple(f"iChannel{i}" for i in range(4))
 SCENE_FORMS = ("flat", "tree", "loop", "grid")  # marcher(form: ...): sdflang.bvh, sdflang.instances, sdflang.cull_grid
+# marcher(form: auto), the default: the form each target writes (sdflang.march_plan.form_of)
+FORM_CHOICES = ("auto",) + SCENE_FORMS
 MAX_STEPS = 100000
 FLOAT32_MAX = 3.4028234663852886e38
 # The smallest normal float32: a GPU may flush anything smaller to 0 (GLSL ES 3.00 allows it),
@@ -251,12 +253,14 @@ CONSTRUCTORS: dict[str, Constructor] = {
         Option("normals", SYMBOL, "the normals' gradient scheme: tetrahedron (4 evaluations), central differences "
                "(6) or forward differences (4, the thesis's)", "tetrahedron", symbols=NORMAL_SCHEMES,
                sweep=NORMAL_SCHEMES, strict="central", effects=("normals",)),
-        Option("form", SYMBOL, "how large unions are written: flat (every operand at every evaluation), tree "
+        Option("form", SYMBOL, "how large unions are written: auto (grid in the marched 3D shader, flat for 2D "
+               "scenes and --target sdf, whose values stay the field as written), flat (every operand at every "
+               "evaluation), tree "
                "(a bounding volume hierarchy of the operands' boxes: a group farther than the distance so far is "
                "skipped; GPUs skip it, llvmpipe runs it masked), loop (like operands as rows of a constant array "
                "and a loop: a small program to compile) or grid (a grid of cells over the operands' boxes as constant "
                "data: each evaluation computes only the few operands near its cell, the field is the flat one below "
-               "the cell's margin and a bound above it)", "flat", symbols=SCENE_FORMS,
+               "the cell's margin and a bound above it)", "auto", symbols=FORM_CHOICES,
                sweep=SCENE_FORMS, strict="flat"),
     )),
     "look": Constructor("look", (

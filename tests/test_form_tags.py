@@ -83,7 +83,7 @@ def test_a_tag_inside_the_chain_groups_as_a_tag_outside(form):
 @pytest.mark.parametrize("form", ["loop", "grid"])
 def test_a_tag_inside_the_chain_gives_the_flat_forms_ids_and_picture(form):
     text = _union(60, "inside")
-    flat = sdflang.compile(SCENE + text, target="shadertoy")
+    flat = sdflang.compile("marcher(form: flat)\n" + SCENE + text, target="shadertoy")
     formed = sdflang.compile(f"marcher(form: {form})\n" + SCENE + text, target="shadertoy")
     assert formed.plan.instances and not flat.plan.instances
     points = np.random.default_rng(3).uniform(-0.8, 0.8, (50_000, 3))

@@ -29,7 +29,7 @@ def _functions(result) -> str:
 def test_the_loop_form_is_the_flat_field_and_the_same_ids():
     text = _union(120, tagged=True)
     loop = sdflang.compile("marcher(form: loop)\n" + text)
-    flat = sdflang.compile(text)
+    flat = sdflang.compile("marcher(form: flat)\n" + text)
     assert loop.plan.instances and not flat.plan.instances
     points = np.random.default_rng(0).uniform(-0.6, 0.6, (100_000, 3))
     distance, ids = reference.distance_and_id(flat.scene, points)
@@ -100,7 +100,7 @@ def test_the_last_elements_spare_rows_repeat_its_last_row():
                   for i in range(1, 34)]
         text = "union(" + ", ".join(shapes) + ")"
         loop = sdflang.compile("marcher(form: loop)\n" + text)
-        flat = sdflang.compile(text)
+        flat = sdflang.compile("marcher(form: flat)\n" + text)
         assert f"const vec4 TRANSLATE_SPHERE[{-(-33 // per)}]" in loop.glsl
         loop_glsl, flat_glsl = _functions(loop), _functions(flat)
         np.testing.assert_array_equal(gl.evaluate_points(loop_glsl, "sceneSDF(q.xyz)", points),

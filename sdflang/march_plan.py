@@ -87,7 +87,7 @@ def _plan(analysis: SceneAnalysis, policy: Policy, step_factor: float, correctio
 
 
 # What marcher(form: auto) writes, per target: the grid where a field is marched (llvmpipe, 320x180,
-# docs/accuracy.md's big-scenes section: 1.00x flat's frame at 1 and 10 primitives, 0.88x at 100,
+# docs/accuracy.md's big-scenes section: 1.00x and 1.01x flat's frame at 1 and 10 primitives, 0.88x at 100,
 # 0.12x at 1,000, 0.79x at 10,000; a union of fewer than 16 operands is flat in it), flat where the
 # values are read as the field (--target sdf; the 2D field view draws them), which the grid bounds
 # away from the surface.

@@ -176,8 +176,8 @@ class Interval:
         if type(self.lo) is float:
             lo2, hi2 = self.lo * self.lo, self.hi * self.hi
             return self._new(0.0 if self.lo <= 0.0 <= self.hi else min(lo2, hi2), max(lo2, hi2))
-        low = np.where(self.contains_zero(), 0.0, np.minimum(self.lo ** 2, self.hi ** 2))
-        with np.errstate(all="ignore"):
+        with np.errstate(all="ignore"):  # a square past float64's range is inf, as 1e200 * 1e200 is
+            low = np.where(self.contains_zero(), 0.0, np.minimum(self.lo ** 2, self.hi ** 2))
             return self._new(low, np.maximum(self.lo ** 2, self.hi ** 2))
 
 

@@ -9,6 +9,7 @@ only: a kink or a jump has no complex-step derivative).
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 from hypothesis import given, settings
@@ -131,3 +132,15 @@ def test_float_intervals_give_the_same_ends_as_arrays(expr, box):
     for name in ("square", "reciprocal"):
         s, v = getattr(scalar, name)(), getattr(array, name)()
         assert (s.lo, s.hi) == (float(v.lo[0]), float(v.hi[0])), (name, expr)
+
+
+def test_a_square_past_float64s_range_is_inf_without_a_warning():
+    # Squares past 1.8e308 are inf on the float path (1e200 * 1e200) and must be on the array
+    # path too, without numpy's overflow RuntimeWarning (it was raised by the lower end).
+    for lo, hi in ((1e200, 2e200), (-3e200, -1e200), (-1e200, 1e200)):
+        scalar = iv.Interval.of(lo, hi).square()
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            array = iv.Interval.of(np.array([lo]), np.array([hi])).square()
+        assert (scalar.lo, scalar.hi) == (float(array.lo[0]), float(array.hi[0]))
+        assert scalar.hi == math.inf

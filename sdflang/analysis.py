@@ -199,6 +199,14 @@ class SceneAnalysis:
                        "expect artefacts (rays through thin parts, landing inside)")
         return StepFactor(number, warning)
 
+    def marched_policy(self) -> tuple[Policy, float]:
+        """The policy and step factor the ``shadertoy`` target marches a 3D scene with: the
+        scene's ``marcher(step_factor: ...)``, or ``auto`` (local corrections, factor 1) where
+        that gives no constant factor (sdflang.march_plan.plan_shadertoy)."""
+        setting = self.scene.settings.marcher.step_factor
+        step = self.step_factor(setting)
+        return ("auto", 1.0) if step.value is None else (setting, step.value)
+
     def sdf_exactness(self, policy: Policy = "auto") -> str:
         """What the generated sceneSDF is: exact, bound, corrected (a bound by local
         correction), or overestimate (policy global/number: the marcher's factor handles it)."""

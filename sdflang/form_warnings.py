@@ -43,13 +43,9 @@ def form_warnings(analysis) -> tuple[Diagnostic, ...]:
 
 def _corrected(analysis) -> set:
     """``id`` of the nodes the shadertoy target's plan corrects (sdflang.march_plan.plan_shadertoy)."""
-    scene = analysis.scene
-    if scene.dim == 2:
+    if analysis.scene.dim == 2:
         return set()
-    policy = scene.settings.marcher.step_factor
-    if policy == "auto" or analysis.step_factor(policy).value is None:
-        return set(analysis.corrections("auto"))
-    return set(analysis.corrections(policy))
+    return set(analysis.corrections(analysis.marched_policy()[0]))
 
 
 def _why_no_union(analysis, form: str, corrected: set) -> Optional[str]:

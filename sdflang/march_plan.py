@@ -80,7 +80,8 @@ class MarchPlan:
         return any(isinstance(c, TwistCorrection) and c.ray_axis is not None for c in self.corrections.values())
 
 
-def _plan(analysis: SceneAnalysis, policy: Policy, step_factor: float, corrections: dict, form: str) -> MarchPlan:
+def _plan(analysis: SceneAnalysis, policy: Policy, step_factor: float, corrections: dict, target: str) -> MarchPlan:
+    form = form_of(analysis.scene, target)
     return MarchPlan(policy, step_factor, MappingProxyType(dict(corrections)), analysis.sdf_exactness(policy),
                      analysis.lipschitz, hierarchies=MappingProxyType(_hierarchies(analysis, form)),
                      instances=MappingProxyType(_instances(analysis, corrections, form)))
@@ -122,21 +123,17 @@ def _hierarchies(analysis: SceneAnalysis, form: str) -> dict:
 
 def plan_sdf(analysis: SceneAnalysis, policy: Policy = "auto") -> MarchPlan:
     """The ``sdf`` target's plan: local corrections under ``auto``, none otherwise."""
-    return _plan(analysis, policy, 1.0, analysis.corrections(policy), form_of(analysis.scene, "sdf"))
+    return _plan(analysis, policy, 1.0, analysis.corrections(policy), "sdf")
 
 
 def plan_shadertoy(analysis: SceneAnalysis) -> MarchPlan:
     """The ``shadertoy`` target's plan, from the scene's ``marcher(step_factor: ...)``."""
     scene = analysis.scene
     if scene.dim == 2:
-        return _plan(analysis, "global", 1.0, {}, form_of(scene, "shadertoy"))
-    setting = scene.settings.marcher.step_factor
-    step = analysis.step_factor(setting)
+        return _plan(analysis, "global", 1.0, {}, "shadertoy")
     bounds = scene_bounds(analysis) if value_of(scene.settings.marcher, "bounds") == "on" else None
-    if step.value is None:
-        plan = _plan(analysis, "auto", 1.0, analysis.corrections("auto"), form_of(scene, "shadertoy"))
-    else:
-        plan = _plan(analysis, setting, step.value, analysis.corrections(setting), form_of(scene, "shadertoy"))
+    policy, step_factor = analysis.marched_policy()
+    plan = _plan(analysis, policy, step_factor, analysis.corrections(policy), "shadertoy")
     marched = replace(plan, corrections=MappingProxyType(with_ray_axes(scene, unguarded(plan.corrections, bounds))))
     return replace(marched, bounds=bounds, hit_scale=_hit_scale(plan.corrections), relax=_relax(analysis, marched),
                    steps=step_limit(scene.settings.marcher.steps, plan.corrections))

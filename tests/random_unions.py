@@ -1,4 +1,5 @@
-"""Random unions of small exact primitives, the big scenes the culled forms' tests compare with flat."""
+"""Random unions of small exact primitives, the big scenes the culled forms' tests compare with
+flat, and the scene functions those tests evaluate."""
 
 import numpy as np
 
@@ -19,3 +20,14 @@ def random_union(count: int, seed: int, combinator: str = "union", extra: str = 
         tag = f" @ id {index % 3 + 1}" if tagged else ""
         shapes.append(f"translate({shape}, ({x:.4f}, {y:.4f}, {z:.4f})){tag}")
     return f"{combinator}(\n    " + ",\n    ".join(shapes) + f"{extra}\n)\n"
+
+
+def scene_functions(compiled) -> str:
+    """The scene functions of a compile result (``sceneSDF``, ``sceneMaterial``, ...) with their
+    helpers, in the form its plan writes them, for ``sdflang.gl.evaluate_points``."""
+    from sdflang.emit_sdf import emit_scene_functions
+
+    plan = compiled.plan
+    helpers, emitted = emit_scene_functions(compiled.scene, True, plan.corrections, plan.hierarchies,
+                                            instances=plan.instances)
+    return "\n\n".join(helpers.sources() + [f.text() for f in emitted])

@@ -12,7 +12,7 @@ import pytest
 import sdflang
 from sdflang import bvh, gl, reference
 from sdflang.boxes import Box
-from random_unions import random_union as _random_union
+from random_unions import random_union as _random_union, scene_functions
 
 COUNT = 100_000
 TOLERANCE = 1e-5
@@ -71,15 +71,11 @@ def test_materials_go_through_the_same_hierarchy():
     tree_glsl = _glsl(text, "tree", target="shadertoy")
     assert tree_glsl.count("if (dBounds3(") == _glsl(text, "tree").count("if (dBounds3(")  # one body, sceneMap
     assert "vec2 sceneMap(" in tree_glsl and "float sceneMaterial(" in tree_glsl
-    from sdflang.emit_sdf import emit_scene_functions
     from sdflang.march_plan import plan_shadertoy
 
     result = sdflang.compile(f"marcher(form: tree)\n{text}", target="shadertoy")
-    helpers, functions = emit_scene_functions(result.scene, True, result.plan.corrections, result.plan.hierarchies)
-    tree_functions = "\n\n".join(helpers.sources() + [f.text() for f in functions])
-    flat = sdflang.compile(text, target="shadertoy")
-    helpers, functions = emit_scene_functions(flat.scene, True, flat.plan.corrections, flat.plan.hierarchies)
-    flat_functions = "\n\n".join(helpers.sources() + [f.text() for f in functions])
+    tree_functions = scene_functions(result)
+    flat_functions = scene_functions(sdflang.compile(f"marcher(form: flat)\n{text}", target="shadertoy"))
     assert plan_shadertoy(result.analysis).hierarchies and "dBounds3" not in flat_functions
     points = _points(4)
     distance, ids = reference.distance_and_id(result.scene, points)

@@ -17,7 +17,7 @@ import pytest
 
 import sdflang
 from sdflang import cull_grid, gl, reference
-from random_unions import random_union
+from random_unions import random_union, scene_functions
 
 COUNT = 100_000
 TOLERANCE = 1e-5
@@ -214,16 +214,10 @@ def test_materials_go_through_the_grid():
     """Several ids: the ids are the flat form's wherever the flat field is below the margin."""
     text = _random_union(120, 4, tagged=True)
     result = sdflang.compile(f"marcher(form: grid)\n{text}", target="shadertoy")
-    from sdflang.emit_sdf import emit_scene_functions
-
-    def functions(compiled):
-        helpers, emitted = emit_scene_functions(compiled.scene, True, compiled.plan.corrections,
-                                                compiled.plan.hierarchies, instances=compiled.plan.instances)
-        return "\n\n".join(helpers.sources() + [f.text() for f in emitted])
-
-    grid_functions = functions(result)
+    grid_functions = scene_functions(result)
     assert "vec2 sceneMap(" in grid_functions and "GRID1_CELL" in grid_functions
-    flat_functions = functions(sdflang.compile(text, target="shadertoy"))
+    flat_functions = scene_functions(sdflang.compile(f"marcher(form: flat)\n{text}", target="shadertoy"))
+    assert "GRID1_CELL" not in flat_functions
     _, grid = _grid_of(text)
     points = _points(4, 0.8)
     distance, ids = reference.distance_and_id(result.scene, points)

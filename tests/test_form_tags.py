@@ -14,8 +14,7 @@ import pytest
 
 import sdflang
 from sdflang import gl, reference
-from sdflang.emit_sdf import emit_scene_functions
-from random_unions import random_union
+from random_unions import random_union, scene_functions
 
 SCENE = ("light point(position: (2, 3, -3), shadow: hard)\ncamera(eye: (0, 0.4, -2.2), target: (0, 0, 0))\n")
 PICTURE = (160, 90)
@@ -39,13 +38,6 @@ def _union(count: int, spelling: str) -> str:
         tail = f" @ id {match[2]}" if spelling == "both" else ""
         out.append(f"{line[:line.index('translate')]}translate({shape} @ id {inner}, ({vector}){tail}{comma}")
     return "\n".join(out)
-
-
-def _functions(compiled) -> str:
-    plan = compiled.plan
-    helpers, emitted = emit_scene_functions(compiled.scene, True, plan.corrections, plan.hierarchies,
-                                            instances=plan.instances)
-    return "\n\n".join(helpers.sources() + [f.text() for f in emitted])
 
 
 def _members(compiled) -> list:
@@ -77,7 +69,7 @@ def test_a_tag_inside_the_chain_groups_as_a_tag_outside(form):
     assert sum(map(len, grouped if form == "loop" else grouped[:-1])) >= 40  # the grid's last: evaluated everywhere
     for spelling in ("inside", "both"):
         assert _members(compiled[spelling]) == grouped, spelling
-        assert _functions(compiled[spelling]) == _functions(compiled["outside"]), spelling
+        assert scene_functions(compiled[spelling]) == scene_functions(compiled["outside"]), spelling
 
 
 @pytest.mark.parametrize("form", ["loop", "grid"])
@@ -89,8 +81,8 @@ def test_a_tag_inside_the_chain_gives_the_flat_forms_ids_and_picture(form):
     points = np.random.default_rng(3).uniform(-0.8, 0.8, (50_000, 3))
     distance, ids = reference.distance_and_id(flat.scene, points)
     assert set(np.unique(ids)) == {0.0, 1.0, 2.0, 3.0}
-    flat_ids = gl.evaluate_points(_functions(flat), "sceneMaterial(q.xyz)", points)
-    formed_ids = gl.evaluate_points(_functions(formed), "sceneMaterial(q.xyz)", points)
+    flat_ids = gl.evaluate_points(scene_functions(flat), "sceneMaterial(q.xyz)", points)
+    formed_ids = gl.evaluate_points(scene_functions(formed), "sceneMaterial(q.xyz)", points)
     if form == "loop":  # the same field: every id but float32 ties between operands
         assert np.mean(formed_ids == flat_ids) > 0.999
     else:  # the flat field wherever it is below the grid's margin (at least its reach)
@@ -117,4 +109,4 @@ def test_a_union_of_one_material_keeps_it(form, spelling):
     formed = sdflang.compile(f"marcher(form: {form})\n{text}", target="shadertoy")
     assert formed.plan.instances
     points = np.random.default_rng(4).uniform(-0.2, 1.0, (2000, 3))
-    np.testing.assert_array_equal(gl.evaluate_points(_functions(formed), "sceneMaterial(q.xyz)", points), 2.0)
+    np.testing.assert_array_equal(gl.evaluate_points(scene_functions(formed), "sceneMaterial(q.xyz)", points), 2.0)

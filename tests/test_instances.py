@@ -10,20 +10,12 @@ import numpy as np
 import sdflang
 from sdflang import cull_grid, gl, instances, reference
 from sdflang.compile_bench import grid_primitives
+from random_unions import scene_functions
 
 
 def _union(count: int, tagged: bool = False) -> str:
     shapes = [f"{shape.strip()}{f' @ id {index % 3}' if tagged else ''}" for index, shape in enumerate(grid_primitives(count))]
     return "union(\n    plane((0, 1, 0), -0.5),\n    " + ",\n    ".join(shapes) + "\n)\n"
-
-
-def _functions(result) -> str:
-    from sdflang.emit_sdf import emit_scene_functions
-
-    plan = result.plan
-    helpers, functions = emit_scene_functions(result.scene, True, plan.corrections, plan.hierarchies,
-                                              instances=plan.instances)
-    return "\n\n".join(helpers.sources() + [f.text() for f in functions])
 
 
 def test_the_loop_form_is_the_flat_field_and_the_same_ids():
@@ -33,7 +25,7 @@ def test_the_loop_form_is_the_flat_field_and_the_same_ids():
     assert loop.plan.instances and not flat.plan.instances
     points = np.random.default_rng(0).uniform(-0.6, 0.6, (100_000, 3))
     distance, ids = reference.distance_and_id(flat.scene, points)
-    loop_glsl, flat_glsl = _functions(loop), _functions(flat)
+    loop_glsl, flat_glsl = scene_functions(loop), scene_functions(flat)
     loop_d = gl.evaluate_points(loop_glsl, "sceneSDF(q.xyz)", points)
     flat_d = gl.evaluate_points(flat_glsl, "sceneSDF(q.xyz)", points)
     np.testing.assert_array_equal(loop_d, flat_d)  # min does not care about the order
@@ -102,7 +94,7 @@ def test_the_last_elements_spare_rows_repeat_its_last_row():
         loop = sdflang.compile("marcher(form: loop)\n" + text)
         flat = sdflang.compile("marcher(form: flat)\n" + text)
         assert f"const vec4 TRANSLATE_SPHERE[{-(-33 // per)}]" in loop.glsl
-        loop_glsl, flat_glsl = _functions(loop), _functions(flat)
+        loop_glsl, flat_glsl = scene_functions(loop), scene_functions(flat)
         np.testing.assert_array_equal(gl.evaluate_points(loop_glsl, "sceneSDF(q.xyz)", points),
                                       gl.evaluate_points(flat_glsl, "sceneSDF(q.xyz)", points))
         if tagged:

@@ -2,10 +2,10 @@
 
 A twist about Y by k is read through the untwisting map, whose stretch at distance rho from the
 axis is sigma(k rho) = (k rho + sqrt(4 + (k rho)^2)) / 2 in the worst direction and at most
-sqrt(1 + (s c)^2 + 2 s c sqrt(1 - c^2)) along a unit direction v (s = k rho, c = |v_y|; the largest
-|J v| over v's headings, checked against finite differences of the map). The correction divides by these at the point's radius
-(grown by |d|, capped by the surface's radius where the point lies inside it) instead of by the
-global L over the surface's radius. Two claims are checked, each against a truth that shares no
+sqrt(1 + (s c)^2 + 2 s c sqrt(1 - c^2)) along a unit direction v (s = k rho, c = |v_y|; the
+largest |J v| over v's headings, checked against finite differences of the map). The correction
+divides by these at the point's radius (grown by |d|, capped by the surface's radius where the
+point lies inside it) instead of by the global L over the surface's radius. Two claims are checked, each against a truth that shares no
 formula with the bound:
 
 * in every direction (what normals, shadows and occlusion read, and the ``sdf`` target): |d| never

@@ -14,6 +14,7 @@ No input, however broken, produces a Python traceback.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
 import sys
@@ -577,14 +578,9 @@ def _command_render(args) -> int:
         return 1
     compiled = result.compiled
     inputs = dict(size=args.size, time=args.time, channels=channels, mouse=args.mouse or (0.0, 0.0, 0.0, 0.0))
-    try:
+    with _driver_failures(result.source):
         pixels = render.render_result(compiled, **inputs) if args.output else None
         raw = render.render_result(compiled, raw=True, **inputs) if args.raw else None
-    except render.InternalCompilerError as error:
-        print_diagnostics(error.diagnostics, result.source)
-        return 3
-    except gl.GLError as error:
-        raise _UsageError(str(error)) from None
     if pixels is not None:
         if args.view == "steps":
             from .views import add_steps_labels
@@ -683,14 +679,9 @@ def _render_animation(args, scene_text, channels) -> int:
     if not result.ok:
         return 1
     compiled = result.compiled
-    try:
+    with _driver_failures(result.source):
         frames = render.render_frames(compiled, args.size, animation.times(), channels,
                                       mouse=args.mouse or (0.0, 0.0, 0.0, 0.0))
-    except render.InternalCompilerError as error:
-        print_diagnostics(error.diagnostics, result.source)
-        return 3
-    except gl.GLError as error:
-        raise _UsageError(str(error)) from None
     from tqdm import tqdm
 
     shown = tqdm(frames, total=animation.count, desc="frames", unit="frame", file=sys.stderr, disable=args.quiet,
@@ -702,6 +693,30 @@ def _render_animation(args, scene_text, channels) -> int:
     finally:
         shown.close()
     return 0
+
+
+class _Reported(Exception):
+    """The diagnostics are printed: exit with ``status``."""
+
+    def __init__(self, status: int):
+        super().__init__(status)
+        self.status = status
+
+
+@contextlib.contextmanager
+def _driver_failures(source: SourceFile):
+    """Rendering, with the driver's failures said as the CLI says them: a shader the driver
+    rejects is sdflang's bug (its diagnostics at the scene's lines, exit 3); any other GL failure
+    (no context, a size the driver refuses) is the user's setup (exit 2)."""
+    from .render import InternalCompilerError
+
+    try:
+        yield
+    except InternalCompilerError as error:
+        print_diagnostics(error.diagnostics, source)
+        raise _Reported(INTERNAL_ERROR_STATUS) from None
+    except gl.GLError as error:
+        raise _UsageError(str(error)) from None
 
 
 def _write_render(writer, path: str, values) -> None:
@@ -732,6 +747,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     except (_UsageError, library.UsageError, gl.GLUnavailable) as error:  # bad usage, or a system piece missing
         print(f"sdflang: error: {error}", file=sys.stderr)
         return 2
+    except _Reported as reported:
+        return reported.status
     except _OutputError as error:
         # An output that cannot be written is the file's or the device's problem: exit 2. A
         # reader that went away (`sdflang compile s.sdf | head`) needs no message.

@@ -10,8 +10,9 @@ import pytest
 from PIL import Image
 
 import sdflang
-from sdflang import gl
+from sdflang import cli, gl
 from sdflang.render import InternalCompilerError, default_texture, locate_gl_error, render_result
+from sdflang.source import SourceFile
 
 EXAMPLES = Path(__file__).parent.parent / "examples"
 
@@ -81,6 +82,20 @@ def test_gl_errors_map_to_the_statement_and_say_it_is_a_bug():
     assert diagnostic.span.line == 2  # the light statement that asked for the shadow
     assert "this is a bug in sdflang" in diagnostic.message
     assert "internal compiler error" in diagnostic.message
+
+
+def test_the_cli_says_a_rejected_shader_at_the_scene_line_and_exits_3(capsys):
+    """``render`` and ``render --duration`` share one handler of the driver's failures."""
+    text = "material m = material(color: (1, 0, 0))\nlight point(position: (1, 2, -3), shadow: hard)\nsphere(0.2) @ m\n"
+    result = sdflang.compile(text, filename="scene.sdf")
+    broken = dataclasses.replace(result, glsl=result.glsl.replace("shadowHard(origin", "shadowHard(undeclared, origin"))
+    assert broken.glsl != result.glsl
+    with pytest.raises(cli._Reported) as reported:
+        with cli._driver_failures(SourceFile(text, "scene.sdf")):
+            render_result(broken, size=(16, 16))
+    assert reported.value.status == 3
+    err = capsys.readouterr().err
+    assert "scene.sdf:2:" in err and "light point(position" in err and "bug in sdflang" in err
 
 
 def test_every_template_line_maps_to_a_statement():

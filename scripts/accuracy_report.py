@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 import subprocess
 import sys
 import time
@@ -36,7 +37,15 @@ class Case:
     sweeps: tuple[str, ...]  # --sweep arguments (a grid); empty: bench's default sweep
     why: str
     scene_size: Optional[str] = None
+    # The commit since which the scene's shaders are today's (the last change of its GLSL) and what
+    # it changed: a device table measured at a commit before it says that its figures are of an
+    # earlier shader.
+    glsl_since: Optional[tuple[str, str]] = None
 
+
+# The twisted cube's shaders are today's since 3fd44b6 (checked: its compiled Shadertoy shader is
+# byte-identical from there to the commit its CPU cases were last measured at).
+TWIST_GLSL_SINCE = ("3fd44b6", "the twist's bound along the ray, `dTwistRay`")
 
 CASES: tuple[Case, ...] = (
     Case("fig4_5_grid", "Figure 4.5: sphere over a plane, two lights, hard shadows — steps x epsilon",
@@ -52,17 +61,20 @@ CASES: tuple[Case, ...] = (
          "(6) and the thesis's forward differences (4). The reference uses central differences."),
     Case("fig5_27_grid", "Figure 5.27: the twisted cube — steps x epsilon",
          "examples/fig5_27_twisted_cube.sdf", ("steps=64,128,256", "epsilon=1e-2,1e-3,1e-4"),
-         "A twist by k = 10 is not a distance bound: the field overestimates, rays overshoot."),
+         "A twist by k = 10 is not a distance bound: the field overestimates, rays overshoot.",
+         glsl_since=TWIST_GLSL_SINCE),
     Case("fig5_27_hit", "Figure 5.27: the hit test (|d| < eps against the thesis's first d < eps)",
          "examples/fig5_27_twisted_cube.sdf", ("hit=absolute,signed", "step_factor=1,0.5"),
          "Where the overestimating field puts a step inside the solid, d < eps stops there (figure 6.2); "
-         "|d| < eps walks back out."),
+         "|d| < eps walks back out.",
+         glsl_since=TWIST_GLSL_SINCE),
     Case("fig6_3_step_factors", "Figure 6.3: step-factor policies on the twisted cube",
          "examples/fig5_27_twisted_cube.sdf", ("step_factor=auto,global,1,0.75,0.5", "steps=64,128,256"),
          "The thesis scales every step by k = 1, 0.75, 0.5 (figure 6.3); the analysis offers a local "
          "correction (auto) and one global factor (global). The reference steps with factor 0.25 and no "
          "correction: this twist (k = 10 over the cube's radius 0.2 * sqrt(2) in XZ, k R = 2.83) has the Lipschitz "
-         "bound (k R + sqrt(4 + (k R)^2)) / 2 = 3.15, so a quarter step never overshoots."),
+         "bound (k R + sqrt(4 + (k R)^2)) / 2 = 3.15, so a quarter step never overshoots.",
+         glsl_since=TWIST_GLSL_SINCE),
     Case("presets", "Quality presets (`sdflang compile --quality`) on figure 4.5",
          "examples/fig4_5_shadows.sdf", ("steps=64,128,512", "epsilon=3e-3,1e-3,1e-4"),
          "The grid holds the three presets of `sdflang/quality.py` (draft, balanced, exact), which were chosen from "
@@ -72,6 +84,8 @@ CASES: tuple[Case, ...] = (
          "Many small objects: each evaluation costs more, and rays pass near many silhouettes.",
          scene_size="1,10,100,1000"),
 )
+
+CASES_BY_NAME = {case.name: case for case in CASES}
 
 
 def _bench(case: Case, out: Path, size: str, frames: int, warmup: int, budget: Optional[str]) -> bool:
@@ -133,10 +147,46 @@ def _load(folder: Optional[str]) -> dict[str, dict]:
     return runs
 
 
-def _provenance(folder: Optional[str]) -> Optional[str]:
-    """What a device folder's runs measured and when (its provenance.txt, one line), if said."""
-    path = Path(folder) / "provenance.txt" if folder else None
-    return path.read_text(encoding="utf-8").strip() if path and path.exists() else None
+def _provenance(folder: Optional[str], case: Optional[Case] = None) -> Optional[str]:
+    """What a device folder's runs measured and when (one line), if said: a case's own
+    NAME.provenance.txt where its run is not the folder's, else the folder's provenance.txt."""
+    if not folder:
+        return None
+    for path in ([Path(folder) / f"{case.name}.provenance.txt"] if case else []) + [Path(folder) / "provenance.txt"]:
+        if path.exists():
+            return path.read_text(encoding="utf-8").strip()
+    return None
+
+
+def _measured_commit(measured: Optional[str]) -> Optional[str]:
+    """The commit a provenance line names (its 'sdflang at COMMIT')."""
+    found = re.search(r"sdflang at ([0-9a-f]{7,40})\b", measured or "")
+    return found[1] if found else None
+
+
+def _measured_before_glsl(case: Case, measured: Optional[str]) -> Optional[str]:
+    """The commit a provenance line names where that run is older than the case's last GLSL change
+    (by the repository's history); None where it is not, or where that cannot be told (no commit
+    named, no git history)."""
+    commit = _measured_commit(measured)
+    if not case.glsl_since or not commit:
+        return None
+    try:
+        answer = subprocess.run(["git", "merge-base", "--is-ancestor", case.glsl_since[0], commit], cwd=ROOT,
+                                capture_output=True)
+    except OSError:
+        return None
+    return commit if answer.returncode == 1 else None  # 0: at or after the change; other: git could not tell
+
+
+def _older_glsl(case: Case, measured: Optional[str]) -> Optional[str]:
+    """A sentence for a device table whose run is older than the case's last GLSL change, else None."""
+    commit = _measured_before_glsl(case, measured)
+    if commit is None:
+        return None
+    since, what = case.glsl_since
+    return (f"This scene's shader changed after this run: it is today's only since {since} ({what}), which "
+            f"came after {commit}, so this table's times and counts are an earlier shader's.")
 
 
 def _clock(run: dict) -> str:
@@ -352,6 +402,12 @@ def _size_table(run: dict) -> list[str]:
     return lines
 
 
+def _older_summary(case: Case, measured: Optional[str]) -> str:
+    """A summary line's clause where its run is older than the case's last GLSL change, else ''."""
+    commit = _measured_before_glsl(case, measured)
+    return f" (Measured at {commit}, before {case.glsl_since[0]}: an earlier shader.)" if commit else ""
+
+
 def _find(run: dict, **setting) -> Optional[dict]:
     """The row whose setting has these values and the default's everywhere else."""
     default = _default(run)
@@ -361,9 +417,10 @@ def _find(run: dict, **setting) -> Optional[dict]:
     return next((row for row in _rows(run) if row["setting"] == wanted), None)
 
 
-def _summary(device: str, runs: dict[str, dict], measured: Optional[str] = None) -> list[str]:
+def _summary(device: str, runs: dict[str, dict], folder: Optional[str] = None) -> list[str]:
     """A few headline ratios of one device's runs, each from the rows of one run."""
     out = []
+    measured = _provenance(folder)
 
     def line(text: str) -> None:
         out.append(f"- {text}")
@@ -394,7 +451,8 @@ def _summary(device: str, runs: dict[str, dict], measured: Optional[str] = None)
                  f"({auto['time_ms']['median'] / one['time_ms']['median']:.2f}x and {glob['time_ms']['median'] / one['time_ms']['median']:.2f}x the time), "
                  f"factor 0.5 {half['iterations']['mean'] / one['iterations']['mean']:.2f}x; wrong pixels: factor 1 "
                  f"{_pct(one['error']['hit_miss_share'])}, 0.5 {_pct(half['error']['hit_miss_share'])}, `global` "
-                 f"{_pct(glob['error']['hit_miss_share'])}, `auto` {_pct(auto['error']['hit_miss_share'])}.")
+                 f"{_pct(glob['error']['hit_miss_share'])}, `auto` {_pct(auto['error']['hit_miss_share'])}."
+                 + _older_summary(CASES_BY_NAME["fig6_3_step_factors"], _provenance(folder, CASES_BY_NAME["fig6_3_step_factors"])))
     many = runs.get("many_primitives")
     if many and many.get("scene_size"):
         rows = {row["primitives"]: row for row in many["scene_size"]}
@@ -738,8 +796,7 @@ def command_report(args) -> int:
             lines.append(f"- **{device}**: **figures missing** — no {device} run was available when this report "
                          "was generated. Nothing here estimates them.")
     lines.append("")
-    summary = [text for device, device_runs in runs.items()
-               for text in _summary(device, device_runs, _provenance(folders[device]))]
+    summary = [text for device, device_runs in runs.items() for text in _summary(device, device_runs, folders[device])]
     if summary:
         lines += ["## Summary", "", "Headline ratios; every figure is from one run on one device (the sections below "
                   "hold the full tables).", ""] + summary
@@ -758,9 +815,12 @@ def command_report(args) -> int:
         for device, run in present.items():
             lines += [f"### {device}: `{run['device']}`, {run['size'][0]}x{run['size'][1]}, "
                       f"{run['frames']} frames after {run['warmup']} warm-up", ""]
-            measured = _provenance(folders[device])
+            measured = _provenance(folders[device], case)
             if measured:
                 lines += [f"Measured: {measured}", ""]
+            older = _older_glsl(case, measured)
+            if older:
+                lines += [older, ""]
             lines += _table(run)
             lines.append("")
             budget = ", ".join(f"{k} ≤ {v:g}" for k, v in run["budget"].items())

@@ -1,0 +1,90 @@
+"""scripts/accuracy_report.py: where a case's run is not its device folder's, and where a table's
+run is older than its scene's shader. Real bench JSON (llvmpipe), the repository's real history."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from sdflang import cli
+
+from project_scripts import load_script
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def _commit(name: str) -> str:
+    found = subprocess.run(["git", "rev-parse", "--short", name], cwd=ROOT, capture_output=True, text=True)
+    if found.returncode != 0:
+        pytest.skip(f"no git history here to find {name} in")
+    return found.stdout.strip()
+
+
+@pytest.fixture(scope="module")
+def report():
+    return load_script("accuracy_report")
+
+
+def _twist_glsl(source: Path) -> str:
+    """The twisted cube's Shadertoy shader as the sdflang in SOURCE compiles it (a subprocess, so that
+    another copy of sdflang can be imported)."""
+    code = ("import sys; sys.path.insert(0, sys.argv[1]); import sdflang; "
+            "sys.stdout.write(sdflang.compile(open(sys.argv[2]).read(), target='shadertoy', "
+            "filename='examples/fig5_27_twisted_cube.sdf').glsl)")
+    done = subprocess.run([sys.executable, "-P", "-c", code, str(source), str(ROOT / "examples/fig5_27_twisted_cube.sdf")],
+                          capture_output=True, text=True, cwd="/")
+    assert done.returncode == 0, done.stderr
+    return done.stdout
+
+
+def test_the_twist_cases_name_the_commit_since_which_its_shader_is_todays(report, tmp_path):
+    """TWIST_GLSL_SINCE is right: the twisted cube's shader at that commit is today's, and its parent's is
+    not. (When this fails, the twist's GLSL has changed again: re-measure its cases, then move the commit.)"""
+    since = _commit(report.TWIST_GLSL_SINCE[0])
+    for name, commit in (("since", since), ("parent", _commit(f"{since}~1"))):
+        folder = tmp_path / name
+        folder.mkdir()
+        archive = subprocess.run(["git", "archive", commit], cwd=ROOT, capture_output=True, check=True).stdout
+        subprocess.run(["tar", "-x", "-C", str(folder)], input=archive, check=True)
+    today = _twist_glsl(ROOT)
+    assert _twist_glsl(tmp_path / "since") == today
+    assert _twist_glsl(tmp_path / "parent") != today
+    assert {case.name for case in report.CASES if case.glsl_since} == {
+        case.name for case in report.CASES if case.scene == "examples/fig5_27_twisted_cube.sdf"}
+
+
+def test_case_provenance_and_tables_older_than_their_shader(report, tmp_path):
+    """A case's own NAME.provenance.txt replaces its folder's line under its tables; a table (and the
+    summary line) whose run is older than the scene's shader says so, one at or after it does not."""
+    older = _commit("9c39d89")  # the GPU folder's runs: before ray clipping and 3fd44b6
+    head = _commit("HEAD")
+    case = report.CASES_BY_NAME["fig6_3_step_factors"]
+    cpu, gpu = tmp_path / "cpu", tmp_path / "gpu"
+    for folder in (cpu, gpu):
+        folder.mkdir()
+    assert cli.main(["bench", str(ROOT / case.scene), "--size", "32x24", "--frames", "1", "--warmup", "1", "--quiet",
+                     "--sweep", "step_factor=auto,global,1,0.5", "--sweep", "steps=128",
+                     "--json", str(cpu / f"{case.name}.json")]) == 0
+    (gpu / f"{case.name}.json").write_bytes((cpu / f"{case.name}.json").read_bytes())
+    (cpu / "provenance.txt").write_text(f"the folder's line, sdflang at {older}.\n")
+    (cpu / f"{case.name}.provenance.txt").write_text(f"the case's own line, sdflang at {head}.\n")
+    (gpu / "provenance.txt").write_text(f"the GPU folder's line, sdflang at {older}.\n")
+    docs = tmp_path / "docs"
+    assert report.main(["report", "--cpu", str(cpu), "--gpu", str(gpu), "--docs", str(docs)]) == 0
+    text = (docs / "accuracy.md").read_text()
+    section = text.split(f"## {case.title}")[1]
+    cpu_table, gpu_table = section.split("### CPU")[1].split("### GPU")
+    note = f"This scene's shader changed after this run: it is today's only since {report.TWIST_GLSL_SINCE[0]}"
+    assert f"Measured: the case's own line, sdflang at {head}." in cpu_table
+    assert "the folder's line" not in cpu_table and note not in cpu_table
+    assert f"Measured: the GPU folder's line, sdflang at {older}." in gpu_table
+    assert f"{note} ({report.TWIST_GLSL_SINCE[1]}), which came after {older}" in gpu_table
+    summary = text.split("## Summary")[1].split("\n## ")[0]
+    cpu_summary, gpu_summary = summary.split("**GPU**")
+    twist_line = next(line for line in gpu_summary.splitlines() if line.startswith("- Twisted cube"))
+    assert twist_line.endswith(f"(Measured at {older}, before {report.TWIST_GLSL_SINCE[0]}: an earlier shader.)")
+    assert "an earlier shader" not in cpu_summary
+    # a provenance line that names no commit, or a case without a GLSL commit, says nothing of it
+    assert report._older_glsl(case, "measured some day") is None
+    assert report._older_glsl(report.CASES_BY_NAME["fig4_5_grid"], f"sdflang at {older}") is None

@@ -615,9 +615,9 @@ def _analysis_section(folders: dict[str, Optional[str]]) -> list[str]:
         for label, row in rows:
             lines.append(f"| {label} | {row['evaluations_per_pixel']:.2f} | {_share(row['step_limit_share'])} | "
                          f"{_share(row['hole_share'])} | {_share(row['extra_share'])} | {_share(row['differ_share'])} |")
-        shadows = cpu.get("twist_shadows")
-        if shadows:
-            lines += _shadow_lines(shadows)
+        for key, what in (("twist_shadows", HARD_SHADOWS), ("twist_soft_shadows", SOFT_SHADOWS)):
+            if cpu.get(key):
+                lines += _shadow_lines(cpu[key], what)
         lines += ["", "The pixel-footprint tolerance against the default (epsilon 0.001 at distance 1, growing with t), "
                   "at two resolutions:", "",
                   "| setting | fig. 4.5 evaluations/px | fig. 4.5 wrong | twist evaluations/px | twist differs | twist holes |",
@@ -651,19 +651,31 @@ def _analysis_section(folders: dict[str, Optional[str]]) -> list[str]:
     return lines
 
 
-def _shadow_lines(shadows: dict) -> list[str]:
-    """The twisted cube's shadow marches: evaluations per pixel by light, before/now/step factor 1."""
+# What the twisted cube's shadow tables of "What the analysis buys" count (analysis_buys.json's
+# twist_shadows and twist_soft_shadows).
+HARD_SHADOWS = (
+    "The twisted cube over a floor (`union(twist(rotYZ(box(0.2), pi/4), 10), plane((0, 1, 0), -0.45))`), "
+    "lit by one light that casts hard shadows: the shadow marches' evaluations per pixel (the cost view's "
+    "counter across shading; about 55 % of the pixels are hits). A hard shadow's march reads the twist's "
+    "bound along its own ray (sqrt(1 + (s c)^2 + 2 s c sqrt(1 - c^2)), s = k rho, c = |v_y|): flat shadow rays "
+    "step further, steep ones (|v_y| near 1) gain least (sqrt(1 + s^2) against sigma(s)). Its test is the true "
+    "field's tolerance, d < HIT_SCALE * eps on the corrected field as the primary march's (d < eps blocked "
+    "within up to L eps of the cube: a fattened shadow), which costs steps near the occluder.")
+SOFT_SHADOWS = (
+    "The same scene and lights casting soft shadows (`shadow: soft`, softness 8): the soft shadow marches' "
+    "evaluations per pixel. A soft shadow's march reads the twist's bound in every direction, not along its ray "
+    "(its penumbra takes h for the distance from the ray to the surfaces around it), and marches wherever the ray "
+    "meets the scene's bounds grown by maxT / k (beyond them the penumbra darkens nothing), not only the bounds. "
+    "Its test is the true field's tolerance too, h < HIT_SCALE * eps on the corrected field (h < eps darkened "
+    "fully within up to L eps of the cube), and the penumbra keeps h, a lower bound of the true distance.")
+
+
+def _shadow_lines(shadows: dict, what: str) -> list[str]:
+    """The twisted cube's shadow marches (WHAT they are): evaluations per pixel by light, before/now/step factor 1."""
     before = shadows.get("before")
     columns = ([f"before ({before['code']})"] if before else []) + ["now", "step factor 1 (unsafe)"]
     sources = ([before] if before else []) + [shadows["default"], shadows["step_factor: 1"]]
-    lines = ["", "The twisted cube over a floor (`union(twist(rotYZ(box(0.2), pi/4), 10), plane((0, 1, 0), -0.45))`), "
-             "lit by one light that casts hard shadows: the shadow marches' evaluations per pixel (the cost view's "
-             "counter across shading; about 55 % of the pixels are hits). A hard shadow's march reads the twist's "
-             "bound along its own ray (sqrt(1 + (s c)^2 + 2 s c sqrt(1 - c^2)), s = k rho, c = |v_y|): flat shadow rays "
-             "step further, steep ones (|v_y| near 1) gain least (sqrt(1 + s^2) against sigma(s)). Its test is the true "
-             "field's tolerance, d < HIT_SCALE * eps on the corrected field as the primary march's (d < eps blocked "
-             "within up to L eps of the cube: a fattened shadow), which costs steps near the occluder.", "",
-             "| light | " + " | ".join(columns) + " |", "|---|" + "---:|" * len(columns)]
+    lines = ["", what, "", "| light | " + " | ".join(columns) + " |", "|---|" + "---:|" * len(columns)]
     for light in shadows["default"]:
         cells = [f"{source[light]['shadow_evaluations_per_pixel']:.2f}" for source in sources]
         lines.append(f"| {light} | " + " | ".join(cells) + " |")

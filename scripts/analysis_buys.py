@@ -1,8 +1,8 @@
 """What the analysis buys the marcher: CPU counts for docs/accuracy.md ("What the analysis buys").
 
 Counts do not depend on the machine: evaluations per pixel of the primary march (the steps
-view), the twisted cube's shadow marches' evaluations (the cost view's counter across shading,
-:func:`shading_evaluations`), rays stopped by the step limit, and errors against independent
+view), the twisted cube's shadow marches' evaluations, hard and soft (the cost view's counter across
+shading, :func:`shading_evaluations`), rays stopped by the step limit, and errors against independent
 truth: for figure 4.5 the analytic ray-sphere and ray-plane intersections (the thesis's camera),
 for the twisted cube a strict render (step factor 0.25 < 1/L, epsilon 1e-5, 4096 steps). Writes JSON:
 
@@ -15,7 +15,8 @@ rows of an earlier run (the older copy cannot compile scenes that use later lang
 today's examples' ``look(...)`` line and imports). ``--shadows-before PATH``
 (``--shadows-before-code TEXT`` says what it is) measures the twisted cube's shadow counts with
 another copy too, one that has the cost view, as their "before" column; ``--shadows-from
-OLD.json`` keeps an earlier run's.
+OLD.json`` keeps an earlier run's. ``--soft-shadows-before PATH`` (``--soft-shadows-before-code``)
+and ``--soft-shadows-from OLD.json`` do the same for the soft shadows' counts.
 """
 
 from __future__ import annotations
@@ -87,20 +88,27 @@ def twist(prefix: str = "", size=SIZE, strict_hit=None) -> dict:
             "hole_share": float((strict_hit & ~hit).mean()), "extra_share": float((hit & ~strict_hit).mean())}
 
 
-# The twisted cube over a floor that its shadow falls on, lit by one light that casts hard shadows:
-# directional from these elevations (degrees), and a point light. Shadow rays that leave the cube's
+# The twisted cube over a floor that its shadow falls on, lit by one light that casts hard (or soft)
+# shadows: directional from these elevations (degrees), and a point light. Shadow rays that leave the cube's
 # surface or the floor along a slope |v_y| near 1 gain least from the twist's bound along the ray
 # (sqrt(1 + (s c)^2 + 2 s c sqrt(1 - c^2)), s = k rho, c = |v_y|: at c = 1 it is sqrt(1 + s^2), a
 # little below sigma(s)); flatter ones step up to sigma(k rho) times further.
 SHADOW_ELEVATIONS = (10, 30, 50, 70)
 TWIST_OVER_FLOOR = "union(twist(rotYZ(box(0.2), pi/4), 10), plane((0, 1, 0), -0.45))\n"
-SHADOW_POINT_LIGHT = "light point(position: (1.2, 0.4, -1.0), shadow: hard)\n"
+SHADOW_POINT = (1.2, 0.4, -1.0)
+SHADOWS = ("hard", "soft")  # soft: the default softness, 8
+# Where each kind of shadow's counts go in the JSON.
+SHADOW_KEYS = {"twist_shadows": "hard", "twist_soft_shadows": "soft"}
 
 
-def _directional(elevation: float) -> str:
+def _directional(elevation: float, shadow: str = "hard") -> str:
     a = np.radians(elevation)
     return (f"light directional(direction: ({-0.8 * np.cos(a):.4f}, {np.sin(a):.4f}, {-0.6 * np.cos(a):.4f}), "
-            "shadow: hard)\n")
+            f"shadow: {shadow})\n")
+
+
+def _point(shadow: str = "hard") -> str:
+    return f"light point(position: ({SHADOW_POINT[0]}, {SHADOW_POINT[1]}, {SHADOW_POINT[2]}), shadow: {shadow})\n"
 
 
 def shading_evaluations(text: str, size, time: float = 0.0) -> np.ndarray:
@@ -127,11 +135,12 @@ def shading_evaluations(text: str, size, time: float = 0.0) -> np.ndarray:
     return image[..., :2]
 
 
-def twist_shadows(prefix: str = "", size=SIZE) -> dict:
+def twist_shadows(prefix: str = "", size=SIZE, shadow: str = "hard") -> dict:
     """The twisted cube's shadow evaluations per pixel and per shaded pixel (a hit), over a floor, for
-    each light of :data:`SHADOW_ELEVATIONS` and :data:`SHADOW_POINT_LIGHT`."""
-    lights = {**{f"directional, elevation {e}": _directional(e) for e in SHADOW_ELEVATIONS},
-              "point (1.2, 0.4, -1)": SHADOW_POINT_LIGHT}
+    each light of :data:`SHADOW_ELEVATIONS` and the point light at :data:`SHADOW_POINT`, casting
+    SHADOW shadows (one of :data:`SHADOWS`)."""
+    lights = {**{f"directional, elevation {e}": _directional(e, shadow) for e in SHADOW_ELEVATIONS},
+              "point (1.2, 0.4, -1)": _point(shadow)}
     found = {}
     for label, light in lights.items():
         counted = shading_evaluations(prefix + light + TWIST_OVER_FLOOR, size)
@@ -179,9 +188,22 @@ def measure_settings() -> dict:
             prefix = "" if k == "0" else f"marcher(footprint: {k})\n"
             footprint[f"{size[0]}x{size[1]} footprint: {k}"] = {"fig45": fig45(prefix, size),
                                                                  "twist": twist(prefix, size, strict[size])}
-    shadows = {label: twist_shadows(prefix) for label, prefix in
-               (("default", ""), ("step_factor: 1", "marcher(step_factor: 1)\n"))}
-    return {"size": list(SIZE), "settings": rows, "footprint": footprint, "twist_shadows": shadows, "gallery": gallery()}
+    shadows = {key: {label: twist_shadows(prefix, shadow=shadow) for label, prefix in
+                     (("default", ""), ("step_factor: 1", "marcher(step_factor: 1)\n"))}
+               for key, shadow in SHADOW_KEYS.items()}
+    return {"size": list(SIZE), "settings": rows, "footprint": footprint, **shadows, "gallery": gallery()}
+
+
+def _shadows_of_copy(copy: str, shadow: str, output: str) -> dict:
+    """:func:`twist_shadows` measured with the sdflang in the folder COPY (this script, run in a
+    subprocess with COPY first on the path)."""
+    counts = Path(output).with_suffix(f".{shadow}-shadows.tmp")
+    code = (f"import sys; sys.path.insert(0, {copy!r}); sys.argv = ['x', {str(counts)!r}, '--shadows', {shadow!r}]; "
+            f"__file__ = {__file__!r}; exec(open(__file__).read())")
+    subprocess.run([sys.executable, "-P", "-c", code], check=True)
+    found = json.loads(counts.read_text())
+    counts.unlink()
+    return found
 
 
 def main(argv=None) -> int:
@@ -194,14 +216,19 @@ def main(argv=None) -> int:
                              "twisted cube are the 'before' column of that table")
     parser.add_argument("--shadows-before-code", metavar="TEXT", help="what --shadows-before is, for the report")
     parser.add_argument("--shadows-from", help="keep the shadow counts' 'before' column of this earlier JSON")
+    parser.add_argument("--soft-shadows-before", metavar="PATH",
+                        help="as --shadows-before, for the soft shadows' counts of the twisted cube")
+    parser.add_argument("--soft-shadows-before-code", metavar="TEXT", help="what --soft-shadows-before is")
+    parser.add_argument("--soft-shadows-from", help="keep the soft shadows' 'before' column of this earlier JSON")
     parser.add_argument("--plain", action="store_true", help=argparse.SUPPRESS)  # the --before subprocess
-    parser.add_argument("--shadows", action="store_true", help=argparse.SUPPRESS)  # the --shadows-before subprocess
+    # the --shadows-before and --soft-shadows-before subprocess: which shadows it counts
+    parser.add_argument("--shadows", choices=SHADOWS, help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     if args.plain:
         Path(args.output).write_text(json.dumps(measure_plain(), indent=1) + "\n")
         return 0
     if args.shadows:
-        Path(args.output).write_text(json.dumps(twist_shadows(), indent=1) + "\n")
+        Path(args.output).write_text(json.dumps(twist_shadows(shadow=args.shadows), indent=1) + "\n")
         return 0
     from sdflang import gl
 
@@ -218,19 +245,16 @@ def main(argv=None) -> int:
         subprocess.run([sys.executable, "-P", "-c", code], check=True)
         document["before"] = {"code": args.before, **json.loads(before.read_text())}
         before.unlink()
-    if args.shadows_from:
-        earlier = json.loads(Path(args.shadows_from).read_text()).get("twist_shadows", {})
-        if "before" not in earlier:
-            parser.error(f"{args.shadows_from} holds no shadow counts' 'before' column")
-        document["twist_shadows"]["before"] = earlier["before"]
-    if args.shadows_before:
-        before = Path(args.output).with_suffix(".shadows.tmp")
-        code = (f"import sys; sys.path.insert(0, {args.shadows_before!r}); "
-                f"sys.argv = ['x', {str(before)!r}, '--shadows']; __file__ = {__file__!r}; exec(open(__file__).read())")
-        subprocess.run([sys.executable, "-P", "-c", code], check=True)
-        document["twist_shadows"]["before"] = {"code": args.shadows_before_code or args.shadows_before,
-                                               **json.loads(before.read_text())}
-        before.unlink()
+    for key, kept, copy, code in (("twist_shadows", args.shadows_from, args.shadows_before, args.shadows_before_code),
+                                  ("twist_soft_shadows", args.soft_shadows_from, args.soft_shadows_before,
+                                   args.soft_shadows_before_code)):
+        if kept:
+            earlier = json.loads(Path(kept).read_text()).get(key, {})
+            if "before" not in earlier:
+                parser.error(f"{kept} holds no '{key}' 'before' column")
+            document[key]["before"] = earlier["before"]
+        if copy:
+            document[key]["before"] = {"code": code or copy, **_shadows_of_copy(copy, SHADOW_KEYS[key], args.output)}
     Path(args.output).write_text(json.dumps(document, indent=1) + "\n")
     return 0
 

@@ -61,7 +61,9 @@ CASES: tuple[Case, ...] = (
          "(6) and the thesis's forward differences (4). The reference uses central differences."),
     Case("fig5_27_grid", "Figure 5.27: the twisted cube — steps x epsilon",
          "examples/fig5_27_twisted_cube.sdf", ("steps=64,128,256", "epsilon=1e-2,1e-3,1e-4"),
-         "A twist by k = 10 is not a distance bound: the field overestimates, rays overshoot.",
+         "A twist by k = 10 is not a distance bound: the raw field overestimates, rays overshoot. Every row marches "
+         "with the default step-factor policy, `auto` (figure 6.3's case below says what it does), which corrects the "
+         "field and gives the march ceil(L) = 4 times the stated step limit.",
          glsl_since=TWIST_GLSL_SINCE),
     Case("fig5_27_hit", "Figure 5.27: the hit test (|d| < eps against the thesis's first d < eps)",
          "examples/fig5_27_twisted_cube.sdf", ("hit=absolute,signed", "step_factor=1,0.5"),
@@ -70,10 +72,14 @@ CASES: tuple[Case, ...] = (
          glsl_since=TWIST_GLSL_SINCE),
     Case("fig6_3_step_factors", "Figure 6.3: step-factor policies on the twisted cube",
          "examples/fig5_27_twisted_cube.sdf", ("step_factor=auto,global,1,0.75,0.5", "steps=64,128,256"),
-         "The thesis scales every step by k = 1, 0.75, 0.5 (figure 6.3); the analysis offers a local "
-         "correction (auto) and one global factor (global). The reference steps with factor 0.25 and no "
-         "correction: this twist (k = 10 over the cube's radius 0.2 * sqrt(2) in XZ, k R = 2.83) has the Lipschitz "
-         "bound (k R + sqrt(4 + (k R)^2)) / 2 = 3.15, so a quarter step never overshoots.",
+         "The thesis scales every step by k = 1, 0.75, 0.5 (figure 6.3) on the raw field. The analysis offers `auto`, "
+         "the default and what `sdflang compile` writes for this scene: the twist's distance divided by its local bound "
+         "along the ray (`dTwistRay`), hits tested at the true field's tolerance (`HIT_SCALE` = 1/L), over-relaxed "
+         "steps (`relax: auto`, omega 1.2) and ceil(L) = 4 times the stated step limit; and `global`, every step of "
+         "the raw field times 1/L = 0.268 at the stated limit. L is this twist's Lipschitz bound: k = 10 over the "
+         "cube's radius in XZ, R = 0.2 * sqrt(3) (the box turned 45 degrees about X reaches 0.2 in x and "
+         "0.2 * sqrt(2) in z), k R = 3.46, L = (k R + sqrt(4 + (k R)^2)) / 2 = 2 + sqrt(3) = 3.73. The reference "
+         "steps with factor 0.25 and no correction: a quarter step, below 1/L, never overshoots.",
          glsl_since=TWIST_GLSL_SINCE),
     Case("presets", "Quality presets (`sdflang compile --quality`) on figure 4.5",
          "examples/fig4_5_shadows.sdf", ("steps=64,128,512", "epsilon=3e-3,1e-3,1e-4"),

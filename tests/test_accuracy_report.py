@@ -32,8 +32,9 @@ def _twist_glsl(source: Path) -> str:
     code = ("import sys; sys.path.insert(0, sys.argv[1]); import sdflang; "
             "sys.stdout.write(sdflang.compile(open(sys.argv[2]).read(), target='shadertoy', "
             "filename='examples/fig5_27_twisted_cube.sdf').glsl)")
-    done = subprocess.run([sys.executable, "-P", "-c", code, str(source), str(ROOT / "examples/fig5_27_twisted_cube.sdf")],
-                          capture_output=True, text=True, cwd="/")
+    scene = ROOT / "examples/fig5_27_twisted_cube.sdf"
+    done = subprocess.run([sys.executable, "-P", "-c", code, str(source), str(scene)], capture_output=True, text=True,
+                          cwd="/")
     assert done.returncode == 0, done.stderr
     return done.stdout
 
@@ -88,3 +89,44 @@ def test_case_provenance_and_tables_older_than_their_shader(report, tmp_path):
     # a provenance line that names no commit, or a case without a GLSL commit, says nothing of it
     assert report._older_glsl(case, "measured some day") is None
     assert report._older_glsl(report.CASES_BY_NAME["fig4_5_grid"], f"sdflang at {older}") is None
+
+
+def _twist_shader(setting_changes: dict) -> str:
+    from sdflang import bench
+    from sdflang.source import SourceFile
+
+    path = "examples/fig5_27_twisted_cube.sdf"
+    source = SourceFile((ROOT / path).read_text(), path)
+    backend = bench.default_backend()
+    return backend.build(source, backend.default_setting(source).replace(**setting_changes), "color", False)
+
+
+def test_what_the_twist_cases_say_of_auto_and_global_is_what_the_compiler_writes(report):
+    """The twisted cube's cases state what `auto` (the default) and `global` do, with numbers: each is
+    read back from the shader the bench times, and the bench's default is `sdflang compile`'s output."""
+    import math
+    import re
+
+    import sdflang
+
+    path = "examples/fig5_27_twisted_cube.sdf"
+    default = _twist_shader({})
+    assert default == sdflang.compile((ROOT / path).read_text(), target="shadertoy", filename=path).glsl
+    auto, global_ = _twist_shader({"step_factor": "auto"}), _twist_shader({"step_factor": "global"})
+    assert auto == default
+    k, radius = map(float, re.search(r"dTwistRay\(sdBox\(.*\), p, ([0-9.]+), ([0-9.]+), ", auto).groups())
+    lipschitz = (k * radius + math.sqrt(4 + (k * radius) ** 2)) / 2
+    hit_scale = float(re.search(r"const float HIT_SCALE = ([0-9.]+);", auto)[1])
+    assert hit_scale == pytest.approx(1 / lipschitz, rel=1e-5)  # both printed to 7 digits
+    # the analysis rounds the radius outwards a little
+    assert radius == pytest.approx(0.2 * math.sqrt(3), rel=1e-5)
+    assert lipschitz == pytest.approx(2 + math.sqrt(3), rel=1e-5)
+    assert "const int STEPS = 512;" in auto and math.ceil(lipschitz) == 512 // 128
+    assert re.search(r"const float RELAX = 1\.2;", auto)
+    assert f"const float STEP_FACTOR = {hit_scale:.7f};" in global_ and "const int STEPS = 128;" in global_
+    assert not re.search(r"HIT_SCALE|RELAX|dTwist", global_)
+    why = report.CASES_BY_NAME["fig6_3_step_factors"].why
+    for said in ("`dTwistRay`", "`HIT_SCALE` = 1/L", "omega 1.2", f"ceil(L) = {math.ceil(lipschitz)}",
+                 f"1/L = {1 / lipschitz:.3f}", f"k R = {k * radius:.2f}", f"= {lipschitz:.2f}"):
+        assert said in why
+    assert f"ceil(L) = {math.ceil(lipschitz)} times" in report.CASES_BY_NAME["fig5_27_grid"].why

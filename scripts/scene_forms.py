@@ -65,10 +65,14 @@ MAX_ROUNDS = 10
 
 
 def scene_text(count: int, form: str) -> str:
+    """The scene of N primitives: their grid (z = 0.5, within 0.4 of the axis) over the ground
+    y = -0.5, seen from the default eye (0, 0, -1). (Until this was fixed the plane was
+    ``plane((0, 1, 0), 0.5)``, the half-space y < 0.5: the eye was inside it and every march
+    started inside the solid.)"""
     from sdflang.compile_bench import grid_primitives
 
     shapes = ",\n".join(grid_primitives(count))
-    return HEADER.format(count=count, form=form) + f"union(\n    plane((0, 1, 0), 0.5),\n{shapes}\n)\n"
+    return HEADER.format(count=count, form=form) + f"union(\n    plane((0, 1, 0), -0.5),\n{shapes}\n)\n"
 
 
 def case_name(count: int, form: str) -> str:

@@ -677,7 +677,10 @@ classes describe the flat field, which the grid equals near the surface. The gri
 hold at most 4,000 vec4 of data (64,000 bytes): drivers keep constant arrays as constant data
 only within such a space (Mesa: the fragment shader's uniform space, 16,384 numbers on llvmpipe;
 Direct3D 11: 4,096 vec4), and past it Mesa's link took minutes. The operands of a union past
-that are evaluated at every point, as lines of code.
+that are lines of code after the grids, through a bounding volume hierarchy as in the tree form:
+they are exact outside, so a group skipped where its box is at least the value so far could not
+have lowered it: outside every solid the field is still `min(flat, margin)` of the grids kept;
+inside one the sign stays and the depth can be smaller (a bound, as in the tree form).
 
 ## The rules that need a derivation
 

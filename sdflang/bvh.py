@@ -95,17 +95,30 @@ def _hull(boxes: list[Box]) -> Box:
     return Box(lo, hi)
 
 
-def _split(indices: list[int], boxes: dict[int, Box], reorder: bool) -> Group:
+def median_split(indices: list[int], boxes: dict[int, Box], reorder: bool = True, leaf_size: int = LEAF_SIZE,
+                 levels: int = 1) -> Group:
+    """The group of the operands ``indices`` (``boxes``: each one's box, by index): a leaf of at
+    most ``leaf_size``, else parts split at the median of the boxes' centres along the axis where
+    they spread most (``reorder``; else in the order given), ``levels`` times over: two halves
+    for 1, up to eight parts for 3 (a shallower tree of the same boxes)."""
     box = _hull([boxes[i] for i in indices])
-    if len(indices) <= LEAF_SIZE:
+    if len(indices) <= leaf_size:
         return Group(box, members=tuple(indices))
+    pieces = [indices]
+    for _ in range(levels):
+        pieces = [half for piece in pieces
+                  for half in (_halves(piece, boxes, reorder) if len(piece) > leaf_size else (piece,))]
+    return Group(box, parts=tuple(median_split(piece, boxes, reorder, leaf_size, levels) for piece in pieces))
+
+
+def _halves(indices: list[int], boxes: dict[int, Box], reorder: bool) -> tuple[list[int], list[int]]:
     if reorder:
-        # Median split along the axis where the operands' centres spread most.
         centres = {i: tuple((lo + hi) / 2 for lo, hi in zip(boxes[i].lo, boxes[i].hi)) for i in indices}
-        axis = max(range(box.dim), key=lambda a: max(centres[i][a] for i in indices) - min(centres[i][a] for i in indices))
+        dim = boxes[indices[0]].dim
+        axis = max(range(dim), key=lambda a: max(centres[i][a] for i in indices) - min(centres[i][a] for i in indices))
         indices = sorted(indices, key=lambda i: (centres[i][axis], i))
     middle = len(indices) // 2
-    return Group(box, parts=(_split(indices[:middle], boxes, reorder), _split(indices[middle:], boxes, reorder)))
+    return indices[:middle], indices[middle:]
 
 
 def _blend_radius(node: ShapeNode) -> Optional[float]:
@@ -121,7 +134,7 @@ def hierarchy_of(node: ShapeNode, boxes: dict[int, Box]) -> Optional[Hierarchy]:
     bounded = [i for i in range(len(node.children)) if boxes[i].is_bounded and not boxes[i].is_empty]
     first = tuple(i for i in range(len(node.children)) if i not in set(bounded))
     margin = 0.0 if REORDERABLE[node.entry.name] else _blend_radius(node)
-    return Hierarchy(first, _split(bounded, boxes, REORDERABLE[node.entry.name]), margin)
+    return Hierarchy(first, median_split(bounded, boxes, REORDERABLE[node.entry.name]), margin)
 
 
 def stays_flat(node: ShapeNode, boxes: dict[int, Box]) -> Optional[str]:

@@ -27,9 +27,16 @@ Float32: the cell of a point is found with float32 arithmetic and can be off by 
 near a border, so each cell's list and margin are computed for the cell grown by a small
 ``GROW`` share of its size, and margins are rounded down to their float32 literal.
 
-Operands outside the grid (other shapes, corrected or bound operands, unbounded ones, and the
-spatial groups past the shader's data budget :data:`MAX_DATA`) are evaluated at every point,
-in the order written, before the grid's loops.
+Operands that cannot be grid operands (other shapes, corrected or bound operands, unbounded
+ones) are evaluated at every point, in the order written, before the grids. The spatial groups
+of grid operands past the shader's data budget :data:`MAX_DATA` are evaluated after the grids,
+through a bounding volume hierarchy (:mod:`sdflang.bvh`, median splits down to leaves of
+:data:`OVERFLOW_LEAF`): a group only where the distance to its box is below the value so far,
+which the grids have already lowered near their surfaces. Those operands are exact outside,
+so a skipped group is at least the value so far (its box is, up to the float32 rounding of the
+box, which is grown outwards): outside every solid the field is still ``min(flat, margin)`` of
+the grids kept, as above; inside one, where the value so far is negative, every group is skipped:
+the sign stays and the depth can be smaller than the flat field's (a bound, as in the tree form).
 """
 
 from __future__ import annotations
@@ -41,6 +48,7 @@ from typing import Callable, Optional
 import numpy as np
 
 from .boxes import Box
+from .bvh import Hierarchy, median_split
 from .expr import Const, Vec, glsl_float
 from .instances import (chain as instance_chain, material_of, not_a_chain, scene_instances,
                         signature as chain_signature)
@@ -78,8 +86,17 @@ MAX_PART = 1024
 # it the arrays stay temporaries that every invocation fills, and the driver's link takes minutes
 # (llvmpipe: 3,000 primitives, 3,992 elements, 3.7 s; 4,999, 7,069 elements, past 120 s). Direct3D
 # 11 (WebGL through ANGLE) has the same 4,096-vec4 limit for an immediate constant buffer. The
-# groups of a union that do not fit are evaluated at every point, as lines of code.
+# groups of a union that do not fit are lines of code, through a bounding volume hierarchy.
 MAX_DATA = 4000
+# Operands per leaf of the hierarchy the groups past the data budget go through, and its binary
+# median splits per level (3: up to eight parts a group, a shallower tree). Measured at 4,999
+# primitives, 2,500 of them past the budget (llvmpipe, 320x180, scripts/scene_forms.py's scene):
+# leaves of 16 in eighths took 17.5 s of driver link + first frame (11 s with those operands as
+# flat lines) and 29.4 primitive evaluations per scene evaluation (2,502 flat); leaves of 8, 24 s
+# and 21.8; of 32, 17.7 s and 37.8; leaves of 4 in halves (the tree form's) 42 s, and at 10,000
+# primitives past 5 minutes and 10 GB of memory.
+OVERFLOW_LEAF = 16
+OVERFLOW_LEVELS = 3
 
 
 @dataclass(frozen=True)
@@ -277,10 +294,12 @@ def _cells_away(occupied: np.ndarray) -> np.ndarray:
 class UnionGrid:
     """One union through grids: the operands evaluated everywhere (``always``), then each part, a
     grid over a spatial group of the other operands (at most :data:`MAX_PART` of them), evaluated
-    where the distance to its box is below the value so far."""
+    where the distance to its box is below the value so far, then (``overflow``, None where every
+    group fits the data budget) the groups past the budget through a bounding volume hierarchy."""
 
     always: tuple[int, ...]
     parts: tuple[CullGrid, ...]
+    overflow: Optional[Hierarchy] = None
 
     @property
     def operands(self) -> int:
@@ -294,7 +313,7 @@ def build_grid(node: ShapeNode, infos: list, corrected: set, min_margin: float,
     ``id`` of the nodes the analysis corrects), or None where it stays as it is.
     ``min_margin``: the smallest margin allowed (twice the marcher's hit tolerance); ``budget``:
     the most GLSL array elements its grids may take (:data:`MAX_DATA`), the operands of the
-    groups past it evaluated at every point."""
+    groups past it evaluated through a bounding volume hierarchy."""
     if node.entry.name != "union" or len(node.children) < MIN_OPERANDS:
         return None
     entries: dict[tuple, list[ShapeNode]] = {}
@@ -331,16 +350,20 @@ def build_grid(node: ShapeNode, infos: list, corrected: set, min_margin: float,
             continue
         parts.append((part, size))
     parts.sort(key=lambda item: item[0].kinds[0].members[0])
-    kept, used = [], 0
+    kept, used, past = [], 0, []
     for part, size in parts:
         if used + size <= budget:
             kept.append(part)
             used += size
         else:
-            always += [index for kind in part.kinds for index in kind.members]
+            past += [index for kind in part.kinds for index in kind.members]
     if not kept:
         return None
-    return UnionGrid(tuple(sorted(always)), tuple(kept))
+    overflow = None
+    if past:
+        boxes_of = {i: infos[i].bbox for i in past}
+        overflow = Hierarchy((), median_split(sorted(past), boxes_of, True, OVERFLOW_LEAF, OVERFLOW_LEVELS), 0.0)
+    return UnionGrid(tuple(sorted(always)), tuple(kept), overflow)
 
 
 def loop_table(group, node: ShapeNode, pairs: bool, name: str) -> tuple[Kind, "_Table"]:

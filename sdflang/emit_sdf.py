@@ -572,6 +572,8 @@ class SdfEmitter:
             indent = "    " * self._depth
             self._lines.extend(_Line(indent + text, span, label) for text, span, label in code.body)
             self._culled_primitives += sum(_primitive_count(node.children[i]) for kind in part.kinds for i in kind.members)
+        if grid.overflow is not None:
+            self._group(node, grid.overflow, grid.overflow.root, point, pairs, state, operand)
 
     def _combine(self, node: ShapeNode, a: str, b: str) -> str:
         """The combinator's distance of ``a`` and ``b``: a builtin where there is one, else its helper."""

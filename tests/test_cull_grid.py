@@ -188,10 +188,10 @@ def _array_elements(glsl: str) -> int:
     return sum(int(count) for count in re.findall(r"const i?vec4 \w+\[(\d+)\]", glsl))
 
 
-def test_the_grids_data_fits_the_drivers_constant_space_and_the_rest_is_evaluated_everywhere():
+def test_the_grids_data_fits_the_drivers_constant_space_and_the_rest_goes_through_the_hierarchy():
     """4,999 primitives (a 10,000-node scene; 2 x 10^4 points near them): the grids' arrays take at most MAX_DATA vec4
     elements (within llvmpipe's 4,096-vec4 uniform space, past which Mesa's link took minutes:
-    7,069 elements did not link in 120 s), the groups past it are evaluated at every point, and
+    7,069 elements did not link in 120 s), the groups past it go through the hierarchy, and
     the field is still min(flat, margin) of the grids kept, never above the true distance."""
     from sdflang.compile_bench import grid_primitives
 
@@ -199,7 +199,7 @@ def test_the_grids_data_fits_the_drivers_constant_space_and_the_rest_is_evaluate
     result, grid = _grid_of(text)
     glsl = _glsl(text, "grid")
     assert 3_000 < _array_elements(glsl) <= cull_grid.MAX_DATA < 4_096
-    assert 2_000 < grid.operands < 4_999 and len(grid.always) == 5_000 - grid.operands
+    assert 2_000 < grid.operands < 4_999 and grid.always == (0,) and grid.overflow.root.size == 4_999 - grid.operands
     rng = np.random.default_rng(8)
     points = np.column_stack([rng.uniform(-0.5, 0.5, 20_000), rng.uniform(-0.5, 0.5, 20_000), rng.uniform(0.4, 0.6, 20_000)])
     culled = _values(glsl, points)
@@ -208,6 +208,118 @@ def test_the_grids_data_fits_the_drivers_constant_space_and_the_rest_is_evaluate
     assert below.mean() > 0.3
     assert np.max(np.abs(culled[below] - truth[below])) <= TOLERANCE
     assert np.all(culled <= truth + TOLERANCE)
+
+
+# --- the groups past the data budget, through a bounding volume hierarchy ----------------------------
+
+
+@pytest.fixture
+def small_budget(monkeypatch):
+    """Grids of at most 40 operands and 120 vec4 of data in all: a union of 150 or 200 operands
+    keeps one grid, and the groups past the budget go through the hierarchy."""
+    monkeypatch.setattr(cull_grid, "MAX_PART", 40)
+    monkeypatch.setattr(cull_grid, "MAX_DATA", 120)
+
+
+def _members(group) -> list[int]:
+    return list(group.members) + [index for part in group.parts for index in _members(part)]
+
+
+def _groups(group) -> int:
+    return 1 + sum(_groups(part) for part in group.parts)
+
+
+def test_the_groups_past_the_budget_are_a_hierarchy_after_the_grids(small_budget):
+    """Every grid operand once, in a grid or in the hierarchy; the hierarchy's box tests come
+    after the grid's loops in the GLSL (so that the distance so far is already small near the
+    grid's surfaces), and the operands that are no grid operands (the plane) before them."""
+    text = _random_union(200, 1, extra=",\n    plane((0, 1, 0), -0.7)")
+    _, grid = _grid_of(text)
+    assert grid.always == (200,) and len(grid.parts) == 1
+    overflow = _members(grid.overflow.root)
+    grid_members = [index for kind in grid.parts[0].kinds for index in kind.members]
+    assert sorted(overflow + grid_members) == list(range(200)) and len(overflow) == 175
+    glsl = _glsl(text, "grid")
+    scene = glsl[glsl.index("float sceneSDF(vec3 p) {"):]
+    assert scene.index("sdPlane(p, ") < scene.index("GRID1_CELL[") < scene.index("if (dBounds3(p, ")
+    assert scene.count("if (dBounds3(p, ") == _groups(grid.overflow.root)  # a box test for each group
+
+
+@pytest.mark.parametrize("seed", [1, 2])
+def test_past_the_budget_the_field_is_still_the_flat_one_below_the_margin(small_budget, seed):
+    """10^5 points: with most of the union in the hierarchy, outside every solid the GL field is
+    still the flat one within 1e-5 wherever that is below the grid's margin; inside, it keeps the
+    sign and is at most as deep as the flat field (the tree form's bound: a group is skipped once
+    the value so far is negative); outside, never above the true distance (the float64
+    reference); never below min(flat, margin)."""
+    text = _random_union(200, seed, extra=",\n    plane((0, 1, 0), -0.7)")
+    _, grid = _grid_of(text)
+    assert grid.overflow.root.size > 150
+    grid_glsl = _glsl(text, "grid")
+    points = _points(seed, 1.1)
+    flat, culled = _values(_glsl(text, "flat"), points), _values(grid_glsl, points)
+    truth = reference.distance(sdflang.compile(text, target="sdf").scene, points)
+    margin = _margin(grid, points)
+    below = (flat > 0) & (flat < margin - TOLERANCE)
+    assert below.mean() > 0.3 and (~below).sum() > 1000
+    assert np.max(np.abs(culled[below] - flat[below])) <= TOLERANCE
+    inside = flat < -TOLERANCE
+    assert inside.sum() > 1000
+    assert np.all(culled[inside] < 0) and np.all(culled[inside] >= flat[inside] - TOLERANCE)
+    assert np.all(culled[truth > 0] <= truth[truth > 0] + TOLERANCE)
+    assert np.all(culled >= np.minimum(flat, margin) - TOLERANCE)
+
+
+def test_past_the_budget_the_ids_are_the_flat_ones(small_budget):
+    """Several ids, most operands in the hierarchy: the ids are the flat form's outside the solids
+    wherever the flat field is below the margin."""
+    text = _random_union(150, 4, tagged=True)
+    result = sdflang.compile(f"marcher(form: grid)\n{text}", target="shadertoy")
+    grid_functions = scene_functions(result)
+    assert "GRID1_CELL" in grid_functions and "GRID2_CELL" not in grid_functions and "dBounds3(p, " in grid_functions
+    flat_functions = scene_functions(sdflang.compile(f"marcher(form: flat)\n{text}", target="shadertoy"))
+    _, grid = _grid_of(text)
+    points = _points(4, 0.8)
+    distance, _ = reference.distance_and_id(result.scene, points)
+    # Outside the solids (inside, a group is skipped once the value so far is negative: the id is
+    # that of a solid that holds the point, not always the deepest's) and away from float32 ties.
+    below = (distance > 0) & (distance < _margin(grid, points) - 1e-3)
+    assert below.mean() > 0.2
+    np.testing.assert_array_equal(_values(grid_functions, points, "sceneMaterial")[below],
+                                  _values(flat_functions, points, "sceneMaterial")[below])
+
+
+def _raw_cost(text: str, size=(64, 36)) -> np.ndarray:
+    """The cost view's raw channels: primitive evaluations, hit, steps, primitives."""
+    result = sdflang.compile(text, target="shadertoy", view="cost")
+    return gl.render_shadertoy("#define SDF_RAW\n" + result.glsl, size, float_output=True).astype(np.float64)
+
+
+def test_past_the_budget_the_groups_are_culled(small_budget):
+    """The cost view: evaluated at every point, the 175 operands past the budget would cost 175
+    primitive evaluations per scene evaluation (the march's steps and the normal's 4 at a hit);
+    through the hierarchy they cost a third of it at most (measured: 35 primitive evaluations per
+    scene evaluation for the whole union of 200, 177 with those operands flat)."""
+    text = "camera(eye: (0, 0, -2), target: (0, 0, 0))\n" + _random_union(200, 1)
+    cost = _raw_cost("marcher(form: grid)\n" + text)
+    hit, steps = cost[..., 1] > 0.5, cost[..., 2]
+    assert hit.mean() > 0.1 and np.all(cost[..., 3] == 200)
+    evaluations = steps + 4 * hit
+    assert cost[..., 0].sum() < 175 / 3 * evaluations.sum()
+
+
+def test_past_the_budget_the_picture_is_the_flat_one(small_budget):
+    """As test_the_picture_is_the_same_but_where_the_hit_tolerance_lets_the_marches_end, with most
+    operands in the hierarchy: at most 0.6 % of the pixels differ by more than 2/255, none at a
+    strict hit tolerance."""
+    text = _shadowed_scene()
+    _, grid = _grid_of(text)
+    assert grid.overflow.root.size > 100
+    flat, culled = (_picture(text, f"form: {form}") for form in ("flat", "grid"))
+    assert flat.std() > 10
+    assert np.mean(_differ(flat, culled)) <= 0.006
+    strict_flat, strict_culled = (_picture(text, f"{STRICT}form: {form}") for form in ("flat", "grid"))
+    assert not _differ(strict_flat, strict_culled).any()
 
 
 def test_materials_go_through_the_grid():

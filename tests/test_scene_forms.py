@@ -77,3 +77,23 @@ def test_record_merges_a_run_split_over_several_calls(tmp_path):
         (1, "flat", 1.0), (1, "grid", 1.0), (10, "flat", 2.0), (10, "grid", 2.0), (100, "flat", 2.0), (100, "grid", 2.0)]
     assert [row["n"] for row in merged["baseline"]] == [1, 10, 100]
     assert merged["note"] == "first call; second call"
+
+
+def test_the_scene_is_seen_from_outside_its_solid_and_its_primitives_are_hit():
+    """The eye is outside the scene's solid (float64 reference: the ground is 0.5 below it), and at
+    N = 100 a good share of the rays stop on the primitives' grid at z = 0.5 - 0.028, in front of
+    the ground (the depth view)."""
+    import numpy as np
+
+    import sdflang
+    from sdflang import gl, reference
+
+    forms = load_script("scene_forms")
+    for count in (1, 100):
+        scene = sdflang.compile(forms.scene_text(count, "flat"), target="sdf").scene
+        assert reference.distance(scene, np.array([[0.0, 0.0, -1.0]]))[0] == 0.5
+    glsl = sdflang.compile(forms.scene_text(100, "grid"), view="depth").glsl
+    depth = gl.render_shadertoy("#define SDF_RAW\n" + glsl, (64, 36), float_output=True)
+    t, hit = depth[..., 0], depth[..., 1] > 0.5
+    on_the_grid = hit & (t > 1.45) & (t < 1.55)
+    assert on_the_grid.mean() > 0.05

@@ -43,8 +43,8 @@ class Case:
     glsl_since: Optional[tuple[str, str]] = None
 
 
-# The twisted cube's shaders are today's since 3fd44b6 (checked: its compiled Shadertoy shader is
-# byte-identical from there to the commit its CPU cases were last measured at).
+# The twisted cube's shaders are today's since 3fd44b6 (tests/test_accuracy_report.py checks that its
+# compiled Shadertoy shader there is today's and its parent's is not).
 TWIST_GLSL_SINCE = ("3fd44b6", "the twist's bound along the ray, `dTwistRay`")
 
 CASES: tuple[Case, ...] = (

@@ -43,22 +43,26 @@ class Case:
     glsl_since: Optional[tuple[str, str]] = None
 
 
-# The twisted cube's shaders are today's since 3fd44b6 (tests/test_accuracy_report.py checks that its
-# compiled Shadertoy shader there is today's and its parent's is not).
+# The scenes' shaders are today's since these commits (tests/test_accuracy_report.py checks that each
+# scene's compiled Shadertoy shader there is today's and its parent's is not).
 TWIST_GLSL_SINCE = ("3fd44b6", "the twist's bound along the ray, `dTwistRay`")
+FIG45_GLSL_SINCE = ("ab47247", "the shadows of its two lights marched in one loop")
 
 CASES: tuple[Case, ...] = (
     Case("fig4_5_grid", "Figure 4.5: sphere over a plane, two lights, hard shadows — steps x epsilon",
          "examples/fig4_5_shadows.sdf", ("steps=32,64,128,256", "epsilon=1e-2,1e-3,1e-4"),
          "The thesis's lighting scene: an exact field, so the step limit and the hit threshold are the "
-         "only sources of error; the plane makes rays near the horizon long."),
+         "only sources of error; the plane makes rays near the horizon long.",
+         glsl_since=FIG45_GLSL_SINCE),
     Case("fig4_5_effects", "Figure 4.5: what the shadows cost",
          "examples/fig4_5_shadows.sdf", ("shadows=scene,off,soft",),
-         "Shadow marches add work per light; switching them off changes the picture, not the geometry."),
+         "Shadow marches add work per light; switching them off changes the picture, not the geometry.",
+         glsl_since=FIG45_GLSL_SINCE),
     Case("fig4_5_normals", "Figure 4.5: the normal schemes",
          "examples/fig4_5_shadows.sdf", ("normals=tetrahedron,central,forward",),
          "The gradient for the normals: the tetrahedron (4 evaluations, the default), central differences "
-         "(6) and the thesis's forward differences (4). The reference uses central differences."),
+         "(6) and the thesis's forward differences (4). The reference uses central differences.",
+         glsl_since=FIG45_GLSL_SINCE),
     Case("fig5_27_grid", "Figure 5.27: the twisted cube — steps x epsilon",
          "examples/fig5_27_twisted_cube.sdf", ("steps=64,128,256", "epsilon=1e-2,1e-3,1e-4"),
          "A twist by k = 10 is not a distance bound: the raw field overestimates, rays overshoot. Every row marches "
@@ -84,7 +88,8 @@ CASES: tuple[Case, ...] = (
     Case("presets", "Quality presets (`sdflang compile --quality`) on figure 4.5",
          "examples/fig4_5_shadows.sdf", ("steps=64,128,512", "epsilon=3e-3,1e-3,1e-4"),
          "The grid holds the three presets of `sdflang/quality.py` (draft, balanced, exact), which were chosen from "
-         "this case's GPU run, and the thesis's settings (128 steps, epsilon 0.001: the default row)."),
+         "this case's GPU run, and the thesis's settings (128 steps, epsilon 0.001: the default row).",
+         glsl_since=FIG45_GLSL_SINCE),
     Case("many_primitives", "100 primitives — steps x epsilon, and the cost against scene size",
          "docs/accuracy/scenes/many_100.sdf", ("steps=64,128,256", "epsilon=1e-2,1e-3,1e-4"),
          "Many small objects: each evaluation costs more, and rays pass near many silhouettes.",
@@ -428,8 +433,9 @@ def _summary(device: str, runs: dict[str, dict], folder: Optional[str] = None) -
     out = []
     measured = _provenance(folder)
 
-    def line(text: str) -> None:
-        out.append(f"- {text}")
+    def line(text: str, case: str) -> None:
+        """A line from CASE's run, saying so where that run is older than the scene's shader."""
+        out.append(f"- {text}" + _older_summary(CASES_BY_NAME[case], _provenance(folder, CASES_BY_NAME[case])))
 
     grid = runs.get("fig4_5_grid")
     if grid:
@@ -439,14 +445,14 @@ def _summary(device: str, runs: dict[str, dict], folder: Optional[str] = None) -
                  f"the frame and leave {_pct(more['error']['hit_miss_share'])} of pixels wrong instead of "
                  f"{_pct(d['error']['hit_miss_share'])}; 64 steps save {1 - fewer['time_ms']['median'] / d['time_ms']['median']:.0%} "
                  f"and leave {_pct(fewer['error']['hit_miss_share'])} wrong (rays near the horizon stop at the limit: "
-                 f"the capped column).")
+                 f"the capped column).", "fig4_5_grid")
     effects = runs.get("fig4_5_effects")
     if effects:
         d, off, soft = _default(effects), _find(effects, shadows="off"), _find(effects, shadows="soft")
         if d and off and soft:
             line(f"Figure 4.5, shadows: the two lights' hard shadows make the frame {d['time_ms']['median'] / off['time_ms']['median']:.2f}x "
                  f"as long as without shadows (colour RMSE without them {off['error']['color_rmse']:.3f}); soft shadows "
-                 f"{soft['time_ms']['median'] / off['time_ms']['median']:.2f}x.")
+                 f"{soft['time_ms']['median'] / off['time_ms']['median']:.2f}x.", "fig4_5_effects")
     policies = runs.get("fig6_3_step_factors")
     if policies:
         one, auto, glob, half = (_find(policies, step_factor=1.0), _find(policies, step_factor="auto"),
@@ -457,14 +463,15 @@ def _summary(device: str, runs: dict[str, dict], folder: Optional[str] = None) -
                  f"({auto['time_ms']['median'] / one['time_ms']['median']:.2f}x and {glob['time_ms']['median'] / one['time_ms']['median']:.2f}x the time), "
                  f"factor 0.5 {half['iterations']['mean'] / one['iterations']['mean']:.2f}x; wrong pixels: factor 1 "
                  f"{_pct(one['error']['hit_miss_share'])}, 0.5 {_pct(half['error']['hit_miss_share'])}, `global` "
-                 f"{_pct(glob['error']['hit_miss_share'])}, `auto` {_pct(auto['error']['hit_miss_share'])}."
-                 + _older_summary(CASES_BY_NAME["fig6_3_step_factors"], _provenance(folder, CASES_BY_NAME["fig6_3_step_factors"])))
+                 f"{_pct(glob['error']['hit_miss_share'])}, `auto` {_pct(auto['error']['hit_miss_share'])}.",
+                 "fig6_3_step_factors")
     many = runs.get("many_primitives")
     if many and many.get("scene_size"):
         rows = {row["primitives"]: row for row in many["scene_size"]}
         if 1 in rows and 1000 in rows:
             line(f"Scene size: 1000 primitives against 1 make the frame {rows[1000]['time_ms']['median'] / rows[1]['time_ms']['median']:.0f}x "
-                 f"as long and the driver's compile (link + first frame) {rows[1000]['link_s'] + rows[1000]['first_frame_s']:.1f} s.")
+                 f"as long and the driver's compile (link + first frame) {rows[1000]['link_s'] + rows[1000]['first_frame_s']:.1f} s.",
+                 "many_primitives")
     if out:
         out.insert(0, f"**{device}** (`{next(iter(runs.values()))['device']}`)"
                       + (f"; measured {measured[0].lower()}{measured[1:]}" if measured else ":"))

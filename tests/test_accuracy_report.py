@@ -26,33 +26,34 @@ def report():
     return load_script("accuracy_report")
 
 
-def _twist_glsl(source: Path) -> str:
-    """The twisted cube's Shadertoy shader as the sdflang in SOURCE compiles it (a subprocess, so that
-    another copy of sdflang can be imported)."""
-    code = ("import sys; sys.path.insert(0, sys.argv[1]); import sdflang; "
-            "sys.stdout.write(sdflang.compile(open(sys.argv[2]).read(), target='shadertoy', "
-            "filename='examples/fig5_27_twisted_cube.sdf').glsl)")
-    scene = ROOT / "examples/fig5_27_twisted_cube.sdf"
-    done = subprocess.run([sys.executable, "-P", "-c", code, str(source), str(scene)], capture_output=True, text=True,
-                          cwd="/")
+def _glsl(source: Path, scene: str) -> str:
+    """SCENE's Shadertoy shader as the sdflang in SOURCE compiles it (a subprocess, so that another
+    copy of sdflang can be imported)."""
+    code = ("import sys; sys.path.insert(0, sys.argv[1]); import sdflang; sys.stdout.write(sdflang.compile("
+            "open(sys.argv[2]).read(), target='shadertoy', filename=sys.argv[3]).glsl)")
+    done = subprocess.run([sys.executable, "-P", "-c", code, str(source), str(ROOT / scene), scene],
+                          capture_output=True, text=True, cwd="/")
     assert done.returncode == 0, done.stderr
     return done.stdout
 
 
-def test_the_twist_cases_name_the_commit_since_which_its_shader_is_todays(report, tmp_path):
-    """TWIST_GLSL_SINCE is right: the twisted cube's shader at that commit is today's, and its parent's is
-    not. (When this fails, the twist's GLSL has changed again: re-measure its cases, then move the commit.)"""
-    since = _commit(report.TWIST_GLSL_SINCE[0])
-    for name, commit in (("since", since), ("parent", _commit(f"{since}~1"))):
+@pytest.mark.parametrize("scene, since", [("examples/fig5_27_twisted_cube.sdf", "TWIST_GLSL_SINCE"),
+                                          ("examples/fig4_5_shadows.sdf", "FIG45_GLSL_SINCE")])
+def test_the_cases_name_the_commit_since_which_their_shader_is_todays(report, tmp_path, scene, since):
+    """The commit a scene's cases name is right: the scene's shader at that commit is today's, and its
+    parent's is not. (When this fails, the scene's GLSL has changed again: the tables measured before
+    are an earlier shader's; move the commit to the change, and re-measure the cases.)"""
+    commit = _commit(getattr(report, since)[0])
+    for name, tree in (("since", commit), ("parent", _commit(f"{commit}~1"))):
         folder = tmp_path / name
         folder.mkdir()
-        archive = subprocess.run(["git", "archive", commit], cwd=ROOT, capture_output=True, check=True).stdout
+        archive = subprocess.run(["git", "archive", tree], cwd=ROOT, capture_output=True, check=True).stdout
         subprocess.run(["tar", "-x", "-C", str(folder)], input=archive, check=True)
-    today = _twist_glsl(ROOT)
-    assert _twist_glsl(tmp_path / "since") == today
-    assert _twist_glsl(tmp_path / "parent") != today
-    assert {case.name for case in report.CASES if case.glsl_since} == {
-        case.name for case in report.CASES if case.scene == "examples/fig5_27_twisted_cube.sdf"}
+    today = _glsl(ROOT, scene)
+    assert _glsl(tmp_path / "since", scene) == today
+    assert _glsl(tmp_path / "parent", scene) != today
+    assert {case.name for case in report.CASES if case.glsl_since == getattr(report, since)} == {
+        case.name for case in report.CASES if case.scene == scene}
 
 
 def test_case_provenance_and_tables_older_than_their_shader(report, tmp_path):
@@ -88,7 +89,7 @@ def test_case_provenance_and_tables_older_than_their_shader(report, tmp_path):
     assert "an earlier shader" not in cpu_summary
     # a provenance line that names no commit, or a case without a GLSL commit, says nothing of it
     assert report._older_glsl(case, "measured some day") is None
-    assert report._older_glsl(report.CASES_BY_NAME["fig4_5_grid"], f"sdflang at {older}") is None
+    assert report._older_glsl(report.CASES_BY_NAME["many_primitives"], f"sdflang at {older}") is None
 
 
 def _twist_shader(setting_changes: dict) -> str:

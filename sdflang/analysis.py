@@ -666,7 +666,8 @@ The classes reported above stay true for the culled field. The form changes no r
 operands with an infinite box (planes) are evaluated first, outside the hierarchy.
 
 With `marcher(form: grid)`, and with the default `marcher(form: auto)` in the Shadertoy shader
-(`--target sdf` and 2D scenes stay flat there: their values are read as the field), a `union` of
+(`--target sdf` and 2D scenes stay flat there: their values are read as the field; and unions of
+fewer than 200 operands, where the grid did not pay on llvmpipe), a `union` of
 16 or more constant, exact operands is evaluated through a grid of cells over their boxes (`sdflang/cull_grid.py`): each cell lists the
 operands whose box comes near it and keeps a margin, at most the distance from the cell to the
 box of every operand it leaves out. The field is `min(flat, margin)` exactly: the flat field

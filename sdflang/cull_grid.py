@@ -308,13 +308,14 @@ class UnionGrid:
 
 def build_grid(node: ShapeNode, infos: list, corrected: set, min_margin: float,
                per_cell: float = OPERANDS_PER_CELL, reach_share: float = REACH,
-               budget: int = MAX_DATA) -> Optional[UnionGrid]:
+               budget: int = MAX_DATA, min_operands: int = MIN_OPERANDS) -> Optional[UnionGrid]:
     """The grids of one union (``infos``: the analysis of each child, in order; ``corrected``:
     ``id`` of the nodes the analysis corrects), or None where it stays as it is.
     ``min_margin``: the smallest margin allowed (twice the marcher's hit tolerance); ``budget``:
     the most GLSL array elements its grids may take (:data:`MAX_DATA`), the operands of the
-    groups past it evaluated through a bounding volume hierarchy."""
-    if node.entry.name != "union" or len(node.children) < MIN_OPERANDS:
+    groups past it evaluated through a bounding volume hierarchy; ``min_operands``: the fewest
+    grid operands a union needs (:data:`MIN_OPERANDS`; more for ``marcher(form: auto)``)."""
+    if node.entry.name != "union" or len(node.children) < min_operands:
         return None
     entries: dict[tuple, list[ShapeNode]] = {}
     signature_of: dict[int, tuple] = {}
@@ -328,7 +329,7 @@ def build_grid(node: ShapeNode, infos: list, corrected: set, min_margin: float,
         signature_of[index] = signature
         entries.setdefault(signature, nodes)
     members = list(signature_of)
-    if len(members) < MIN_OPERANDS:
+    if len(members) < min_operands:
         return None
     lo = np.array([infos[i].bbox.lo for i in members], dtype=np.float64)
     hi = np.array([infos[i].bbox.hi for i in members], dtype=np.float64)
@@ -466,19 +467,21 @@ def min_margin_of(scene, grid_far: float) -> float:
 
 
 def scene_grids(scene, analysis, corrections, per_cell: Optional[float] = None,
-                reach_share: Optional[float] = None) -> dict[int, UnionGrid]:
-    """``id(node)`` -> :class:`UnionGrid` for every large union of the scene (``per_cell`` and
-    ``reach_share``: :data:`OPERANDS_PER_CELL` and :data:`REACH` unless given)."""
+                reach_share: Optional[float] = None, min_operands: int = MIN_OPERANDS) -> dict[int, UnionGrid]:
+    """``id(node)`` -> :class:`UnionGrid` for every union of the scene of at least ``min_operands``
+    grid operands (``per_cell`` and ``reach_share``: :data:`OPERANDS_PER_CELL` and :data:`REACH`
+    unless given)."""
     per_cell = OPERANDS_PER_CELL if per_cell is None else per_cell
     reach_share = REACH if reach_share is None else reach_share
     corrected = set(corrections)
     found = {}
     budget = MAX_DATA
     for node in walk(scene.root):
-        if isinstance(node, ShapeNode) and node.entry.name == "union" and len(node.children) >= MIN_OPERANDS:
+        if isinstance(node, ShapeNode) and node.entry.name == "union" and len(node.children) >= min_operands:
             infos = [analysis.node(child) for child in node.children]
             far = _far_from_eye(scene, infos)
-            grid = build_grid(node, infos, corrected, min_margin_of(scene, far), per_cell, reach_share, budget)
+            grid = build_grid(node, infos, corrected, min_margin_of(scene, far), per_cell, reach_share, budget,
+                              min_operands)
             if grid is not None:
                 found[id(node)] = grid
                 budget -= sum(data_elements(part, node) for part in grid.parts)

@@ -82,17 +82,21 @@ class MarchPlan:
 
 def _plan(analysis: SceneAnalysis, policy: Policy, step_factor: float, corrections: dict, target: str) -> MarchPlan:
     form = form_of(analysis.scene, target)
+    auto = value_of(analysis.scene.settings.marcher, "form") == "auto"
     return MarchPlan(policy, step_factor, MappingProxyType(dict(corrections)), analysis.sdf_exactness(policy),
                      analysis.lipschitz, hierarchies=MappingProxyType(_hierarchies(analysis, form)),
-                     instances=MappingProxyType(_instances(analysis, corrections, form)))
+                     instances=MappingProxyType(_instances(analysis, corrections, form, auto)))
 
 
-# What marcher(form: auto) writes, per target: the grid where a field is marched (llvmpipe, 320x180,
-# docs/accuracy.md's big-scenes section: 1.00x and 1.01x flat's frame at 1 and 10 primitives, 0.88x at 100,
-# 0.12x at 1,000, 0.79x at 10,000; a union of fewer than 16 operands is flat in it), flat where the
-# values are read as the field (--target sdf; the 2D field view draws them), which the grid bounds
-# away from the surface.
+# What marcher(form: auto) writes, per target: the grid where a field is marched, for a union of at least
+# AUTO_GRID_OPERANDS grid operands; flat where the values are read as the field (--target sdf; the 2D
+# field view draws them), which the grid bounds away from the surface. Measured on llvmpipe, 320x180,
+# scripts/scene_forms.py's scene (docs/accuracy.md's big-scenes section), the grid's frame against
+# flat's: 1.00x at 1 and 10 primitives (flat in the grid form), 1.19x at 100, 1.01x at 130, 0.88x at
+# 160, 0.77x at 200, 0.37x at 500, 0.19x at 1,000: below 200 operands the grid's lookups cost more
+# than the operands they skip. Not measured on a GPU; if its numbers disagree, these are the place.
 AUTO_FORM = {"shadertoy": "grid", "sdf": "flat"}
+AUTO_GRID_OPERANDS = 200
 
 
 def form_of(scene: Scene, target: str) -> str:
@@ -104,10 +108,13 @@ def form_of(scene: Scene, target: str) -> str:
     return AUTO_FORM[target] if scene.dim == 3 else "flat"
 
 
-def _instances(analysis: SceneAnalysis, corrections: dict, form: str) -> dict:
+def _instances(analysis: SceneAnalysis, corrections: dict, form: str, auto: bool = False) -> dict:
     """The unions written as data and loops: in the loop form their instance groups, in the grid
-    form their culling grids (:mod:`sdflang.cull_grid`); none otherwise."""
+    form their culling grids (:mod:`sdflang.cull_grid`; under ``auto``, those of at least
+    :data:`AUTO_GRID_OPERANDS` operands); none otherwise."""
     if form == "grid":
+        if auto:
+            return scene_grids(analysis.scene, analysis, corrections, min_operands=AUTO_GRID_OPERANDS)
         return scene_grids(analysis.scene, analysis, corrections)
     if form != "loop":
         return {}

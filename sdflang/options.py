@@ -253,8 +253,9 @@ CONSTRUCTORS: dict[str, Constructor] = {
         Option("normals", SYMBOL, "the normals' gradient scheme: tetrahedron (4 evaluations), central differences "
                "(6) or forward differences (4, the thesis's)", "tetrahedron", symbols=NORMAL_SCHEMES,
                sweep=NORMAL_SCHEMES, strict="central", effects=("normals",)),
-        Option("form", SYMBOL, "how large unions are written: auto (grid in the marched 3D shader, flat for 2D "
-               "scenes and --target sdf, whose values stay the field as written), flat (every operand at every "
+        Option("form", SYMBOL, "how large unions are written: auto (grid in the marched 3D shader for unions of 200 "
+               "operands or more, flat for smaller ones, for 2D scenes and --target sdf, whose values stay the "
+               "field as written), flat (every operand at every "
                "evaluation), tree "
                "(a bounding volume hierarchy of the operands' boxes: a group farther than the distance so far is "
                "skipped; GPUs skip it, llvmpipe runs it masked), loop (like operands as rows of a constant array "

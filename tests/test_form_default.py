@@ -1,7 +1,9 @@
 """marcher(form: auto), the default: the grid in the marched 3D shader, flat where values are read.
 
 A scene that says nothing about the form gets, for the Shadertoy target, what it gets with
-``marcher(form: grid)`` (the same GLSL but for the setting's own line), and for ``--target sdf``
+``marcher(form: grid)`` (the same GLSL but for the setting's own line) for its unions of at least
+AUTO_GRID_OPERANDS operands (a smaller union is flat: on llvmpipe the grid's frame was 1.19x flat's
+at 100 primitives), and for ``--target sdf``
 and 2D scenes what it gets with ``marcher(form: flat)``: there the values are the field as
 written, which the grid only bounds away from the surface. Stating ``auto`` is the default and
 draws no warning. The grid's field and picture against flat's are tested in test_cull_grid.
@@ -12,12 +14,13 @@ from __future__ import annotations
 import pytest
 
 import sdflang
-from sdflang.march_plan import AUTO_FORM, form_of
-from sdflang.cull_grid import UnionGrid
+from sdflang.march_plan import AUTO_FORM, AUTO_GRID_OPERANDS, form_of
+from sdflang.cull_grid import MIN_OPERANDS, UnionGrid
 from random_unions import random_union
 
-BIG = random_union(40, 2, tagged=True, extra=",\n    plane((0, 1, 0), -0.7)")
+BIG = random_union(AUTO_GRID_OPERANDS, 2, tagged=True, extra=",\n    plane((0, 1, 0), -0.7)")
 SMALL = random_union(15, 1)  # below the grid's 16 operands: flat in every form
+MIDDLE = random_union(AUTO_GRID_OPERANDS - 1, 3)  # a grid when stated, flat under auto
 
 
 def _scene_part(glsl: str) -> str:
@@ -60,3 +63,13 @@ def test_auto_is_flat_for_2d_scenes():
 def test_a_union_below_the_grids_size_is_the_flat_one_under_the_default(target):
     assert _scene_part(_compile("marcher(form: auto)\n", SMALL, target).glsl) == \
         _scene_part(_compile("marcher(form: flat)\n", SMALL, target).glsl)
+
+
+@pytest.mark.parametrize("target", ["shadertoy", "sdf"])
+def test_a_union_below_the_defaults_size_is_flat_under_the_default_and_a_grid_when_stated(target):
+    assert MIN_OPERANDS < AUTO_GRID_OPERANDS - 1
+    auto = _compile("marcher(form: auto)\n", MIDDLE, target)
+    assert not auto.plan.instances
+    assert _scene_part(auto.glsl) == _scene_part(_compile("marcher(form: flat)\n", MIDDLE, target).glsl)
+    grid = _compile("marcher(form: grid)\n", MIDDLE, target)
+    assert any(isinstance(groups, UnionGrid) for groups in grid.plan.instances.values())

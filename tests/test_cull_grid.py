@@ -322,6 +322,26 @@ def test_past_the_budget_the_picture_is_the_flat_one(small_budget):
     assert not _differ(strict_flat, strict_culled).any()
 
 
+def test_ten_thousand_primitives_are_four_grids_and_a_hierarchy_of_the_rest():
+    """The big-scenes scene at 10,000 primitives (Python only: llvmpipe takes minutes to link it):
+    every primitive once, in a grid or in the hierarchy; the grids' data within MAX_DATA; a box
+    test per group of the hierarchy in the scene function, after the grids."""
+    from sdflang.compile_bench import grid_primitives
+
+    text = "marcher(form: grid)\nunion(\n    plane((0, 1, 0), -0.5),\n" + ",\n".join(grid_primitives(10_000)) + "\n)\n"
+    result = sdflang.compile(text)
+    (grid,) = result.plan.instances.values()
+    in_grids = [index for part in grid.parts for kind in part.kinds for index in kind.members]
+    assert grid.always == (0,) and len(grid.parts) == 4
+    assert sorted(in_grids + _members(grid.overflow.root)) == list(range(1, 10_001))
+    assert grid.overflow.root.size == 7_500
+    assert _array_elements(result.glsl) <= cull_grid.MAX_DATA
+    scene = result.glsl[result.glsl.index("float sceneSDF(vec3 p) {"):]
+    scene = scene[:scene.index("\n}\n")]
+    assert scene.count("if (dBounds3(p, ") == _groups(grid.overflow.root)
+    assert scene.rindex("GRID4_CELL[") < scene.index("if (dBounds3(p, ")
+
+
 def test_materials_go_through_the_grid():
     """Several ids: the ids are the flat form's wherever the flat field is below the margin."""
     text = _random_union(120, 4, tagged=True)

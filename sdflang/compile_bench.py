@@ -41,9 +41,11 @@ def grid_primitives(count: int) -> list[str]:
 
 
 def scene_of_nodes(nodes: int) -> str:
-    """A union of (nodes - 2) / 2 translated primitives (spheres, boxes, tori) over a plane."""
+    """A union of (nodes - 2) / 2 translated primitives (spheres, boxes, tori) over the ground
+    y = -0.5 (``plane(n, offset)`` is the half-space dot(p, n) < offset: the default eye at y = 0
+    is above it)."""
     shapes = grid_primitives(max(1, (nodes - 2) // 2))
-    return "union(\n    plane((0, 1, 0), 0.5),\n" + ",\n".join(shapes) + "\n)\n"
+    return "union(\n    plane((0, 1, 0), -0.5),\n" + ",\n".join(shapes) + "\n)\n"
 
 
 def lets_of_size(size_bytes: int) -> str:

@@ -19,6 +19,20 @@ def test_generated_scenes_have_the_nodes_asked_for():
     assert 20_000 <= len(text.encode()) < 20_100 and "sdSphere" in sdflang.compile(text, target="sdf").glsl
 
 
+def test_the_generated_scene_is_seen_from_above_its_ground():
+    """The default eye (0, 0, -1) is outside the scene's solid: 0.5 above the ground and the
+    nearest primitive's grid, by the float64 reference (the ground was once the half-space
+    y < 0.5, and every march started inside it)."""
+    import numpy as np
+
+    from sdflang import reference
+
+    scene = sdflang.compile(scene_of_nodes(2 * 100 + 2), target="sdf").scene
+    assert reference.distance(scene, np.array([[0.0, 0.0, -1.0]]))[0] == 0.5
+    below = reference.distance(scene, np.array([[0.0, -0.6, -1.0], [0.3, -0.7, 2.0]]))
+    assert np.allclose(below, [-0.1, -0.2])
+
+
 def test_the_command_prints_and_writes_every_stage(tmp_path):
     out = tmp_path / "compiler.json"
     done = subprocess.run([sys.executable, "-m", "sdflang", "bench", "--compile-time", "10,100", "--repeat", "1",

@@ -29,7 +29,7 @@ from .analysis import Policy, SceneAnalysis
 from .bvh import Hierarchy, scene_hierarchies
 from .corrections import BoxedCorrection, Correction, ScaledCorrection, TwistCorrection
 from .expr import Const
-from .cull_grid import scene_grids, scene_loops
+from .cull_grid import MIN_OPERANDS as GRID_MIN_OPERANDS, scene_grids, scene_loops
 from .options import MAX_STEPS, value_of
 from .ray_bounds import Region, scene_bounds
 from .scene import Material, Scene
@@ -108,14 +108,13 @@ def form_of(scene: Scene, target: str) -> str:
     return AUTO_FORM[target] if scene.dim == 3 else "flat"
 
 
-def _instances(analysis: SceneAnalysis, corrections: dict, form: str, auto: bool = False) -> dict:
+def _instances(analysis: SceneAnalysis, corrections: dict, form: str, auto: bool) -> dict:
     """The unions written as data and loops: in the loop form their instance groups, in the grid
     form their culling grids (:mod:`sdflang.cull_grid`; under ``auto``, those of at least
     :data:`AUTO_GRID_OPERANDS` operands); none otherwise."""
     if form == "grid":
-        if auto:
-            return scene_grids(analysis.scene, analysis, corrections, min_operands=AUTO_GRID_OPERANDS)
-        return scene_grids(analysis.scene, analysis, corrections)
+        return scene_grids(analysis.scene, analysis, corrections,
+                           min_operands=AUTO_GRID_OPERANDS if auto else GRID_MIN_OPERANDS)
     if form != "loop":
         return {}
     return scene_loops(analysis.scene, corrections)

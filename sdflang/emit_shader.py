@@ -349,8 +349,9 @@ def _constants(scene: Scene, plan: MarchPlan) -> list[str]:
 
 
 def _tolerance(scene: Scene, plan: MarchPlan) -> str:
-    """The primary hit test's tolerance (a, b) on the true field: a hit where |d| < max(a, b t) (the
-    corrected field's d times HIT_SCALE; see the marcher's template)."""
+    """The primary hit test's tolerance (a, b) on the true field: a hit where |d| < max(a, b t) (on a
+    corrected field, the raw one divided by up to L, |d| < HIT_SCALE * max(a, b t); see the marcher's
+    template)."""
     if value_of(scene.settings.marcher, "footprint") > 0.0:
         return "FOOTPRINT / min(iResolution.x, iResolution.y) * vec2(1e-4, 1.0)"
     return "vec2(EPSILON)"

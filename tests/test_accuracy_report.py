@@ -37,11 +37,18 @@ def _glsl(source: Path, scene: str) -> str:
     return done.stdout
 
 
+def _code(glsl: str) -> str:
+    """GLSL without its line comments and blank lines: what a timing depends on (the generated
+    shader has no block comments), so that rewording a comment does not date a table."""
+    lines = (line.split("//", 1)[0].rstrip() for line in glsl.splitlines())
+    return "\n".join(line for line in lines if line)
+
+
 @pytest.mark.parametrize("scene, since", [("examples/fig5_27_twisted_cube.sdf", "TWIST_GLSL_SINCE"),
                                           ("examples/fig4_5_shadows.sdf", "FIG45_GLSL_SINCE")])
 def test_the_cases_name_the_commit_since_which_their_shader_is_todays(report, tmp_path, scene, since):
     """The commit a scene's cases name is right: the scene's shader at that commit is today's, and its
-    parent's is not. (When this fails, the scene's GLSL has changed again: the tables measured before
+    parent's is not (comments aside). (When this fails, the scene's GLSL has changed again: the tables measured before
     are an earlier shader's; move the commit to the change, and re-measure the cases.)"""
     commit = _commit(getattr(report, since)[0])
     for name, tree in (("since", commit), ("parent", _commit(f"{commit}~1"))):
@@ -49,9 +56,9 @@ def test_the_cases_name_the_commit_since_which_their_shader_is_todays(report, tm
         folder.mkdir()
         archive = subprocess.run(["git", "archive", tree], cwd=ROOT, capture_output=True, check=True).stdout
         subprocess.run(["tar", "-x", "-C", str(folder)], input=archive, check=True)
-    today = _glsl(ROOT, scene)
-    assert _glsl(tmp_path / "since", scene) == today
-    assert _glsl(tmp_path / "parent", scene) != today
+    today = _code(_glsl(ROOT, scene))
+    assert _code(_glsl(tmp_path / "since", scene)) == today
+    assert _code(_glsl(tmp_path / "parent", scene)) != today
     assert {case.name for case in report.CASES if case.glsl_since == getattr(report, since)} == {
         case.name for case in report.CASES if case.scene == scene}
 

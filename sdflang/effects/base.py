@@ -54,8 +54,9 @@ class Frame:
     used: frozenset = field(default_factory=frozenset)  # the names of the effects in use
     # The regions that hold the scene's solid (sdflang.ray_bounds), None where nothing bounds it.
     bounds: Optional[tuple] = None
-    # The primary hit test's tolerance (a, b) on the true field, GLSL: a hit where |d| < max(a, b t),
-    # times HIT_SCALE (1/L) on a corrected field where hit_scale is set.
+    # The primary hit test's tolerance (a, b) on the true field, GLSL: a hit where |d| < max(a, b t);
+    # where hit_scale is set, the field is corrected (the raw one divided by up to L), and so is the
+    # tolerance: the test is |d| < HIT_SCALE * max(a, b t), HIT_SCALE = 1/L.
     tolerance: str = "vec2(EPSILON)"
     hit_scale: bool = False
     relax: bool = False  # the primary march over-relaxes (RELAX)

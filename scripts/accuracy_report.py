@@ -25,6 +25,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Optional
 
+from sdflang import bench
+
 ROOT = Path(__file__).resolve().parent.parent
 SCENES = ROOT / "docs" / "accuracy" / "scenes"
 
@@ -154,7 +156,8 @@ def _load(folder: Optional[str]) -> dict[str, dict]:
     for case in CASES:
         path = Path(folder) / f"{case.name}.json"
         if path.exists():
-            runs[case.name] = json.loads(path.read_text())
+            run = json.loads(path.read_text())
+            runs[case.name] = {**run, "recommended": bench.recommend(run["rows"], run["budget"])}
     return runs
 
 
@@ -800,7 +803,10 @@ def command_report(args) -> int:
         "come on top: compare `shadows=off`). The settings of a run are timed interleaved, one frame of each in "
         "turn, so that a change of the machine's load falls on all of them alike; on the CPU the machine is shared "
         "(two cores, other processes), so read the p25–p75 columns before trusting a small ratio of times, and "
-        "prefer the iteration counts, which do not depend on the machine.",
+        "prefer the iteration counts, which do not depend on the machine. The recommended setting is the cheapest "
+        "within the error budget, judged by today's `sdflang.bench.recommend`: settings whose p25 is at or below the "
+        "cheapest one's p75 count as cheap as it, and of those the default is recommended, else the one of lowest "
+        "colour error.",
         "",
         "## Devices",
         "",

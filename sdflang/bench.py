@@ -403,8 +403,24 @@ def parse_budget(text: str) -> dict[str, float]:
     return budget
 
 
-def within(errors_: Errors, budget: dict[str, float]) -> bool:
-    return all(getattr(errors_, key) <= bound for key, bound in budget.items())
+def within(errors_: dict[str, float], budget: dict[str, float]) -> bool:
+    """Whether errors (``Errors.as_json``) are within the budget."""
+    return all(errors_[key] <= bound for key, bound in budget.items())
+
+
+def recommend(rows: list[dict], budget: dict[str, float]) -> Optional[str]:
+    """The label of the setting to recommend, from rows in their JSON form (``Row.as_json``), so that
+    the report judges a stored run by today's rule: the cheapest setting within the budget. Settings
+    whose frame times the run cannot tell apart from the cheapest's (the p25 of their frames is at or
+    below its p75) count as cheap as it, so noise does not pick among them; of those, the default
+    (no change for nothing), else the lowest colour error, then the fewest iterations."""
+    candidates = [row for row in rows if not row["is_reference"] and within(row["error"], budget)]
+    if not candidates:
+        return None
+    cheapest = min(candidates, key=lambda row: (row["time_ms"]["median"], row["iterations"]["mean"]))
+    as_cheap = [row for row in candidates if row["time_ms"]["p25"] <= cheapest["time_ms"]["p75"]]
+    return min(as_cheap, key=lambda row: (not row["is_default"], row["error"]["color_rmse"],
+                                          row["iterations"]["mean"], row["time_ms"]["median"]))["label"]
 
 
 @dataclass(frozen=True)
@@ -421,9 +437,9 @@ class BenchResult:
     rows: tuple[Row, ...]
 
     def recommended(self) -> Optional[Row]:
-        """The cheapest setting (median time on the chosen clock) whose errors are within the budget."""
-        candidates = [row for row in self.rows if not row.is_reference and within(row.errors, self.budget)]
-        return min(candidates, key=lambda row: (row.time.median, row.iterations_mean), default=None)
+        """The setting ``recommend`` picks (times on the chosen clock)."""
+        label = recommend([row.as_json() for row in self.rows], self.budget)
+        return next((row for row in self.rows if row.label == label), None)
 
     def pareto(self) -> list[Row]:
         """Rows no other row beats in both time and colour error."""

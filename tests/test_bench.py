@@ -1,5 +1,6 @@
 """sdflang bench on real GL (llvmpipe here): sane, self-consistent numbers; no timing assertions."""
 
+import dataclasses
 import json
 import math
 
@@ -87,16 +88,46 @@ def test_clock_follows_the_renderer(steps_result):
     assert all(row.time.clock == expected for row in steps_result.rows)
 
 
+def _as_cheap(rows):
+    """The rows whose frames the run cannot tell from the cheapest row's: p25 at or below its p75."""
+    cheapest = min(rows, key=lambda row: row.time.median)
+    p75 = float(np.percentile(cheapest.time.samples, 75))
+    return [row for row in rows if float(np.percentile(row.time.samples, 25)) <= p75]
+
+
 def test_recommendation_is_the_cheapest_within_the_budget(steps_result):
     recommended = steps_result.recommended()
     candidates = [row for row in steps_result.rows
-                  if not row.is_reference and bench.within(row.errors, steps_result.budget)]
-    assert recommended in candidates
-    assert recommended.time.median == min(row.time.median for row in candidates)
+                  if not row.is_reference and bench.within(row.errors.as_json(), steps_result.budget)]
+    assert recommended in _as_cheap(candidates)
     loose = bench.BenchResult(**{**steps_result.__dict__, "budget": {"color_rmse": 1.0, "hit_miss_share": 1.0}})
-    assert loose.recommended().time.median == min(row.time.median for row in steps_result.rows if not row.is_reference)
+    assert loose.recommended() in _as_cheap([row for row in steps_result.rows if not row.is_reference])
     impossible = bench.BenchResult(**{**steps_result.__dict__, "budget": {"color_rmse": -1.0}})
     assert impossible.recommended() is None
+
+
+def test_noise_does_not_pick_among_settings_the_run_cannot_tell_apart(steps_result):
+    """Of settings whose frame times overlap the cheapest one's, the default is recommended, else the
+    lowest colour error: a few microseconds of noise do not move the recommendation."""
+    def row(steps, samples, rmse, is_default=False):
+        found = next(r for r in steps_result.rows if not r.is_reference and r.setting["steps"] == steps)
+        timing = bench.Timing(found.time.clock, tuple(samples))
+        return dataclasses.replace(found, time=timing, is_default=is_default,
+                                   errors=dataclasses.replace(found.errors, color_rmse=rmse))
+
+    def recommended(*rows):
+        result = bench.BenchResult(**{**steps_result.__dict__, "budget": {"color_rmse": 0.5}, "rows": rows})
+        return result.recommended().label
+
+    faster = row(8, (1.00, 1.01, 1.02, 1.03), 0.03)
+    default = row(16, (1.01, 1.02, 1.03, 1.04), 0.02, is_default=True)
+    assert recommended(faster, default) == default.label
+    slow_default = row(16, (1.20, 1.21, 1.22, 1.23), 0.02, is_default=True)
+    assert recommended(faster, slow_default) == faster.label
+    sharper = row(64, (1.02, 1.02, 1.03, 1.05), 0.01)
+    assert recommended(faster, sharper, slow_default) == sharper.label
+    out_of_budget = row(64, (1.02, 1.02, 1.03, 1.05), 0.9)
+    assert recommended(faster, out_of_budget, slow_default) == faster.label
 
 
 def test_pareto_front_is_not_dominated(steps_result):

@@ -48,7 +48,7 @@ def test_twist_warning_at_the_operator_with_the_real_numbers():
     assert first == ("examples/fig5_27_twisted_cube.sdf:2:1: warning: twist(k=10) can overestimate distances by "
                      "up to 3.73x (Lipschitz bound over its radius 0.35); its distances are scaled by 1 / its local bound "
                      "at each point, at least 0.27")
-    assert process.stderr.splitlines()[1].strip() == "twist(rotYZ(box(0.2), pi/4), 10)"
+    assert process.stderr.splitlines()[1].strip() == "twist(rotYZ(box(0.2), pi / 4), 10)"
 
 
 def test_check_json_reports_the_analysis():

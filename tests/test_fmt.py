@@ -100,6 +100,15 @@ def test_examples_format_to_the_same_glsl(path):
     assert all(len(line) <= WIDTH for line in once.splitlines() if not line.lstrip().startswith("//"))
 
 
+def test_every_example_is_in_fmts_layout():
+    """Users copy the examples, and an editor that formats on save (the language server formats
+    by fmt) would rewrite any example not in fmt's layout."""
+    assert len(EXAMPLES) > 50
+    unformatted = [str(path.relative_to(ROOT)) for path in EXAMPLES
+                   if formatted(path.read_text(encoding="utf-8"), str(path)) != path.read_text(encoding="utf-8")]
+    assert unformatted == [], f"not in fmt's layout (run: sdflang fmt FILE): {unformatted}"
+
+
 @pytest.mark.parametrize("path", ERROR_FILES, ids=lambda p: p.name)
 def test_error_files_that_parse_format_to_the_same_diagnostics(path):
     text = path.read_bytes().decode("utf-8", errors="replace")

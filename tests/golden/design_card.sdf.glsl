@@ -28,6 +28,6 @@ float sdSphere(vec3 p, float r) {
 
 float sceneSDF(vec3 p) {
     float d1 = sdBox(pRotXZ(p, 0.7853982), vec3(0.2)); // 2:7 rotXZ box
-    d1 = min(d1, sdSphere(p, 0.25));                // 2:30 union: sphere
+    d1 = min(d1, sdSphere(p, 0.25));                // 2:32 union: sphere
     return d1;
 }

@@ -28,6 +28,6 @@ float sdCircle(vec2 p, float r) {
 
 float sceneSDF(vec2 p) {
     float d1 = sdRect(pRotate(p, 0.7853982), vec2(0.3)); // 2:10 rotate rect
-    d1 = max(d1, -sdCircle(p - vec2(0.4, 0.15), 0.3)); // 2:35 subtract: translate circle
+    d1 = max(d1, -sdCircle(p - vec2(0.4, 0.15), 0.3)); // 2:37 subtract: translate circle
     return d1;
 }

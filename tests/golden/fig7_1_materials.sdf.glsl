@@ -33,7 +33,7 @@ float sdSphere(vec3 p, float r) {
 
 float sceneSDF(vec3 p) {
     float d1 = sdTorus(pRotYZ(p, 0.7853982), 0.3, 0.05); // 2:22 rotYZ torus
-    d1 = max(d1, sdPlane(p, vec3(0.0, 0.0, -1.0), 0.0)); // 2:53 intersect: plane
+    d1 = max(d1, sdPlane(p, vec3(0.0, 0.0, -1.0), 0.0)); // 2:55 intersect: plane
     d1 = min(d1, sdSphere(p, 0.2));                 // 3:20 union: sphere
     return d1;
 }

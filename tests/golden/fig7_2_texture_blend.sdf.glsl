@@ -38,9 +38,9 @@ float sdSphere(vec3 p, float r) {
 }
 
 float sceneSDF(vec3 p) {
-    vec3 p1 = pRotXZ(p, 3.1415927);                 // 12:1 rotXZ
-    float d2 = sdTorus(pRotYZ(p1, 0.7853982), 0.3, 0.05); // 11:25 rotYZ torus
-    d2 = max(d2, sdPlane(p1, vec3(0.0, 0.0, -1.0), 0.0)); // 11:56 intersect: plane
-    d2 = min(d2, sdSphere(p1, 0.2));                // 12:29 union: sphere
+    vec3 p1 = pRotXZ(p, 3.1415927);                 // 16:1 rotXZ
+    float d2 = sdTorus(pRotYZ(p1, 0.7853982), 0.3, 0.05); // 15:25 rotYZ torus
+    d2 = max(d2, sdPlane(p1, vec3(0.0, 0.0, -1.0), 0.0)); // 15:58 intersect: plane
+    d2 = min(d2, sdSphere(p1, 0.2));                // 16:29 union: sphere
     return d2;
 }

@@ -58,14 +58,14 @@ float sdPlane(vec3 p, vec3 n, float offset) {
 
 float sceneSDF(vec3 p) {
     vec3 p1 = p - vec3(0.0, -0.13, 0.0);            // 15:3 translate
-    float d2 = sdSphere(p1, 0.16);                  // 15:26 sphere
-    d2 = opSmoothUnion(d2, sdSphere(p1 - vec3(0.12, 0.1, 0.05), 0.11), 0.08); // 15:40 smooth_union: translate sphere
-    vec3 p3 = p - vec3(-0.42, -0.11, 0.15);         // 16:3 translate
-    d2 = min(d2, sdTorus(pRotYZ(p3, 1.5707964), 0.14, 0.045)); // 16:13 union: rotYZ torus
-    vec3 p4 = p - vec3(0.42, -0.18, -0.05);         // 17:3 translate
-    vec3 p5 = pRotXZ(p4, 0.6);                      // 17:13 rotXZ
-    d2 = min(d2, dInflate(sdBox(p5, vec3(0.09)), 0.03)); // 17:19 union: inflate box
-    d2 = min(d2, sdSphere(p - vec3(-0.15, -0.21, -0.3), 0.09)); // 18:3 union: translate sphere
-    d2 = min(d2, sdPlane(p, vec3(0.0, 1.0, 0.0), -0.3)); // 19:3 union: plane
+    float d2 = sdSphere(p1, 0.16);                  // 16:18 sphere
+    d2 = opSmoothUnion(d2, sdSphere(p1 - vec3(0.12, 0.1, 0.05), 0.11), 0.08); // 16:32 smooth_union: translate sphere
+    vec3 p3 = p - vec3(-0.42, -0.11, 0.15);         // 19:3 translate
+    d2 = min(d2, sdTorus(pRotYZ(p3, 1.5707964), 0.14, 0.045)); // 19:13 union: rotYZ torus
+    vec3 p4 = p - vec3(0.42, -0.18, -0.05);         // 20:3 translate
+    vec3 p5 = pRotXZ(p4, 0.6);                      // 20:13 rotXZ
+    d2 = min(d2, dInflate(sdBox(p5, vec3(0.09)), 0.03)); // 20:19 union: inflate box
+    d2 = min(d2, sdSphere(p - vec3(-0.15, -0.21, -0.3), 0.09)); // 21:3 union: translate sphere
+    d2 = min(d2, sdPlane(p, vec3(0.0, 1.0, 0.0), -0.3)); // 22:3 union: plane
     return d2;
 }

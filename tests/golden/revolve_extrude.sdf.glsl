@@ -61,8 +61,8 @@ float dInflate(float d, float r) {
 
 float sceneSDF(vec3 p) {
     float d1 = sdCircle(pRevolve(p, 0.3), 0.05);    // 4:13 revolve circle
-    vec3 p2 = p - vec3(0.0, 0.2, 0.0);              // 6:21 translate
+    vec3 p2 = p - vec3(0.0, 0.2, 0.0);              // 8:3 translate
     d1 = min(d1, dExtrude(sdRect(pExtrude(p2), vec2(0.2, 0.05)), p2, 0.1)); // 5:11 union: extrude rect
-    d1 = min(d1, dInflate(sdSegment3(p, vec3(0.0), vec3(0.5, 0.0, 0.0)), 0.05)); // 6:57 union: inflate segment
+    d1 = min(d1, dInflate(sdSegment3(p, vec3(0.0), vec3(0.5, 0.0, 0.0)), 0.05)); // 9:3 union: inflate segment
     return d1;
 }

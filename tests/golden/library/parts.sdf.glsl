@@ -37,18 +37,18 @@ float sdPlane(vec3 p, vec3 n, float offset) {
 }
 
 float sceneSDF(vec3 p) {
-    vec3 p1 = p - vec3(-0.15, 0.0, 0.0);            // 25:7 translate
-    float d2 = sdCappedCylinder(p1 - vec3(0.0, 0.25, 0.0), 0.025, 0.25); // 7:5 translate cylinder
-    d2 = min(d2, sdSphere(p1 - vec3(0.0, 0.53, 0.0), 0.05)); // 8:5 union: translate sphere
-    vec3 p3 = p - vec3(0.3, 0.0, 0.0);              // 25:41 translate
-    float d4 = sdBox(p3 - vec3(0.0, 0.12, 0.0), vec3(0.2, 0.025, 0.06)); // 13:5 translate box
-    d4 = min(d4, sdBox(p3 - vec3(0.0, 0.195, 0.035), vec3(0.2, 0.05, 0.025))); // 14:5 union: translate box
-    d4 = min(d4, sdBox(p3 - vec3(-0.16, 0.06, 0.0), vec3(0.025, 0.06, 0.05))); // 15:5 union: translate box
-    d4 = min(d4, sdBox(p3 - vec3(0.16, 0.06, 0.0), vec3(0.025, 0.06, 0.05))); // 16:5 union: translate box
-    d2 = min(d2, d4);                               // 25:1 union
-    vec3 p5 = p - vec3(-0.5, 0.0, 0.0);             // 25:77 translate
-    vec3 p6 = p5 - vec3(0.0, 0.07, 0.0);            // 19:47 translate
-    d2 = min(d2, dOnion(sdCappedCylinder(p6, 0.05, 0.07), 0.02)); // 19:57 union: onion cylinder
-    d2 = min(d2, sdPlane(p, vec3(0.0, 1.0, 0.0), 0.0)); // 25:109 union: plane
+    vec3 p1 = p - vec3(-0.15, 0.0, 0.0);            // 27:3 translate
+    float d2 = sdCappedCylinder(p1 - vec3(0.0, 0.25, 0.0), 0.025, 0.25); // 6:3 translate cylinder
+    d2 = min(d2, sdSphere(p1 - vec3(0.0, 0.53, 0.0), 0.05)); // 7:3 union: translate sphere
+    vec3 p3 = p - vec3(0.3, 0.0, 0.0);              // 28:3 translate
+    float d4 = sdBox(p3 - vec3(0.0, 0.12, 0.0), vec3(0.2, 0.025, 0.06)); // 11:3 translate box
+    d4 = min(d4, sdBox(p3 - vec3(0.0, 0.195, 0.035), vec3(0.2, 0.05, 0.025))); // 12:3 union: translate box
+    d4 = min(d4, sdBox(p3 - vec3(-0.16, 0.06, 0.0), vec3(0.025, 0.06, 0.05))); // 13:3 union: translate box
+    d4 = min(d4, sdBox(p3 - vec3(0.16, 0.06, 0.0), vec3(0.025, 0.06, 0.05))); // 14:3 union: translate box
+    d2 = min(d2, d4);                               // 26:1 union
+    vec3 p5 = p - vec3(-0.5, 0.0, 0.0);             // 29:3 translate
+    vec3 p6 = p5 - vec3(0.0, 0.07, 0.0);            // 17:47 translate
+    d2 = min(d2, dOnion(sdCappedCylinder(p6, 0.05, 0.07), 0.02)); // 18:3 union: onion cylinder
+    d2 = min(d2, sdPlane(p, vec3(0.0, 1.0, 0.0), 0.0)); // 30:3 union: plane
     return d2;
 }

@@ -66,9 +66,9 @@ float sceneSDF(vec3 p) {
     d12 = min(d12, sdBox(p11 - vec3(0.14, 0.06, 0.0), vec3(0.025, 0.06, 0.05))); // 14:13 union: translate box
     d10 = min(d10, d12);                            // 12:39 union
     d2 = min(d2, d10);                              // 17:1 union
-    vec3 p13 = p - vec3(0.3, 0.0, -0.15);           // 17:52 translate
-    vec3 p14 = p13 - vec3(0.0, 0.07, 0.0);          // 17:62 translate
-    d2 = min(d2, dOnion(sdCappedCylinder(p14, 0.05, 0.07), 0.02)); // 17:62 union: onion cylinder
-    d2 = min(d2, sdPlane(p, vec3(0.0, 1.0, 0.0), 0.0)); // 17:93 union: plane
+    vec3 p13 = p - vec3(0.3, 0.0, -0.15);           // 21:3 translate
+    vec3 p14 = p13 - vec3(0.0, 0.07, 0.0);          // 21:13 translate
+    d2 = min(d2, dOnion(sdCappedCylinder(p14, 0.05, 0.07), 0.02)); // 21:13 union: onion cylinder
+    d2 = min(d2, sdPlane(p, vec3(0.0, 1.0, 0.0), 0.0)); // 22:3 union: plane
     return d2;
 }

@@ -31,8 +31,8 @@ float sdSphere(vec3 p, float r) {
 }
 
 float sceneSDF(vec3 p) {
-    float d1 = sdPlane(p, vec3(0.0, 1.0, 0.0), 0.0); // 9:3 plane
-    vec3 p2 = p - vec3(0.0, 0.15 + 0.45 * abs(sin(timePhase(iTime, 3.1415927, vec3(2.0, 0.0, 0.0)))), 0.0); // 10:3 translate
-    d1 = min(d1, sdSphere(p2, 0.15));               // 10:13 union: sphere
+    float d1 = sdPlane(p, vec3(0.0, 1.0, 0.0), 0.0); // 20:3 plane
+    vec3 p2 = p - vec3(0.0, 0.15 + 0.45 * abs(sin(timePhase(iTime, 3.1415927, vec3(2.0, 0.0, 0.0)))), 0.0); // 21:3 translate
+    d1 = min(d1, sdSphere(p2, 0.15));               // 21:13 union: sphere
     return d1;
 }

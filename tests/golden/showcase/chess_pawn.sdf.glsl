@@ -39,23 +39,23 @@ float sdCircle(vec2 p, float r) {
 }
 
 float sceneSDF(vec3 p) {
-    float d1 = sdPlane(p, vec3(0.0, 1.0, 0.0), 0.0); // 18:3 plane
-    vec3 p2 = p - vec3(0.0, 0.04, 0.0);             // 16:12 translate
-    vec2 p3 = pRevolve(p2, 0.0);                    // 16:22 revolve
-    float d4 = sdRect(p3, vec2(0.2, 0.04));         // 10:3 rect
-    d4 = opSmoothUnion(d4, sdRect(p3 - vec2(0.0, 0.06), vec2(0.15, 0.03)), 0.04); // 11:3 smooth_union: translate rect
-    d4 = opSmoothUnion(d4, sdRect(p3 - vec2(0.0, 0.25), vec2(0.06, 0.2)), 0.04); // 12:3 smooth_union: translate rect
-    d4 = opSmoothUnion(d4, sdRect(p3 - vec2(0.0, 0.43), vec2(0.11, 0.018)), 0.04); // 13:3 smooth_union: translate rect
-    d4 = opSmoothUnion(d4, sdCircle(p3 - vec2(0.0, 0.53), 0.1), 0.04); // 14:3 smooth_union: translate circle
-    d1 = min(d1, d4);                               // 17:1 union
-    vec3 p5 = p - vec3(0.5, 0.0, 0.45);             // 20:3 translate
-    vec3 p6 = p5 - vec3(0.0, 0.04, 0.0);            // 16:12 translate
-    vec2 p7 = pRevolve(p6, 0.0);                    // 16:22 revolve
-    float d8 = sdRect(p7, vec2(0.2, 0.04));         // 10:3 rect
-    d8 = opSmoothUnion(d8, sdRect(p7 - vec2(0.0, 0.06), vec2(0.15, 0.03)), 0.04); // 11:3 smooth_union: translate rect
-    d8 = opSmoothUnion(d8, sdRect(p7 - vec2(0.0, 0.25), vec2(0.06, 0.2)), 0.04); // 12:3 smooth_union: translate rect
-    d8 = opSmoothUnion(d8, sdRect(p7 - vec2(0.0, 0.43), vec2(0.11, 0.018)), 0.04); // 13:3 smooth_union: translate rect
-    d8 = opSmoothUnion(d8, sdCircle(p7 - vec2(0.0, 0.53), 0.1), 0.04); // 14:3 smooth_union: translate circle
-    d1 = min(d1, d8);                               // 17:1 union
+    float d1 = sdPlane(p, vec3(0.0, 1.0, 0.0), 0.0); // 23:7 plane
+    vec3 p2 = p - vec3(0.0, 0.04, 0.0);             // 22:12 translate
+    vec2 p3 = pRevolve(p2, 0.0);                    // 22:22 revolve
+    float d4 = sdRect(p3, vec2(0.2, 0.04));         // 15:3 rect
+    d4 = opSmoothUnion(d4, sdRect(p3 - vec2(0.0, 0.06), vec2(0.15, 0.03)), 0.04); // 16:3 smooth_union: translate rect
+    d4 = opSmoothUnion(d4, sdRect(p3 - vec2(0.0, 0.25), vec2(0.06, 0.2)), 0.04); // 17:3 smooth_union: translate rect
+    d4 = opSmoothUnion(d4, sdRect(p3 - vec2(0.0, 0.43), vec2(0.11, 0.018)), 0.04); // 18:3 smooth_union: translate rect
+    d4 = opSmoothUnion(d4, sdCircle(p3 - vec2(0.0, 0.53), 0.1), 0.04); // 19:3 smooth_union: translate circle
+    d1 = min(d1, d4);                               // 23:1 union
+    vec3 p5 = p - vec3(0.5, 0.0, 0.45);             // 23:50 translate
+    vec3 p6 = p5 - vec3(0.0, 0.04, 0.0);            // 22:12 translate
+    vec2 p7 = pRevolve(p6, 0.0);                    // 22:22 revolve
+    float d8 = sdRect(p7, vec2(0.2, 0.04));         // 15:3 rect
+    d8 = opSmoothUnion(d8, sdRect(p7 - vec2(0.0, 0.06), vec2(0.15, 0.03)), 0.04); // 16:3 smooth_union: translate rect
+    d8 = opSmoothUnion(d8, sdRect(p7 - vec2(0.0, 0.25), vec2(0.06, 0.2)), 0.04); // 17:3 smooth_union: translate rect
+    d8 = opSmoothUnion(d8, sdRect(p7 - vec2(0.0, 0.43), vec2(0.11, 0.018)), 0.04); // 18:3 smooth_union: translate rect
+    d8 = opSmoothUnion(d8, sdCircle(p7 - vec2(0.0, 0.53), 0.1), 0.04); // 19:3 smooth_union: translate circle
+    d1 = min(d1, d8);                               // 23:1 union
     return d1;
 }

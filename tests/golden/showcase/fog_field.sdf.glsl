@@ -47,11 +47,11 @@ float opSmoothUnion(float a, float b, float k) {
 }
 
 float sceneSDF(vec3 p) {
-    float d1 = sdPlane(p, vec3(0.0, 1.0, 0.0), -0.3); // 12:3 plane
-    vec3 p2 = p - vec3(0.4, 0.0, 0.4);              // 8:13 translate
-    float d3 = sdCapsule(pRepeat3(p2, vec3(0.8, 100.0, 0.8)), vec3(0.0, -0.3, 0.0), vec3(0.0, 0.3, 0.0), 0.05); // 8:23 repeat capsule
-    vec3 p4 = p - vec3(0.4, 0.3, 0.4);              // 9:13 translate
-    d3 = opSmoothUnion(d3, sdSphere(pRepeat3(p4, vec3(0.8, 100.0, 0.8)), 0.13), 0.04); // 9:23 smooth_union: repeat sphere
-    d1 = min(d1, d3);                               // 11:1 union
+    float d1 = sdPlane(p, vec3(0.0, 1.0, 0.0), -0.3); // 25:7 plane
+    vec3 p2 = p - vec3(0.4, 0.0, 0.4);              // 19:13 translate
+    float d3 = sdCapsule(pRepeat3(p2, vec3(0.8, 100.0, 0.8)), vec3(0.0, -0.3, 0.0), vec3(0.0, 0.3, 0.0), 0.05); // 20:3 repeat capsule
+    vec3 p4 = p - vec3(0.4, 0.3, 0.4);              // 23:13 translate
+    d3 = opSmoothUnion(d3, sdSphere(pRepeat3(p4, vec3(0.8, 100.0, 0.8)), 0.13), 0.04); // 23:23 smooth_union: repeat sphere
+    d1 = min(d1, d3);                               // 25:1 union
     return d1;
 }

@@ -51,13 +51,13 @@ float sdCappedCylinder(vec3 p, float r, float h) {
 }
 
 float sceneSDF(vec3 p) {
-    float d1 = sdPlane(p, vec3(0.0, 1.0, 0.0), -0.15); // 12:3 plane
-    d1 = min(d1, sdSphere(p - vec3(-0.66, 0.0, 0.0), 0.15)); // 13:3 union: translate sphere
-    vec3 p2 = p - vec3(-0.22, -0.01, 0.0);          // 14:3 translate
-    d1 = min(d1, dInflate(sdBox(p2, vec3(0.1)), 0.04)); // 14:13 union: inflate box
-    vec3 p3 = p - vec3(0.22, 0.0, 0.0);             // 15:3 translate
-    d1 = min(d1, sdTorus(pRotYZ(p3, 1.1), 0.11, 0.045)); // 15:13 union: rotYZ torus
-    vec3 p4 = p - vec3(0.66, -0.04, 0.0);           // 16:3 translate
-    d1 = min(d1, dInflate(sdCappedCylinder(p4, 0.08, 0.07), 0.04)); // 16:13 union: inflate cylinder
+    float d1 = sdPlane(p, vec3(0.0, 1.0, 0.0), -0.15); // 24:3 plane
+    d1 = min(d1, sdSphere(p - vec3(-0.66, 0.0, 0.0), 0.15)); // 25:3 union: translate sphere
+    vec3 p2 = p - vec3(-0.22, -0.01, 0.0);          // 26:3 translate
+    d1 = min(d1, dInflate(sdBox(p2, vec3(0.1)), 0.04)); // 26:13 union: inflate box
+    vec3 p3 = p - vec3(0.22, 0.0, 0.0);             // 27:3 translate
+    d1 = min(d1, sdTorus(pRotYZ(p3, 1.1), 0.11, 0.045)); // 27:13 union: rotYZ torus
+    vec3 p4 = p - vec3(0.66, -0.04, 0.0);           // 28:3 translate
+    d1 = min(d1, dInflate(sdCappedCylinder(p4, 0.08, 0.07), 0.04)); // 28:13 union: inflate cylinder
     return d1;
 }

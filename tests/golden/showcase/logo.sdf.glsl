@@ -62,12 +62,12 @@ float dInflate(float d, float r) {
 }
 
 float sceneSDF(vec2 p) {
-    float d1 = dOnion(sdCircle(p, 0.2), 0.045);     // 3:12 onion circle
-    float d2 = sdCircle(p - vec2(0.0, -0.02), 0.08); // 4:25 translate circle
-    d2 = opSmoothUnion(d2, sdTriangle(p - vec2(0.0), vec2(-0.075, 0.01), vec2(0.075, 0.01), vec2(0.0, 0.15)), 0.03); // 4:62 smooth_union: translate triangle
-    d1 = opSmoothUnion(d1, d2, 0.02);               // 6:1 smooth_union
-    d1 = opSmoothUnion(d1, sdRect(p - vec2(0.32, 0.1), vec2(0.03, 0.1)), 0.02); // 6:26 smooth_union: translate rect
-    vec2 p3 = p - vec2(0.1, -0.3);                  // 5:11 translate
-    d1 = opSmoothUnion(d1, dInflate(sdRect(p3, vec2(0.36, 0.025)), 0.01), 0.02); // 5:21 smooth_union: inflate rect
+    float d1 = dOnion(sdCircle(p, 0.2), 0.045);     // 9:12 onion circle
+    float d2 = sdCircle(p - vec2(0.0, -0.02), 0.08); // 11:3 translate circle
+    d2 = opSmoothUnion(d2, sdTriangle(p - vec2(0.0), vec2(-0.075, 0.01), vec2(0.075, 0.01), vec2(0.0, 0.15)), 0.03); // 12:3 smooth_union: translate triangle
+    d1 = opSmoothUnion(d1, d2, 0.02);               // 16:1 smooth_union
+    d1 = opSmoothUnion(d1, sdRect(p - vec2(0.32, 0.1), vec2(0.03, 0.1)), 0.02); // 16:26 smooth_union: translate rect
+    vec2 p3 = p - vec2(0.1, -0.3);                  // 15:11 translate
+    d1 = opSmoothUnion(d1, dInflate(sdRect(p3, vec2(0.36, 0.025)), 0.01), 0.02); // 15:21 smooth_union: inflate rect
     return d1;
 }

@@ -51,13 +51,13 @@ float sdCappedCylinder(vec3 p, float r, float h) {
 }
 
 float sceneSDF(vec3 p) {
-    float d1 = sdPlane(p, vec3(0.0, 1.0, 0.0), -0.15); // 13:3 plane
-    d1 = min(d1, sdSphere(p - vec3(-0.3, 0.0, -0.3), 0.15)); // 14:3 union: translate sphere
-    vec3 p2 = p - vec3(0.3, -0.01, -0.3);           // 15:3 translate
-    d1 = min(d1, dInflate(sdBox(p2, vec3(0.1)), 0.04)); // 15:13 union: inflate box
-    vec3 p3 = p - vec3(0.3, 0.0, 0.3);              // 16:3 translate
-    d1 = min(d1, sdTorus(pRotYZ(p3, 1.1), 0.11, 0.045)); // 16:13 union: rotYZ torus
-    vec3 p4 = p - vec3(-0.3, -0.04, 0.3);           // 17:3 translate
-    d1 = min(d1, dInflate(sdCappedCylinder(p4, 0.08, 0.07), 0.04)); // 17:13 union: inflate cylinder
+    float d1 = sdPlane(p, vec3(0.0, 1.0, 0.0), -0.15); // 29:3 plane
+    d1 = min(d1, sdSphere(p - vec3(-0.3, 0.0, -0.3), 0.15)); // 30:3 union: translate sphere
+    vec3 p2 = p - vec3(0.3, -0.01, -0.3);           // 31:3 translate
+    d1 = min(d1, dInflate(sdBox(p2, vec3(0.1)), 0.04)); // 31:13 union: inflate box
+    vec3 p3 = p - vec3(0.3, 0.0, 0.3);              // 32:3 translate
+    d1 = min(d1, sdTorus(pRotYZ(p3, 1.1), 0.11, 0.045)); // 32:13 union: rotYZ torus
+    vec3 p4 = p - vec3(-0.3, -0.04, 0.3);           // 33:3 translate
+    d1 = min(d1, dInflate(sdCappedCylinder(p4, 0.08, 0.07), 0.04)); // 33:13 union: inflate cylinder
     return d1;
 }

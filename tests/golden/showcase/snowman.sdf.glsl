@@ -46,19 +46,19 @@ float sdTorus(vec3 p, float major, float minor) {
 }
 
 float sceneSDF(vec3 p) {
-    float d1 = sdPlane(p, vec3(0.0, 1.0, 0.0), -0.28); // 16:3 plane
-    float d2 = sdSphere(p, 0.32);                   // 10:25 sphere
-    d2 = opSmoothUnion(d2, sdSphere(p - vec3(0.0, 0.42, 0.0), 0.23), 0.06); // 10:39 smooth_union: translate sphere
-    d2 = opSmoothUnion(d2, sdSphere(p - vec3(0.0, 0.74, 0.0), 0.16), 0.06); // 10:78 smooth_union: translate sphere
-    d1 = min(d1, d2);                               // 15:1 union
-    float d3 = sdSphere(p - vec3(-0.055, 0.79, -0.145), 0.022); // 11:18 translate sphere
-    d3 = min(d3, sdSphere(p - vec3(0.055, 0.79, -0.145), 0.022)); // 11:68 union: translate sphere
-    float d4 = sdSphere(p - vec3(0.0, 0.5, -0.225), 0.025); // 12:21 translate sphere
-    d4 = min(d4, sdSphere(p - vec3(0.0, 0.38, -0.23), 0.025)); // 12:65 union: translate sphere
-    d3 = min(d3, d4);                               // 18:3 union
-    d1 = min(d1, d3);                               // 15:1 union
-    d1 = min(d1, sdCapsule(p, vec3(0.0, 0.74, -0.15), vec3(0.02, 0.73, -0.3), 0.022)); // 13:12 union: capsule
-    d1 = min(d1, sdTorus(p - vec3(0.0, 0.61, 0.0), 0.15, 0.035)); // 14:12 union: translate torus
-    d1 = min(d1, sdSphere(p - vec3(0.75, -0.25, 0.4), 0.1)); // 21:3 union: translate sphere
+    float d1 = sdPlane(p, vec3(0.0, 1.0, 0.0), -0.28); // 38:3 plane
+    float d2 = sdSphere(p, 0.32);                   // 22:3 sphere
+    d2 = opSmoothUnion(d2, sdSphere(p - vec3(0.0, 0.42, 0.0), 0.23), 0.06); // 23:3 smooth_union: translate sphere
+    d2 = opSmoothUnion(d2, sdSphere(p - vec3(0.0, 0.74, 0.0), 0.16), 0.06); // 24:3 smooth_union: translate sphere
+    d1 = min(d1, d2);                               // 37:1 union
+    float d3 = sdSphere(p - vec3(-0.055, 0.79, -0.145), 0.022); // 28:3 translate sphere
+    d3 = min(d3, sdSphere(p - vec3(0.055, 0.79, -0.145), 0.022)); // 29:3 union: translate sphere
+    float d4 = sdSphere(p - vec3(0.0, 0.5, -0.225), 0.025); // 32:3 translate sphere
+    d4 = min(d4, sdSphere(p - vec3(0.0, 0.38, -0.23), 0.025)); // 33:3 union: translate sphere
+    d3 = min(d3, d4);                               // 40:3 union
+    d1 = min(d1, d3);                               // 37:1 union
+    d1 = min(d1, sdCapsule(p, vec3(0.0, 0.74, -0.15), vec3(0.02, 0.73, -0.3), 0.022)); // 35:12 union: capsule
+    d1 = min(d1, sdTorus(p - vec3(0.0, 0.61, 0.0), 0.15, 0.035)); // 36:12 union: translate torus
+    d1 = min(d1, sdSphere(p - vec3(0.75, -0.25, 0.4), 0.1)); // 43:3 union: translate sphere
     return d1;
 }

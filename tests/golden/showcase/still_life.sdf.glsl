@@ -46,17 +46,17 @@ float sdSphere(vec3 p, float r) {
 }
 
 float sceneSDF(vec3 p) {
-    vec3 p1 = p - vec3(0.0, -0.05, 0.2);            // 10:13 translate
-    float d2 = dInflate(sdBox(p1, vec3(1.2, 0.04, 0.7)), 0.01); // 10:23 inflate box
-    vec3 p3 = p - vec3(-0.3, 0.0, 0.1);             // 15:3 translate
-    float d4 = sdCappedCylinder(p3 - vec3(0.0, 0.09, 0.0), 0.1, 0.09); // 11:20 translate cylinder
-    d4 = max(d4, -sdCappedCylinder(p3 - vec3(0.0, 0.11, 0.0), 0.085, 0.09)); // 11:66 subtract: translate cylinder
-    vec3 p5 = p3 - vec3(0.12, 0.09, 0.0);           // 12:14 translate
-    d4 = min(d4, sdTorus(pRotYZ(p5, 1.5707964), 0.055, 0.014)); // 12:24 union: rotYZ torus
-    d2 = min(d2, d4);                               // 13:1 union
-    d2 = min(d2, sdSphere(p - vec3(0.05, 0.12, 0.2), 0.12)); // 16:3 union: translate sphere
-    vec3 p6 = p - vec3(0.35, 0.085, 0.0);           // 17:3 translate
-    d2 = min(d2, dInflate(sdBox(p6, vec3(0.07)), 0.015)); // 17:13 union: inflate box
-    d2 = min(d2, sdTorus(p - vec3(0.3, 0.025, 0.35), 0.08, 0.025)); // 18:3 union: translate torus
+    vec3 p1 = p - vec3(0.0, -0.05, 0.2);            // 26:13 translate
+    float d2 = dInflate(sdBox(p1, vec3(1.2, 0.04, 0.7)), 0.01); // 26:23 inflate box
+    vec3 p3 = p - vec3(-0.3, 0.0, 0.1);             // 34:3 translate
+    float d4 = sdCappedCylinder(p3 - vec3(0.0, 0.09, 0.0), 0.1, 0.09); // 28:3 translate cylinder
+    d4 = max(d4, -sdCappedCylinder(p3 - vec3(0.0, 0.11, 0.0), 0.085, 0.09)); // 29:3 subtract: translate cylinder
+    vec3 p5 = p3 - vec3(0.12, 0.09, 0.0);           // 31:14 translate
+    d4 = min(d4, sdTorus(pRotYZ(p5, 1.5707964), 0.055, 0.014)); // 31:24 union: rotYZ torus
+    d2 = min(d2, d4);                               // 32:1 union
+    d2 = min(d2, sdSphere(p - vec3(0.05, 0.12, 0.2), 0.12)); // 35:3 union: translate sphere
+    vec3 p6 = p - vec3(0.35, 0.085, 0.0);           // 36:3 translate
+    d2 = min(d2, dInflate(sdBox(p6, vec3(0.07)), 0.015)); // 36:13 union: inflate box
+    d2 = min(d2, sdTorus(p - vec3(0.3, 0.025, 0.35), 0.08, 0.025)); // 37:3 union: translate torus
     return d2;
 }

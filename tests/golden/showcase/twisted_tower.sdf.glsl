@@ -32,36 +32,36 @@ float sdSphere(vec3 p, float r) {
 }
 
 float sceneSDF(vec3 p) {
-    float d1 = sdPlane(p, vec3(0.0, 1.0, 0.0), 0.0); // 19:3 plane
-    d1 = min(d1, sdPlane(p, vec3(0.0, 0.0, -1.0), -0.9)); // 20:3 union: plane
-    d1 = min(d1, sdPlane(p, vec3(1.0, 0.0, 0.0), -1.3)); // 21:3 union: plane
-    vec3 p2 = p - vec3(0.0, 0.035, 0.0);            // 11:3 translate
-    float d3 = sdBox(pRotXZ(p2, 0.0), vec3(0.16, 0.035, 0.16)); // 11:13 rotXZ box
-    vec3 p4 = p - vec3(0.0, 0.105, 0.0);            // 11:47 translate
-    d3 = min(d3, sdBox(pRotXZ(p4, 0.13), vec3(0.16, 0.035, 0.16))); // 11:57 union: rotXZ box
-    vec3 p5 = p - vec3(0.0, 0.175, 0.0);            // 12:3 translate
-    d3 = min(d3, sdBox(pRotXZ(p5, 0.26), vec3(0.16, 0.035, 0.16))); // 12:13 union: rotXZ box
-    vec3 p6 = p - vec3(0.0, 0.245, 0.0);            // 12:48 translate
-    d3 = min(d3, sdBox(pRotXZ(p6, 0.39), vec3(0.16, 0.035, 0.16))); // 12:58 union: rotXZ box
-    vec3 p7 = p - vec3(0.0, 0.315, 0.0);            // 13:3 translate
-    d3 = min(d3, sdBox(pRotXZ(p7, 0.52), vec3(0.16, 0.035, 0.16))); // 13:13 union: rotXZ box
-    vec3 p8 = p - vec3(0.0, 0.385, 0.0);            // 13:48 translate
-    d3 = min(d3, sdBox(pRotXZ(p8, 0.65), vec3(0.16, 0.035, 0.16))); // 13:58 union: rotXZ box
-    vec3 p9 = p - vec3(0.0, 0.455, 0.0);            // 14:3 translate
-    d3 = min(d3, sdBox(pRotXZ(p9, 0.78), vec3(0.16, 0.035, 0.16))); // 14:13 union: rotXZ box
-    vec3 p10 = p - vec3(0.0, 0.525, 0.0);           // 14:48 translate
-    d3 = min(d3, sdBox(pRotXZ(p10, 0.91), vec3(0.16, 0.035, 0.16))); // 14:58 union: rotXZ box
-    vec3 p11 = p - vec3(0.0, 0.595, 0.0);           // 15:3 translate
-    d3 = min(d3, sdBox(pRotXZ(p11, 1.04), vec3(0.16, 0.035, 0.16))); // 15:13 union: rotXZ box
-    vec3 p12 = p - vec3(0.0, 0.665, 0.0);           // 15:48 translate
-    d3 = min(d3, sdBox(pRotXZ(p12, 1.17), vec3(0.16, 0.035, 0.16))); // 15:58 union: rotXZ box
-    vec3 p13 = p - vec3(0.0, 0.735, 0.0);           // 16:3 translate
-    d3 = min(d3, sdBox(pRotXZ(p13, 1.3), vec3(0.16, 0.035, 0.16))); // 16:13 union: rotXZ box
-    vec3 p14 = p - vec3(0.0, 0.805, 0.0);           // 16:48 translate
-    d3 = min(d3, sdBox(pRotXZ(p14, 1.43), vec3(0.16, 0.035, 0.16))); // 16:58 union: rotXZ box
-    vec3 p15 = p - vec3(0.0, 0.875, 0.0);           // 17:3 translate
-    d3 = min(d3, sdBox(pRotXZ(p15, 1.56), vec3(0.16, 0.035, 0.16))); // 17:13 union: rotXZ box
-    d3 = min(d3, sdSphere(p - vec3(0.0, 1.0, 0.0), 0.09)); // 17:48 union: translate sphere
-    d1 = min(d1, d3);                               // 18:1 union
+    float d1 = sdPlane(p, vec3(0.0, 1.0, 0.0), 0.0); // 37:3 plane
+    d1 = min(d1, sdPlane(p, vec3(0.0, 0.0, -1.0), -0.9)); // 38:3 union: plane
+    d1 = min(d1, sdPlane(p, vec3(1.0, 0.0, 0.0), -1.3)); // 39:3 union: plane
+    vec3 p2 = p - vec3(0.0, 0.035, 0.0);            // 21:3 translate
+    float d3 = sdBox(pRotXZ(p2, 0.0), vec3(0.16, 0.035, 0.16)); // 21:13 rotXZ box
+    vec3 p4 = p - vec3(0.0, 0.105, 0.0);            // 22:3 translate
+    d3 = min(d3, sdBox(pRotXZ(p4, 0.13), vec3(0.16, 0.035, 0.16))); // 22:13 union: rotXZ box
+    vec3 p5 = p - vec3(0.0, 0.175, 0.0);            // 23:3 translate
+    d3 = min(d3, sdBox(pRotXZ(p5, 0.26), vec3(0.16, 0.035, 0.16))); // 23:13 union: rotXZ box
+    vec3 p6 = p - vec3(0.0, 0.245, 0.0);            // 24:3 translate
+    d3 = min(d3, sdBox(pRotXZ(p6, 0.39), vec3(0.16, 0.035, 0.16))); // 24:13 union: rotXZ box
+    vec3 p7 = p - vec3(0.0, 0.315, 0.0);            // 25:3 translate
+    d3 = min(d3, sdBox(pRotXZ(p7, 0.52), vec3(0.16, 0.035, 0.16))); // 25:13 union: rotXZ box
+    vec3 p8 = p - vec3(0.0, 0.385, 0.0);            // 26:3 translate
+    d3 = min(d3, sdBox(pRotXZ(p8, 0.65), vec3(0.16, 0.035, 0.16))); // 26:13 union: rotXZ box
+    vec3 p9 = p - vec3(0.0, 0.455, 0.0);            // 27:3 translate
+    d3 = min(d3, sdBox(pRotXZ(p9, 0.78), vec3(0.16, 0.035, 0.16))); // 27:13 union: rotXZ box
+    vec3 p10 = p - vec3(0.0, 0.525, 0.0);           // 28:3 translate
+    d3 = min(d3, sdBox(pRotXZ(p10, 0.91), vec3(0.16, 0.035, 0.16))); // 28:13 union: rotXZ box
+    vec3 p11 = p - vec3(0.0, 0.595, 0.0);           // 29:3 translate
+    d3 = min(d3, sdBox(pRotXZ(p11, 1.04), vec3(0.16, 0.035, 0.16))); // 29:13 union: rotXZ box
+    vec3 p12 = p - vec3(0.0, 0.665, 0.0);           // 30:3 translate
+    d3 = min(d3, sdBox(pRotXZ(p12, 1.17), vec3(0.16, 0.035, 0.16))); // 30:13 union: rotXZ box
+    vec3 p13 = p - vec3(0.0, 0.735, 0.0);           // 31:3 translate
+    d3 = min(d3, sdBox(pRotXZ(p13, 1.3), vec3(0.16, 0.035, 0.16))); // 31:13 union: rotXZ box
+    vec3 p14 = p - vec3(0.0, 0.805, 0.0);           // 32:3 translate
+    d3 = min(d3, sdBox(pRotXZ(p14, 1.43), vec3(0.16, 0.035, 0.16))); // 32:13 union: rotXZ box
+    vec3 p15 = p - vec3(0.0, 0.875, 0.0);           // 33:3 translate
+    d3 = min(d3, sdBox(pRotXZ(p15, 1.56), vec3(0.16, 0.035, 0.16))); // 33:13 union: rotXZ box
+    d3 = min(d3, sdSphere(p - vec3(0.0, 1.0, 0.0), 0.09)); // 34:3 union: translate sphere
+    d1 = min(d1, d3);                               // 36:1 union
     return d1;
 }

@@ -16,7 +16,7 @@ float sdBox(vec3 p, vec3 b) {
 }
 
 float sceneSDF(vec3 p) {
-    float d1 = sdBox(p - vec3(-0.435, 0.0, 0.01), vec3(0.415, 0.415, 0.01)); // 22:7 translate box
-    d1 = min(d1, sdBox(p - vec3(0.435, 0.0, 0.01), vec3(0.415, 0.415, 0.01))); // 22:51 union: translate box
+    float d1 = sdBox(p - vec3(-0.435, 0.0, 0.01), vec3(0.415, 0.415, 0.01)); // 34:7 translate box
+    d1 = min(d1, sdBox(p - vec3(0.435, 0.0, 0.01), vec3(0.415, 0.415, 0.01))); // 34:51 union: translate box
     return d1;
 }

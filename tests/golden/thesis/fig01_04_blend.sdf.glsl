@@ -16,8 +16,8 @@ float sdBox(vec3 p, vec3 b) {
 }
 
 float sceneSDF(vec3 p) {
-    float d1 = sdBox(p - vec3(-0.58, 0.0, 0.01), vec3(0.27, 0.27, 0.01)); // 23:7 translate box
-    d1 = min(d1, sdBox(p - vec3(0.0, 0.0, 0.01), vec3(0.27, 0.27, 0.01))); // 23:52 union: translate box
-    d1 = min(d1, sdBox(p - vec3(0.58, 0.0, 0.01), vec3(0.27, 0.27, 0.01))); // 23:93 union: translate box
+    float d1 = sdBox(p - vec3(-0.58, 0.0, 0.01), vec3(0.27, 0.27, 0.01)); // 42:3 translate box
+    d1 = min(d1, sdBox(p - vec3(0.0, 0.0, 0.01), vec3(0.27, 0.27, 0.01))); // 43:3 union: translate box
+    d1 = min(d1, sdBox(p - vec3(0.58, 0.0, 0.01), vec3(0.27, 0.27, 0.01))); // 44:3 union: translate box
     return d1;
 }

@@ -28,6 +28,6 @@ float sdCircle(vec2 p, float r) {
 
 float sceneSDF(vec2 p) {
     float d1 = sdRect(pRotate(p, 0.7853982), vec2(0.3)); // 5:11 rotate rect
-    d1 = max(d1, sdCircle(p - vec2(0.4, 0.15), 0.3)); // 5:36 intersect: translate circle
+    d1 = max(d1, sdCircle(p - vec2(0.4, 0.15), 0.3)); // 5:38 intersect: translate circle
     return d1;
 }

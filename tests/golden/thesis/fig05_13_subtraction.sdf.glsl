@@ -28,6 +28,6 @@ float sdCircle(vec2 p, float r) {
 
 float sceneSDF(vec2 p) {
     float d1 = sdRect(pRotate(p, 0.7853982), vec2(0.3)); // 6:10 rotate rect
-    d1 = max(d1, -sdCircle(p - vec2(0.4, 0.15), 0.3)); // 6:35 subtract: translate circle
+    d1 = max(d1, -sdCircle(p - vec2(0.4, 0.15), 0.3)); // 6:37 subtract: translate circle
     return d1;
 }

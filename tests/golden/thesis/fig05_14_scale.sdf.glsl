@@ -40,7 +40,7 @@ float dScale(float d, float k) {
 float sceneSDF(vec2 p) {
     vec2 p1 = pScale2(p, 0.5);                      // 5:1 scale
     float d2 = sdRect(pRotate(p1, 0.7853982), vec2(0.3)); // 5:16 rotate rect
-    d2 = max(d2, -sdCircle(p1 - vec2(0.4, 0.15), 0.3)); // 5:41 subtract: translate circle
+    d2 = max(d2, -sdCircle(p1 - vec2(0.4, 0.15), 0.3)); // 5:43 subtract: translate circle
     float d3 = dScale(d2, 0.5);                     // 5:1 scale
     return d3;
 }

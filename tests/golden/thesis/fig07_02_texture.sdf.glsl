@@ -38,9 +38,9 @@ float sdSphere(vec3 p, float r) {
 }
 
 float sceneSDF(vec3 p) {
-    vec3 p1 = pRotXZ(p, 3.1415927);                 // 25:1 rotXZ
-    float d2 = sdTorus(pRotYZ(p1, -0.7853982), 0.3, 0.05); // 24:22 rotYZ torus
-    d2 = max(d2, sdPlane(p1, vec3(0.0, 0.0, -1.0), 0.0)); // 24:54 intersect: plane
-    d2 = min(d2, sdSphere(p1, 0.2));                // 25:26 union: sphere
+    vec3 p1 = pRotXZ(p, 3.1415927);                 // 33:1 rotXZ
+    float d2 = sdTorus(pRotYZ(p1, -0.7853982), 0.3, 0.05); // 32:22 rotYZ torus
+    d2 = max(d2, sdPlane(p1, vec3(0.0, 0.0, -1.0), 0.0)); // 32:56 intersect: plane
+    d2 = min(d2, sdSphere(p1, 0.2));                // 33:26 union: sphere
     return d2;
 }

@@ -328,10 +328,14 @@ class _Layout:
     def module(self, module: sx.Module) -> Doc:
         parts: list = []
         previous_end: Optional[int] = None
+        lines = module.source.lines()
 
         def separate(line: int) -> None:
+            # A blank line of the source, not a line between: a statement's span ends at its
+            # expression, before the parentheses that only group it (``let a = (0.1`` and ``)``).
             if previous_end is not None:
-                parts.append(BLANKLINE if line - previous_end >= 2 else HARDLINE)
+                blank = any(not lines[index].strip() for index in range(previous_end, line - 1))
+                parts.append(BLANKLINE if blank else HARDLINE)
 
         for statement in module.statements:
             attached = self.placement.of(statement)

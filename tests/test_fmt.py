@@ -272,6 +272,20 @@ def test_comments_stay_next_to_their_items():
     )
 
 
+@pytest.mark.parametrize("text, expected", [
+    ("let a = (0.1\n)\nsphere(a)", "let a = 0.1\nsphere(a)\n"),
+    ("let a = (0.1 // c\n)\nsphere(a)", "let a = 0.1 // c\nsphere(a)\n"),
+    ("let a = (0.1\n// c\n)\nsphere(a)", "let a = 0.1\n// c\nsphere(a)\n"),
+    ("let a = (0.1\n)\n\nsphere(a)", "let a = 0.1\n\nsphere(a)\n"),
+    ("let a = ((0.1\n)\n  \t\n)\nsphere(a)", "let a = 0.1\n\nsphere(a)\n"),
+])
+def test_a_blank_line_between_statements_is_one_of_the_source_not_a_closing_parenthesis(text, expected):
+    """A statement's span ends at its expression, before the parentheses that only group it:
+    the line of its last ')' is no blank line (hypothesis found ``let n0=(0.1`` with ``)`` on the
+    next line given one)."""
+    assert assert_same_meaning(text) == expected
+
+
 def test_a_multiline_block_comment_is_kept_verbatim():
     text = "/* one\n   two */\nsphere(0.2)\n"
     assert formatted(text) == text

@@ -32,6 +32,9 @@ STILL_SIZE = (1280, 720)
 ANIMATION_SIZE = (288, 162)
 JPEG_QUALITY = 88
 GPU_COSTS = OUT / "aa_cost_h200.json"  # scripts/aa_cost.py time, on an NVIDIA H200 (cdd0a5a's shaders)
+# scripts/aa_cost.py time --what-if on a GPU, this version's shaders; its "note" says which card and commit
+THIS_GPU_COSTS = OUT / "aa_cost_gpu.json"
+ADAPTIVE_GOAL = 1.8  # issue 14: adaptive 2 x 2 at most this many times the frame of aa 1
 COUNTED_COSTS = OUT / "aa_evaluations.json"  # scripts/aa_cost.py count
 CPU_COSTS = OUT / "aa_cost_llvmpipe.json"  # scripts/aa_cost.py time, on this project's CPU renderer
 ANIMATION_LINE = re.compile(r"^//\s*animation:\s*--duration\s+(\S+)\s+--fps\s+(\S+)\s*$")
@@ -168,6 +171,7 @@ def costs_section() -> list[str]:
         return []
     gpu = json.loads(GPU_COSTS.read_text(encoding="utf-8"))
     rows = gpu["summary"]
+    this_gpu = json.loads(THIS_GPU_COSTS.read_text(encoding="utf-8")) if THIS_GPU_COSTS.exists() else None
     cpu = json.loads(CPU_COSTS.read_text(encoding="utf-8"))
     cpu_rows = cpu["summary"]
     counted = json.loads(COUNTED_COSTS.read_text(encoding="utf-8"))["evaluations_per_pixel"]
@@ -186,12 +190,21 @@ def costs_section() -> list[str]:
         "(`python scripts/aa_cost.py bundle DIR`, then `time DIR` on the GPU); each ratio is to aa 1 of the same "
         "scene and size in the same run. The shaders are those of commit cdd0a5a, two versions before this one: "
         "their corner ray took a normal and read the material id, an edge pixel's extra rays computed their own "
-        "occlusion, and each edge pixel traced its rays alone. This version's shaders are not timed on a GPU: "
-        "both starts of a GPU machine failed in the session that wrote them. *quad only* is the adaptive mode before cdd0a5a (derivatives within the 2 x 2 block, "
+        "occlusion, and each edge pixel traced its rays alone. "
+        + ("This version's shaders are timed on a GPU in the next table. " if this_gpu else
+           "This version's shaders are not timed on a GPU: no GPU machine could be started in the sessions since. ")
+        + "*quad only* is the adaptive mode before cdd0a5a (derivatives within the 2 x 2 block, "
         "which miss every edge between blocks, and a colour test that also supersampled the filtered patterns); "
         "*no corner normal* a what-if that compared only the corner's depth.", "",
     ]
     lines += _time_table(rows, "gpu_ms", GPU_COLUMNS)
+    if this_gpu:
+        lines += [
+            "", f"This version on a GPU (GL renderer `{this_gpu['renderer']}`"
+            + (f"; {this_gpu['note']}" if this_gpu.get("note") else "") + "): GL timer queries, "
+            f"medians of {this_gpu['rounds'] * this_gpu['frames_per_round']} frames of each case, interleaved; the "
+            "what-ifs are those of the CPU table below:", "",
+        ] + _time_table(this_gpu["summary"], "gpu_ms", CPU_COLUMNS)
     lines += [
         "", f"This version on the CPU renderer (`{cpu['renderer']}`, 2 cores shared with other work, load 5 to 7), "
         f"wall clock around draw and glFinish, medians of {cpu['rounds'] * cpu['frames_per_round']} frames of each "
@@ -216,10 +229,9 @@ def costs_section() -> list[str]:
     lines += [
         "", f"- Uniform 2 x 2 costs about 4x aa 1: {_ratios(rows, 'uniform', 'gpu_ms')} on the GPU, "
         f"{_ratios(cpu_rows, 'uniform', 'wall_ms')} on the CPU.",
-        "- The goal for adaptive 2 x 2, at most 1.8x the frame of aa 1, was **not met** on the GPU by cdd0a5a's "
-        f"shaders: {_ratios(rows, 'adaptive', 'gpu_ms', '1920x1080')} at 1920x1080 and "
-        f"{_ratios(rows, 'adaptive', 'gpu_ms', '1280x720')} at 1280x720; this version's are not timed there. "
-        f"On the CPU renderer this version is {_ratios(cpu_rows, 'adaptive', 'wall_ms')} at 480 x 270, against "
+        _goal_line(rows, this_gpu),
+        "- On the CPU renderer this version is "
+        f"{_ratios(cpu_rows, 'adaptive', 'wall_ms')} at 480 x 270, against "
         f"{_ratios(cpu_rows, 'adaptive_unshared', 'wall_ms')} for each edge pixel alone in the same run. "
         f"That renderer gets no further under this design: without any extra rays the shader is already "
         f"{_ratios(cpu_rows, 'adaptive_no_rounds', 'wall_ms')} (it runs a branch that no pixel of a vector takes "
@@ -238,6 +250,24 @@ def costs_section() -> list[str]:
         "turn within a pixel without an edge).", "",
     ]
     return lines
+
+
+def _goal_line(old_rows: dict, this_gpu) -> str:
+    """Whether adaptive 2 x 2 is within ADAPTIVE_GOAL of aa 1 on the GPU: by this version's run where there
+    is one, else what cdd0a5a's shaders gave."""
+    goal = f"- The goal for adaptive 2 x 2, at most {ADAPTIVE_GOAL:g}x the frame of aa 1, "
+    old = (f"cdd0a5a's shaders gave {_ratios(old_rows, 'adaptive', 'gpu_ms', '1920x1080')} at 1920x1080 and "
+           f"{_ratios(old_rows, 'adaptive', 'gpu_ms', '1280x720')} at 1280x720")
+    if not this_gpu:
+        return goal + f"was **not met** on the GPU by {old.replace(' gave ', ' (')}); this version's are not timed there."
+    rows = this_gpu["summary"]
+    worst = max(row["gpu_ms"] / rows[key.replace(".adaptive@", ".aa1@")]["gpu_ms"]
+                for key, row in rows.items() if ".adaptive@" in key)
+    sizes = sorted({key.split("@")[1] for key in rows if ".adaptive@" in key})
+    verdict = "**met**" if worst <= ADAPTIVE_GOAL else "**not met**"
+    return (goal + f"is {verdict} on the GPU by this version: "
+            + " and ".join(f"{_ratios(rows, 'adaptive', 'gpu_ms', size)} at {size}" for size in sizes)
+            + f" ({old}).")
 
 
 def counted_rows(counted: dict) -> dict:

@@ -256,10 +256,10 @@ def _goal_line(old_rows: dict, this_gpu) -> str:
     """Whether adaptive 2 x 2 is within ADAPTIVE_GOAL of aa 1 on the GPU: by this version's run where there
     is one, else what cdd0a5a's shaders gave."""
     goal = f"- The goal for adaptive 2 x 2, at most {ADAPTIVE_GOAL:g}x the frame of aa 1, "
-    old = (f"cdd0a5a's shaders gave {_ratios(old_rows, 'adaptive', 'gpu_ms', '1920x1080')} at 1920x1080 and "
+    old = (f"{_ratios(old_rows, 'adaptive', 'gpu_ms', '1920x1080')} at 1920x1080 and "
            f"{_ratios(old_rows, 'adaptive', 'gpu_ms', '1280x720')} at 1280x720")
     if not this_gpu:
-        return goal + f"was **not met** on the GPU by {old.replace(' gave ', ' (')}); this version's are not timed there."
+        return goal + f"was **not met** on the GPU by cdd0a5a's shaders ({old}); this version's are not timed there."
     rows = this_gpu["summary"]
     worst = max(row["gpu_ms"] / rows[key.replace(".adaptive@", ".aa1@")]["gpu_ms"]
                 for key, row in rows.items() if ".adaptive@" in key)
@@ -267,7 +267,7 @@ def _goal_line(old_rows: dict, this_gpu) -> str:
     verdict = "**met**" if worst <= ADAPTIVE_GOAL else "**not met**"
     return (goal + f"is {verdict} on the GPU by this version: "
             + " and ".join(f"{_ratios(rows, 'adaptive', 'gpu_ms', size)} at {size}" for size in sizes)
-            + f" ({old}).")
+            + f" (cdd0a5a's shaders gave {old}).")
 
 
 def counted_rows(counted: dict) -> dict:

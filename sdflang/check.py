@@ -184,7 +184,8 @@ class Checker:
 
     def __init__(self, module: sx.Module, sink: Optional[DiagnosticSink] = None,
                  params: scene_params.ParamMode = scene_params.CONSTANT,
-                 session: Optional[_Session] = None, library: bool = False):
+                 session: Optional[_Session] = None, library: bool = False,
+                 avoid_ids: frozenset[int] = frozenset()):
         self.module = module
         self.session = session or _Session(module.source, sink or DiagnosticSink(), params)
         self.library = library
@@ -196,7 +197,7 @@ class Checker:
         self.coordinates: dict[str, Coord] = {}
         # Named materials (``shape @ NAME``): the material statements' names and their ids.
         self.settings = check_settings.SettingsChecker(self)
-        self.materials: dict[str, int] = {} if library else self.settings.declare_materials(module)
+        self.materials: dict[str, int] = {} if library else self.settings.declare_materials(module, avoid_ids)
         self.later_lets = {}
         self.used_before_binding: set[str] = set()  # no "never used" warning for these
         # id(value) -> (depth, size, uses time, value) of every checked value; see _measure.
@@ -1542,9 +1543,22 @@ def check(module: sx.Module, sink: Optional[DiagnosticSink] = None,
     ``dependencies``, when given, gets the paths of the files the module imports (those not
     in it already), also when checking fails: what a watcher of the scene must watch;
     ``missing`` those of the files its imports name that do not exist (to watch for)."""
+    start = len(sink.items) if sink is not None else 0
     checker = Checker(module, sink, params)
     try:
-        return checker.check()
+        scene = checker.check()
+        if checker.materials:
+            clash = check_settings.ids_besides_names(scene.root) & set(checker.materials.values())
+            if clash:
+                # A named material took an id that parts of the scene have otherwise (0, of an
+                # untagged part, or a computed '@ id k'), so they would share its colour: check
+                # again with those ids kept from the named materials.
+                if sink is not None:
+                    del sink.items[start:]
+                avoid = frozenset(check_settings.ids_besides_names(scene.root))
+                checker = Checker(module, sink, params, avoid_ids=avoid)
+                scene = checker.check()
+        return scene
     finally:
         _files_read(checker, dependencies, missing)
 

@@ -87,6 +87,24 @@ def literal_tag_ids(module: sx.Module) -> set[int]:
     return ids
 
 
+def ids_besides_names(root: SceneNode) -> set[int]:
+    """The ids that parts of the scene get otherwise than by a material's name: those of its
+    ``@ id N`` tags, and 0 where a part has no tag at all."""
+    ids: set[int] = set()
+    stack = [(root, False)]
+    while stack:
+        node, tagged = stack.pop()
+        if isinstance(node, Material):
+            if node.name is None:
+                ids.add(node.material_id)
+            stack.append((node.shape, True))
+        elif isinstance(node, ShapeNode):
+            if not node.children and not tagged:
+                ids.add(0)
+            stack.extend((child, tagged) for child in node.children)
+    return ids
+
+
 def scene_material_ids(root: SceneNode) -> set[int]:
     """The material ids the scene's surfaces can have (untagged parts are id 0)."""
     ids: set[int] = set()
@@ -99,6 +117,19 @@ def scene_material_ids(root: SceneNode) -> set[int]:
             if not node.children:
                 ids.add(0)
             stack.extend(node.children)
+    return ids
+
+
+def _smallest_free_ids(names: list[str], taken: set[int]) -> dict[str, int]:
+    """Each name (the first time it appears) -> the smallest id not in ``taken`` nor given before it."""
+    ids: dict[str, int] = {}
+    next_id = 0
+    for name in names:
+        if name not in ids:
+            while next_id in taken:
+                next_id += 1
+            ids[name] = next_id
+            next_id += 1
     return ids
 
 
@@ -126,6 +157,8 @@ class SettingsChecker:
         self.sink = checker.sink
         self.materials: dict[int, MaterialSpec] = {}
         self.material_names: dict[str, tuple[int, Span]] = {}
+        # name -> the id whose palette colour a named material without a colour takes (see declare_materials)
+        self.palette_ids: dict[str, int] = {}
         self.lights: list[Light] = []
         self.camera: Optional[Camera] = None
         self.marcher: Optional[Marcher] = None
@@ -135,22 +168,20 @@ class SettingsChecker:
 
     # --- materials' ids, before anything is checked -------------------------------------
 
-    def declare_materials(self, module: sx.Module) -> dict[str, int]:
-        """Give every named material an id: the smallest not taken by a numbered one or an ``@ id N``."""
+    def declare_materials(self, module: sx.Module, avoid: frozenset[int] = frozenset()) -> dict[str, int]:
+        """Give every named material an id: the smallest not taken by a numbered one, a literal
+        ``@ id N`` or ``avoid`` (the ids that a first check found parts of the scene to have
+        otherwise, 0 of its untagged parts among them: see :func:`sdflang.check.check`). A named
+        material's default colour is the palette's colour of the id it gets without ``avoid``,
+        so that it does not change with what else the scene tags."""
         statements = [s for s in module.statements if isinstance(s, sx.MaterialStatement)]
         if not any(isinstance(s.label, sx.Name) for s in statements):
             return {}  # no named material: no id to choose, and no need to walk the file for taken ones
         taken = literal_tag_ids(module)
         taken |= {int(s.label.value) for s in statements if isinstance(s.label, sx.Number) and s.label.value.is_integer()}
-        names: dict[str, int] = {}
-        next_id = 0
-        for statement in statements:
-            if isinstance(statement.label, sx.Name) and statement.label.name not in names:
-                while next_id in taken:
-                    next_id += 1
-                names[statement.label.name] = next_id
-                taken.add(next_id)
-        return names
+        names = [s.label.name for s in statements if isinstance(s.label, sx.Name)]
+        self.palette_ids = _smallest_free_ids(names, taken)
+        return _smallest_free_ids(names, taken | avoid) if avoid else dict(self.palette_ids)
 
     # --- statements -------------------------------------------------------------------
 
@@ -225,7 +256,8 @@ class SettingsChecker:
         fields, extra = self._ir_values(CONSTRUCTORS["material"], values, MaterialSpec,
                                         consumed=("shininess", "texture", "projection", "scale", "blend", "mask_scale",
                                                   "mask_gain"))
-        base = palette_material(material_id)
+        base = palette_material(material_id if name is None else self.palette_ids[name])
+        base = replace(base, material_id=material_id)
         if "shininess" in values:
             fields["exponent"] = 2.0 ** values["shininess"][0]
         fields.setdefault("color", (1.0, 1.0, 1.0) if texture else base.color)

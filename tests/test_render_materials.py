@@ -141,3 +141,26 @@ def test_triplanar_projection_on_a_face_towards_the_eye_reads_the_xy_plane():
     assert clear.sum() > 1000
     expected = _texel(default_texture(1), p[..., 0], p[..., 1])
     assert np.abs(image[clear] - expected[clear]).max() < 2 / 255
+
+
+def test_an_untagged_part_keeps_the_default_white_beside_a_named_material():
+    # A named material once took id 0, the id of untagged parts, and painted them too
+    # (examples/orbit_camera.sdf's box had its floor's colour).
+    text = ("material ruby = material(color: (0.8, 0.1, 0.1), ambient: 1, diffuse: 0)\n"
+            "union(translate(sphere(0.15), (-0.25, 0, 0)) @ ruby, translate(sphere(0.15), (0.25, 0, 0)))")
+    image = render(text)
+    eye, directions = thesis_rays(W, H)
+    for centre, colour in (((-0.25, 0, 0), (0.8, 0.1, 0.1)), ((0.25, 0, 0), None)):
+        t = sphere_hit(eye, directions, centre, 0.15)
+        inside = t < np.inf
+        points = eye + directions * np.where(inside, t, 0)[..., None]
+        n = (points - np.asarray(centre)) / 0.15
+        interior = inside & (np.sum(n * -directions, axis=-1) > 0.5)
+        assert interior.sum() > 300
+        if colour is not None:
+            assert np.abs(image[interior] - colour).max() < 1.5 / 255
+        else:  # the thesis's Phong on the palette's white (id 0): grey, never ruby's red
+            to_light = np.array([3.0, 3.0, 1.0]) - points
+            l = to_light / np.linalg.norm(to_light, axis=-1, keepdims=True)
+            intensity = np.clip(0.2 + np.maximum(np.sum(n * l, axis=-1), 0), 0, 1)
+            assert np.abs(image[interior] - intensity[interior][..., None]).max() < 3.5 / 255

@@ -175,13 +175,14 @@ def _build_parser() -> argparse.ArgumentParser:
                                         "Channels without an image get the default textures of "
                                         "sdflang.render.default_texture.")
     render_parser.add_argument("scene", help="the .sdf file, or - for standard input")
-    render_parser.add_argument("-o", "--output", help="the PNG to write (atomically); with --duration, the "
+    render_parser.add_argument("-o", "--output", help="the PNG to write (atomically; -: standard output); with --duration, the "
                                "animation: out.gif, out.mp4 (needs imageio-ffmpeg) or frames/%%04d.png")
     render_parser.add_argument("--view", default="color", choices=VIEWS,
                                help="what to draw: the colour, or a debug view (steps: a heat map with a legend; "
                                     "lipschitz: |gradient| of the field, above 1 it overestimates)")
     render_parser.add_argument("--raw", metavar="OUT.npy",
-                               help="also write the view's raw float values, (H, W, 4) float32 (see sdflang.views)")
+                               help="also write the view's raw float values, (H, W, 4) float32 (see sdflang.views; "
+                                    "-: standard output)")
     render_parser.add_argument("--quality", choices=sorted(PRESETS), help="a marcher preset (see compile --quality)")
     render_parser.add_argument("--size", default="640x360", type=_size, help="WIDTHxHEIGHT in pixels (default 640x360)")
     render_parser.add_argument("--time", default=0.0, type=float,
@@ -291,12 +292,17 @@ class _OutputError(Exception):
         self.quiet = quiet
 
 
-def _write_stdout(text: str) -> None:
-    """Write to standard output and flush, so that a failure (a full disk, a closed pipe) is
-    reported here, as bad usage, and not when Python exits."""
+def _write_stdout(data) -> None:
+    """Write text (or bytes: a PNG, an array) to standard output and flush, so that a failure (a
+    full disk, a closed pipe) is reported here, as bad usage, and not when Python exits."""
     try:
-        sys.stdout.write(text)
-        sys.stdout.flush()
+        if isinstance(data, bytes):
+            sys.stdout.flush()
+            sys.stdout.buffer.write(data)
+            sys.stdout.buffer.flush()
+        else:
+            sys.stdout.write(data)
+            sys.stdout.flush()
     except OSError as error:
         _silence_stdout()
         if isinstance(error, BrokenPipeError):
@@ -314,7 +320,11 @@ def _silence_stdout() -> None:
 
 
 def _write_output(path: str, data) -> None:
-    """Write an output file by the rule of :mod:`sdflang.output_files`; failures exit 2."""
+    """Write an output file by the rule of :mod:`sdflang.output_files` (``-``: standard output);
+    failures exit 2."""
+    if path == "-":
+        _write_stdout(data)
+        return
     try:
         write_file(path, data)
     except OSError as error:
@@ -571,6 +581,7 @@ def _command_render(args) -> int:
         return _render_animation(args, scene_text, channels)
     if args.output is None and args.raw is None:
         raise _UsageError("render needs -o OUT.png, --raw OUT.npy or both")
+    _refuse_misnamed_frame_outputs(args.output, args.raw)
     view = None if args.view == "color" and args.raw is None else args.view
     result = _compile_reporting(scene_text, target="shadertoy", quality=args.quality, view=view,
                                 params=_param_values(args.param))
@@ -586,10 +597,29 @@ def _command_render(args) -> int:
             from .views import add_steps_labels
 
             pixels = add_steps_labels(pixels, compiled.plan.steps or compiled.scene.settings.marcher.steps)
-        _write_render(render.write_png, args.output, pixels)
+        _write_output(args.output, render.png_bytes(pixels))
     if raw is not None:
-        _write_render(render.write_npy, args.raw, raw)
+        _write_output(args.raw, render.npy_bytes(raw))
     return 0
+
+
+def _refuse_misnamed_frame_outputs(output: Optional[str], raw: Optional[str]) -> None:
+    """Bad usage, before anything is rendered: one frame is written as a PNG (``-o``) and as a
+    NumPy array (``--raw``), so a name of another kind (``shot.jpg``, ``anim.gif`` without
+    ``--duration``) would get bytes its name does not promise. ``-`` is standard output, once."""
+    if output == "-" and raw == "-":
+        raise _UsageError("-o - and --raw - would both write to standard output: give one of them a file name")
+    if output and output != "-":
+        from . import frame_export
+
+        extension = os.path.splitext(output)[1].lower()
+        if extension in (".gif", ".mp4") or frame_export.is_numbered(output):
+            raise _UsageError(f"-o {output} is an animation's name: add --duration S (and --fps F), "
+                              "or name a PNG for one frame")
+        if extension not in ("", ".png"):
+            raise _UsageError(f"-o {output}: render writes one frame as a PNG image; name it .png")
+    if raw and raw != "-" and os.path.splitext(raw)[1].lower() not in ("", ".npy"):
+        raise _UsageError(f"--raw {raw}: the raw values are written as a NumPy array; name it .npy")
 
 
 def _mesh_method_name(dim: int, method: str) -> str:
@@ -717,13 +747,6 @@ def _driver_failures(source: SourceFile):
         raise _Reported(INTERNAL_ERROR_STATUS) from None
     except gl.GLError as error:
         raise _UsageError(str(error)) from None
-
-
-def _write_render(writer, path: str, values) -> None:
-    try:
-        writer(path, values)
-    except OSError as error:
-        raise _OutputError(f"cannot write {path}: {error.strerror or error}") from None
 
 
 def _command_watch(args) -> int:

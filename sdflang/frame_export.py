@@ -63,9 +63,14 @@ def animation(start: float, duration: float, fps: float) -> Animation:
     return result
 
 
+def is_numbered(path: str) -> bool:
+    """Whether ``path`` has a ``%d``-style field for a frame's number (frames/%04d.png)."""
+    return _FIELD.search(path) is not None
+
+
 def output_kind(path: str) -> str:
     """GIF, MP4 or PNG_SEQUENCE by the name; ExportError for any other."""
-    if _FIELD.search(path):
+    if is_numbered(path):
         if not path.lower().endswith(".png"):
             raise ExportError(f"-o {path}: a numbered sequence of frames is written as PNG files, e.g. frames/%04d.png")
         return PNG_SEQUENCE

@@ -148,25 +148,28 @@ def load_image(path: str) -> np.ndarray:
         return np.asarray(image.convert(mode), dtype=np.uint8)
 
 
-def write_npy(path: str, values: np.ndarray) -> None:
-    """Write an array as .npy (by the rule of :mod:`sdflang.output_files`: atomically where it can)."""
+def npy_bytes(values: np.ndarray) -> bytes:
+    """An array as the bytes of a .npy file."""
     import io
-
-    from .output_files import write_file
 
     buffer = io.BytesIO()
     np.save(buffer, np.ascontiguousarray(values))
-    write_file(path, buffer.getvalue())
+    return buffer.getvalue()
 
 
-def write_png(path: str, pixels: np.ndarray) -> None:
-    """Write RGBA pixels (top row first) as a PNG (by the rule of :mod:`sdflang.output_files`)."""
+def png_bytes(pixels: np.ndarray) -> bytes:
+    """RGBA pixels (top row first) as the bytes of a PNG file."""
     import io
 
     from PIL import Image
 
-    from .output_files import write_file
-
     buffer = io.BytesIO()
     Image.fromarray(np.ascontiguousarray(pixels), "RGBA").save(buffer, format="PNG")
-    write_file(path, buffer.getvalue())
+    return buffer.getvalue()
+
+
+def write_png(path: str, pixels: np.ndarray) -> None:
+    """Write RGBA pixels (top row first) as a PNG (by the rule of :mod:`sdflang.output_files`)."""
+    from .output_files import write_file
+
+    write_file(path, png_bytes(pixels))

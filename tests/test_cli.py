@@ -86,6 +86,14 @@ def test_compile_prints_glsl_to_stdout():
     assert "design_card.sdf" in out.splitlines()[0]
 
 
+def test_compile_dash_output_is_standard_output(tmp_path):
+    # '-o -' wrote a file named '-' in the working folder.
+    result = run("compile", DESIGN_CARD, "-o", "-", cwd=tmp_path)
+    assert result.returncode == 0
+    assert text(result)[0] == text(run("compile", DESIGN_CARD, cwd=tmp_path))[0]
+    assert list(tmp_path.iterdir()) == []
+
+
 def test_compile_2d_scene_and_explicit_target():
     result = run("compile", "--target", "sdf", TWO_D)
     assert result.returncode == 0

@@ -1,6 +1,7 @@
 """`sdflang render`: PNGs of the right size, diagnostics for bad input, output untouched on errors."""
 
 import dataclasses
+import io
 import subprocess
 import sys
 from pathlib import Path
@@ -170,3 +171,36 @@ def test_readme_synopsis_of_render_names_every_option():
         if names and "--help" not in names and not names & words:
             missing.append(sorted(names))
     assert missing == []
+
+
+@pytest.mark.parametrize("output, says", [
+    ("shot.jpg", "-o shot.jpg: render writes one frame as a PNG image; name it .png"),
+    ("anim.gif", "-o anim.gif is an animation's name: add --duration S"),
+    ("clip.mp4", "-o clip.mp4 is an animation's name: add --duration S"),
+    ("frames/%04d.png", "-o frames/%04d.png is an animation's name: add --duration S"),
+])
+def test_a_frame_named_as_another_kind_of_file_is_bad_usage(tmp_path, output, says):
+    # It was written as a PNG under the name it was given (a .gif holding a PNG, a file named %04d.png).
+    (tmp_path / "frames").mkdir()
+    done = run("render", str(EXAMPLES / "design_card.sdf"), "-o", output, "--size", "8x8", cwd=tmp_path)
+    assert done.returncode == 2 and f"sdflang: error: {says}" in done.stderr
+    assert sorted(p.name for p in tmp_path.rglob("*")) == ["frames"]
+    raw = run("render", str(EXAMPLES / "design_card.sdf"), "--raw", "values.png", "--size", "8x8", cwd=tmp_path)
+    assert raw.returncode == 2 and "--raw values.png: the raw values are written as a NumPy array" in raw.stderr
+    assert sorted(p.name for p in tmp_path.rglob("*")) == ["frames"]
+
+
+def test_dash_writes_the_frame_or_its_values_to_standard_output(tmp_path):
+    # '-o -' wrote a file named '-' in the working folder.
+    scene = str(EXAMPLES / "design_card.sdf")
+    png = subprocess.run([sys.executable, "-P", "-m", "sdflang", "render", scene, "-o", "-", "--size", "12x8"],
+                         capture_output=True, cwd=tmp_path)
+    assert png.returncode == 0, png.stderr
+    assert png.stdout[:8] == b"\x89PNG\r\n\x1a\n"
+    raw = subprocess.run([sys.executable, "-P", "-m", "sdflang", "render", scene, "--raw", "-", "--size", "12x8"],
+                         capture_output=True, cwd=tmp_path)
+    assert raw.returncode == 0, raw.stderr
+    assert np.load(io.BytesIO(raw.stdout)).shape == (8, 12, 4)
+    both = run("render", scene, "-o", "-", "--raw", "-", cwd=tmp_path)
+    assert both.returncode == 2 and "would both write to standard output" in both.stderr
+    assert list(tmp_path.iterdir()) == []

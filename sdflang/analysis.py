@@ -576,7 +576,9 @@ def _correction_words(analyser: _Analyser, scene: Scene, node: ShapeNode) -> str
             if isinstance(factor, GuardedCorrection):
                 amount = f"{factor.value:.2g} within its guard box"
             elif isinstance(factor, TwistCorrection):
-                amount = f"1 / its local bound at each point, at least {factor.value:.2g}"
+                # A rate unbounded over time leaves 1/L no floor above 0 (its sup is no floor at all).
+                amount = "1 / its local bound at each point" + (
+                    f", at least {factor.value:.2g}" if isinstance(factor.factor, Const) else "")
             else:
                 amount = f"{factor.value:.2g}" if isinstance(factor.factor, Const) else "1/L at run time"
             where = " in sceneSDF (--target sdf); the field view draws the raw field" if scene.dim == 2 else ""

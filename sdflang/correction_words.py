@@ -78,9 +78,11 @@ def _twist_words(correction: TwistCorrection, where: str) -> list[str]:
     rate = correction.bound.rate
     k = f"k = {_number(rate.value)}" if isinstance(rate, Const) else "k at run time"
     boxed = ", never below the distance to its box" if correction.boxed else ""
+    floor = (f"{_number(correction.value)} (1/L)" if isinstance(correction.factor, Const)
+             else "1/L, which k at run time sets,")
     lines = [f"distances divided by the twist's local bound in {where}: sigma(k rho) = "
              f"(k rho + sqrt(4 + (k rho)^2)) / 2 at radius rho from its axis ({k}), a factor from 1 on "
-             f"the axis down to {_number(correction.value)} (1/L) at its radius {_number(correction.bound.radius)}"
+             f"the axis down to {floor} at its radius {_number(correction.bound.radius)}"
              f"{boxed}"]
     if correction.ray_axis is not None:
         lines.append(f"while the primary or a hard shadow's march follows a ray v: by the stretch along it, "

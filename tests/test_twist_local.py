@@ -28,6 +28,7 @@ import pytest
 import sdflang
 from analysis_truth import surface
 from sdflang import gl, reference
+from sdflang.correction_words import node_words
 from sdflang.corrections import TwistCorrection
 from sdflang.emit_sdf import emit_scene_functions
 from sdflang.march_plan import plan_shadertoy
@@ -429,3 +430,15 @@ def test_a_soft_shadow_on_a_corrected_field_is_fully_dark_only_within_the_true_f
 def _unit3(v) -> np.ndarray:
     v = np.asarray(v, dtype=np.float64)
     return v / np.linalg.norm(v)
+
+
+def test_the_words_for_a_rate_unbounded_over_time_name_no_infinite_factor():
+    # They said the distances were scaled by "at least inf", and the hover "down to inf (1/L)".
+    result = sdflang.compile("twist(box((0.1, 0.2, 0.1)), time)", target="sdf")
+    [warning] = [d.message for d in result.diagnostics if d.severity == "warning"]
+    assert "its distances are scaled by 1 / its local bound at each point" in warning
+    words = " ".join(line for lines in node_words(result.analysis) for line in lines)
+    assert "the axis down to 1/L, which k at run time sets, at its radius" in words
+    assert "inf" not in warning.replace("unbounded", "") and "inf" not in words
+    bounded = sdflang.compile("twist(box((0.1, 0.2, 0.1)), 3)", target="sdf")
+    assert "at each point, at least 0." in bounded.diagnostics[0].message

@@ -818,7 +818,8 @@ class Checker:
                 value = CONSTANTS[name] if name in CONSTANTS else self.bindings[name].value
                 if name in self.bindings:
                     self.bindings[name].used = True
-                self.sink.error(f"'{name}' is a {type_name(value)}, not a function", node.callee_span)
+                if value is not INVALID:  # (a binding whose error is reported: a broken let or def)
+                    self.sink.error(f"'{name}' is a {type_name(value)}, not a function", node.callee_span)
             else:
                 self.sink.error(f"unknown function '{name}'" + function_hint(name, self._function_names()), node.callee_span)
             for argument in node.arguments:

@@ -13,7 +13,9 @@ token where it can, so one run reports several independent errors.
 
 from __future__ import annotations
 
+import bisect
 import functools
+import itertools
 import math
 import re
 from dataclasses import dataclass
@@ -756,6 +758,73 @@ def _resync_line(source: SourceFile, error: Span, first_line: int) -> int | None
     return None
 
 
+# A line that begins a statement: its keyword and what must follow it (``material(...)`` on a
+# line of its own, or a bare ``look`` in a list of arguments, begins none).
+_KEYWORD_LINE = re.compile(r"^[ \t]*(?:(let|param|def|material|light)[ \t]+[A-Za-z_]|(import)[ \t]*\"|"
+                           r"(camera|marcher|look)[ \t]*\()", re.M)
+
+
+def _unfinished_before(text: str, offset: int, line: int, column: int,
+                       keyword: str) -> Optional[tuple[Diagnostic, UnexpectedInput]]:
+    """Where lark read a statement keyword at the start of ``line`` as a name (where a value may
+    stand), the statement above was left unfinished (an unclosed '(', an operator with nothing
+    after it) and ran into this line's statement: the error is at the keyword. (Its diagnostic,
+    the error of the text before the line), or None where that text is whole statements."""
+    before_text = text[:offset - column + 1]
+    if _unterminated_comment(before_text) is not None:
+        return None  # the line is inside a block comment
+    try:
+        _parser().parse(before_text)
+    except UnexpectedInput as before:
+        if not isinstance(before, UnexpectedEOF) and getattr(getattr(before, "token", None), "type", None) != "$END":
+            return None
+        unclosed = _unclosed(text, len(before_text))
+        expected = set(getattr(before, "expected", None) or getattr(before, "accepts", None) or ())
+        message = f"unexpected '{keyword}': {unclosed}" if unclosed else \
+            f"unexpected '{keyword}'" + _describe_expected(expected)
+        return Diagnostic(ERROR, message, Span(line, column, line, column + len(keyword))), before
+    return None
+
+
+def _ran_into_keyword(error: UnexpectedInput, text: str,
+                      first_line: int) -> Optional[tuple[Diagnostic, UnexpectedInput, int]]:
+    """A syntax error that lark found after it had read a statement keyword as a name (at ``let
+    r = 0.1``'s 'r', or at its '=', read as a scene ``r``): the error at that keyword instead."""
+    if not isinstance(error, (UnexpectedToken, UnexpectedEOF)) or _unterminated_comment(text) is not None:
+        return None
+    token = getattr(error, "token", None)
+    stopped = token.start_pos if isinstance(token, Token) and token.type != "$END" and token.start_pos is not None \
+        else len(text)
+    stack = _value_stack(error)
+    starts = [s.span for item in stack for s in (item if isinstance(item, list) else [item])
+              if isinstance(s, _STATEMENT_TYPES)]
+    rest = [item for item in stack if not isinstance(item, (list, *_STATEMENT_TYPES))]
+    if rest:
+        starts.append(_span_of(rest[0]))
+    return _keyword_read_as_name(starts, text, first_line, stopped)
+
+
+def _keyword_read_as_name(starts, text: str, first_line: int,
+                          stop: Optional[int] = None) -> Optional[tuple[Diagnostic, UnexpectedInput, int]]:
+    """A line from ``first_line`` on (up to offset ``stop``) that begins a statement where none of
+    the statements read (the spans ``starts``) starts: lark read its keyword as a name, as in
+    ``let size = 2 *`` above ``light point(...)`` (``2 * light`` and a scene ``point(...)``).
+    (The diagnostic at that keyword, the error of the text before it, its line) or None."""
+    line_starts = [0, *itertools.accumulate(len(piece) + 1 for piece in text.split("\n"))]
+    statement_offsets = {line_starts[span.line - 1] + span.column - 1 for span in starts}
+    end = len(text) if stop is None else stop
+    for match in _KEYWORD_LINE.finditer(text, line_starts[first_line - 1]):
+        offset = match.start(match.lastindex)
+        if offset >= end:
+            break
+        if offset not in statement_offsets:
+            line = bisect.bisect_right(line_starts, offset)
+            found = _unfinished_before(text, offset, line, offset - line_starts[line - 1] + 1, match[match.lastindex])
+            if found is not None:
+                return (*found, line)
+    return None
+
+
 def _recovered(error: UnexpectedInput, where: Span) -> list:
     """The statements the parser completed before ``error``, and a placeholder (with a
     :class:`sx.Broken` value) for the one it was reading: a ``let`` or a material keeps its
@@ -781,13 +850,13 @@ def _recovered(error: UnexpectedInput, where: Span) -> list:
     token = getattr(error, "token", None)
     if len(rest) == 1 and isinstance(first, Token) and first.type == "NAME" and token is not None and token.type == "EQUAL":
         statements.append(sx.Let(str(first), _token_span(first), sx.Broken(span), span))  # 'a = ...': let left out
-    elif isinstance(first, Token) and first.type in ("LET", "PARAM"):
-        if named:
+    elif isinstance(first, Token) and first.type in ("LET", "PARAM", "DEF"):
+        if named:  # (a broken def's calls are then quiet, as the uses of a broken let are)
             statements.append(sx.Let(str(second), _token_span(second), sx.Broken(span), span))
     elif isinstance(first, Token) and first.type == "MATERIAL":
         if named:
             statements.append(sx.MaterialStatement(sx.Name(str(second), _token_span(second)), sx.Broken(span), span))
-    elif not (isinstance(first, Token) and first.type in ("LIGHT", "CAMERA", "MARCHER", "LOOK")):
+    elif not (isinstance(first, Token) and first.type in ("LIGHT", "CAMERA", "MARCHER", "LOOK", "DEF", "IMPORT")):
         statements.append(sx.SceneStatement(sx.Broken(span), span))
     return statements
 
@@ -822,7 +891,7 @@ def parse_source(source: SourceFile) -> sx.Module:
         column = index - (source.text.rfind("\n", 0, index) + 1) + 1
         raise CompileError([Diagnostic(ERROR, "the file contains a NUL byte (is it a text file?)", Span.point(line, column))])
     fast = _table_parser().parse(source.text)
-    if fast is not None:
+    if fast is not None and _keyword_read_as_name([s.span for s in fast], source.text, 1) is None:
         return sx.Module(fast, source)
 
     diagnostics: list[Diagnostic] = []
@@ -838,6 +907,12 @@ def parse_source(source: SourceFile) -> sx.Module:
         try:
             parsed = _parser().parse(text)
         except UnexpectedInput as error:
+            ran_into = _ran_into_keyword(error, text, first_line)
+            if ran_into is not None:
+                diagnostic, before, first_line = ran_into
+                diagnostics.append(diagnostic)
+                statements.extend(_recovered(before, diagnostic.span))
+                continue
             habit = _habit(error, text)
             if habit is not None and habit[1] is not None:
                 diagnostic, patch = habit
@@ -854,6 +929,12 @@ def parse_source(source: SourceFile) -> sx.Module:
             lines = source.lines()
             skipped = lines[diagnostic.span.line:len(lines) if first_line is None else first_line - 1]
             lost_text = lost_text or bool(_COMMENTS.sub("", "\n".join(skipped)).strip())
+            continue
+        ran_into = _keyword_read_as_name([s.span for s in parsed], text, first_line)
+        if ran_into is not None:
+            diagnostic, before, first_line = ran_into
+            diagnostics.append(diagnostic)
+            statements.extend(_recovered(before, diagnostic.span))
             continue
         if first_line == 1 and not diagnostics:
             raise AssertionError("lark parses a text that the table parser rejects")

@@ -449,6 +449,8 @@ def _check_writable_folder(option: str, path: str) -> None:
 
 def _command_bench(args) -> int:
     _refuse_clashing_outputs(args.scene, [("--json", args.json), ("--plot", args.plot)])
+    if args.plot == "-":
+        raise _UsageError("--plot - : the plot is a PNG file; give it a file name (standard output carries the table)")
     # Measure the driver's compiler, not its cache (set before the GL context exists).
     os.environ.setdefault("MESA_SHADER_CACHE_DISABLE", "true")
     os.environ.setdefault("__GL_SHADER_DISK_CACHE", "0")

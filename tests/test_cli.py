@@ -242,9 +242,11 @@ def test_broken_pipe_is_quiet():
         (["compile", str(DESIGN_CARD), "-o", "no/such/folder/out.glsl"], "cannot write no/such/folder/out.glsl"),
         (["compile"], "the following arguments are required: scene"),
         (["render-everything"], "invalid choice: 'render-everything'"),
+        # It wrote a PNG named '-' in the working folder.
+        (["bench", str(DESIGN_CARD), "--plot", "-"], "--plot - : the plot is a PNG file; give it a file name"),
     ],
     ids=["unknown-option", "missing-file", "check-missing-file", "directory", "unknown-target", "unwritable-output",
-         "no-scene-argument", "unknown-command"],
+         "no-scene-argument", "unknown-command", "plot-to-standard-output"],
 )
 def test_bad_usage_exits_2(args, message, tmp_path):
     result = run(*args, cwd=tmp_path if "no/such/folder/out.glsl" in args else None)

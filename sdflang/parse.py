@@ -508,11 +508,25 @@ def _apply(text: str, patch: _Patch) -> str:
     return "\n".join(lines)
 
 
+# A colour as CSS and design tools write it: #f80 or #ff8800 (where a value stands: see _habit_character).
+_HEX_COLOUR = re.compile(r"#([0-9a-fA-F]{6}|[0-9a-fA-F]{3})(?![0-9A-Za-z_])")
+
+
 def _habit_character(error: UnexpectedCharacters, text: str) -> Optional[tuple[Diagnostic, Optional[_Patch]]]:
     """A character other tools use where this language has something else: ``#`` and ``;``."""
     offset = error.pos_in_stream
     char = text[offset] if offset < len(text) else ""
     where = Span.point(error.line, error.column)
+    hex_colour = _HEX_COLOUR.match(text, offset)
+    if hex_colour and text[:offset].rstrip(" \t")[-1:] in (":", "(", ","):
+        digits = hex_colour[1] if len(hex_colour[1]) == 6 else "".join(2 * d for d in hex_colour[1])
+        rgb = ", ".join(f"{int(digits[i:i + 2], 16) / 255:.3g}" for i in (0, 2, 4))
+        message = (f"'{hex_colour[0]}' is not a colour in sdflang: a colour is (r, g, b) with components from 0 to 1; "
+                   f"write ({rgb})")
+        # A number of the same length in its place, so that the statement still parses (and the
+        # checker's error there, a number where a colour is needed, repeats this one and is dropped).
+        return Diagnostic(ERROR, message, Span(error.line, error.column, error.line, error.column + len(hex_colour[0]))), \
+            _Patch(error.line, error.column, "0".ljust(len(hex_colour[0])))
     if char == "#":
         end = text.find("\n", offset)
         length = (len(text) if end < 0 else end) - offset

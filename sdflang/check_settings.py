@@ -20,7 +20,7 @@ from .diagnostics import did_you_mean
 from .expr import Const, Vec, evaluate, uses_time, uses_time_value
 from .interval import evaluate as bounds_over_all_time
 from .options import (BLEND, CHANNEL, CHANNELS, COLOR, CONSTRUCTORS, COUNT, FACTOR, FLOAT32_MAX, FLOAT32_MIN_NORMAL,
-                      LIGHT_KINDS, NUMBER, SYMBOL, Constructor, Option, has_field)
+                      LIGHT_KINDS, NUMBER, SYMBOL, Constructor, Option, has_field, value_of)
 from .scene import Material, SceneNode, ShapeNode
 from .settings import (DEFAULT_LIGHT, DIRECTIONAL, MODERN_LIGHTS, POINT, Blend, Camera, Light, Look, Marcher,
                        MaterialSpec, Settings, Texture, palette_material)
@@ -133,6 +133,13 @@ def _smallest_free_ids(names: list[str], taken: set[int]) -> dict[str, int]:
     return ids
 
 
+# The look(...) options that only a 2D scene's view reads, those of the clean 2D view, and those
+# that only the marched picture of a 3D scene reads.
+LOOK_2D_OPTIONS = ("view", "fill", "outline", "outline_color")
+LOOK_CLEAN_OPTIONS = ("fill", "outline", "outline_color", "background")
+LOOK_3D_OPTIONS = ("aa", "aa_mode", "ao", "ao_radius", "fog", "sky", "horizon")
+
+
 @dataclass(frozen=True)
 class Moving:
     """A setting's value that depends on time: its expression (an Expr, or a Vec) and its value at time 0."""
@@ -165,6 +172,7 @@ class SettingsChecker:
         self.look: Optional[Look] = None
         self.first_span: dict[str, Span] = {}
         self._moving: dict[str, object] = {}  # the last _bind's options that depend on time, by name
+        self.look_stated: dict[str, Span] = {}  # the options look(...) states, at their spans
 
     # --- materials' ids, before anything is checked -------------------------------------
 
@@ -320,6 +328,7 @@ class SettingsChecker:
         elif keyword == "look":
             fields, extra = self._ir_values(CONSTRUCTORS["look"], values, Look)
             self.look = Look(span=statement.span, extra=extra, motion=_motion(self._moving), **fields)
+            self.look_stated = {name: span for name, (_, span) in values.items()}
         else:
             fields, extra = self._ir_values(CONSTRUCTORS["marcher"], values, Marcher)
             stated = tuple((name, span) for name, (_, span) in values.items())  # what --quality leaves alone
@@ -354,6 +363,7 @@ class SettingsChecker:
                     first = min(stated, key=lambda s: (s.line, s.column))
                     self.sink.warning("a 2D scene is drawn as its distance field; lights, materials, camera and "
                                       "marcher settings have no effect", first)
+            self._warn_idle_look_options(root.dim)
         look = self.look or Look()
         return Settings(
             materials=tuple(sorted(self.materials.values(), key=lambda m: m.material_id)),
@@ -362,6 +372,27 @@ class SettingsChecker:
             marcher=self.marcher or Marcher(),
             look=look,
         )
+
+    def _warn_idle_look_options(self, dim: int) -> None:
+        """A warning for the look(...) options that draw nothing in a scene of this dimension:
+        the 2D view's in a 3D scene, the marched picture's in a 2D one, and the clean 2D view's
+        in the field view. (``style: thesis`` is left alone: the thesis's 2D figures state it.)"""
+        if not self.look_stated:
+            return
+        if dim == 3:
+            groups = [(LOOK_2D_OPTIONS, "in a 3D scene (view, fill, outline and outline_color draw 2D scenes)")]
+        else:
+            groups = [(LOOK_3D_OPTIONS, "in a 2D scene, which is drawn as its distance field, not marched")]
+            if value_of(self.look, "view") != "clean":
+                groups.append((LOOK_CLEAN_OPTIONS, "in the field view of a 2D scene (fill, outline, "
+                                                   "outline_color and background are look(view: clean)'s)"))
+        for options, where in groups:
+            idle = [name for name in options if name in self.look_stated]
+            if idle:
+                names = idle[0] if len(idle) == 1 else ", ".join(idle[:-1]) + " and " + idle[-1]
+                first = min((self.look_stated[name] for name in idle), key=lambda s: (s.line, s.column))
+                self.sink.warning(f"look(...)'s option{'s' if len(idle) > 1 else ''} {names} "
+                                  f"{'have' if len(idle) > 1 else 'has'} no effect {where}", first)
 
     # --- binding and values ---------------------------------------------------------------
 

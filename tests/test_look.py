@@ -103,3 +103,20 @@ def test_the_exponential_fog_is_written_only_where_the_look_asks_for_it():
     assert "return max(fade, 1.0 - exp(-(0.2) * t));" in fogged
     assert "exp(" not in sdflang.compile("look(fog: 0)\nsphere(0.2)").glsl
     assert "fogAmount" not in sdflang.compile("look(style: thesis, fog: 0.2)\nsphere(0.2)").glsl
+
+
+def _warnings(text: str) -> list[str]:
+    return [d.message for d in sdflang.check_source(text, "scene.sdf").diagnostics if d.severity == "warning"]
+
+
+def test_look_options_that_draw_nothing_in_the_scene_s_dimension_are_warned_about():
+    # They were taken silently: look(view: clean) on a 3D scene, look(aa: 4) on a 2D one.
+    assert _warnings("look(view: clean, aa: 2)\nsphere(0.2)\n") == [
+        "look(...)'s option view has no effect in a 3D scene (view, fill, outline and outline_color draw 2D scenes)"]
+    assert _warnings("look(aa: 4, fog: 0.2, fill: (1, 0, 0))\ncircle(0.2)\n") == [
+        "look(...)'s options aa and fog have no effect in a 2D scene, which is drawn as its distance field, not marched",
+        "look(...)'s option fill has no effect in the field view of a 2D scene "
+        "(fill, outline, outline_color and background are look(view: clean)'s)"]
+    assert _warnings("look(view: clean, fill: (1, 0, 0), outline: 0.01)\ncircle(0.2)\n") == []
+    assert _warnings("look(style: thesis)\ncircle(0.2)\n") == []  # the thesis's 2D figures state it
+    assert _warnings("look(aa: 2, fog: 0.1, background: (0, 0, 0))\nsphere(0.2)\n") == []

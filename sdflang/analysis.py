@@ -71,7 +71,7 @@ from .deform_search import Budget, DeformRegion
 from .diagnostics import Diagnostic
 from .expr import Const, Expr, apply
 from .fast_init import fast_frozen_init
-from .rules import BOUND, EXACT, ONE, OVER, ROUNDING, Rules, worst
+from .rules import BOUND, EXACT, ONE, OVER, ROUNDING, Rules, varies_over, worst
 from .scene import Material, Scene, SceneNode, ShapeNode, walk
 
 # The margin around a deform's surface box over which its Jacobian is bounded (outside it
@@ -474,17 +474,19 @@ class _Analyser:
         axes = [i for i in range(node.dim) if counts is None or float(counts[i].hi) > 1.0]
         half = [float(period[i].lo) / 2.0 for i in axes]
         extent = [inner.magnitude(i) for i in axes]
-        shown = ", ".join(_fmt(float(p.lo)) for p in period)
+        shown = "period=" + ", ".join(_fmt(float(p.lo)) for p in period)
+        if any(float(p.lo) != float(p.hi) for p in period):
+            shown = shown.replace("=", " down to ", 1) + " " + varies_over(node.prepared_argument("period"))
         if any(e >= h for e, h in zip(extent, half)):
-            return None, (f"repeat(period={shown}): the shape (box {inner}) does not fit in its cell, so it is cut "
+            return None, (f"repeat({shown}): the shape (box {inner}) does not fit in its cell, so it is cut "
                           "at the cell faces and its distance jumps there; no step factor makes it safe")
         if all(i in child.symmetric for i in axes):
             return 1.0, ""
         if anchor is not None:
-            return None, (f"repeat(period={shown}): the shape is not mirror-symmetric in its cell, so its distance "
+            return None, (f"repeat({shown}): the shape is not mirror-symmetric in its cell, so its distance "
                           "jumps at the cell faces, and an operator above it reads those values; no Lipschitz bound exists")
         ratio = max((h + e) / (h - e) for e, h in zip(extent, half))
-        return ratio, (f"repeat(period={shown}) can overestimate distances by up to {ratio:.3g}x (the shape is not "
+        return ratio, (f"repeat({shown}) can overestimate distances by up to {ratio:.3g}x (the shape is not "
                        "mirror-symmetric in its cell: a neighbouring copy can be nearer than its own)")
 
     # --- diagnostics ----------------------------------------------------------------------

@@ -35,7 +35,7 @@ from . import interval as iv
 from .boxes import (INF, Box, constant, constant_vector, hi, intersect_all, mag, number, number_hi, reflect, rotate,
                     sup, union_all, vector)
 from .corrections import TwistBound
-from .expr import Const, Expr, apply, to_glsl, uses_time
+from .expr import Const, Expr, apply, to_glsl, uses_time_value
 
 EXACT = "exact"
 BOUND = "bound"
@@ -393,6 +393,11 @@ def _box_onion(ctx, node, c, solid, args):
     return ctx.band(node.children[0], c + number_hi(node, "thickness"))
 
 
+def varies_over(value) -> str:
+    """What a value that is not a constant varies over, for a diagnostic: time, or its params' ranges."""
+    return "over time" if uses_time_value(value) else "over the ranges of its params"
+
+
 def _magnitudes(node, name: str):
     """The largest magnitude over time of a number parameter, or of each component of a vector."""
     value = node.prepared_argument(name)
@@ -720,8 +725,7 @@ def _lipschitz_twist(ctx, node, children, anchor, args):
                                                  "so no Lipschitz bound exists")
     if math.isfinite(k):
         value = sigma_shear(k * radius)
-        over = "over time" if uses_time(k_expr) else "over the ranges of its params"
-        shown = f"k={k:g}" if isinstance(k_expr, Const) else f"k up to {k:g} {over}"
+        shown = f"k={k:g}" if isinstance(k_expr, Const) else f"k up to {k:g} {varies_over(k_expr)}"
         return _with_factor(ctx, children, Const(value),
                             f"twist({shown}) can overestimate distances by up to {value:.3g}x "
                             f"(Lipschitz bound over its radius {radius:.2g})")
@@ -1129,7 +1133,9 @@ def _lipschitz_bend(ctx, node, children, anchor, args):
         return _with_factor(ctx, children, None, "bend: its shape reaches infinitely far from the Z axis, or k is "
                                                  "unbounded over time, so no Lipschitz bound exists")
     value = sigma_bend(k * radius)
-    return _with_factor(ctx, children, Const(value), f"bend(k={k:g}) can overestimate distances by up to {value:.3g}x "
+    k_expr = node.prepared_argument("k")
+    shown = f"k={k:g}" if isinstance(k_expr, Const) else f"k up to {k:g} {varies_over(k_expr)}"
+    return _with_factor(ctx, children, Const(value), f"bend({shown}) can overestimate distances by up to {value:.3g}x "
                                                      f"(Lipschitz bound over its radius {radius:.2g})")
 
 

@@ -177,3 +177,16 @@ def test_marcher_policies_in_the_warnings():
     assert "Lipschitz correction" not in shader.glsl and "STEP_FACTOR = 0.3178" in shader.glsl
     auto = sdflang.compile("twist(box(0.2), 10)\n", target="shadertoy")
     assert "Lipschitz correction" in auto.glsl and "STEP_FACTOR" not in auto.glsl
+
+
+def test_warnings_name_a_bend_rate_or_a_repeat_period_that_varies_as_a_bound_over_its_range():
+    # They read "bend(k=3)" for k = 2 + sin(time), and "repeat(period=0.05, ...)" for a param in [0.05, 0.3].
+    def warning(text):
+        [found] = [d.message for d in sdflang.check_source(text, "scene.sdf").diagnostics if d.severity == "warning"]
+        return found
+
+    assert warning("bend(box((0.2, 0.05, 0.05)), 2 + sin(time))").startswith("bend(k up to 3 over time) can")
+    assert warning("bend(box((0.2, 0.05, 0.05)), 3)").startswith("bend(k=3) can")
+    assert warning("param p = 0.1 in [0.05, 0.3]\nrepeat(sphere(0.1), p)").startswith(
+        "repeat(period down to 0.05, 0.05, 0.05 over the ranges of its params): the shape")
+    assert warning("repeat(sphere(0.1), 0.05)").startswith("repeat(period=0.05, 0.05, 0.05): the shape")

@@ -117,9 +117,10 @@ def _mp4_bytes(frames: Iterable[np.ndarray], fps: float, size: tuple[int, int]) 
     handle, temporary = tempfile.mkstemp(suffix=".mp4")
     os.close(handle)
     try:
-        # yuv420p wants even sides: ffmpeg pads an odd side by a row or column.
+        # yuv420p wants even sides: ffmpeg pads an odd side by a row or column (macro_block_size=1:
+        # imageio-ffmpeg's own resizing to even sides, and its warning, are off).
         writer = imageio_ffmpeg.write_frames(temporary, (width, height), fps=fps, codec="libx264", quality=8,
-                                             pix_fmt_out="yuv420p", macro_block_size=2,
+                                             pix_fmt_out="yuv420p", macro_block_size=1,
                                              output_params=["-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2"])
         writer.send(None)
         for pixels in frames:

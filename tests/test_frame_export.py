@@ -55,6 +55,9 @@ def test_mp4_through_imageio_ffmpeg(scene, tmp_path):
     assert done.returncode == 0, done.stderr
     data = out.read_bytes()
     assert data[4:8] == b"ftyp" and len(data) > 1000
+    # An odd side is padded, quietly: imageio-ffmpeg warned that it resized the frames (it did
+    # not) and ffmpeg that of two -vf options it used only the last.
+    assert done.stderr == ""
 
 
 def test_a_missing_mp4_encoder_is_reported_before_rendering(scene, tmp_path):

@@ -238,6 +238,10 @@ class Checker:
                 continue
             if isinstance(statement, sx.SceneStatement):
                 scenes.append((self.expression(statement.expression, 0), statement))
+            elif (isinstance(statement, sx.MaterialStatement) and isinstance(statement.label, sx.Name)
+                  and statement.label.name in KEYWORDS):
+                # (Material names are a namespace of their own, but '@ id' could not name this one.)
+                self.sink.error(f"'{statement.label.name}' is a keyword and cannot name a material", statement.label.span)
             else:
                 self.settings.statement(statement)
         root = self._scene_root(scenes)

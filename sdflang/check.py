@@ -209,6 +209,10 @@ class Checker:
         self.definitions: dict[str, sx.Def] = {}
         self.frame: Optional[_Frame] = None
         self.aliases: dict[str, tuple[Optional[Exports], sx.Import]] = {}
+        self.used_aliases: set[str] = set()
+        # Each plain import that loaded, with the bindings and functions it bound (for the warning
+        # about an import of which nothing is used).
+        self.plain_imports: list[tuple[sx.Import, list[_Binding], list[fn.Function]]] = []
         for statement in module.statements:
             if isinstance(statement, (sx.Let, sx.ParamStatement)):
                 self.later_lets.setdefault(statement.name, statement)
@@ -253,6 +257,12 @@ class Checker:
         for name, function in self.functions.items():
             if function.owner is self and not function.used and not function.broken:
                 self.sink.warning(f"'{name}' is defined but never used", function.definition.name_span)
+        for name, (exports, statement) in self.aliases.items():
+            if exports is not None and name not in self.used_aliases:
+                self.sink.warning(f"'{name}' is bound by an import but never used", statement.alias_span)
+        for statement, bound, functions in self.plain_imports:
+            if (bound or functions) and not any(b.used for b in bound) and not any(f.used for f in functions):
+                self.sink.warning(f'nothing that import "{statement.path}" binds is used', statement.path_span)
         return root, settings
 
     def check_library(self) -> Exports:
@@ -397,18 +407,22 @@ class Checker:
             return
         if exports is None:
             return
+        bound, functions = [], []
         for name, value in exports.values.items():
             problem = self._taken(name)
             if problem is not None:
                 self.sink.error(f'import "{statement.path}" binds \'{name}\', but {problem}', statement.path_span)
                 continue
             self.bindings[name] = _Binding(value, statement.span, order=len(self.bindings), imported=True)
+            bound.append(self.bindings[name])
         for name, function in exports.functions.items():
             problem = self._taken(name)
             if problem is not None:
                 self.sink.error(f'import "{statement.path}" binds \'{name}\', but {problem}', statement.path_span)
                 continue
             self.functions[name] = function
+            functions.append(function)
+        self.plain_imports.append((statement, bound, functions))
 
     def _call_function(self, function: fn.Function, node, depth: int, shown: str) -> Value:
         values = [self.expression(a.value, depth) for a in node.arguments]
@@ -882,6 +896,7 @@ class Checker:
             return None
         if self.frame is not None and target.name in self.frame.parameters:
             return None
+        self.used_aliases.add(target.name)
         return self.aliases[target.name]
 
     def _Member(self, node: sx.Member, depth: int) -> Value:

@@ -233,3 +233,16 @@ def test_an_argument_of_the_wrong_type_is_located_at_the_call_and_names_the_para
     assert result.stderr.splitlines()[0] == (
         "scene.sdf:3:10: error: argument 'r' of p.ball() must be a number, not a 3D shape "
         "(the parameter of def ball at lib/parts.sdf:2:10)")
+
+
+def test_an_import_of_which_nothing_is_used_gets_a_warning_as_an_unused_binding_does():
+    # They were taken silently (a let or def never used is warned about).
+    def warnings(text):
+        return [(d.span.line, d.span.column, d.message) for d in sdflang.check_source(text, "scene.sdf").diagnostics
+                if d.severity == "warning"]
+
+    assert warnings('import "std/math.sdf" as m\nimport "std/shapes.sdf"\nsphere(0.1)\n') == [
+        (1, 26, "'m' is bound by an import but never used"),
+        (2, 8, 'nothing that import "std/shapes.sdf" binds is used')]
+    assert warnings('import "std/math.sdf" as m\nimport "std/shapes.sdf"\n'
+                    'def in_use() = snowman(0.1)\nrotXZ(in_use(), m.radians(10))\n') == []

@@ -16,6 +16,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import json
+import math
 import os
 import sys
 from typing import Optional, Sequence
@@ -165,7 +166,7 @@ def _build_parser() -> argparse.ArgumentParser:
     mesh_parser.add_argument("--evaluator", choices=("numpy", "gl", "auto"), default=None,
                              help="what samples the field: numpy (the default: the float64 reference), gl (the "
                                   "sdf target's GLSL, float32), auto (gl where a driver is found)")
-    mesh_parser.add_argument("--time", default=0.0, type=float, help="the time at which to mesh (default 0)")
+    mesh_parser.add_argument("--time", default=0.0, type=_seconds, help="the time at which to mesh (default 0)")
     mesh_parser.add_argument("--param", action="append", default=[], type=_param, metavar="NAME=VALUE",
                              help="a value in its range for the scene's param NAME (repeatable)")
     mesh_parser.add_argument("--quiet", action="store_true", help="no progress bar and no summary line")
@@ -185,7 +186,7 @@ def _build_parser() -> argparse.ArgumentParser:
                                     "-: standard output)")
     render_parser.add_argument("--quality", choices=sorted(PRESETS), help="a marcher preset (see compile --quality)")
     render_parser.add_argument("--size", default="640x360", type=_size, help="WIDTHxHEIGHT in pixels (default 640x360)")
-    render_parser.add_argument("--time", default=0.0, type=float,
+    render_parser.add_argument("--time", default=0.0, type=_seconds,
                                help="iTime in seconds (default 0); with --duration, the first frame's")
     render_parser.add_argument("--duration", type=float, metavar="S",
                                help="render an animation of S seconds into -o (GIF, MP4 or numbered PNGs)")
@@ -229,6 +230,17 @@ def _size(text: str) -> tuple[int, int]:
     if not x or min(size) < 1 or max(size) > 16384:
         raise argparse.ArgumentTypeError(f"expected WxH with sides from 1 to 16384, not {text!r}")
     return size
+
+
+def _seconds(text: str) -> float:
+    """A --time: a finite number of seconds (nan or inf would reach iTime and blank the picture)."""
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"expected a finite number of seconds, not {text!r}")
+    return value
 
 
 def _positive(text: str) -> int:

@@ -244,9 +244,12 @@ def test_broken_pipe_is_quiet():
         (["render-everything"], "invalid choice: 'render-everything'"),
         # It wrote a PNG named '-' in the working folder.
         (["bench", str(DESIGN_CARD), "--plot", "-"], "--plot - : the plot is a PNG file; give it a file name"),
+        # It reached iTime as NaN.
+        (["render", str(DESIGN_CARD), "-o", "x.png", "--time", "nan"], "--time: expected a finite number of seconds"),
+        (["mesh", str(DESIGN_CARD), "-o", "x.stl", "--time", "inf"], "--time: expected a finite number of seconds"),
     ],
     ids=["unknown-option", "missing-file", "check-missing-file", "directory", "unknown-target", "unwritable-output",
-         "no-scene-argument", "unknown-command", "plot-to-standard-output"],
+         "no-scene-argument", "unknown-command", "plot-to-standard-output", "render-time-nan", "mesh-time-inf"],
 )
 def test_bad_usage_exits_2(args, message, tmp_path):
     result = run(*args, cwd=tmp_path if "no/such/folder/out.glsl" in args else None)

@@ -252,7 +252,7 @@ def test_broken_pipe_is_quiet():
          "no-scene-argument", "unknown-command", "plot-to-standard-output", "render-time-nan", "mesh-time-inf"],
 )
 def test_bad_usage_exits_2(args, message, tmp_path):
-    result = run(*args, cwd=tmp_path if "no/such/folder/out.glsl" in args else None)
+    result = run(*args, cwd=tmp_path)  # an output that should have been refused lands there, not in the repository
     out, err = text(result)
     assert_no_traceback(result)
     assert result.returncode == 2, err

@@ -205,3 +205,11 @@ def test_an_unbounded_over_relaxed_march_ends_at_the_far_plane(text):
     steps = gl.render_shadertoy(views.view_defines("steps", raw=True) + viewed, (64, 36), gl.ShadertoyInputs(),
                                 float_output=True)
     assert (steps[..., 1] > 0.5).any() and not (steps[..., 2] > 0.5).any()
+
+
+def test_a_region_beyond_float32_s_range_is_clipped_at_its_largest_value():
+    # The turned box of a sphere of radius 3.3e38 reaches 4.7e38: writing its clip was an
+    # internal error (a non-finite float32 literal), found by tests/test_fuzz.py.
+    result = sdflang.compile_text("rotXZ(sphere(3.3e38), 1)", "scene.sdf", validate=True)
+    assert result.ok and not result.internal_errors
+    assert "-3.4028235e38, 3.4028235e38" in result.glsl

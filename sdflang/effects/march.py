@@ -22,8 +22,13 @@ _AXES = "xyz"
 
 def _grown(value: float, direction: int) -> str:
     """``value`` moved outwards (direction +1: up, -1: down) by the compile-time slack, as a
-    float32 literal that float32 rounding has not moved back inwards."""
+    float32 literal that float32 rounding has not moved back inwards. Beyond float32's range
+    (a box of a huge shape turned), the largest float32 of that sign: no float32 point lies
+    past it, so the clip stays sound."""
     moved = value + direction * RELATIVE_SLACK * (1.0 + abs(value))
+    largest = float(np.finfo(np.float32).max)
+    if abs(moved) > largest:
+        return glsl_float(math.copysign(largest, moved))
     single = np.float32(moved)
     if direction > 0 and float(single) < moved:
         single = np.nextafter(single, np.float32(np.inf))

@@ -519,7 +519,7 @@ def format_text(text: str, filename: str = "<input>") -> Formatted:
 
 
 def _check_same_meaning(module: sx.Module, text: str) -> None:
-    """The formatted text parses to the same tree, spans aside, and keeps every comment."""
+    """The formatted text parses to the same tree, spans aside, and keeps every comment in its order."""
     again = SourceFile(text, module.source.filename)
     try:
         with deep_recursion():
@@ -530,8 +530,8 @@ def _check_same_meaning(module: sx.Module, text: str) -> None:
         raise AssertionError("fmt changed the syntax tree of the file")
     before = [_comment_text(c) for c in comments(module.source)]
     after = [c.text for c in comments(again)]
-    if sorted(before) != sorted(after):
-        raise AssertionError("fmt lost or changed a comment")
+    if before != after:
+        raise AssertionError("fmt lost, changed or reordered a comment")
 
 
 def tree_shape(module: sx.Module) -> list:

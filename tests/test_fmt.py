@@ -357,3 +357,17 @@ def test_fmt_usage_errors_exit_2(tmp_path):
     refused = sdflang_cli("fmt", locked)
     assert refused.returncode == 2 and "read-only" in refused.stderr
     assert sdflang_cli("fmt").returncode == 2
+
+
+def test_the_safety_check_refuses_a_layout_that_reorders_comments():
+    """fmt checks every result before returning it; two comments swapped is a changed file
+    (a comment says what the line after it does), not the same comments in another order."""
+    from sdflang.fmt import _check_same_meaning
+    from sdflang.parse import parse_source
+
+    source = "// the body\nlet body = sphere(0.2)\n// the floor\nunion(body, plane((0, 1, 0), 0.5))\n"
+    module = parse_source(SourceFile(source, "swap.sdf"))
+    _check_same_meaning(module, source)
+    swapped = "// the floor\nlet body = sphere(0.2)\n// the body\nunion(body, plane((0, 1, 0), 0.5))\n"
+    with pytest.raises(AssertionError, match="reordered"):
+        _check_same_meaning(module, swapped)

@@ -12,7 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Optional, Union
 
-from .expr import Expr
+from .expr import FLOAT32_MAX, Expr
 
 # float32 rounding must never shrink a guard box: its half-sizes, as emitted and as
 # evaluated, grow by this relative amount plus an absolute one.
@@ -57,9 +57,16 @@ class GuardedCorrection:
 
 
 def _centre_half(lo: tuple, hi: tuple) -> tuple[tuple, tuple]:
-    centre = tuple((a + b) / 2 for a, b in zip(lo, hi))
-    half = tuple((b - a) / 2 * (1 + GUARD_RELATIVE_SLACK) + GUARD_ABSOLUTE_SLACK for a, b in zip(lo, hi))
+    """(Beyond float32's range, a box of a huge shape, each number is the largest float32 of its
+    sign: the box still holds every float32 point it held, and GLSL can write it.)"""
+    centre = tuple(_within_float32((a + b) / 2) for a, b in zip(lo, hi))
+    half = tuple(_within_float32((b - a) / 2 * (1 + GUARD_RELATIVE_SLACK) + GUARD_ABSOLUTE_SLACK)
+                 for a, b in zip(lo, hi))
     return centre, half
+
+
+def _within_float32(value: float) -> float:
+    return max(-FLOAT32_MAX, min(FLOAT32_MAX, value))
 
 
 @dataclass(frozen=True)

@@ -32,7 +32,7 @@ from typing import Optional
 from .version import __version__
 from .catalogue import GlslFunction, Mapping, expression_helpers
 from .corrections import GUARD_ABSOLUTE_SLACK, GUARD_RELATIVE_SLACK, BoxedCorrection, Correction, GuardedCorrection, ScaledCorrection, TwistCorrection
-from .expr import Const, Vec, glsl_float, to_glsl, vec_glsl
+from .expr import FLOAT32_MAX, Const, Vec, glsl_float, to_glsl, vec_glsl
 from .march_plan import MarchPlan
 from .fast_init import fast_frozen_init
 from .output_name import output_name
@@ -759,7 +759,8 @@ def twist_helpers(correction: TwistCorrection) -> list[GlslFunction]:
 def twist_call(correction: TwistCorrection, distance: str, point: str) -> str:
     bound = correction.bound
     rate = glsl_float(bound.rate.value) if isinstance(bound.rate, Const) else f"({to_glsl(bound.rate)})"
-    radius = glsl_float(bound.radius * (1 + GUARD_RELATIVE_SLACK) + GUARD_ABSOLUTE_SLACK)  # float32 never shrinks it
+    # Grown so that float32 never shrinks it; at most the largest float32 (the radius of a huge shape).
+    radius = glsl_float(min(bound.radius * (1 + GUARD_RELATIVE_SLACK) + GUARD_ABSOLUTE_SLACK, FLOAT32_MAX))
     if correction.ray_axis is None:
         call = f"dTwist({distance}, {point}, {rate}, {radius})"
     else:

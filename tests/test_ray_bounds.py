@@ -213,3 +213,7 @@ def test_a_region_beyond_float32_s_range_is_clipped_at_its_largest_value():
     result = sdflang.compile_text("rotXZ(sphere(3.3e38), 1)", "scene.sdf", validate=True)
     assert result.ok and not result.internal_errors
     assert "-3.4028235e38, 3.4028235e38" in result.glsl
+    # So was a twist's radius and box of a shape that large (sceneSDF's local correction).
+    for target in ("shadertoy", "sdf"):
+        twisted = sdflang.compile_text("twist(box(3e38), 1)", "scene.sdf", target=target, validate=True)
+        assert twisted.ok and not twisted.internal_errors

@@ -88,19 +88,25 @@ def test_blend_of_two_textures_through_a_shaped_mask():
     assert np.all(image[..., 1] < 1.5 / 255)
 
 
+def _facing_part_of_sphere(eye, directions, centre, radius):
+    """The analytic hit points and normals of the rays that meet the sphere, and the pixels where
+    it faces the eye (at grazing angles the march stops up to eps before the surface, along the ray)."""
+    t = sphere_hit(eye, directions, centre, radius)
+    inside = t < np.inf
+    points = eye + directions * np.where(inside, t, 0)[..., None]
+    n = (points - np.asarray(centre)) / radius
+    interior = inside & (np.sum(n * -directions, axis=-1) > 0.5)
+    assert interior.sum() > 300
+    return points, n, interior
+
+
 def test_each_material_id_gets_its_colour_and_coefficients():
     text = ("material 1 = material(color: (0.9, 0.3, 0.1), ambient: 1, diffuse: 0)\n"
             "union(translate(sphere(0.15), (-0.25, 0, 0)) @ id 1, translate(sphere(0.15), (0.25, 0, 0)) @ id 2)")
     image = render(text)
     eye, directions = thesis_rays(W, H)
     for centre, check in (((-0.25, 0, 0), "flat"), ((0.25, 0, 0), "palette")):
-        t = sphere_hit(eye, directions, centre, 0.15)
-        inside = t < np.inf
-        points = eye + directions * np.where(inside, t, 0)[..., None]
-        n = (points - np.asarray(centre)) / 0.15
-        # Facing the eye: at grazing angles the march stops up to eps before the surface, along the ray.
-        interior = inside & (np.sum(n * -directions, axis=-1) > 0.5)
-        assert interior.sum() > 300
+        points, n, interior = _facing_part_of_sphere(eye, directions, centre, 0.15)
         if check == "flat":
             assert np.abs(image[interior] - (0.9, 0.3, 0.1)).max() < 1.5 / 255
         else:
@@ -151,12 +157,7 @@ def test_an_untagged_part_keeps_the_default_white_beside_a_named_material():
     image = render(text)
     eye, directions = thesis_rays(W, H)
     for centre, colour in (((-0.25, 0, 0), (0.8, 0.1, 0.1)), ((0.25, 0, 0), None)):
-        t = sphere_hit(eye, directions, centre, 0.15)
-        inside = t < np.inf
-        points = eye + directions * np.where(inside, t, 0)[..., None]
-        n = (points - np.asarray(centre)) / 0.15
-        interior = inside & (np.sum(n * -directions, axis=-1) > 0.5)
-        assert interior.sum() > 300
+        points, n, interior = _facing_part_of_sphere(eye, directions, centre, 0.15)
         if colour is not None:
             assert np.abs(image[interior] - colour).max() < 1.5 / 255
         else:  # the thesis's Phong on the palette's white (id 0): grey, never ruby's red

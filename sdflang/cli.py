@@ -649,8 +649,7 @@ def _command_mesh(args) -> int:
     extension = os.path.splitext(args.output)[1].lower()
     if extension not in mesh_files.WRITERS:
         raise _UsageError(f"-o {args.output}: mesh writes .stl, .obj, .ply (3D scenes) or .svg (2D outlines)")
-    if args.output != "-":
-        _check_writable_folder("-o", args.output)
+    _check_writable_folder("-o", args.output)  # (-o - has no extension, refused above: a mesh is a file)
     result = _compile_reporting(_scene_text(args.scene), target="sdf", params=_param_values(args.param))
     if not result.ok:
         return 1

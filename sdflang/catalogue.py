@@ -1935,7 +1935,7 @@ def _operators_17(dim: int) -> list[Entry]:
     vec, shape, size = (VEC2, SHAPE2, SIZE2) if dim == 2 else (VEC3, SHAPE3, SIZE3)
     base = "circle(0.2)" if dim == 2 else "sphere(0.2)"
     axes = "xy" if dim == 2 else "xyz"
-    min_k = "min(k.x, k.y)" if dim == 2 else "min(k.x, min(k.y, k.z))"
+    min_k = "min(abs(k.x), abs(k.y))" if dim == 2 else "min(abs(k.x), min(abs(k.y), abs(k.z)))"
     entries = [
         Entry(
             "round", dim, "operator",
@@ -1955,12 +1955,12 @@ def _operators_17(dim: int) -> list[Entry]:
         Entry(
             "scale", dim, "operator",
             (Param("s", shape, "the shape"), Param("factors", vec, "the scale factor along each axis", constraint=POSITIVE)),
-            "The shape scaled by the factors k along each axis; its distance is f(p / k) * min(k), a bound.",
+            "The shape scaled by the factors k along each axis; its distance is f(p / k) * min(|k|), a bound.",
             "scale(circle(0.2), (2, 1))" if dim == 2 else "scale(sphere(0.2), (1, 2, 1.5))",
             rules=R.Rules(
-                R.SCALE_VECTOR_CLASS("f(p / k) min(k): p / k moves by at most |dp| / min(k), so it never exceeds the distance; exact when every factor is the same"),
-                R.KEEP_LIPSCHITZ("min(k) f(p / k) has the operand's Lipschitz constant: the factor min(k) cancels p / k's stretch"),
-                R.SCALE_VECTOR_BOX("the operand's box at level c / min(k), times k"),
+                R.SCALE_VECTOR_CLASS("f(p / k) min(|k|): p / k moves by at most |dp| / min(|k|), so it never exceeds the distance; exact when every factor is the same"),
+                R.KEEP_LIPSCHITZ("min(|k|) f(p / k) has the operand's Lipschitz constant: the factor min(|k|) cancels p / k's stretch"),
+                R.SCALE_VECTOR_BOX("the operand's box at level c / min(|k|), times k"),
                 R.SCALE_VECTOR_ANCHOR("the region divided by k"),
                 R.KEEP_SYMMETRY("p / k negates p_i's image when p_i is negated: the operand's symmetric axes"),
             ),
@@ -1973,12 +1973,12 @@ def _operators_17(dim: int) -> list[Entry]:
                 ("factors",),
             ),
             distance=Mapping(
-                GlslFunction(f"dScaleVec{dim}", _dims(dim, f"""// Distance of a non-uniform scale: d * min(k). A bound (exact for equal factors): p / k moves
-// by at most |dp| / min(k).
+                GlslFunction(f"dScaleVec{dim}", _dims(dim, f"""// Distance of a non-uniform scale: d * min(|k|). A bound (exact for equal factors): p / k moves
+// by at most |dp| / min(|k|). A factor that turns negative over time mirrors the shape.
 float dScaleVec@N(float d, @V k) {{
     return d * {min_k};
 }}""")),
-                lambda d, p, factors: d * float(np.min(_arr(factors))),
+                lambda d, p, factors: d * float(np.min(np.abs(_arr(factors)))),
                 ("factors",),
             ),
         ),

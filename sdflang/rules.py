@@ -904,7 +904,8 @@ def _scale_vector_factor(node) -> float:
 
 
 def _box_scale_vector(ctx, node, c, solid, args):
-    # f = m f_s(p / k), m = min k: f <= c is f_s <= c / m at p / k.
+    # f = m f_s(p / k), m = min |k| (here the smallest factor: none below 0 over time, else no box):
+    # f <= c is f_s <= c / m at p / k.
     m = _scale_vector_factor(node)
     if not m > 0.0:
         return Box.everything(node.dim)

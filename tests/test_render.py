@@ -229,3 +229,26 @@ def test_normals_stay_finite_and_right_far_from_the_origin():
     assert np.abs(image[interior] - expected[interior]).max() < 12 / 255
     # The fixed step that NUMERICS.md warns about does fail here: the check can tell.
     assert np.abs(fixed[interior] - expected[interior]).mean() > 20 / 255
+
+
+def _ellipsoid_hit(origin, directions, radii):
+    """Whether each ray meets the ellipsoid with these semi-axes at the origin: the sphere of
+    radius 1 in the space divided by the radii (the ray's direction need not stay a unit)."""
+    radii = np.asarray(radii, dtype=np.float64)
+    o, d = np.asarray(origin) / radii, directions / radii
+    a, b, c = np.sum(d * d, axis=-1), np.sum(d * o, axis=-1), np.sum(o * o) - 1.0
+    return b * b - a * c, a
+
+
+@pytest.mark.parametrize("time", [np.arcsin(0.8), np.pi + np.arcsin(0.8)])
+def test_a_factor_that_turns_negative_over_time_mirrors_the_shape_and_keeps_it(time):
+    """scale(s, (1, sin(time), 1)): at sin(time) = -0.8 the sphere is flattened and mirrored,
+    the same ellipsoid as at +0.8 (the distance is d(p / k) * min |k|: with min(k) the field's
+    sign turned and nothing was drawn)."""
+    image = render("scale(sphere(0.2), (1, sin(time), 1))", time=float(time))
+    eye, directions = thesis_rays(W, H)
+    disc, a = _ellipsoid_hit(eye, directions, (0.2, 0.16, 0.2))
+    drawn = image[..., :3].max(axis=-1) > 0  # the thesis's look: a black background
+    clear = np.abs(disc) > 0.02 * a  # away from the silhouette, where the march's tolerance decides
+    assert (disc > 0).sum() > 1000
+    assert np.array_equal(drawn[clear], (disc > 0)[clear])

@@ -41,7 +41,7 @@ import numpy as np
 from . import formulas as F
 from . import polygon as P
 from . import rules as R
-from .expr import EXPRESSION_HELPERS, Const, Vec, apply
+from .expr import EXPRESSION_HELPERS, Const, Vec, apply, nonzero
 
 # Parameter types.
 NUMBER = "number"
@@ -301,6 +301,16 @@ def _dims(dim: int, text: str) -> str:
 def _normalize_arg(name: str) -> Callable[[dict], dict]:
     def prepare(args: dict) -> dict:
         return {**args, name: args[name].normalized()}
+
+    return prepare
+
+
+def _nonzero_factor(name: str) -> Callable[[dict], dict]:
+    """Scale factors that change over time kept off 0 (:func:`sdflang.expr.nonzero`): scale reads
+    its operand at p / k, and a factor through 0 (``sin(time)``) would make the field NaN there."""
+    def prepare(args: dict) -> dict:
+        value = args[name]
+        return {**args, name: Vec(tuple(nonzero(i) for i in value.items)) if isinstance(value, Vec) else nonzero(value)}
 
     return prepare
 
@@ -674,6 +684,7 @@ float dScale(float d, float k) {
                 lambda d, p, k: d * abs(k),
                 ("k",),
             ),
+            prepare=_nonzero_factor("k"),
         ),
         Entry(
             "repeat", dim, "operator",
@@ -1981,6 +1992,7 @@ float dScaleVec@N(float d, @V k) {{
                 lambda d, p, factors: d * float(np.min(np.abs(_arr(factors)))),
                 ("factors",),
             ),
+            prepare=_nonzero_factor("factors"),
         ),
         Entry(
             "elongate", dim, "operator",

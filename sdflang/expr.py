@@ -234,8 +234,32 @@ _FLOAT_ARITHMETIC: dict[str, Callable[..., float]] = {
 }
 
 
+# A factor that changes over time is kept off 0 where the operator divides by it (scale's k):
+# below this magnitude it reads as NONZERO_TINY, the operand 1e12 times smaller, where p / 0
+# would be infinite and the distance times |0| NaN. p / 1e-12 stays finite, its square too, for
+# points within 1e7 of the origin.
+NONZERO_TINY = 1e-12
+
+
+def _nonzero(x):
+    x = np.asarray(x, dtype=np.float64)
+    return np.where(np.abs(x) < NONZERO_TINY, NONZERO_TINY, x)[()]
+
+
+# Functions the compiler writes into prepared arguments and a user cannot call.
+INTERNAL: dict[str, Function] = {
+    "nonzero": Function("nonzero", (1,), _nonzero, "nonzeroFactor"),
+}
+
+
 def _function(name: str) -> Function:
-    return OPERATORS.get(name) or FUNCTIONS[name]
+    return OPERATORS.get(name) or INTERNAL.get(name) or FUNCTIONS[name]
+
+
+def nonzero(value: Expr) -> Expr:
+    """``value`` kept off 0 (:data:`NONZERO_TINY`) where it changes over time; the checker rejects
+    a constant or slider range that is or reaches 0, so those stay as they are."""
+    return apply("nonzero", value) if uses_time(value) else value
 
 
 def apply(name: str, *args: Expr) -> Expr:
@@ -387,8 +411,15 @@ float smoothstepDefined(float e0, float e1, float x) {
     return t * t * (3.0 - 2.0 * t);
 }"""
 
+NONZERO_FACTOR = "nonzeroFactor"
+NONZERO_FACTOR_SOURCE = """// A factor that changes over time, kept off 0 where it divides (scale's k): below 1e-12 in
+// magnitude it reads as 1e-12, the shape 1e12 times smaller, not p / 0 = inf and inf * 0 = NaN.
+float nonzeroFactor(float k) {
+    return abs(k) < 1.0e-12 ? 1.0e-12 : k;
+}"""
+
 EXPRESSION_HELPERS = {TIME_PHASE: TIME_PHASE_SOURCE, POW_DEFINED: POW_DEFINED_SOURCE,
-                      SMOOTHSTEP_DEFINED: SMOOTHSTEP_DEFINED_SOURCE}
+                      SMOOTHSTEP_DEFINED: SMOOTHSTEP_DEFINED_SOURCE, NONZERO_FACTOR: NONZERO_FACTOR_SOURCE}
 
 
 def time_linear(expr: Expr) -> tuple[float, Expr] | None:
@@ -498,6 +529,13 @@ class _Printer:
             right = self.text(expr.args[1], own + (1 if name in "-/" else 0))
             text = f"{left} {name} {right}"
             return f"({text})" if parent > own else text
+        if name == "nonzero":
+            (value,) = (self.text(a, 0) for a in expr.args)
+            if self.needs is None:
+                # No helper can be added here: the same definition, inline.
+                return f"(abs({value}) < 1.0e-12 ? 1.0e-12 : ({value}))"
+            self.needs.add(NONZERO_FACTOR)
+            return f"{NONZERO_FACTOR}({value})"
         function = FUNCTIONS[name]
         if name in _PERIODIC:
             return f"{function.glsl}({self.phase(expr.args[0])})"

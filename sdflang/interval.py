@@ -36,7 +36,7 @@ from typing import Sequence
 
 import numpy as np
 
-from .expr import FLOAT32_TINY, Const, Coord, Expr, RangeParam, Time
+from .expr import FLOAT32_TINY, NONZERO_TINY, Const, Coord, Expr, RangeParam, Time
 from .fast_init import fast_frozen_init
 
 INF = math.inf
@@ -336,7 +336,18 @@ def _atan(y: Interval, x: Interval | None = None) -> Interval:
     return _atan2(y, x)
 
 
+def _may_be_kept_off_zero(x: Interval):
+    return (x.lo < NONZERO_TINY) & (x.hi > -NONZERO_TINY)
+
+
+def _nonzero(x: Interval) -> Interval:
+    """The internal ``nonzero``: values of magnitude below NONZERO_TINY read as NONZERO_TINY."""
+    kept = _may_be_kept_off_zero(x)
+    return Interval(np.where(kept, np.minimum(x.lo, NONZERO_TINY), x.lo), np.where(kept, np.maximum(x.hi, NONZERO_TINY), x.hi))
+
+
 _FUNCTIONS = {
+    "nonzero": _nonzero,
     "+": lambda a, b: a + b,
     "-": lambda a, b: a - b,
     "*": lambda a, b: a * b,
@@ -446,6 +457,12 @@ def _d_unary(name: str, x: Dual, shape) -> Dual:
         return Dual(e, _scale_grad(x.grad, e))
     if name == "log":
         return Dual(_log(v), _scale_grad(x.grad, Interval(np.maximum(v.lo, 0.0), np.maximum(v.hi, 0.0)).reciprocal()))
+    if name == "nonzero":
+        # The value itself, or the constant NONZERO_TINY: its derivative's or 0, and a jump
+        # between them where it may be kept off 0 and changes with the point.
+        kept = _may_be_kept_off_zero(v)
+        grad = tuple(Interval(np.where(kept, np.minimum(g.lo, 0.0), g.lo), np.where(kept, np.maximum(g.hi, 0.0), g.hi)) for g in x.grad)
+        return Dual(_nonzero(v), _unbounded_where(grad, kept & _varies([x], shape)), x.varies)
     if name in ("floor", "fract"):
         # Piecewise constant/linear with jumps: no derivative bound across a jump.
         jumps = (np.floor(v.lo) != np.floor(v.hi)) & _varies([x], shape)

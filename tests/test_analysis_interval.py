@@ -19,7 +19,7 @@ from sdflang import interval as iv
 from sdflang.expr import Const, Coord, FoldError, Time, apply, evaluate
 
 SMOOTH_UNARY = ["sin", "cos", "exp", "atan", "neg"]
-ROUGH_UNARY = ["abs", "sqrt", "floor", "fract", "tan", "log", "asin", "acos"]
+ROUGH_UNARY = ["abs", "sqrt", "floor", "fract", "tan", "log", "asin", "acos", "nonzero"]
 BINARY = ["+", "-", "*", "/", "min", "max"]
 
 
@@ -97,6 +97,27 @@ def test_derivatives_lie_in_the_interval(expr, box):
         assert np.all(slope[finite] >= grad.lo[0] - slack) and np.all(slope[finite] <= grad.hi[0] + slack), (
             f"d/d{'xy'[axis]} {expr}: slopes {slope[finite].min()}..{slope[finite].max()} outside "
             f"[{grad.lo[0]}, {grad.hi[0]}]")
+
+
+def test_nonzero_keeps_values_off_zero_and_its_interval_holds_them():
+    # scale's factor over time (sdflang.expr.nonzero): below 1e-12 in magnitude it reads as 1e-12.
+    x = Coord(0)
+    kept = apply("nonzero", x)
+    samples = np.concatenate([np.linspace(-1e-11, 1e-11, 2001), [0.0, -0.0, 1e-13, -1e-13, 0.5, -0.5]])
+    values = np.array([evaluate(kept, 0.0, np.array([[v]])) for v in samples]).ravel()
+    assert np.all(np.abs(values) >= 1e-12)
+    far = np.abs(samples) >= 1e-12
+    assert np.array_equal(values[far], samples[far])
+    for lo, hi in [(-1e-11, 1e-11), (-1.0, -0.5), (0.0, 0.0), (-1e-13, 0.0), (2e-12, 3.0)]:
+        enclosure = iv.evaluate(kept, [iv.Interval(lo, hi)])
+        inside = np.linspace(lo, hi, 101)
+        got = np.array([evaluate(kept, 0.0, np.array([[v]])) for v in inside]).ravel()
+        assert np.all(got >= enclosure.lo) and np.all(got <= enclosure.hi), (lo, hi, enclosure)
+    # It jumps (from 1e-12 to just below it, and from -1e-12 up to 1e-12): no derivative bound there.
+    jump = iv.evaluate_with_gradient(kept, [iv.Interval.of(np.array([-1.0]), np.array([1.0]))])
+    assert jump.grad[0].lo[0] == -math.inf and jump.grad[0].hi[0] == math.inf
+    away = iv.evaluate_with_gradient(kept, [iv.Interval.of(np.array([0.5]), np.array([1.0]))])
+    assert away.grad[0].lo[0] == 1.0 and away.grad[0].hi[0] == 1.0
 
 
 def test_sin_and_cos_ranges_are_exact_and_time_is_all_values():

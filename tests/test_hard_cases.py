@@ -139,6 +139,25 @@ def test_reference_and_gl_match_analytic_truth(name):
     assert np.max(np.abs(evaluate_on_gl(result, points, 0.5) - expected)) < case.tolerance
 
 
+def _truth_scaled_box(p, k):
+    # The cube of half-size 0.1 centred at (0.1, 0, 0), scaled by k about the origin: centre
+    # (0.1 k, 0, 0), half-size 0.1 |k|; at k = 0 the point at the origin.
+    centre, half = np.array([0.1 * k, 0.0, 0.0]), 0.1 * abs(k)
+    clamped = np.clip(p, centre - half, centre + half)
+    outside = _norm(p - clamped)
+    inside = np.min(half - np.abs(p - centre), axis=-1)
+    return np.where(outside > 0, outside, -inside)
+
+
+@pytest.mark.parametrize("time", [0.0, 1.0, -1.0])
+def test_scale_through_zero_matches_analytic_truth(time):
+    case = load_case(HARD / "time_scale_zero.sdf")
+    result = compiled(case)
+    points = probe_points(case, seed=1)
+    expected = _truth_scaled_box(points, math.sin(float32_time(time)))
+    assert np.max(np.abs(evaluate_on_gl(result, points, time) - expected)) < case.tolerance
+
+
 @pytest.mark.parametrize("name", ["degenerate_box", "self_subtract", "zero_radius", "zero_size_2d"])
 def test_zero_volume_shapes_are_never_negative(name):
     case = load_case(HARD / f"{name}.sdf")
@@ -168,6 +187,14 @@ def test_domain_clamps_only_for_non_constant_arguments():
     assert "sqrt" not in constant and "pow" not in constant and "acos" not in constant
     animated = _sdf("sphere(0.1 * sqrt(time))")
     assert "sqrt(max(iTime * 0.1, 0.0))" in animated or "sqrt(max(iTime, 0.0))" in animated
+
+
+def test_nonzero_factor_only_for_animated_scales():
+    assert "nonzeroFactor" not in _sdf("scale(sphere(0.1), -2)")
+    assert "nonzeroFactor" not in _sdf("scale(sphere(0.1), (1, 2, 3))")
+    assert "nonzeroFactor(sin(" in _sdf("scale(sphere(0.1), sin(time))")
+    vector = _sdf("scale(sphere(0.1), (1, cos(time), 2))")
+    assert vector.count("nonzeroFactor(cos(") == 2 and "nonzeroFactor(1.0)" not in vector  # point and distance
 
 
 def test_safe_normalize_only_for_animated_directions():

@@ -474,7 +474,8 @@ class _Analyser:
         axes = [i for i in range(node.dim) if counts is None or float(counts[i].hi) > 1.0]
         half = [float(period[i].lo) / 2.0 for i in axes]
         extent = [inner.magnitude(i) for i in axes]
-        shown = "period=" + ", ".join(_fmt(float(p.lo)) for p in period)
+        lows = [_fmt(_low_end(p)) for p in period]
+        shown = "period=" + (lows[0] if len(set(lows)) == 1 else ", ".join(lows))
         if any(float(p.lo) != float(p.hi) for p in period):
             shown = shown.replace("=", " down to ", 1) + " " + varies_over(node.prepared_argument("period"))
         if any(e >= h for e, h in zip(extent, half)):
@@ -500,6 +501,13 @@ class _Analyser:
 
 def _fmt(value: float) -> str:
     return f"{value:g}"
+
+
+def _low_end(value) -> float:
+    """An interval's low end as a diagnostic shows it: an end that is only interval arithmetic's
+    rounding away from 0 (0.5 + 0.5 sin(time) gives -4.4e-16) is 0."""
+    lo, hi = float(value.lo), float(value.hi)
+    return 0.0 if abs(lo) <= 1e-9 * max(abs(hi), abs(lo) if lo == hi else 0.0) else lo
 
 
 def _deform_words(value: float, where: str) -> str:

@@ -188,5 +188,8 @@ def test_warnings_name_a_bend_rate_or_a_repeat_period_that_varies_as_a_bound_ove
     assert warning("bend(box((0.2, 0.05, 0.05)), 2 + sin(time))").startswith("bend(k up to 3 over time) can")
     assert warning("bend(box((0.2, 0.05, 0.05)), 3)").startswith("bend(k=3) can")
     assert warning("param p = 0.1 in [0.05, 0.3]\nrepeat(sphere(0.1), p)").startswith(
-        "repeat(period down to 0.05, 0.05, 0.05 over the ranges of its params): the shape")
-    assert warning("repeat(sphere(0.1), 0.05)").startswith("repeat(period=0.05, 0.05, 0.05): the shape")
+        "repeat(period down to 0.05 over the ranges of its params): the shape")
+    assert warning("repeat(sphere(0.1), 0.05)").startswith("repeat(period=0.05): the shape")
+    assert warning("repeat(sphere(0.1), (0.05, 0.1, 0.05))").startswith("repeat(period=0.05, 0.1, 0.05): the shape")
+    # 0.5 + 0.5 sin(time) reaches 0; interval arithmetic's outward rounding gives -4.4e-16.
+    assert warning("repeat(sphere(0.1), 0.5 + 0.5 * sin(time))").startswith("repeat(period down to 0 over time): the shape")

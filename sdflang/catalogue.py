@@ -41,7 +41,7 @@ import numpy as np
 from . import formulas as F
 from . import polygon as P
 from . import rules as R
-from .expr import EXPRESSION_HELPERS, Const, Vec, apply, nonzero
+from .expr import EXPRESSION_HELPERS, NONZERO_TINY, Const, Vec, apply, nonzero, uses_time
 
 # Parameter types.
 NUMBER = "number"
@@ -305,14 +305,26 @@ def _normalize_arg(name: str) -> Callable[[dict], dict]:
     return prepare
 
 
+def _each_component(value, function):
+    return Vec(tuple(function(i) for i in value.items)) if isinstance(value, Vec) else function(value)
+
+
 def _nonzero_factor(name: str) -> Callable[[dict], dict]:
     """Scale factors that change over time kept off 0 (:func:`sdflang.expr.nonzero`): scale reads
     its operand at p / k, and a factor through 0 (``sin(time)``) would make the field NaN there."""
     def prepare(args: dict) -> dict:
-        value = args[name]
-        return {**args, name: Vec(tuple(nonzero(i) for i in value.items)) if isinstance(value, Vec) else nonzero(value)}
+        return {**args, name: _each_component(args[name], nonzero)}
 
     return prepare
+
+
+def _positive_semi_axes(args: dict) -> dict:
+    """Ellipsoid radii that change over time as |r|, at least NONZERO_TINY: the formula divides by
+    them (0 gives NaN) and multiplies by the least (a negative one turned the field inside out)."""
+    def kept(value):
+        return apply("max", apply("abs", value), Const(NONZERO_TINY)) if uses_time(value) else value
+
+    return {**args, "radii": _each_component(args["radii"], kept)}
 
 
 def _prepare_mirror_line(args: dict) -> dict:
@@ -337,7 +349,8 @@ def _prepare_period(dim: int) -> Callable[[dict], dict]:
         period = args["period"]
         if not isinstance(period, Vec):
             period = Vec.splat(period, dim)
-        return {**args, "period": period}
+        # A period that changes over time kept off 0: the fold divides by it.
+        return {**args, "period": _each_component(period, nonzero)}
 
     return prepare
 
@@ -1614,6 +1627,7 @@ float sdEllipsoid(vec3 p, vec3 r) {
             lambda p, radii: F.ellipsoid(p, radii),
             ("radii",),
         ),
+        prepare=_positive_semi_axes,
     ),
     Entry(
         "octahedron", 3, "primitive",

@@ -158,6 +158,33 @@ def test_scale_through_zero_matches_analytic_truth(time):
     assert np.max(np.abs(evaluate_on_gl(result, points, time) - expected)) < case.tolerance
 
 
+def test_flat_ellipsoid_is_a_bound_of_the_ellipse_and_even_in_time():
+    case = load_case(HARD / "time_ellipsoid_flat.sdf")
+    result = compiled(case)
+    points = probe_points(case, seed=1)
+    at_zero = evaluate_on_gl(result, points, 0.0)
+    # The filled ellipse x^2 / 0.3^2 + z^2 / 0.25^2 <= 1 in y = 0, sampled densely: the distance to
+    # the nearest sample is at least the true distance, which the field must not exceed.
+    radius, angle = np.meshgrid(np.sqrt(np.linspace(0.0, 1.0, 120)), np.linspace(0.0, 2.0 * math.pi, 360))
+    samples = np.stack([0.3 * radius * np.cos(angle), 0 * radius, 0.25 * radius * np.sin(angle)], axis=-1).reshape(-1, 3)
+    nearest = np.array([np.min(_norm(samples - point)) for point in points])
+    assert np.min(at_zero) >= -case.tolerance
+    assert np.all(at_zero <= nearest + case.tolerance), np.max(at_zero - nearest)
+    # ... and at least the distance to its plane (|p / r| >= |y| / 1e-12): no point off it reads as inside.
+    off = np.abs(points[:, 1]) > 1e-3
+    assert np.all(at_zero[off] >= np.abs(points[off, 1]) * (1 - 1e-6) - case.tolerance)
+    # sin(1) and sin(-1) of the float32 phase may differ in their last bit: within the tolerance.
+    assert np.max(np.abs(evaluate_on_gl(result, points, 1.0) - evaluate_on_gl(result, points, -1.0))) < case.tolerance
+
+
+def test_repeat_period_through_zero_stays_finite():
+    # Not a hard case: the analysis rightly warns that the shape leaves its shrinking cell.
+    result = sdflang.compile("repeat(sphere(0.1), 0.5 * sin(time))", target="sdf")
+    points = np.random.default_rng(0).uniform(-0.6, 0.6, (512, 3))
+    for time in (0.0, -1.0):
+        assert np.all(np.isfinite(evaluate_on_gl(result, points, time)))
+
+
 @pytest.mark.parametrize("name", ["degenerate_box", "self_subtract", "zero_radius", "zero_size_2d"])
 def test_zero_volume_shapes_are_never_negative(name):
     case = load_case(HARD / f"{name}.sdf")
@@ -193,6 +220,9 @@ def test_nonzero_factor_only_for_animated_scales():
     assert "nonzeroFactor" not in _sdf("scale(sphere(0.1), -2)")
     assert "nonzeroFactor" not in _sdf("scale(sphere(0.1), (1, 2, 3))")
     assert "nonzeroFactor(sin(" in _sdf("scale(sphere(0.1), sin(time))")
+    assert "nonzeroFactor" not in _sdf("repeat(sphere(0.1), 0.5)") and "nonzeroFactor(" in _sdf("repeat(sphere(0.1), 2 + sin(time))")
+    assert "1.0e-12" not in _sdf("ellipsoid((0.3, 0.2, 0.1))")
+    assert "max(abs(0.2 * sin(" in _sdf("ellipsoid((0.3, 0.2 * sin(time), 0.1))")
     vector = _sdf("scale(sphere(0.1), (1, cos(time), 2))")
     assert vector.count("nonzeroFactor(cos(") == 2 and "nonzeroFactor(1.0)" not in vector  # point and distance
 

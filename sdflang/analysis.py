@@ -65,6 +65,7 @@ from types import MappingProxyType
 from typing import Mapping, Optional, Union
 
 from . import deform_search, float32_range
+from .camera_warnings import camera_warnings
 from .boxes import Box, sup, vector, widen
 from .corrections import BoxedCorrection, Correction, GuardedCorrection, ScaledCorrection, TwistCorrection
 from .deform_search import Budget, DeformRegion
@@ -540,7 +541,8 @@ def analyse(scene: Scene) -> SceneAnalysis:
                            tuple(analyser.diagnostics))
     from .form_warnings import form_warnings  # the forms' builders read the analysis's boxes and classes
 
-    return replace(result, diagnostics=result.diagnostics + _marcher_warnings(result) + form_warnings(result))
+    return replace(result, diagnostics=result.diagnostics + _marcher_warnings(result) + form_warnings(result)
+                   + camera_warnings(scene))
 
 
 def _marcher_warnings(result: SceneAnalysis) -> tuple[Diagnostic, ...]:

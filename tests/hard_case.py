@@ -23,6 +23,7 @@ class HardCase:
     render: float | None  # the largest fraction of pixels whose hit/miss may differ, if rendered
     normals: float | None  # the largest mean angle (degrees) of the rendered normals from the field's
     underestimation: float  # the largest fraction of pixels lost to the step limit (thesis 6.2.1)
+    warnings: tuple[str, ...] = ()  # the beginnings of the warnings the case is meant to get
 
 
 _NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
@@ -31,6 +32,7 @@ _NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
 def load_case(path: Path) -> HardCase:
     text = path.read_text()
     points, times, tolerance, relative, render, normals, underestimation = [], (0.5,), None, 0.0, None, None, 0.005
+    warnings = []
     for line in text.splitlines():
         match = re.match(r"//\s*@(\w+)\s+(.*)$", line.strip())
         if not match:
@@ -51,10 +53,13 @@ def load_case(path: Path) -> HardCase:
             normals = float(value)
         elif key == "underestimation":
             underestimation = float(value)
+        elif key == "warning":
+            warnings.append(value.strip())
         else:
             raise AssertionError(f"{path.name}: unknown directive @{key}")
     assert tolerance is not None, f"{path.name} states no @tolerance"
-    return HardCase(path.stem, text, np.array(points, dtype=np.float64), times, tolerance, relative, render, normals, underestimation)
+    return HardCase(path.stem, text, np.array(points, dtype=np.float64), times, tolerance, relative, render, normals, underestimation,
+                    tuple(warnings))
 
 
 def probe_points(case: HardCase, seed: int = 0) -> np.ndarray:

@@ -12,7 +12,8 @@ hold, and carries machine-readable lines the tests read:
   than the step limit;
 * ``// @underestimation G``: at most a fraction G of its pixels (default 0.005) may be misses
   only because the march ran out of steps (the replay needed more: thesis figure 6.4);
-* ``// @normals D``: the rendered normals may be off the float64 field's by D degrees on average.
+* ``// @normals D``: the rendered normals may be off the float64 field's by D degrees on average;
+* ``// @warning TEXT``: the case gets a warning that begins with TEXT (one line per warning).
 
 The emitted ``sceneSDF`` runs on real GL (float32) at the hard points, at points a
 hair and a little away from each of them, and at random points of their bounding
@@ -64,8 +65,12 @@ def test_header_states_what_must_hold(case):
     assert len(case.points) >= 3
     result = compiled(case)
     assert case.points.shape[1] == result.scene.dim
-    # The checker's diagnostics (the analysis's warnings about overestimates are expected).
+    # The checker's diagnostics (the analysis's warnings about overestimates are expected), and
+    # the camera's, which the case declares (@warning), each once.
     assert not result.scene.diagnostics, f"{case.name}: {result.scene.diagnostics}"
+    declared = [d.message for d in result.diagnostics if "camera's eye" in d.message]
+    assert len(declared) == len(case.warnings) and all(m.startswith(w) for m, w in zip(declared, case.warnings)), (
+        f"{case.name}: {declared} against @warning {case.warnings}")
 
 
 def test_scene_sdf_is_finite_and_matches_reference(case):

@@ -542,7 +542,7 @@ def analyse(scene: Scene) -> SceneAnalysis:
     from .form_warnings import form_warnings  # the forms' builders read the analysis's boxes and classes
 
     return replace(result, diagnostics=result.diagnostics + _marcher_warnings(result) + form_warnings(result)
-                   + camera_warnings(scene))
+                   + camera_warnings(result))
 
 
 def _marcher_warnings(result: SceneAnalysis) -> tuple[Diagnostic, ...]:

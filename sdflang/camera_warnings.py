@@ -14,19 +14,23 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import reference
+from . import ray_bounds, reference
 from .diagnostics import Diagnostic
 from .expr import Const, Vec
-from .scene import Material, Scene, SceneNode, ShapeNode
+from .scene import Material, SceneNode, ShapeNode
 
 
-def camera_warnings(scene: Scene) -> tuple[Diagnostic, ...]:
+def camera_warnings(analysis) -> tuple[Diagnostic, ...]:
+    """The warning of the analysed scene (:class:`sdflang.analysis.SceneAnalysis`), if any."""
+    scene = analysis.scene
     if scene.dim != 3:
         return ()
     camera = scene.settings.camera
     if camera.orbit or any(name == "eye" for name, _ in camera.motion):
         return ()
     eye = np.array([camera.eye], dtype=np.float64)
+    if not ray_bounds.inside(ray_bounds.scene_bounds(analysis), eye)[0]:
+        return ()  # outside every region that holds the solid: no need to evaluate a large scene there
     inside = float(reference.distance(scene, eye, time=0.0)[0])
     if not inside < 0.0:
         return ()

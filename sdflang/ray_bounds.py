@@ -29,13 +29,15 @@ from __future__ import annotations
 import math
 import operator
 from dataclasses import dataclass
-from typing import Optional
+from typing import TYPE_CHECKING, Optional
 
-from .analysis import SceneAnalysis
 from .boxes import Box
 from .expr import Const, Vec
 from .fast_init import fast_frozen_init
 from .scene import Material, SceneNode, ShapeNode
+
+if TYPE_CHECKING:  # the analysis's camera warning reads the regions (sdflang.camera_warnings)
+    from .analysis import SceneAnalysis
 
 # How much every emitted offset grows, relative to (1 + its size): above float32's rounding
 # (6e-8) by a wide margin, below any hit tolerance by as wide a one.

@@ -284,11 +284,18 @@ def _box_mirror_line(ctx, node, c, solid, args):
 
 
 def _box_scale(ctx, node, c, solid, args):
-    # f = |k| f_s(p / k): the level c is the operand's level c / |k|.
+    # f = |k| f_s(p / k): the level c is the operand's level c / |k|, largest at the least |k| for
+    # c > 0 and at the greatest for c <= 0. A k that passes through 0 over time leaves a level
+    # c <= 0 bounded: {f <= c} is k times a subset of the operand's {f_s <= c / max |k|}.
     k = number(node, "k")
+    magnitudes = (abs(float(k.lo)), abs(float(k.hi)))
     if bool(k.contains_zero()):
-        return Box.everything(node.dim)
-    inner = ctx.child_box(node, c / float(min(abs(k.lo), abs(k.hi))), solid)
+        if c > 0:
+            return Box.everything(node.dim)
+        level = c / max(magnitudes)
+    else:
+        level = c / (min(magnitudes) if c > 0 else max(magnitudes))
+    inner = ctx.child_box(node, level, solid)
     if inner.is_empty:
         return inner
     return Box.from_intervals([x * k for x in inner.intervals()])

@@ -12,10 +12,11 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import sdflang
-from sdflang import analysis
+from sdflang import analysis, reference
 from sdflang.catalogue import ENTRIES
 from sdflang.compiler import generate_sdf
 
@@ -112,6 +113,20 @@ def test_repeat_asymmetric_bound_and_unfit_warning():
     assert unfit.step_factor("auto").warning
 
 
+@pytest.mark.parametrize("text, reach", [
+    ("scale(translate(box(0.1), (0.1, 0, 0)), sin(time))", 0.2),  # k through 0: the solid shrinks to a point
+    ("scale(translate(sphere(0.1), (0.2, 0.1, 0)), 2 + sin(time))", 0.9),
+])
+def test_a_scale_over_time_keeps_its_solid_in_its_box(text, reach):
+    result = analysed(text)
+    lo, hi = np.array(result.bbox.lo), np.array(result.bbox.hi)
+    assert np.all(np.isfinite(lo)) and np.all(np.isfinite(hi)) and hi[0] == pytest.approx(reach, abs=1e-6)
+    points = np.random.default_rng(0).uniform(-1.0, 1.0, (20000, 3))
+    for time in np.linspace(-3.0, 3.0, 25):
+        solid = points[reference.distance(result.scene, points, time=time) <= 0.0]
+        assert np.all((solid >= lo) & (solid <= hi)), time
+
+
 def test_time_dependent_parameters_are_bounded_over_all_time():
     bounded = analysed("twist(box(0.2), 5 + 5 * sin(time))")
     kr = 10 * math.hypot(0.2, 0.2)
@@ -182,7 +197,9 @@ def test_marcher_policies_in_the_warnings():
 def test_warnings_name_a_bend_rate_or_a_repeat_period_that_varies_as_a_bound_over_its_range():
     # They read "bend(k=3)" for k = 2 + sin(time), and "repeat(period=0.05, ...)" for a param in [0.05, 0.3].
     def warning(text):
-        [found] = [d.message for d in sdflang.check_source(text, "scene.sdf").diagnostics if d.severity == "warning"]
+        # (Copies 0.05 apart of a sphere of radius 0.1 fill space: the eye is inside them too.)
+        [found] = [d.message for d in sdflang.check_source(text, "scene.sdf").diagnostics
+                   if d.severity == "warning" and "camera's eye" not in d.message]
         return found
 
     assert warning("bend(box((0.2, 0.05, 0.05)), 2 + sin(time))").startswith("bend(k up to 3 over time) can")
@@ -191,5 +208,5 @@ def test_warnings_name_a_bend_rate_or_a_repeat_period_that_varies_as_a_bound_ove
         "repeat(period down to 0.05 over the ranges of its params): the shape")
     assert warning("repeat(sphere(0.1), 0.05)").startswith("repeat(period=0.05): the shape")
     assert warning("repeat(sphere(0.1), (0.05, 0.1, 0.05))").startswith("repeat(period=0.05, 0.1, 0.05): the shape")
-    # 0.5 + 0.5 sin(time) reaches 0; interval arithmetic's outward rounding gives -4.4e-16.
-    assert warning("repeat(sphere(0.1), 0.5 + 0.5 * sin(time))").startswith("repeat(period down to 0 over time): the shape")
+    # 0.7 + 0.7 sin(time) reaches 0; interval arithmetic's outward rounding gives a tiny negative end.
+    assert warning("repeat(sphere(0.1), 0.7 + 0.7 * sin(time))").startswith("repeat(period down to 0 over time): the shape")

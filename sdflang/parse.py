@@ -839,6 +839,56 @@ def _keyword_read_as_name(starts, text: str, first_line: int,
     return None
 
 
+def _blank_comments(text: str) -> str:
+    """``text`` with its comments blanked to spaces (line ends kept): offsets and lines stay."""
+    return _COMMENTS.sub(lambda comment: re.sub(r"[^\n]", " ", comment[0]), text)
+
+
+def _alias_from_next_line(statements, text: str,
+                          scene_elsewhere: bool = True) -> Optional[tuple[Diagnostic, int, int]]:
+    """An ``import "..." as`` that ends its line, whose alias lark took from a later line that
+    goes on after it (``sphere(1)`` below: the alias 'sphere', then a scene ``(1)``) or that holds
+    the file's only scene (no statement read is a scene and ``scene_elsewhere`` is False): the
+    alias was left out, and that line is a statement of its own. (The diagnostic just after the
+    'as', the import's index in ``statements``, the alias's line), or None. An alias alone on a
+    line of its own below a file with a scene (``as`` then ``shapes``) is still an alias."""
+    line_starts = None
+    has_scene = scene_elsewhere or any(isinstance(s, sx.SceneStatement) for s in statements)
+    for index, statement in enumerate(statements):
+        if not isinstance(statement, sx.Import) or statement.alias_span is None \
+                or statement.alias_span.line == statement.path_span.end_line:
+            continue
+        if line_starts is None:
+            line_starts = [0, *itertools.accumulate(len(piece) + 1 for piece in text.split("\n"))]
+        path, alias = statement.path_span, statement.alias_span
+        path_end = line_starts[path.end_line - 1] + path.end_column - 1
+        alias_start = line_starts[alias.line - 1] + alias.column - 1
+        keyword = _blank_comments(text[path_end:alias_start]).find("as")
+        if keyword < 0:
+            continue
+        as_line, as_column = _position(text, path_end + keyword)
+        if as_line == alias.line:
+            continue
+        line_end = text.find("\n", alias_start)
+        rest = text[alias_start + len(statement.alias):len(text) if line_end < 0 else line_end]
+        if _blank_comments(rest).strip() or not has_scene:
+            return Diagnostic(ERROR, "expected a name after 'as'", Span.point(as_line, as_column + 2)), index, alias.line
+    return None
+
+
+def _completed(error: UnexpectedInput) -> list:
+    """The statements the parser had completed when it stopped at ``error``."""
+    statements: list = []
+    for item in _value_stack(error):
+        if isinstance(item, list) and all(isinstance(s, _STATEMENT_TYPES) for s in item):
+            statements.extend(item)
+        elif isinstance(item, _STATEMENT_TYPES):
+            statements.append(item)
+        else:
+            break
+    return statements
+
+
 def _recovered(error: UnexpectedInput, where: Span) -> list:
     """The statements the parser completed before ``error``, and a placeholder (with a
     :class:`sx.Broken` value) for the one it was reading: a ``let`` or a material keeps its
@@ -905,7 +955,8 @@ def parse_source(source: SourceFile) -> sx.Module:
         column = index - (source.text.rfind("\n", 0, index) + 1) + 1
         raise CompileError([Diagnostic(ERROR, "the file contains a NUL byte (is it a text file?)", Span.point(line, column))])
     fast = _table_parser().parse(source.text)
-    if fast is not None and _keyword_read_as_name([s.span for s in fast], source.text, 1) is None:
+    if fast is not None and _keyword_read_as_name([s.span for s in fast], source.text, 1) is None \
+            and _alias_from_next_line(fast, source.text, scene_elsewhere=False) is None:
         return sx.Module(fast, source)
 
     diagnostics: list[Diagnostic] = []
@@ -921,6 +972,13 @@ def parse_source(source: SourceFile) -> sx.Module:
         try:
             parsed = _parser().parse(text)
         except UnexpectedInput as error:
+            completed = _completed(error)
+            alias = _alias_from_next_line(completed, text)
+            if alias is not None:  # (the import's statement is dropped, as a broken import's is)
+                diagnostic, index, first_line = alias
+                diagnostics.append(diagnostic)
+                statements.extend(completed[:index])
+                continue
             ran_into = _ran_into_keyword(error, text, first_line)
             if ran_into is not None:
                 diagnostic, before, first_line = ran_into
@@ -943,6 +1001,13 @@ def parse_source(source: SourceFile) -> sx.Module:
             lines = source.lines()
             skipped = lines[diagnostic.span.line:len(lines) if first_line is None else first_line - 1]
             lost_text = lost_text or bool(_COMMENTS.sub("", "\n".join(skipped)).strip())
+            continue
+        alias = _alias_from_next_line(parsed, text, scene_elsewhere=any(
+            isinstance(s, sx.SceneStatement) for s in statements))
+        if alias is not None:
+            diagnostic, index, first_line = alias
+            diagnostics.append(diagnostic)
+            statements.extend(parsed[:index])
             continue
         ran_into = _keyword_read_as_name([s.span for s in parsed], text, first_line)
         if ran_into is not None:

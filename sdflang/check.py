@@ -65,6 +65,20 @@ def _is_shape(value) -> bool:
     return isinstance(value, _SHAPE_CLASSES)
 
 
+def _has_type(kind: str, value) -> bool:
+    """Whether a value has the type a parameter of this kind takes (its value aside: a
+    negative radius has the type of a radius)."""
+    if kind in _SHAPE_KINDS:
+        return _is_shape(value) and value.dim == _SHAPE_KINDS[kind]
+    if kind == cat.NUMBER:
+        return _is_number(value)
+    if kind in (cat.SIZE2, cat.SIZE3) and _is_number(value):
+        return True
+    if kind in _VECTOR_KINDS:
+        return isinstance(value, Vec) and value.dim == _VECTOR_KINDS[kind]
+    return False
+
+
 def _shape_label(node: SceneNode) -> str:
     name = node.entry.name if isinstance(node, ShapeNode) else "tagged shape"
     return f"{name} at {node.span.line}:{node.span.column}"
@@ -1015,7 +1029,10 @@ class Checker:
                 attempts_at[index] = self._bind(entry, node, values)
         attempts = [attempts_at[index] for index in range(len(entries))]
         first_dim = next((v.dim for v in values if _is_shape(v)), None)
-        grouping = self._grouping_hint(node, entries, values, first_dim)
+        # Two arguments in each other's places (the call then binds) before a vector given as
+        # separate numbers (the call then has the arity: rhombus(0.1, 0.1, (0.1, 0.2)) is both).
+        grouping = self._swap_hint(node, entries, attempts, values, first_dim) or \
+            self._grouping_hint(node, entries, values, first_dim)
         if grouping is not None:
             self.sink.error(*grouping)
             return INVALID
@@ -1088,6 +1105,42 @@ class Checker:
                 message = f"{entry.name}() takes {takes}, not {numbers} separate numbers: write {call}"
                 _, start, count = groups[0]
                 return message, positional[start][1].span.to(positional[start + count - 1][1].span)
+        return None
+
+    def _swap_hint(self, node: sx.Call, entries, attempts, values: list[Value],
+                   first_dim) -> Optional[tuple[str, Span]]:
+        """For two positional arguments given in each other's places, ``translate((0.1, 0, 0),
+        sphere(1))``: (one message that says so, the first one's span) where a variant's only
+        errors are those two arguments' types and each has the type the other's parameter takes;
+        else None."""
+        positional = [(v, a) for v, a in zip(values, node.arguments) if a.name is None]
+        order = sorted(range(len(entries)), key=lambda index: entries[index].dim != first_dim)
+        for index in order:
+            entry, (_, errors) = entries[index], attempts[index]
+            params = [p for p in entry.params if not p.named_only]
+            if len(positional) > len(params) or any(p.type in cat.VARIADIC_TYPES for p in params) \
+                    or not errors or any(rank != 0 for _, _, rank in errors):
+                continue
+            wrong = [i for i, ((value, argument), param) in enumerate(zip(positional, params))
+                     if not _has_type(param.type, value)]
+            if len(wrong) != 2 or {span for _, span, _ in errors} - {positional[i][1].span for i in wrong}:
+                continue
+            first, second = wrong
+            if not (_has_type(params[first].type, positional[second][0])
+                    and _has_type(params[second].type, positional[first][0])):
+                continue
+            texts = [self._source_text(argument.span) for _, argument in positional]
+            if params[first].is_shape:
+                message = f"{entry.name}() takes the shape first: {entry.signature}"
+            else:
+                message = f"{entry.name}() takes {params[first].name} before {params[second].name}: {entry.signature}"
+            if None not in texts:
+                texts[first], texts[second] = texts[second], texts[first]
+                named = [self._source_text(a.span) for a in node.arguments if a.name is not None]
+                call = f"{node.callee}({', '.join(texts + named)})"
+                if None not in named and len(call) <= 80:
+                    message += f"; write {call}"
+            return message, positional[first][1].span
         return None
 
     def _unknown_argument_names(self, node: sx.Call, entries, signatures) -> list[tuple[str, Span]]:

@@ -108,6 +108,64 @@ def test_equals_suggests_the_parameter_the_entry_has():
     assert message.endswith("write box(half_size: 0.2), or box(0.2) by position")
 
 
+# What each kind of parameter takes, by the kind of value _value_text writes for it.
+TAKES = {cat.SHAPE2: {"shape2"}, cat.SHAPE3: {"shape3"}, cat.NUMBER: {"number"}, cat.VEC2: {"vec2"},
+         cat.VEC3: {"vec3"}, cat.SIZE2: {"number", "vec2"}, cat.SIZE3: {"number", "vec3"}}
+
+
+def _kind_written(param: cat.Param) -> str:
+    """The kind of value _value_text writes for a parameter of this kind."""
+    if param.type in cat.SHAPE_TYPES:
+        return f"shape{cat.SHAPE_TYPES[param.type]}"
+    return f"vec{VECTOR_DIMS[param.type]}" if param.type in VECTOR_DIMS else "number"
+
+
+def _swappable_pairs():
+    """(entry, i, j) for every two positional parameters of an entry where neither
+    parameter takes the value written for the other (a shape and a number, a vec3 and a number)."""
+    pairs = []
+    for entry in cat.ENTRIES:
+        params = [p for p in entry.params if not p.named_only]
+        if any(p.type not in TAKES for p in params):
+            continue  # shape lists, point lists and maps: no value of one is written for another
+        for i in range(len(params)):
+            for j in range(i + 1, len(params)):
+                if _kind_written(params[i]) not in TAKES[params[j].type] \
+                        and _kind_written(params[j]) not in TAKES[params[i].type]:
+                    pairs.append((entry, i, j))
+    return pairs
+
+
+SWAPPABLE = _swappable_pairs()
+
+
+def test_arguments_of_each_other_s_types_are_found_for_many_entries():
+    assert len({entry.name for entry, _, _ in SWAPPABLE}) >= 15
+
+
+@pytest.mark.parametrize("entry, i, j", SWAPPABLE,
+                         ids=[f"{e.name}{e.dim}d-{len(e.params)}-{i}{j}" for e, i, j in SWAPPABLE])
+def test_two_arguments_in_each_other_s_places(entry, i, j):
+    """Every two parameters of an entry of types that cannot stand for each other, given in each
+    other's places: one error, at the first of the two, naming the order and the call to write
+    (which compiles)."""
+    params = [p for p in entry.params if not p.named_only]
+    right, vectors = [], 0
+    for param in params:
+        right.append(_value_text(param, vectors, entry.dim))
+        vectors += param.type in VECTOR_DIMS
+    wrong = list(right)
+    wrong[i], wrong[j] = right[j], right[i]
+    call, meant = f"{entry.name}({', '.join(wrong)})", f"{entry.name}({', '.join(right)})"
+    with pytest.raises(sdflang.CompileError) as caught:
+        sdflang.compile(call, target="sdf")
+    [error] = [d for d in caught.value.diagnostics if d.severity == "error"]
+    order = "the shape first" if params[i].type in cat.SHAPE_TYPES else f"{params[i].name} before {params[j].name}"
+    assert error.message == f"{entry.name}() takes {order}: {entry.signature}; write {meant}", error.message
+    assert error.span.column == 1 + len(f"{entry.name}(") + sum(len(w) + 2 for w in wrong[:i])
+    assert sdflang.compile(meant, target="sdf").glsl
+
+
 KNOWN_FUNCTIONS = {*cat.CATALOGUE, *FUNCTIONS}
 SYNONYM_WORDS = [(word, synonym) for synonym in FUNCTION_SYNONYMS for word in synonym.words]
 

@@ -536,7 +536,10 @@ def analyse(scene: Scene) -> SceneAnalysis:
             continue
         if result.explanation:
             analyser.warn(result.explanation + _correction_words(analyser, scene, node), node)
-    analyser.diagnostics.extend(float32_range.check(scene))
+    ranges = float32_range.check(scene)
+    boxes = {key: result.bbox for key, result in analyser.results.items()}
+    ranges += float32_range.extent_warnings(walk(scene.root), boxes, {d.span for d in ranges})
+    analyser.diagnostics.extend(ranges)
     result = SceneAnalysis(scene, tuple(nodes), MappingProxyType(analyser.results), MappingProxyType(analyser.local),
                            tuple(analyser.diagnostics))
     from .form_warnings import form_warnings  # the forms' builders read the analysis's boxes and classes
@@ -768,7 +771,9 @@ the scene's values faithfully, a warning at the node says so (`sdflang/float32_r
 period, scale or normal below the smallest normal float32 (GPUs read it as 0), or a point read
 at coordinates whose squares overflow float32 (beyond 1.8e19: `scale(s, 1e-20)`,
 `translate(s, (0, 3e38, 0))`, `torus(3e38, 1e38)`), judged over the marcher's view by the
-entries' anchor rules. Constant angles beyond one turn are reduced to (-pi, pi] through their
+entries' anchor rules, or a shape whose distances are beyond float32's range though its
+operands' are not (`scale(sphere(1e30), 1e30)`, -1e60 at its centre: the nodes whose bounding
+box reaches that far are evaluated at their origin by the float64 reference). Constant angles beyond one turn are reduced to (-pi, pi] through their
 cos and sin before emission (float32 cannot reduce 1e30 itself), and `repeat`'s symmetry test
 judges quarter turns by the angle's cos and sin, never by its float64 value.
 

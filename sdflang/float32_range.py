@@ -1,7 +1,7 @@
 """Where float32 GLSL cannot represent a scene's values faithfully: located warnings.
 
 The reference evaluates in float64; the GLSL in float32, whose largest value is 3.4e38 and whose
-smallest normal value is 1.2e-38 (GPUs flush smaller ones to zero). Three things go wrong there,
+smallest normal value is 1.2e-38 (GPUs flush smaller ones to zero). Four things go wrong there,
 each warned at the node that causes it:
 
 * a constant parameter beyond float32's range (it becomes inf), or one that must not be 0 (a
@@ -11,7 +11,10 @@ each warned at the node that causes it:
   at p / 1e-20; ``translate(s, (0, 3e38, 0))`` at p - 3e38): every helper squares its point's
   coordinates (a length), which overflows to inf;
 * a primitive whose helper squares the point minus a parameter (``Entry.squared_params``: the
-  torus's major radius, a segment's ends) of that size (``torus(3e38, 1e38)``).
+  torus's major radius, a segment's ends) of that size (``torus(3e38, 1e38)``);
+* a shape whose distances are beyond float32's range though its operands' are not
+  (``scale(sphere(1e30), 1e30)`` is -1e60 at its centre): :func:`extent_warnings`, after the
+  analysis's boxes.
 
 The region starts as the marcher's view (|coordinates| up to ``far``, at least 100) and goes down
 the tree through each entry's anchor rule (:mod:`sdflang.rules`), which maps the region a node
@@ -163,6 +166,52 @@ def _visit(node: SceneNode, region: Box, reach: float, out: list, warned_region:
         warned_region = True
     for child in node.children:
         _visit(child, inner, reach_inside, out, warned_region)
+
+
+def _beyond(box: Box) -> bool:
+    """Whether a point of the box may be farther than float32's range from the origin, so that
+    a distance there may be (an unbounded side, a plane's, is no size float32 must hold)."""
+    ends = [abs(end) for end in box.lo + box.hi if math.isfinite(end)]
+    return not box.is_empty and max(ends, default=0.0) * math.sqrt(box.dim) > FLOAT32_MAX
+
+
+def _distance_at_origin(node: SceneNode) -> float:
+    """The float64 reference's distance of the node at the origin of its coordinates, at time 0
+    (0 where the reference cannot tell: a subtree too deep for its recursion)."""
+    import numpy as np
+
+    from . import reference  # (the reference evaluator is loaded only for a scene this large)
+
+    try:
+        with np.errstate(all="ignore"):  # (a product beyond float64 is inf: no warning printed)
+            return float(reference.distance(node, [[0.0] * node.dim])[0])
+    except RecursionError:
+        return 0.0
+
+
+def extent_warnings(nodes, boxes, warned) -> list[Diagnostic]:
+    """A warning at each shape whose distance at its origin is beyond float32's range though
+    its operands' are not (``scale(sphere(1e30), 1e30)``: -1e60): the innermost such node, the
+    one that makes it so, where no float32 warning in its subtree (at the spans ``warned``) names
+    a value of its own already (``torus(3e38, 1e38)``'s). ``boxes`` (id of a node -> its analysed
+    bounding box) picks the nodes to evaluate: the reference confirms the size, which a box
+    turned with its shape overstates (``rotXZ(sphere(3.3e38), 1)``'s reaches 4.6e38)."""
+    out: list[Diagnostic] = []
+    flagged: set[int] = set()  # the nodes whose subtree has a float32 warning
+    for node in reversed(list(nodes)):  # children before their parents
+        children = (node.shape,) if type(node) is Material else node.children
+        if any(id(child) in flagged for child in children) or node.span in warned:
+            flagged.add(id(node))
+            continue
+        if type(node) is not ShapeNode or not _beyond(boxes[id(node)]):
+            continue
+        distance = _distance_at_origin(node)
+        if abs(distance) > FLOAT32_MAX:
+            flagged.add(id(node))
+            out.append(_warning(node, f"{node.entry.name}: its distance at its origin is {distance:.3g}, beyond "
+                                      f"float32's range (largest {FLOAT32_MAX:.3g}): the GLSL gives "
+                                      f"{'-' if distance < 0 else ''}inf there"))
+    return out
 
 
 def _warning(node: ShapeNode, message: str) -> Diagnostic:

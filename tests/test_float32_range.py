@@ -62,6 +62,10 @@ def _float32_warnings(text: str):
     ("union(sphere(0.1), segment((0, 0, 0), (1e20, 0, 0)))", 1, 20, "segment: its helper squares lengths"),
     ("deform(sphere(0.2), (x * 1e20, y, z))", 1, 1, "deform: its operand is read at coordinates"),
     ("scale(circle(0.2), 1e-30)", 1, 1, "scale: its operand is read"),
+    ("scale(sphere(1e30), 1e30)", 1, 1, "scale: its distance at its origin is -1e+60, beyond float32's range"),
+    ("union(sphere(0.1),\n      inflate(sphere(3e38), 1e38))", 2, 7, "inflate: its distance at its origin is -4e+38"),
+    ("scale(circle(1e20), 1e20)", 1, 1, "scale: its distance at its origin is -1e+40"),
+    ("translate(scale(onion(sphere(1e30), 1), 1e30), (5, 0, 0))", 1, 11, "the GLSL gives inf there"),
 ])
 def test_values_float32_cannot_hold_get_a_located_warning(text, line, column, words):
     warnings = _float32_warnings(text)
@@ -79,7 +83,9 @@ def test_values_float32_cannot_hold_get_a_located_warning(text, line, column, wo
 @pytest.mark.parametrize("text", [
     "scale(box(0.2), 1e-5)", "translate(sphere(0.2), (0.1, 1e4, 0))", "torus(1e4, 1e3)",
     "repeat(sphere(0.1), 0.5)", "circle(1e-39)", "translate(sphere(0.2), (time, 0, 0))",
-    "scale(sphere(0.1), 1e6)",
+    "scale(sphere(0.1), 1e6)", "scale(sphere(1e18), 1e18)", "inflate(sphere(3e38), 1e37)", "plane((0, 1, 0), 1e38)",
+    # A box turned with its shape overstates its reach (4.6e38 here): the sphere's is 3.3e38.
+    "rotXZ(sphere(3.3e38), 1)",
 ])
 def test_ordinary_values_get_no_float32_warning(text):
     assert _float32_warnings(text) == []

@@ -213,6 +213,8 @@ class Checker:
         self.settings = check_settings.SettingsChecker(self)
         self.materials: dict[str, int] = {} if library else self.settings.declare_materials(module, avoid_ids)
         self.later_lets = {}
+        # Names a let, param or def could not bind (its error is reported): their uses are quiet.
+        self.refused: set[str] = set()
         self.used_before_binding: set[str] = set()  # no "never used" warning for these
         # id(value) -> (depth, size, uses time, value) of every checked value; see _measure.
         self._measures: dict[int, tuple[int, int, bool, object]] = {}
@@ -327,6 +329,8 @@ class Checker:
             problem = f"'{name}' is already defined (at line {first.line}); names cannot be rebound"
         if problem is not None:
             self.sink.error(problem, statement.name_span)
+            if _is_function_name(name):
+                self.refused.add(name)  # its calls are quiet: they mean this def, not the built-in
             return
         kinds: dict = {}
         defaults: dict = {}
@@ -489,6 +493,7 @@ class Checker:
             problem = f"'{name}' is defined as a function (at line {line}); names cannot be rebound"
         if problem is not None:
             self.sink.error(problem, span)
+            self.refused.add(name)
             return False
         self.bindings[name] = _Binding(value, span, order=len(self.bindings))
         return True
@@ -673,6 +678,8 @@ class Checker:
             binding = self.bindings[name]
             binding.used = True
             return binding.value
+        if name in self.refused:
+            return INVALID  # (not 'used before its binding': its let above was refused, and said why)
         if name in self.later_lets:
             later = self.later_lets[name]
             self.used_before_binding.add(name)
@@ -834,6 +841,10 @@ class Checker:
 
     def _Call(self, node: sx.Call, depth: int) -> Value:
         name = node.callee
+        if name in self.refused and name in self.definitions:
+            for argument in node.arguments:  # (a def named as a built-in function, whose error is reported)
+                self.expression(argument.value, depth)
+            return INVALID
         if name in FUNCTIONS or name in VECTOR_FUNCTIONS:
             return self._math_call(node, depth)
         entries = cat.variants(name)

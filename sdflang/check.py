@@ -27,6 +27,7 @@ from .diagnostics import ERROR, CompileError, Diagnostic, DiagnosticSink, did_yo
 from .expr import FUNCTIONS, Const, Coord, Expr, FoldError, Op, RangeParam, Time, Vec, apply
 from .hints import OTHER_DIMENSION, function_hint, name_hint, parameter_meant
 from .imports import Exports, Imports
+from .options import LIGHT_KINDS
 from .parse import SyntaxErrors, parse_source
 from .scene import Material, Scene, SceneNode, ShapeNode
 from .source import SourceFile, Span
@@ -256,7 +257,12 @@ class Checker:
         for statement in self.module.statements:
             if self._declaration(statement):
                 continue
-            if isinstance(statement, sx.SceneStatement):
+            if isinstance(statement, sx.SceneStatement) and self._light_without_keyword(statement.expression):
+                call = statement.expression
+                self.sink.error(f"a light is a statement of its own, 'light {call.callee}(...)': write light before "
+                                f"{call.callee}(...)", call.callee_span)
+                self.settings.statement(sx.LightStatement(call, statement.span))  # (its own errors; no scene)
+            elif isinstance(statement, sx.SceneStatement):
                 scenes.append((self.expression(statement.expression, 0), statement))
             elif (isinstance(statement, sx.MaterialStatement) and isinstance(statement.label, sx.Name)
                   and statement.label.name in KEYWORDS):
@@ -546,6 +552,14 @@ class Checker:
         bound = RangeParam(name, declaration.uniform, value, low, high) if self.param_mode.vary else Const(value)
         if self._bind_name(name, statement.name_span, bound):
             self.params.append(declaration)
+
+    def _light_without_keyword(self, expression: sx.Expression) -> bool:
+        """Whether a scene statement is a light's constructor, ``point(...)`` or
+        ``directional(...)``, that no name of the file's or the catalogue's takes (its 'light' left out)."""
+        return (isinstance(expression, sx.Call) and expression.callee in LIGHT_KINDS
+                and not cat.variants(expression.callee) and not _is_function_name(expression.callee)
+                and expression.callee not in self.definitions and expression.callee not in self.functions
+                and expression.callee not in self.bindings)
 
     def _scene_root(self, scenes) -> Optional[SceneNode]:
         if not scenes:

@@ -535,7 +535,14 @@ def _habit_character(error: UnexpectedCharacters, text: str) -> Optional[tuple[D
         message = "'#' does not start a comment: comments are '// ...' to the end of the line, or '/* ... */'"
         return Diagnostic(ERROR, message, where), _Patch(error.line, error.column, " " * length)
     if char == ";":
-        message = "statements need no ';' separator; delete it"
+        after = text[offset + 1:].lstrip(" \t")
+        inside = bool(_open_parentheses(text, offset))
+        if inside and after[:1] not in (")", "\n", "\r", ""):
+            # Inside a call or a vector, between two values: a separator of another language.
+            message = "arguments and components are separated by ',', not ';'"
+            return Diagnostic(ERROR, message, where), _Patch(error.line, error.column, ",")
+        message = "no ';' is needed before ')'; delete it" if inside and after[:1] == ")" else \
+            "statements need no ';' separator; delete it"
         return Diagnostic(ERROR, message, where), _Patch(error.line, error.column, " ")
     return None
 

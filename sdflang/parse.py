@@ -669,6 +669,29 @@ def _habit_def_value(error: UnexpectedToken, text: str) -> Optional[tuple[Diagno
     return Diagnostic(ERROR, message, _token_span(word)), _Patch(word.line, word.column, "let")
 
 
+def _param_without_range(error: UnexpectedToken, text: str) -> Optional[tuple[Diagnostic, Optional[_Patch]]]:
+    """``param r = 0.2`` with no ``in [low, high]`` after it (a let's habit): the error just after
+    its value, where the range goes, not at the next statement's first word."""
+    expected = set(error.accepts or error.expected) - _AFTER_EXPRESSION - {"DOT"}
+    stack = _value_stack(error)
+    if expected != {"IN"} or len(stack) < 4 or not isinstance(stack[-4], Token) or stack[-4].type != "PARAM":
+        return None
+    name, value = stack[-3], stack[-1]
+    end = _span_of(value)
+    shown = _text_of(text, end)
+    message = f"a param needs a range: param {name} = {shown or '...'} in [low, high]"
+    return Diagnostic(ERROR, message, Span.point(end.end_line, end.end_column)), None
+
+
+def _text_of(text: str, span: Span) -> str:
+    """The text of a one-line span of ``text`` ('' for a longer one, or one over 30 characters)."""
+    if span.line != span.end_line:
+        return ""
+    line = text.split("\n")[span.line - 1]
+    piece = line[span.column - 1:span.end_column - 1]
+    return piece if len(piece) <= 30 else ""
+
+
 def _habit(error: UnexpectedInput, text: str) -> Optional[tuple[Diagnostic, Optional[_Patch]]]:
     """The message for a habit from another tool and the patch that reads past it (None where
     the parser must start again at a later statement instead), or None for any other error."""
@@ -678,7 +701,8 @@ def _habit(error: UnexpectedInput, text: str) -> Optional[tuple[Diagnostic, Opti
     if isinstance(error, UnexpectedCharacters):
         return _habit_character(error, text)
     if isinstance(error, UnexpectedToken) and not isinstance(error, UnexpectedEOF):
-        return _habit_equals(error, text) or _habit_def_value(error, text) or _habit_binding(error, text)
+        return (_habit_equals(error, text) or _habit_def_value(error, text) or _habit_binding(error, text)
+                or _param_without_range(error, text))
     return None
 
 

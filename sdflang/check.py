@@ -565,8 +565,17 @@ class Checker:
         if not scenes:
             statements = self.module.statements
             last = statements[-1].span if statements else Span(1, 1, 1, 1)
+            hint = ""
+            final = statements[-1] if statements else None
+            binding = self.bindings.get(final.name) if isinstance(final, sx.Let) else None
+            if binding is not None and binding.span == final.name_span and not binding.used and _is_shape(binding.value):
+                # The scene bound and not written ('let ball = ...' as the last line), or a 'let ball ='
+                # left unfinished above the scene's line, which is read as its value.
+                hint = (f"; the last statement binds the shape '{final.name}' and nothing uses it: if it is the "
+                        f"scene, write {final.name} on a line of its own below it")
+                self.used_before_binding.add(final.name)  # (no 'never used' warning besides this)
             self.sink.error(
-                "the file has no scene: it needs one shape expression, e.g. sphere(0.2)",
+                "the file has no scene: it needs one shape expression, e.g. sphere(0.2)" + hint,
                 Span.point(last.end_line, last.end_column),
             )
             return None

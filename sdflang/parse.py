@@ -920,6 +920,53 @@ def _completed(error: UnexpectedInput) -> list:
     return statements
 
 
+# '@ NAME(' on one line: a tag given arguments (``@ material(color: ...)``, a material written
+# inline); '@ id (1)' is a tag by id, its number in parentheses.
+_TAG_CALL = re.compile(r"@[ \t]*(?!id\b)([A-Za-z_][A-Za-z0-9_]*)[ \t]*\(")
+
+
+def _tag_calls(text: str) -> list[tuple[Diagnostic, _Patch]]:
+    """Each ``shape @ NAME(...)`` of the text: its error, and a patch that blanks the
+    parenthesised part (line ends kept), so that ``shape @ NAME`` is read and what follows."""
+    blanked = _blank_comments(text)
+    found = []
+    for match in _TAG_CALL.finditer(blanked):
+        opening = match.end() - 1
+        depth, closing = 0, None
+        for index in range(opening, len(blanked)):
+            depth += (blanked[index] == "(") - (blanked[index] == ")")
+            if depth == 0:
+                closing = index
+                break
+        if closing is None:
+            continue  # never closed: that error is the parser's
+        name = match[1]
+        line, column = _position(text, match.start(1))
+        end_line, end_column = _position(text, closing + 1)
+        if name == "material":
+            message = ("'@' takes the name of a material, not material(...): declare it on a line of its own, "
+                       "material gold = material(...), and write @ gold")
+        else:
+            message = f"'@ {name}' takes no arguments: it names a material, declared with material {name} = material(...)"
+        # (One patch per line of the parentheses: each blanks its part, line ends kept.)
+        found.append((Diagnostic(ERROR, message, Span(line, column, end_line, end_column)),
+                      [(*_position(text, start), re.sub(r"[^\n]", " ", text[start:stop]))
+                       for start, stop in _line_pieces(text, opening, closing + 1)]))
+    return found
+
+
+def _line_pieces(text: str, start: int, stop: int) -> list[tuple[int, int]]:
+    """The offsets [start, stop) split at line ends (each piece within one line)."""
+    pieces = []
+    while start < stop:
+        newline = text.find("\n", start, stop)
+        end = stop if newline < 0 else newline
+        if end > start:
+            pieces.append((start, end))
+        start = end + 1 if newline >= 0 else stop
+    return pieces
+
+
 def _recovered(error: UnexpectedInput, where: Span) -> list:
     """The statements the parser completed before ``error``, and a placeholder (with a
     :class:`sx.Broken` value) for the one it was reading: a ``let`` or a material keeps its
@@ -986,7 +1033,8 @@ def parse_source(source: SourceFile) -> sx.Module:
         column = index - (source.text.rfind("\n", 0, index) + 1) + 1
         raise CompileError([Diagnostic(ERROR, "the file contains a NUL byte (is it a text file?)", Span.point(line, column))])
     fast = _table_parser().parse(source.text)
-    if fast is not None and _keyword_read_as_name([s.span for s in fast], source.text, 1) is None \
+    tags = _tag_calls(source.text) if "@" in source.text else []
+    if fast is not None and not tags and _keyword_read_as_name([s.span for s in fast], source.text, 1) is None \
             and _alias_from_next_line(fast, source.text, scene_elsewhere=False) is None:
         return sx.Module(fast, source)
 
@@ -994,6 +1042,11 @@ def parse_source(source: SourceFile) -> sx.Module:
     statements: list = []
     patched: list[Span] = []
     original = source
+    for diagnostic, pieces in tags:
+        diagnostics.append(diagnostic)
+        patched.append(diagnostic.span)
+        for line, column, blank in pieces:
+            source = SourceFile(_apply(source.text, _Patch(line, column, blank)), source.filename)
     lost_text = False  # lines skipped after an error, where the scene may have been
     first_line: int | None = 1
     while first_line is not None:

@@ -527,6 +527,19 @@ def _habit_character(error: UnexpectedCharacters, text: str) -> Optional[tuple[D
         # checker's error there, a number where a colour is needed, repeats this one and is dropped).
         return Diagnostic(ERROR, message, Span(error.line, error.column, error.line, error.column + len(hex_colour[0]))), \
             _Patch(error.line, error.column, "0".ljust(len(hex_colour[0])))
+    if char in "^%":
+        message = ("a power is written pow(a, b), not a ^ b" if char == "^" else
+                   "there is no '%' operator: the remainder of a by b is a - b * floor(a / b)")
+        # Read as '*', so that the rest is parsed (the value's type is the same).
+        return Diagnostic(ERROR, message, where), _Patch(error.line, error.column, "*")
+    if char == "'":
+        end = text.find("\n", offset)
+        closing = text.find("'", offset + 1, len(text) if end < 0 else end)
+        if closing > offset:
+            quoted = text[offset + 1:closing]
+            message = f"a file name is written in double quotes: \"{quoted}\""
+            return Diagnostic(ERROR, message, Span(error.line, error.column, error.line, error.column + closing - offset + 1)), \
+                _Patch(error.line, error.column, f'"{quoted}"')
     if char == "#":
         end = text.find("\n", offset)
         length = (len(text) if end < 0 else end) - offset
@@ -669,6 +682,42 @@ def _habit_def_value(error: UnexpectedToken, text: str) -> Optional[tuple[Diagno
     return Diagnostic(ERROR, message, _token_span(word)), _Patch(word.line, word.column, "let")
 
 
+_ANGLE_UNITS = ("deg", "degs", "degree", "degrees", "rad", "rads", "radians")
+_COMPONENTS = "xyzw"
+
+
+def _habit_notation(error: UnexpectedToken, text: str) -> Optional[tuple[Diagnostic, Optional[_Patch]]]:
+    """Notations of other languages at an unexpected token: ``a == b`` (a comparison), ``v[0]``
+    (an index), ``45deg`` (a unit after a number)."""
+    token = error.token
+    stack = _value_stack(error)
+    before = stack[-1] if stack else None
+    if token.type == "EQUAL" and text[token.end_pos:token.end_pos + 1] == "=":
+        message = "sdflang has no comparisons ('=='): its values are numbers, vectors and shapes"
+        return Diagnostic(ERROR, message, Span(token.line, token.column, token.line, token.column + 2)), None
+    value_before = isinstance(before, Token) and before.type in ("NAME", "RPAR", "NUMBER") or (
+        before is not None and not isinstance(before, (Token, list, *_STATEMENT_TYPES)))
+    if token.type == "LSQB" and value_before:
+        index = re.match(r"\[\s*([0-3])\s*\]", text[token.start_pos:])
+        shown = str(before) if isinstance(before, Token) and before.type == "NAME" else \
+            "" if isinstance(before, Token) else _text_of(text, _span_of(before))
+        write = f"; write {shown}.{_COMPONENTS[int(index[1])]}" if index and shown else ""
+        message = f"a vector's components are read as v.x, v.y, v.z (or v.xz, ...), not by index{write}"
+        # '[0]' is read as '.x ' (as long), so that the rest is parsed; a longer index is not.
+        patch = _Patch(token.line, token.column, "." + _COMPONENTS[int(index[1])] + " ") \
+            if index and len(index[0]) == 3 else None
+        return Diagnostic(ERROR, message, _token_span(token)), patch
+    if token.type == "NAME" and str(token) in _ANGLE_UNITS and isinstance(before, sx.Number) \
+            and before.span.end_column == token.column and before.span.end_line == token.line:
+        if str(token).startswith("rad"):
+            message = f"a number takes no unit: angles are in radians, write {before.text}"
+        else:
+            message = f"a number takes no unit: angles are in radians, write {before.text} * pi / 180"
+        # The unit blanked: the number is read as it stands (in radians).
+        return Diagnostic(ERROR, message, _token_span(token)), _Patch(token.line, token.column, " " * len(str(token)))
+    return None
+
+
 def _param_without_range(error: UnexpectedToken, text: str) -> Optional[tuple[Diagnostic, Optional[_Patch]]]:
     """``param r = 0.2`` with no ``in [low, high]`` after it (a let's habit): the error just after
     its value, where the range goes, not at the next statement's first word."""
@@ -701,8 +750,8 @@ def _habit(error: UnexpectedInput, text: str) -> Optional[tuple[Diagnostic, Opti
     if isinstance(error, UnexpectedCharacters):
         return _habit_character(error, text)
     if isinstance(error, UnexpectedToken) and not isinstance(error, UnexpectedEOF):
-        return (_habit_equals(error, text) or _habit_def_value(error, text) or _habit_binding(error, text)
-                or _param_without_range(error, text))
+        return (_habit_notation(error, text) or _habit_equals(error, text) or _habit_def_value(error, text)
+                or _habit_binding(error, text) or _param_without_range(error, text))
     return None
 
 
@@ -1074,6 +1123,8 @@ def parse_source(source: SourceFile) -> sx.Module:
                 diagnostic, patch = habit
                 diagnostics.append(diagnostic)
                 patched.append(diagnostic.span)
+                if patch.replacement.startswith("."):  # v[0] read as v.x: the member's name is patched too
+                    patched.append(Span.point(patch.line, patch.column + 1))
                 source = SourceFile(_apply(source.text, patch), source.filename)
                 continue
             diagnostic = habit[0] if habit is not None else _syntax_error(error, text)

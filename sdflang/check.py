@@ -455,7 +455,7 @@ class Checker:
             return INVALID
         source = function.owner.module.source
         bound, errors = fn.bind(function, node, values, shown,
-                                "" if source is self.module.source else f"{source.filename}:")
+                                "" if source is self.module.source else f"{source.filename}:", self._source_text)
         for message, span in errors:
             self.sink.error(message, span)
         if errors or any(v is INVALID for v in bound.values()):

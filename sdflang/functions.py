@@ -99,11 +99,13 @@ def _shown(value) -> str:
 
 
 def bind(function: Function, call, values: list, shown_name: str,
-         defined_in: str = "") -> tuple[dict, list[tuple[str, Span]]]:
+         defined_in: str = "", text_of=None) -> tuple[dict, list[tuple[str, Span]]]:
     """Match a call's arguments (``call.arguments`` with their checked ``values``) to the
     function's parameters: (parameter -> value in parameter order, errors as (message, span)).
     An argument of the wrong type is located at the call, and its message names where the
-    parameter is declared (``defined_in``: ``"lib.sdf:"`` for a def of another file)."""
+    parameter is declared (``defined_in``: ``"lib.sdf:"`` for a def of another file); two
+    positional arguments in each other's places are one error (``text_of``: a span's source
+    text or None, for the call to write)."""
     parameters = function.definition.parameters
     names = [p.name for p in parameters]
     bound: dict[str, Value] = {}
@@ -157,7 +159,37 @@ def bind(function: Function, call, values: list, shown_name: str,
             f"{type_name(value)} (the parameter of def {function.name} at {defined_in}{declared.line}:{declared.column})",
             spans[parameter.name],
         ))
-    return {p.name: bound.get(p.name, INVALID) for p in parameters}, errors
+    swapped = _swapped(function, parameters, positional, errors, shown_name, call, text_of)
+    return {p.name: bound.get(p.name, INVALID) for p in parameters}, swapped or errors
+
+
+def _swapped(function: Function, parameters, positional, errors, shown_name: str, call,
+             text_of) -> Optional[list[tuple[str, Span]]]:
+    """For two positional arguments of types each of the other's parameter (``move((1, 0, 0),
+    sphere(1))`` for ``move(s: shape3, v: vec3)``), the one error that says so; else None."""
+    if len(errors) != 2:
+        return None
+    wrong = [i for i, ((_, argument), _) in enumerate(zip(positional, parameters))
+             if argument.span in {span for _, span in errors}]
+    if len(wrong) != 2:
+        return None
+    first, second = wrong
+    kinds = [function.kinds.get(parameters[i].name) for i in wrong]
+    if None in kinds or not (fits(kinds[0], positional[second][0]) and fits(kinds[1], positional[first][0])):
+        return None
+    if kinds[0].startswith("shape"):
+        message = f"{shown_name}() takes the shape first: {function.signature(shown_name)}"
+    else:
+        message = f"{shown_name}() takes {parameters[first].name} before {parameters[second].name}: " \
+                  f"{function.signature(shown_name)}"
+    texts = [text_of(a.span) if text_of else None for a in call.arguments]
+    if None not in texts:
+        indices = [index for index, a in enumerate(call.arguments) if a.name is None]
+        texts[indices[first]], texts[indices[second]] = texts[indices[second]], texts[indices[first]]
+        written = f"{shown_name}({', '.join(texts)})"
+        if len(written) <= 80:
+            message += f"; write {written}"
+    return [(message, positional[first][1].span)]
 
 
 # --- walking the syntax of a body ---------------------------------------------------------

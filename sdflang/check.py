@@ -819,6 +819,12 @@ class Checker:
 
     def _TagId(self, node: sx.TagId, depth: int) -> Value:
         shape = self.expression(node.shape, depth)
+        label = node.material_id
+        if type(label) is sx.Name and label.name in self.materials and label.name not in self.bindings \
+                and label.name not in CONSTANTS:
+            self.sink.error(f"'@ id' takes a material's number; the named material '{label.name}' is tagged "
+                            f"'@ {label.name}'", label.span)
+            return INVALID
         material = self.expression(node.material_id, depth)
         material_id = self.material_id(material, node.material_id.span)
         if shape is INVALID or material_id is None:

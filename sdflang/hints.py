@@ -91,6 +91,9 @@ FUNCTION_SYNONYMS: tuple[Synonym, ...] = (
     Synonym(("atan2",), "atan", "atan(y, x) takes two arguments"),
     Synonym(("ln",), "log"),
     Synonym(("power",), "pow"),
+    Synonym(("color", "colour", "colored", "coloured", "paint", "tint"), "",
+            "a colour is a material's: declare material red = material(color: (1, 0, 0)), then tag the shape, "
+            "shape @ red"),
     Synonym(("vec2", "vec3", "float2", "float3", "vector"), "",
             "vectors are written in parentheses: (x, y) or (x, y, z), e.g. (0.2, 0.3, 0.1)"),
 )

@@ -667,6 +667,28 @@ def _habit_binding(error: UnexpectedToken, text: str) -> Optional[tuple[Diagnost
     return None
 
 
+# Words that other languages put where this one writes ``def`` (JavaScript, Go, Kotlin, Lisp), as
+# long as 'def' at least, so that 'def' takes their place.
+DEF_WORDS = ("function", "func", "fun", "define", "defun")
+
+
+def _habit_def_word(error: UnexpectedToken, text: str) -> Optional[tuple[Diagnostic, Optional[_Patch]]]:
+    """A def written as other languages do, ``function ball(r) = ...``: read as ``def``."""
+    if error.token.type != "EQUAL":
+        return None
+    stack = _value_stack(error)
+    if len(stack) < 2 or not isinstance(stack[1], Token) or stack[1].type != "NAME":
+        return None
+    last = stack[0][-1] if isinstance(stack[0], list) and stack[0] else None
+    if not (isinstance(last, sx.SceneStatement) and isinstance(last.expression, sx.Name)
+            and last.expression.name in DEF_WORDS and last.span.end_line == stack[1].line):
+        return None
+    word, name = last.expression, stack[1]
+    message = (f"functions are written 'def {name}(...) = ...', not '{word.name} {name}(...) = ...'; "
+               f"write def instead of '{word.name}'")
+    return Diagnostic(ERROR, message, word.span), _Patch(word.span.line, word.span.column, "def".ljust(len(word.name)))
+
+
 def _habit_def_value(error: UnexpectedToken, text: str) -> Optional[tuple[Diagnostic, Optional[_Patch]]]:
     """``def a = ...`` without parentheses (Python's def, or a binding): read as ``let a = ...``."""
     if error.token.type != "EQUAL":
@@ -718,6 +740,21 @@ def _habit_notation(error: UnexpectedToken, text: str) -> Optional[tuple[Diagnos
     return None
 
 
+def _habit_tag(error: UnexpectedToken, text: str) -> Optional[tuple[Diagnostic, Optional[_Patch]]]:
+    """A tag after '@' as other tools write it: a bare number (``@ 1``) or a name in quotes."""
+    token = error.token
+    stack = _value_stack(error)
+    if not stack or not isinstance(stack[-1], Token) or stack[-1].type != "AT":
+        return None
+    if token.type == "NUMBER":
+        message = f"a material id is tagged with 'id': write @ id {token}"
+    elif token.type == "STRING":
+        message = f"a named material is tagged by its name, without quotes: write @ {str(token)[1:-1]}"
+    else:
+        return None
+    return Diagnostic(ERROR, message, _token_span(token)), None
+
+
 def _param_without_range(error: UnexpectedToken, text: str) -> Optional[tuple[Diagnostic, Optional[_Patch]]]:
     """``param r = 0.2`` with no ``in [low, high]`` after it (a let's habit): the error just after
     its value, where the range goes, not at the next statement's first word."""
@@ -750,7 +787,8 @@ def _habit(error: UnexpectedInput, text: str) -> Optional[tuple[Diagnostic, Opti
     if isinstance(error, UnexpectedCharacters):
         return _habit_character(error, text)
     if isinstance(error, UnexpectedToken) and not isinstance(error, UnexpectedEOF):
-        return (_habit_notation(error, text) or _habit_equals(error, text) or _habit_def_value(error, text)
+        return (_habit_notation(error, text) or _habit_tag(error, text) or _habit_equals(error, text)
+                or _habit_def_value(error, text) or _habit_def_word(error, text)
                 or _habit_binding(error, text) or _param_without_range(error, text))
     return None
 

@@ -25,7 +25,7 @@ from . import vectors
 from .catalogue import Entry, Param
 from .diagnostics import ERROR, CompileError, Diagnostic, DiagnosticSink, did_you_mean
 from .expr import FUNCTIONS, Const, Coord, Expr, FoldError, Op, RangeParam, Time, Vec, apply
-from .hints import OTHER_DIMENSION, function_hint, name_hint, parameter_meant
+from .hints import OTHER_DIMENSION, TYPE_SYNONYMS, function_hint, name_hint, parameter_meant
 from .imports import Exports, Imports
 from .options import LIGHT_KINDS
 from .parse import SyntaxErrors, parse_source
@@ -365,7 +365,9 @@ class Checker:
         seen.add(name)
         kind = parameter.type_name
         if kind is not None and kind not in fn.PARAMETER_TYPES:
-            self.sink.error(f"unknown type '{kind}'" + did_you_mean(kind, fn.PARAMETER_TYPES)
+            meant = TYPE_SYNONYMS.get(kind.lower())
+            self.sink.error(f"unknown type '{kind}'" + (f"; did you mean '{meant}'?" if meant else
+                                                         did_you_mean(kind, fn.PARAMETER_TYPES))
                             + f" (a parameter's type is one of {', '.join(fn.PARAMETER_TYPES)})", parameter.type_span)
             return False
         if parameter.default is not None:
@@ -719,6 +721,8 @@ class Checker:
                 self.sink.error(f"the coordinate '{name}' exists only inside the map of deform(s, map)", node.span)
             return INVALID
         if _is_function_name(name) or name in self.functions or name in self.definitions:
+            if name in self.functions:
+                self.functions[name].used = True  # (no 'never used' warning beside this error)
             self.sink.error(f"'{name}' is a function; call it, e.g. {name}(...)", node.span)
             return INVALID
         if name in self.aliases:

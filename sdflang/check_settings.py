@@ -17,6 +17,7 @@ from typing import Optional
 
 from . import syntax as sx
 from .diagnostics import did_you_mean
+from .hints import parameter_meant
 from .expr import Const, Vec, evaluate, uses_time, uses_time_value
 from .interval import evaluate as bounds_over_all_time
 from .options import (BLEND, CHANNEL, CHANNELS, COLOR, CONSTRUCTORS, COUNT, FACTOR, FLOAT32_MAX, FLOAT32_MIN_NORMAL,
@@ -413,9 +414,10 @@ class SettingsChecker:
             else:
                 option = options.get(argument.name)
                 if option is None:
-                    self.sink.error(f"{constructor.name}() has no option '{argument.name}'"
-                                    + did_you_mean(argument.name, options) + f" (it takes {constructor.signature})",
-                                    argument.span)
+                    meant = parameter_meant(argument.name, options)
+                    hint = f"; did you mean '{meant}'?" if meant else ""
+                    self.sink.error(f"{constructor.name}() has no option '{argument.name}'{hint} "
+                                    f"(it takes {constructor.signature})", argument.span)
                     ok = False
                     continue
             if option.name in bound:

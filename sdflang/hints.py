@@ -122,6 +122,22 @@ PARAMETER_SYNONYMS: dict[str, tuple[str, ...]] = {
     "shapes": ("children", "objects"),
 }
 
+# The settings' option names as other tools spell them (camera, lights, materials).
+OPTION_SYNONYMS: dict[str, tuple[str, ...]] = {
+    "target": ("look_at", "lookat", "center", "centre", "at", "focus"),
+    "eye": ("position", "pos", "origin", "from", "location", "camera_position"),
+    "fov": ("field_of_view", "fovy", "angle"),
+    "color": ("rgb", "albedo", "base_color", "diffuse_color"),
+    "direction": ("dir",),
+}
+
+# A def parameter's type as other languages name it -> the language's type.
+TYPE_SYNONYMS: dict[str, str] = {
+    "float": "number", "double": "number", "int": "number", "real": "number", "scalar": "number", "num": "number",
+    "float2": "vec2", "float3": "vec3", "vector2": "vec2", "vector3": "vec3", "sdf": "shape", "shape3d": "shape3",
+    "shape2d": "shape2",
+}
+
 # Operators for one dimension only, and what does the same for shapes of the other:
 # (operator, the dimension of the shape given) -> what to write.
 OTHER_DIMENSION: dict[tuple[str, int], str] = {
@@ -201,7 +217,7 @@ def parameter_meant(name: str, parameters: Iterable[str]) -> Optional[str]:
         if key == _key(parameter):
             return parameter
     for parameter in parameters:
-        if key in (_key(w) for w in PARAMETER_SYNONYMS.get(parameter, ())):
+        if key in (_key(w) for w in (*PARAMETER_SYNONYMS.get(parameter, ()), *OPTION_SYNONYMS.get(parameter, ()))):
             return parameter
     return closest(name, parameters)
 

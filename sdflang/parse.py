@@ -755,6 +755,24 @@ def _habit_tag(error: UnexpectedToken, text: str) -> Optional[tuple[Diagnostic, 
     return Diagnostic(ERROR, message, _token_span(token)), None
 
 
+# ', b = ...' after a let's value: the names a comma-separated let goes on to bind.
+_MORE_BINDINGS = re.compile(r"[ \t]*,[ \t]*([A-Za-z_][A-Za-z0-9_]*)[ \t]*=(?!=)")
+
+
+def _let_list(error: UnexpectedToken, text: str) -> Optional[tuple[Diagnostic, Optional[_Patch]]]:
+    """``let a = 1, b = 2`` (JavaScript, Lua): a let binds one name; the recovery binds each."""
+    token = error.token
+    stack = _value_stack(error)
+    if token.type != "COMMA" or len(stack) < 4 or not isinstance(stack[-4], Token) or stack[-4].type != "LET" \
+            or isinstance(stack[-1], (Token, list)):
+        return None
+    more = _MORE_BINDINGS.match(text, token.start_pos)
+    if more is None:
+        return None
+    message = f"a let binds one name: write let {more[1]} = ... on a line of its own"
+    return Diagnostic(ERROR, message, _token_span(token)), None
+
+
 def _param_without_range(error: UnexpectedToken, text: str) -> Optional[tuple[Diagnostic, Optional[_Patch]]]:
     """``param r = 0.2`` with no ``in [low, high]`` after it (a let's habit): the error just after
     its value, where the range goes, not at the next statement's first word."""
@@ -789,7 +807,7 @@ def _habit(error: UnexpectedInput, text: str) -> Optional[tuple[Diagnostic, Opti
     if isinstance(error, UnexpectedToken) and not isinstance(error, UnexpectedEOF):
         return (_habit_notation(error, text) or _habit_tag(error, text) or _habit_equals(error, text)
                 or _habit_def_value(error, text) or _habit_def_word(error, text)
-                or _habit_binding(error, text) or _param_without_range(error, text))
+                or _habit_binding(error, text) or _param_without_range(error, text) or _let_list(error, text))
     return None
 
 
@@ -1054,7 +1072,7 @@ def _line_pieces(text: str, start: int, stop: int) -> list[tuple[int, int]]:
     return pieces
 
 
-def _recovered(error: UnexpectedInput, where: Span) -> list:
+def _recovered(error: UnexpectedInput, where: Span, text: str = "") -> list:
     """The statements the parser completed before ``error``, and a placeholder (with a
     :class:`sx.Broken` value) for the one it was reading: a ``let`` or a material keeps its
     name, so that uses of the name are not reported as unknown."""
@@ -1079,6 +1097,16 @@ def _recovered(error: UnexpectedInput, where: Span) -> list:
     token = getattr(error, "token", None)
     if len(rest) == 1 and isinstance(first, Token) and first.type == "NAME" and token is not None and token.type == "EQUAL":
         statements.append(sx.Let(str(first), _token_span(first), sx.Broken(span), span))  # 'a = ...': let left out
+    elif isinstance(first, Token) and first.type == "LET" and named and len(rest) == 4 and token is not None \
+            and token.type == "COMMA" and not isinstance(rest[3], (Token, list)) and text:
+        # 'let a = 1, b = 2': a is bound to its value, and each name after a comma as a broken let.
+        statements.append(sx.Let(str(second), _token_span(second), rest[3], _span_of(first).to(rest[3].span)))
+        offset = token.start_pos
+        while (more := _MORE_BINDINGS.match(text, offset)) is not None:
+            line, column = _position(text, more.start(1))
+            name_span = Span(line, column, line, column + len(more[1]))
+            statements.append(sx.Let(more[1], name_span, sx.Broken(name_span), name_span))
+            offset = _skip_value(text, more.end())
     elif isinstance(first, Token) and first.type in ("LET", "PARAM", "DEF"):
         if named:  # (a broken def's calls are then quiet, as the uses of a broken let are)
             statements.append(sx.Let(str(second), _token_span(second), sx.Broken(span), span))
@@ -1088,6 +1116,18 @@ def _recovered(error: UnexpectedInput, where: Span) -> list:
     elif not (isinstance(first, Token) and first.type in ("LIGHT", "CAMERA", "MARCHER", "LOOK", "DEF", "IMPORT")):
         statements.append(sx.SceneStatement(sx.Broken(span), span))
     return statements
+
+
+def _skip_value(text: str, offset: int) -> int:
+    """The offset of the next ',' outside parentheses on the line from ``offset`` (or the line's end)."""
+    depth = 0
+    while offset < len(text) and text[offset] != "\n":
+        char = text[offset]
+        if char == "," and depth == 0:
+            return offset
+        depth += (char == "(") - (char == ")")
+        offset += 1
+    return offset
 
 
 class SyntaxErrors(CompileError):
@@ -1169,7 +1209,7 @@ def parse_source(source: SourceFile) -> sx.Module:
             diagnostics.append(diagnostic)
             token = getattr(error, "token", None)  # where the parser stopped, which a habit's message may not name
             where = _token_span(token) if isinstance(token, Token) and token.line is not None else diagnostic.span
-            statements.extend(_recovered(error, diagnostic.span))
+            statements.extend(_recovered(error, diagnostic.span, text))
             first_line = _resync_line(source, where, first_line)
             lines = source.lines()
             skipped = lines[diagnostic.span.line:len(lines) if first_line is None else first_line - 1]

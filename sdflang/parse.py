@@ -773,6 +773,17 @@ def _let_list(error: UnexpectedToken, text: str) -> Optional[tuple[Diagnostic, O
     return Diagnostic(ERROR, message, _token_span(token)), None
 
 
+def _let_in(error: UnexpectedToken, text: str) -> Optional[tuple[Diagnostic, Optional[_Patch]]]:
+    """``let r = 1 in sphere(r)`` (ML, Haskell): a let is a statement; 'in' is read as a space."""
+    token = error.token
+    stack = _value_stack(error)
+    if token.type != "IN" or len(stack) < 4 or not isinstance(stack[-4], Token) or stack[-4].type != "LET" \
+            or isinstance(stack[-1], (Token, list)):
+        return None
+    message = "a let is a statement of its own, not 'let ... in ...': delete 'in'"
+    return Diagnostic(ERROR, message, _token_span(token)), _Patch(token.line, token.column, "  ")
+
+
 def _param_without_range(error: UnexpectedToken, text: str) -> Optional[tuple[Diagnostic, Optional[_Patch]]]:
     """``param r = 0.2`` with no ``in [low, high]`` after it (a let's habit): the error just after
     its value, where the range goes, not at the next statement's first word."""
@@ -807,7 +818,8 @@ def _habit(error: UnexpectedInput, text: str) -> Optional[tuple[Diagnostic, Opti
     if isinstance(error, UnexpectedToken) and not isinstance(error, UnexpectedEOF):
         return (_habit_notation(error, text) or _habit_tag(error, text) or _habit_equals(error, text)
                 or _habit_def_value(error, text) or _habit_def_word(error, text)
-                or _habit_binding(error, text) or _param_without_range(error, text) or _let_list(error, text))
+                or _habit_binding(error, text) or _param_without_range(error, text) or _let_list(error, text)
+                or _let_in(error, text))
     return None
 
 

@@ -755,16 +755,24 @@ def _habit_tag(error: UnexpectedToken, text: str) -> Optional[tuple[Diagnostic, 
     return Diagnostic(ERROR, message, _token_span(token)), None
 
 
+def _after_let_value(error: UnexpectedToken, token_type: str) -> Optional[Token]:
+    """The unexpected token when it is of ``token_type`` and right after a let's whole value."""
+    token = error.token
+    stack = _value_stack(error)
+    if token.type != token_type or len(stack) < 4 or not isinstance(stack[-4], Token) or stack[-4].type != "LET" \
+            or isinstance(stack[-1], (Token, list)):
+        return None
+    return token
+
+
 # ', b = ...' after a let's value: the names a comma-separated let goes on to bind.
 _MORE_BINDINGS = re.compile(r"[ \t]*,[ \t]*([A-Za-z_][A-Za-z0-9_]*)[ \t]*=(?!=)")
 
 
 def _let_list(error: UnexpectedToken, text: str) -> Optional[tuple[Diagnostic, Optional[_Patch]]]:
     """``let a = 1, b = 2`` (JavaScript, Lua): a let binds one name; the recovery binds each."""
-    token = error.token
-    stack = _value_stack(error)
-    if token.type != "COMMA" or len(stack) < 4 or not isinstance(stack[-4], Token) or stack[-4].type != "LET" \
-            or isinstance(stack[-1], (Token, list)):
+    token = _after_let_value(error, "COMMA")
+    if token is None:
         return None
     more = _MORE_BINDINGS.match(text, token.start_pos)
     if more is None:
@@ -775,10 +783,8 @@ def _let_list(error: UnexpectedToken, text: str) -> Optional[tuple[Diagnostic, O
 
 def _let_in(error: UnexpectedToken, text: str) -> Optional[tuple[Diagnostic, Optional[_Patch]]]:
     """``let r = 1 in sphere(r)`` (ML, Haskell): a let is a statement; 'in' is read as a space."""
-    token = error.token
-    stack = _value_stack(error)
-    if token.type != "IN" or len(stack) < 4 or not isinstance(stack[-4], Token) or stack[-4].type != "LET" \
-            or isinstance(stack[-1], (Token, list)):
+    token = _after_let_value(error, "IN")
+    if token is None:
         return None
     message = "a let is a statement of its own, not 'let ... in ...': delete 'in'"
     return Diagnostic(ERROR, message, _token_span(token)), _Patch(token.line, token.column, "  ")
@@ -1026,15 +1032,24 @@ def _alias_from_next_line(statements, text: str,
 
 def _completed(error: UnexpectedInput) -> list:
     """The statements the parser had completed when it stopped at ``error``."""
+    return _completed_prefix(_value_stack(error))[0]
+
+
+def _completed_prefix(stack: list) -> tuple[list, int]:
+    """The completed statements at the bottom of the parser's value stack, and how many of the
+    stack's items hold them."""
     statements: list = []
-    for item in _value_stack(error):
+    index = 0
+    while index < len(stack):
+        item = stack[index]
         if isinstance(item, list) and all(isinstance(s, _STATEMENT_TYPES) for s in item):
             statements.extend(item)
         elif isinstance(item, _STATEMENT_TYPES):
             statements.append(item)
         else:
             break
-    return statements
+        index += 1
+    return statements, index
 
 
 # '@ NAME(' on one line: a tag given arguments (``@ material(color: ...)``, a material written
@@ -1089,17 +1104,7 @@ def _recovered(error: UnexpectedInput, where: Span, text: str = "") -> list:
     :class:`sx.Broken` value) for the one it was reading: a ``let`` or a material keeps its
     name, so that uses of the name are not reported as unknown."""
     stack = _value_stack(error)
-    statements: list = []
-    index = 0
-    while index < len(stack):
-        item = stack[index]
-        if isinstance(item, list) and all(isinstance(s, _STATEMENT_TYPES) for s in item):
-            statements.extend(item)
-        elif isinstance(item, _STATEMENT_TYPES):
-            statements.append(item)
-        else:
-            break
-        index += 1
+    statements, index = _completed_prefix(stack)
     rest = stack[index:]
     if not rest:
         return statements

@@ -5,12 +5,13 @@ sizes asked, with the share of pixels the adaptive mode supersamples.
     python scripts/aa_cost.py bundle DIR [--old CODE] [--what-if]   # compile the shaders into DIR
     python scripts/aa_cost.py time DIR [--sizes 1920x1080,1280x720] [--seconds 60] [--json FILE]
     python scripts/aa_cost.py count [--sizes 1920x1080,1280x720] [--json FILE]   # scene evaluations
+    python scripts/aa_cost.py record FILE "NOTE"   # keep a GPU run as docs/showcase/aa_cost_gpu.json
 
 ``count`` counts the scene evaluations per pixel of aa 1, adaptive and uniform 2 x 2 on this
 machine's GL (tests/look_counts.py's instrument): a cost that does not depend on the machine,
 but that leaves out what a GPU pays for the edge pixels' rays in the lanes beside them.
 
-``bundle`` needs sdflang; it writes DIR/shaders/*.glsl, DIR/cases.json and a copy of sdflang/gl.py,
+``bundle`` needs sdflang; it writes DIR/shaders/*.glsl, DIR/cases.json, a copy of sdflang/gl.py and of itself,
 so that ``time`` needs only moderngl and numpy (a GPU machine without sdflang). ``--old CODE``
 (a folder holding sdflang/, templates/, grammar/ of another version, e.g. ``git archive``) adds
 that version's adaptive shader as the case ``adaptive_old``; ``--what-if`` adds variants of this
@@ -70,7 +71,20 @@ def bundle(folder: str, old: str | None, what_if: bool = False) -> None:
     with open(os.path.join(folder, "cases.json"), "w") as f:
         json.dump(cases, f, indent=1)
     shutil.copy(os.path.join(REPO, "sdflang", "gl.py"), os.path.join(folder, "sdfgl.py"))
+    shutil.copy(os.path.abspath(__file__), os.path.join(folder, "aa_cost.py"))
     print(f"{len(cases)} shaders in {folder}")
+
+
+def record(times_path: str, note: str) -> None:
+    """Keep a GPU run of ``time --json`` as docs/showcase/aa_cost_gpu.json, with its note (the
+    card and the commit), for ``scripts/render_showcase.py --page``."""
+    with open(times_path) as f:
+        run = json.load(f)
+    run["note"] = note
+    target = os.path.join(REPO, "docs", "showcase", "aa_cost_gpu.json")
+    with open(target, "w") as f:
+        f.write(json.dumps(run, indent=1) + "\n")
+    print(f"{target}: {len(run['summary'])} cases")
 
 
 def _edge_flag_shader(glsl: str) -> str:
@@ -189,12 +203,18 @@ def main() -> None:
     t.add_argument("--seconds", type=float, default=60.0)
     t.add_argument("--frames", type=int, default=3, help="frames of each case per round")
     t.add_argument("--json")
+    r = sub.add_parser("record")
+    r.add_argument("times")
+    r.add_argument("note")
     c = sub.add_parser("count")
     c.add_argument("--sizes", default="1920x1080,1280x720")
     c.add_argument("--json")
     args = parser.parse_args()
     if args.command == "bundle":
         bundle(args.folder, args.old, args.what_if)
+        return
+    if args.command == "record":
+        record(args.times, args.note)
         return
     sizes = [tuple(int(v) for v in s.split("x")) for s in args.sizes.split(",")]
     if args.command == "count":

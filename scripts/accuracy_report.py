@@ -654,7 +654,9 @@ def _analysis_section(folders: dict[str, Optional[str]]) -> list[str]:
     if gpu:
         lines += [f"GPU frame times (`scripts/gpu_analysis_buys.py`): {gpu['baseline']} against the shaders of "
                   f"{gpu['cases']}, 1920x1080, medians (and 25th–75th percentiles) of GL timer queries, interleaved "
-                  "in one process; ratios to the thesis's shader of the same run.", ""]
+                  "in one process; ratios to the thesis's shader of the same run. To time this version on a GPU: "
+                  "`bash scripts/gpu_bundle.sh DIR` here, `bash DIR/run.sh OUT` on the GPU machine (moderngl and "
+                  "numpy, no sdflang), then the `record` lines of that script's header.", ""]
         for run in gpu["runs"]:
             lines += [f"**{run['renderer']}** ({run['note']}; {run['rounds']} rounds):", "",
                       "| case | ms/frame | p25–p75 | × the thesis's shader |", "|---|---:|---:|---:|"]

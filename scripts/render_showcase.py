@@ -192,7 +192,7 @@ def costs_section() -> list[str]:
         "their corner ray took a normal and read the material id, an edge pixel's extra rays computed their own "
         "occlusion, and each edge pixel traced its rays alone. "
         + ("This version's shaders are timed on a GPU in the next table. " if this_gpu else
-           "This version's shaders are not timed on a GPU: no GPU machine could be started in the sessions since. ")
+           "This version's shaders are not timed on a GPU: no GPU machine could be started to time them since. ")
         + "*quad only* is the adaptive mode before cdd0a5a (derivatives within the 2 x 2 block, "
         "which miss every edge between blocks, and a colour test that also supersampled the filtered patterns); "
         "*no corner normal* a what-if that compared only the corner's depth.", "",

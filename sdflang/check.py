@@ -25,7 +25,7 @@ from . import vectors
 from .catalogue import Entry, Param
 from .diagnostics import ERROR, CompileError, Diagnostic, DiagnosticSink, did_you_mean
 from .expr import FUNCTIONS, Const, Coord, Expr, FoldError, Op, RangeParam, Time, Vec, apply
-from .hints import OTHER_DIMENSION, TYPE_SYNONYMS, function_hint, name_hint, parameter_meant
+from .hints import OTHER_DIMENSION, TYPE_SYNONYMS, function_hint, name_hint, parameter_meant, swapped_arguments
 from .imports import Exports, Imports
 from .options import LIGHT_KINDS
 from .parse import SyntaxErrors, parse_source
@@ -1173,17 +1173,10 @@ class Checker:
             if not (_has_type(params[first].type, positional[second][0])
                     and _has_type(params[second].type, positional[first][0])):
                 continue
-            texts = [self._source_text(argument.span) for _, argument in positional]
-            if params[first].is_shape:
-                message = f"{entry.name}() takes the shape first: {entry.signature}"
-            else:
-                message = f"{entry.name}() takes {params[first].name} before {params[second].name}: {entry.signature}"
-            if None not in texts:
-                texts[first], texts[second] = texts[second], texts[first]
-                named = [self._source_text(a.span) for a in node.arguments if a.name is not None]
-                call = f"{node.callee}({', '.join(texts + named)})"
-                if None not in named and len(call) <= 80:
-                    message += f"; write {call}"
+            texts = [self._source_text(argument.span) for argument in node.arguments]
+            indices = [index for index, argument in enumerate(node.arguments) if argument.name is None]
+            message = swapped_arguments(entry.name, entry.signature, params[first].name, params[second].name,
+                                        params[first].is_shape, texts, indices[first], indices[second])
             return message, positional[first][1].span
         return None
 

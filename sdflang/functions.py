@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 from typing import Iterator, Optional
 
 from . import syntax as sx
-from .hints import parameter_meant
+from .hints import parameter_meant, swapped_arguments
 from .scene import Material, ShapeNode
 from .source import Span
 from .values import INVALID, Value, is_number, type_name
@@ -177,18 +177,11 @@ def _swapped(function: Function, parameters, positional, errors, shown_name: str
     kinds = [function.kinds.get(parameters[i].name) for i in wrong]
     if None in kinds or not (fits(kinds[0], positional[second][0]) and fits(kinds[1], positional[first][0])):
         return None
-    if kinds[0].startswith("shape"):
-        message = f"{shown_name}() takes the shape first: {function.signature(shown_name)}"
-    else:
-        message = f"{shown_name}() takes {parameters[first].name} before {parameters[second].name}: " \
-                  f"{function.signature(shown_name)}"
     texts = [text_of(a.span) if text_of else None for a in call.arguments]
-    if None not in texts:
-        indices = [index for index, a in enumerate(call.arguments) if a.name is None]
-        texts[indices[first]], texts[indices[second]] = texts[indices[second]], texts[indices[first]]
-        written = f"{shown_name}({', '.join(texts)})"
-        if len(written) <= 80:
-            message += f"; write {written}"
+    indices = [index for index, a in enumerate(call.arguments) if a.name is None]
+    message = swapped_arguments(shown_name, function.signature(shown_name), parameters[first].name,
+                                parameters[second].name, kinds[0].startswith("shape"), texts,
+                                indices[first], indices[second])
     return [(message, positional[first][1].span)]
 
 

@@ -225,3 +225,19 @@ def parameter_meant(name: str, parameters: Iterable[str]) -> Optional[str]:
 def documented_synonyms() -> tuple[Synonym, ...]:
     """The synonyms of functions and of constants, in the order the generated docs list them."""
     return (*FUNCTION_SYNONYMS, *NAME_SYNONYMS)
+
+
+def swapped_arguments(shown: str, signature: str, first: str, second: str, shape_first: bool,
+                      texts: list, first_index: int, second_index: int) -> str:
+    """The one error for two positional arguments in each other's places: ``shown() takes the
+    shape first`` (or ``first before second``) with the signature, and the call to write where
+    ``texts`` (every argument's source text, in order) are known and it is short."""
+    order = "the shape first" if shape_first else f"{first} before {second}"
+    message = f"{shown}() takes {order}: {signature}"
+    if None not in texts:
+        texts = list(texts)
+        texts[first_index], texts[second_index] = texts[second_index], texts[first_index]
+        written = f"{shown}({', '.join(texts)})"
+        if len(written) <= 80:
+            message += f"; write {written}"
+    return message

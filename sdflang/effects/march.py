@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..expr import glsl_float
+from ..expr import FLOAT32_MAX, glsl_float
 from ..ray_bounds import RELATIVE_SLACK, Region
 from .base import Effect, Frame, vec3_literal
 
@@ -26,9 +26,8 @@ def _grown(value: float, direction: int) -> str:
     (a box of a huge shape turned), the largest float32 of that sign: no float32 point lies
     past it, so the clip stays sound."""
     moved = value + direction * RELATIVE_SLACK * (1.0 + abs(value))
-    largest = float(np.finfo(np.float32).max)
-    if abs(moved) > largest:
-        return glsl_float(math.copysign(largest, moved))
+    if abs(moved) > FLOAT32_MAX:
+        return glsl_float(math.copysign(FLOAT32_MAX, moved))
     single = np.float32(moved)
     if direction > 0 and float(single) < moved:
         single = np.nextafter(single, np.float32(np.inf))
